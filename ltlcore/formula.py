@@ -1,0 +1,318 @@
+"""Hash-consed LTL formulas: one immutable object per distinct formula.
+
+Every constructor interns its result, so structurally equal formulas are the same
+object (``is``), equality is identity and hashing is O(1). Per-node data (size,
+height, atoms, a run-independent digest) is computed once at construction.
+Constructors build exactly what they are given (no simplification) except that
+``&`` and ``|`` are n-ary and flattened: ``a & (b & c)`` is ``And(a, b, c)``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import weakref
+from enum import IntEnum
+from typing import Callable, Iterable, Iterator, Mapping, TypeVar
+
+T = TypeVar("T")
+
+
+class Op(IntEnum):
+    """Operators; the value order is part of the canonical sort order."""
+
+    TRUE = 0
+    FALSE = 1
+    AP = 2
+    NOT = 3
+    NEXT = 4
+    STRONG_NEXT = 5
+    EVENTUALLY = 6
+    ALWAYS = 7
+    AND = 8
+    OR = 9
+    XOR = 10
+    IMPLIES = 11
+    IFF = 12
+    UNTIL = 13
+    RELEASE = 14
+    WEAK_UNTIL = 15
+    STRONG_RELEASE = 16
+
+
+CONSTANTS = frozenset({Op.TRUE, Op.FALSE})
+UNARY = frozenset({Op.NOT, Op.NEXT, Op.STRONG_NEXT, Op.EVENTUALLY, Op.ALWAYS})
+BINARY = frozenset(
+    {Op.XOR, Op.IMPLIES, Op.IFF, Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE}
+)
+NARY = frozenset({Op.AND, Op.OR})
+TEMPORAL = frozenset(
+    {Op.NEXT, Op.STRONG_NEXT, Op.EVENTUALLY, Op.ALWAYS,
+     Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE}
+)
+
+_EMPTY: frozenset[str] = frozenset()
+
+
+def _name_digest(name: str) -> int:
+    return int.from_bytes(hashlib.blake2b(name.encode("utf-8"), digest_size=8).digest(), "big")
+
+
+class Formula:
+    """An interned LTL formula node. Build with the constructors, never directly."""
+
+    __slots__ = ("op", "children", "name", "size", "height", "atoms", "digest", "__weakref__")
+
+    op: Op
+    children: tuple["Formula", ...]
+    name: str | None
+    size: int
+    height: int
+    atoms: frozenset[str]
+    digest: int
+
+    def __init__(self, *_args: object) -> None:
+        raise TypeError("build formulas with ltlcore constructors (Atom, And, ...) or parse()")
+
+    # identity is equality: the default __eq__ is kept on purpose
+    def __hash__(self) -> int:
+        return self.digest
+
+    def __reduce__(self):  # pickling re-interns on load
+        return (_rebuild, (int(self.op), self.name, self.children))
+
+    def __copy__(self) -> "Formula":
+        return self
+
+    def __deepcopy__(self, memo: dict) -> "Formula":
+        return self
+
+    # --- convenience operators -------------------------------------------------
+    def __and__(self, other: "Formula") -> "Formula":
+        return And(self, other)
+
+    def __or__(self, other: "Formula") -> "Formula":
+        return Or(self, other)
+
+    def __invert__(self) -> "Formula":
+        return Not(self)
+
+    def __xor__(self, other: "Formula") -> "Formula":
+        return Xor(self, other)
+
+    def __rshift__(self, other: "Formula") -> "Formula":
+        return Implies(self, other)
+
+    # --- queries -------------------------------------------------------------
+    @property
+    def is_constant(self) -> bool:
+        return self.op in CONSTANTS
+
+    @property
+    def is_atom(self) -> bool:
+        return self.op is Op.AP
+
+    @property
+    def is_temporal(self) -> bool:
+        return self.op in TEMPORAL
+
+    def sort_key(self) -> tuple[int, int, str, int]:
+        """Run-independent total order used to sort the operands of ``&`` and ``|``."""
+        return (self.size, int(self.op), self.name or "", self.digest)
+
+    def subformulas(self) -> Iterator["Formula"]:
+        """Each distinct subformula once, children before parents (iterative)."""
+        seen: set[int] = set()
+        stack: list[tuple[Formula, bool]] = [(self, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if id(node) in seen:
+                continue
+            if expanded or not node.children:
+                seen.add(id(node))
+                yield node
+            else:
+                stack.append((node, True))
+                for child in reversed(node.children):
+                    if id(child) not in seen:
+                        stack.append((child, False))
+
+    def fold(self, fn: Callable[["Formula", tuple[T, ...]], T]) -> T:
+        """Bottom-up fold over the DAG without recursion: ``fn(node, child_results)``.
+
+        Each distinct subformula is visited once, so shared subterms cost nothing extra.
+        """
+        results: dict[int, T] = {}
+        for node in self.subformulas():
+            results[id(node)] = fn(node, tuple(results[id(c)] for c in node.children))
+        return results[id(self)]
+
+    def substitute(self, mapping: Mapping["Formula", "Formula"]) -> "Formula":
+        """Replace subformulas (e.g. atoms) by formulas, simultaneously."""
+        return self.fold(lambda node, kids: mapping.get(node) or rebuild(node, kids))
+
+    @property
+    def temporal_depth(self) -> int:
+        """Nesting depth of temporal operators."""
+        return self.fold(lambda n, k: max(k, default=0) + (1 if n.op in TEMPORAL else 0))
+
+    def __str__(self) -> str:
+        from .printer import to_spot
+
+        return to_spot(self)
+
+    def __repr__(self) -> str:
+        return f"parse({str(self)!r})"
+
+    def to_latex(self) -> str:
+        from .printer import to_latex
+
+        return to_latex(self)
+
+    def to_unicode(self) -> str:
+        from .printer import to_unicode
+
+        return to_unicode(self)
+
+    def to_networkx(self):
+        """The syntax tree as a ``networkx.DiGraph`` (parent -> child edges)."""
+        from .graph import to_networkx
+
+        return to_networkx(self)
+
+
+_table: "weakref.WeakValueDictionary[tuple, Formula]" = weakref.WeakValueDictionary()
+
+
+def _make(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formula:
+    key = (op, name, children)
+    node = _table.get(key)
+    if node is not None:
+        return node
+    node = object.__new__(Formula)
+    node.op = op
+    node.name = name
+    node.children = children
+    if op is Op.AP:
+        node.size, node.height, node.atoms = 1, 1, frozenset((name,))
+        node.digest = _name_digest(name)
+    elif not children:
+        node.size, node.height, node.atoms = 1, 1, _EMPTY
+        node.digest = hash((int(op), 0x5EED))
+    else:
+        node.size = 1 + sum(c.size for c in children)
+        node.height = 1 + max(c.height for c in children)
+        if len(children) == 1:
+            node.atoms = children[0].atoms
+        else:
+            atoms = children[0].atoms
+            for c in children[1:]:
+                if not c.atoms <= atoms:
+                    atoms = atoms | c.atoms
+            node.atoms = atoms
+        node.digest = hash((int(op), *(c.digest for c in children)))
+    _table[key] = node
+    return node
+
+
+def _rebuild(op: int, name: str | None, children: tuple[Formula, ...]) -> Formula:
+    return rebuild_op(Op(op), name, children)
+
+
+TRUE: Formula = _make(Op.TRUE, None, ())
+FALSE: Formula = _make(Op.FALSE, None, ())
+
+
+def _check(f: object) -> Formula:
+    if not isinstance(f, Formula):
+        raise TypeError(f"expected a Formula, got {type(f).__name__}: {f!r}")
+    return f
+
+
+def Atom(name: str) -> Formula:
+    """Atomic proposition ``name`` (any non-empty string)."""
+    if not isinstance(name, str):
+        raise TypeError(f"atom name must be a str, got {type(name).__name__}: {name!r}")
+    if not name:
+        raise ValueError("atom name must be non-empty")
+    return _make(Op.AP, name, ())
+
+
+def _unary(op: Op) -> Callable[[Formula], Formula]:
+    def build(f: Formula) -> Formula:
+        return _make(op, None, (_check(f),))
+
+    return build
+
+
+def _binary(op: Op) -> Callable[[Formula, Formula], Formula]:
+    def build(left: Formula, right: Formula) -> Formula:
+        return _make(op, None, (_check(left), _check(right)))
+
+    return build
+
+
+def _nary(op: Op, unit: Formula) -> Callable[..., Formula]:
+    def build(*operands: Formula | Iterable[Formula]) -> Formula:
+        if len(operands) == 1 and not isinstance(operands[0], Formula):
+            operands = tuple(operands[0])  # type: ignore[arg-type]
+        flat: list[Formula] = []
+        for f in operands:
+            if _check(f).op is op:
+                flat.extend(f.children)
+            else:
+                flat.append(f)
+        if not flat:
+            return unit
+        if len(flat) == 1:
+            return flat[0]
+        return _make(op, None, tuple(flat))
+
+    return build
+
+
+Not = _unary(Op.NOT)
+Next = _unary(Op.NEXT)
+StrongNext = _unary(Op.STRONG_NEXT)
+Eventually = _unary(Op.EVENTUALLY)
+Always = _unary(Op.ALWAYS)
+Xor = _binary(Op.XOR)
+Implies = _binary(Op.IMPLIES)
+Iff = _binary(Op.IFF)
+Until = _binary(Op.UNTIL)
+Release = _binary(Op.RELEASE)
+WeakUntil = _binary(Op.WEAK_UNTIL)
+StrongRelease = _binary(Op.STRONG_RELEASE)
+And = _nary(Op.AND, TRUE)
+Or = _nary(Op.OR, FALSE)
+
+F, G, X, U, R, W, M = Eventually, Always, Next, Until, Release, WeakUntil, StrongRelease
+
+_BUILDERS: dict[Op, Callable[..., Formula]] = {
+    Op.NOT: Not, Op.NEXT: Next, Op.STRONG_NEXT: StrongNext, Op.EVENTUALLY: Eventually,
+    Op.ALWAYS: Always, Op.XOR: Xor, Op.IMPLIES: Implies, Op.IFF: Iff, Op.UNTIL: Until,
+    Op.RELEASE: Release, Op.WEAK_UNTIL: WeakUntil, Op.STRONG_RELEASE: StrongRelease,
+    Op.AND: And, Op.OR: Or,
+}
+
+
+def rebuild_op(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formula:
+    """Build a node of operator ``op`` over ``children`` (flattening ``&``/``|``)."""
+    if op is Op.TRUE:
+        return TRUE
+    if op is Op.FALSE:
+        return FALSE
+    if op is Op.AP:
+        return Atom(name)  # type: ignore[arg-type]
+    return _BUILDERS[op](*children)
+
+
+def rebuild(node: Formula, children: tuple[Formula, ...]) -> Formula:
+    """``node``'s operator over new children; returns ``node`` itself if unchanged."""
+    if children == node.children:
+        return node
+    return rebuild_op(node.op, node.name, children)
+
+
+def interned_count() -> int:
+    """Number of live formula nodes (for memory diagnostics)."""
+    return len(_table)

@@ -1,0 +1,1 @@
+"""Sub-commands of the ``ltlrl`` console script: each module defines ``register(subparsers)``."""
