@@ -204,14 +204,21 @@ def _make(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formula:
         if len(children) == 1:
             node.atoms = children[0].atoms
         else:
-            atoms = children[0].atoms
-            for c in children[1:]:
-                if not c.atoms <= atoms:
-                    atoms = atoms | c.atoms
-            node.atoms = atoms
+            node.atoms = _union_atoms(children)
         node.digest = hash((int(op), *(c.digest for c in children)))
     _table[key] = node
     return node
+
+
+def _union_atoms(children: tuple[Formula, ...]) -> frozenset[str]:
+    """Union of the children's atoms, sharing a child's set when it already covers all."""
+    widest = max(children, key=lambda c: len(c.atoms)).atoms
+    if all(c.atoms <= widest for c in children):
+        return widest
+    merged: set[str] = set()
+    for c in children:
+        merged.update(c.atoms)
+    return frozenset(merged)
 
 
 def _rebuild(op: int, name: str | None, children: tuple[Formula, ...]) -> Formula:

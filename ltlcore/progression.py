@@ -1,57 +1,323 @@
-"""PLACEHOLDER (to be replaced): naive Bacchus-Kabanza progression with constant folding."""
-from .formula import FALSE, TRUE, And, Formula, Not, Op, Or
+"""Bacchus–Kabanza LTL progression over the whole language, memoized for RL hot loops.
+
+``progress(f, sigma)`` rewrites ``f`` into what the rest of the word must satisfy after a
+step labelled ``sigma``: for every infinite word, ``sigma·w ⊨ f`` iff ``w ⊨ progress(f, sigma)``.
+Results are constant-folded while they are built and then passed to ``ltlcore.simplify``.
+
+The cache is keyed by the formula and the assignment restricted to the formula's atoms,
+so the common step "nothing relevant happened" is one dict lookup. Memory is bounded:
+once more than ``maxsize`` results are stored, the oldest formulas' entries are dropped
+until half remain. See docs/semantics.md for the rule table and the cache design.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import NamedTuple
+
+from . import simplifier as _simplifier
+from .formula import (
+    FALSE, TRUE, And, Formula, Iff, Implies, Not, Op, Or, Release, StrongRelease, Until,
+    WeakUntil, Xor,
+)
+from .semantics import as_assignment
+
+__all__ = ["CacheInfo", "Progressor", "progress", "progress_trace", "progress_raw"]
+
+_EMPTY: frozenset[str] = frozenset()
 
 
-def _and(a, b):
-    if a is FALSE or b is FALSE:
+# Enum attribute access costs ~150 ns in CPython 3.11; the hot code compares module globals.
+_AP, _TRUE_OP, _FALSE_OP, _NOT, _AND, _OR = Op.AP, Op.TRUE, Op.FALSE, Op.NOT, Op.AND, Op.OR
+_X, _XS, _F, _G, _XOR, _IMPLIES, _IFF = (
+    Op.NEXT, Op.STRONG_NEXT, Op.EVENTUALLY, Op.ALWAYS, Op.XOR, Op.IMPLIES, Op.IFF
+)
+_U, _R, _W, _M = Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE
+
+
+# --- constant-folding constructors ----------------------------------------------------
+
+
+def _not(x: Formula) -> Formula:
+    """``!x`` with ``!1 = 0``, ``!0 = 1`` and ``!!y = y``."""
+    if x is TRUE:
         return FALSE
-    if a is TRUE:
-        return b
-    if b is TRUE:
-        return a
-    return And(a, b)
-
-
-def _or(a, b):
-    if a is TRUE or b is TRUE:
+    if x is FALSE:
         return TRUE
-    if a is FALSE:
-        return b
-    if b is FALSE:
-        return a
-    return Or(a, b)
+    if x.op is _NOT:
+        return x.children[0]
+    return Not(x)
 
 
-def _not(a):
-    return FALSE if a is TRUE else TRUE if a is FALSE else Not(a)
+def _junction(items: Iterable[Formula], op: Op, unit: Formula, zero: Formula) -> Formula:
+    """n-ary ``&``/``|``: drops units, short-circuits on the zero, flattens, dedupes, ``y ∘ !y``."""
+    out: list[Formula] = []
+    seen: set[int] = set()
+    for x in items:
+        if x is zero:
+            return zero
+        if x is unit:
+            continue
+        for y in x.children if x.op is op else (x,):
+            if id(y) not in seen:
+                seen.add(id(y))
+                out.append(y)
+    if not out:
+        return unit
+    if len(out) == 1:
+        return out[0]
+    for y in out:
+        if y.op is _NOT and id(y.children[0]) in seen:
+            return zero
+    return (And if op is _AND else Or)(out)
 
 
-def progress(f: Formula, assignment) -> Formula:
-    def prog(n, k):
-        op = n.op
-        if op in (Op.TRUE, Op.FALSE):
-            return n
-        if op is Op.AP:
-            return TRUE if n.name in assignment else FALSE
-        if op is Op.NOT:
-            return _not(k[0])
-        if op is Op.AND:
-            r = TRUE
-            for x in k:
-                r = _and(r, x)
+def _and2(x: Formula, y: Formula) -> Formula:
+    """Binary ``x & y`` with the same folding as :func:`_junction`."""
+    if x is FALSE or y is FALSE:
+        return FALSE
+    if x is TRUE:
+        return y
+    if y is TRUE or x is y:
+        return x
+    return _junction((x, y), _AND, TRUE, FALSE)
+
+
+def _or2(x: Formula, y: Formula) -> Formula:
+    """Binary ``x | y`` with the same folding as :func:`_junction`."""
+    if x is TRUE or y is TRUE:
+        return TRUE
+    if x is FALSE:
+        return y
+    if y is FALSE or x is y:
+        return x
+    return _junction((x, y), _OR, FALSE, TRUE)
+
+
+def _xor(x: Formula, y: Formula) -> Formula:
+    if x is FALSE:
+        return y
+    if y is FALSE:
+        return x
+    if x is TRUE:
+        return _not(y)
+    if y is TRUE:
+        return _not(x)
+    return FALSE if x is y else Xor(x, y)
+
+
+def _implies(x: Formula, y: Formula) -> Formula:
+    if x is TRUE:
+        return y
+    if x is FALSE or y is TRUE or x is y:
+        return TRUE
+    if y is FALSE:
+        return _not(x)
+    return Implies(x, y)
+
+
+def _iff(x: Formula, y: Formula) -> Formula:
+    if x is TRUE:
+        return y
+    if y is TRUE:
+        return x
+    if x is FALSE:
+        return _not(y)
+    if y is FALSE:
+        return _not(x)
+    return TRUE if x is y else Iff(x, y)
+
+
+# --- one progression step ---------------------------------------------------------------
+
+
+def _step(node: Formula, k: list[Formula]) -> Formula:
+    """Progress ``node`` given its children's progressions ``k`` (Definition 3.1, extended)."""
+    op = node.op
+    if op is _AND:
+        return _junction(k, _AND, TRUE, FALSE) if len(k) > 2 else _and2(k[0], k[1])
+    if op is _OR:
+        return _junction(k, _OR, FALSE, TRUE) if len(k) > 2 else _or2(k[0], k[1])
+    if op is _F:  # F a = a | X F a
+        return _or2(k[0], node)
+    if op is _U or op is _W:  # b | (a & X(a U b))
+        return _or2(k[1], _and2(k[0], node))
+    if op is _NOT:
+        return _not(k[0])
+    if op is _G:  # G a = a & X G a
+        return _and2(k[0], node)
+    if op is _R or op is _M:  # b & (a | X(a R b))
+        return _and2(k[1], _or2(k[0], node))
+    if op is _XOR:
+        return _xor(k[0], k[1])
+    if op is _IMPLIES:
+        return _implies(k[0], k[1])
+    if op is _IFF:
+        return _iff(k[0], k[1])
+    raise ValueError(f"unknown operator {op!r}")  # pragma: no cover - Op is closed
+
+
+def progress_raw(f: Formula, letter: frozenset[str]) -> Formula:
+    """Progression with constant folding only (no simplifier, no cache); iterative.
+
+    Each distinct subformula is progressed once; operands of ``X``/``X[!]`` are not visited.
+    """
+    done: dict[int, Formula] = {}
+    stack: list[tuple[Formula, bool]] = [(f, False)]
+    push, pop = stack.append, stack.pop
+    while stack:
+        node, ready = pop()
+        nid = id(node)
+        if nid in done:
+            continue
+        op = node.op
+        if ready:
+            done[nid] = _step(node, [done[id(c)] for c in node.children])
+        elif op is _AP:
+            done[nid] = TRUE if node.name in letter else FALSE
+        elif op is _X or op is _XS:  # on infinite words X[!] = X
+            done[nid] = node.children[0]
+        elif op is _TRUE_OP or op is _FALSE_OP:
+            done[nid] = node
+        else:
+            push((node, True))
+            for c in node.children:
+                if id(c) not in done:
+                    push((c, False))
+    return done[id(f)]
+
+
+# --- the memoized progressor ------------------------------------------------------------
+
+
+class CacheInfo(NamedTuple):
+    """Cache statistics: misses (computed results), stored results, bound, evictions."""
+
+    misses: int
+    currsize: int
+    maxsize: int
+    formulas: int
+    evictions: int
+
+
+def _check_formula(f: object) -> Formula:
+    if not isinstance(f, Formula):
+        raise TypeError(f"progress expects a Formula, got {type(f).__name__}: {f!r}")
+    return f
+
+
+class Progressor:
+    """Memoized progression with its own bounded cache.
+
+    ``simplify``: ``True`` runs ``ltlcore.simplify`` on each result, ``False`` keeps the
+    constant-folded result, or pass any ``Formula -> Formula`` function.
+    The bound method-like attribute ``progress`` is the fast entry point.
+    """
+
+    def __init__(
+        self, maxsize: int = 100_000, simplify: bool | Callable[[Formula], Formula] = True
+    ) -> None:
+        if not isinstance(maxsize, int) or isinstance(maxsize, bool) or maxsize < 1:
+            raise ValueError(f"maxsize must be a positive int, got {maxsize!r}")
+        if simplify is True:
+            simp: Callable[[Formula], Formula] | None = lambda g: _simplifier.simplify(g)
+        elif simplify is False:
+            simp = None
+        elif callable(simplify):
+            simp = simplify
+        else:
+            raise TypeError(f"simplify must be a bool or a callable, got {simplify!r}")
+        self.maxsize = maxsize
+        # id(f) -> (f.atoms, {restricted assignment: result}, f); holding f keeps id(f) valid
+        table: dict[int, tuple[frozenset[str], dict[frozenset[str], Formula], Formula]] = {}
+        stats = [0, 0, 0]  # misses, stored results, evictions
+        self._table, self._stats = table, stats
+        table_get = table.get
+
+        def compute(f: Formula, letter: frozenset[str]) -> Formula:
+            """Cache miss: progress, simplify, store (evicting the oldest half if full)."""
+            _check_formula(f)
+            entry = table_get(id(f))
+            if entry is None:
+                entry = table[id(f)] = (f.atoms, {}, f)
+            atoms, results, _ = entry
+            key = letter & atoms if not atoms.isdisjoint(letter) else _EMPTY
+            r = results.get(key)
+            if r is not None:
+                return r
+            r = progress_raw(f, key)
+            if simp is not None and not r.is_constant:
+                r = simp(r)
+            results[key] = r
+            stats[0] += 1
+            stats[1] += 1
+            if stats[1] > self.maxsize:
+                self._evict(self.maxsize // 2, keep=id(f))
             return r
-        if op is Op.OR:
-            r = FALSE
-            for x in k:
-                r = _or(r, x)
-            return r
-        if op in (Op.NEXT, Op.STRONG_NEXT):
-            return n.children[0]
-        if op is Op.EVENTUALLY:
-            return _or(k[0], n)
-        if op is Op.ALWAYS:
-            return _and(k[0], n)
-        if op is Op.UNTIL:
-            return _or(k[1], _and(k[0], n))
-        raise NotImplementedError(op)
-    return f.fold(prog)
+
+        def progress(f: Formula, assignment: Iterable[str]) -> Formula:
+            """Progress ``f`` through one step where exactly ``assignment``'s atoms are true."""
+            entry = table_get(id(f))
+            if entry is not None and assignment.__class__ is frozenset:
+                atoms, results, _ = entry
+                if atoms.isdisjoint(assignment):
+                    r = results.get(_EMPTY)
+                elif assignment <= atoms:
+                    r = results.get(assignment)
+                else:
+                    r = results.get(atoms & assignment)
+                if r is not None:
+                    return r
+                return compute(f, as_assignment(assignment))
+            return compute(f, as_assignment(assignment))
+
+        def trace(f: Formula, letters: Iterable[Iterable[str]]) -> list[Formula]:
+            """The formulas after each step of ``letters`` (same length as ``letters``)."""
+            if isinstance(letters, str):
+                raise TypeError(
+                    f"a trace must be a sequence of assignments, got the str {letters!r}"
+                )
+            out: list[Formula] = []
+            for i, letter in enumerate(letters):
+                f = progress(f, as_assignment(letter, f"trace[{i}]"))
+                out.append(f)
+            return out
+
+        progress.cache_info = self.cache_info  # type: ignore[attr-defined]
+        progress.clear_cache = self.clear_cache  # type: ignore[attr-defined]
+        progress.progressor = self  # type: ignore[attr-defined]
+        self.progress = progress
+        self.trace = trace
+
+    def __call__(self, f: Formula, assignment: Iterable[str]) -> Formula:
+        """Same as :attr:`progress` (slightly slower: one extra call)."""
+        return self.progress(f, assignment)
+
+    def _evict(self, target: int, keep: int) -> None:
+        """Drop the oldest formulas' entries until at most ``target`` results remain."""
+        stats, table = self._stats, self._table
+        for k in list(table):
+            if stats[1] <= target:
+                break
+            if k == keep:
+                continue
+            stats[1] -= len(table.pop(k)[1])
+            stats[2] += 1
+
+    def cache_info(self) -> CacheInfo:
+        """Misses, stored results, bound, cached formulas, evicted formulas."""
+        misses, size, evictions = self._stats
+        return CacheInfo(misses, size, self.maxsize, len(self._table), evictions)
+
+    def clear_cache(self) -> None:
+        """Forget every stored result (statistics are reset too)."""
+        self._table.clear()
+        self._stats[:] = [0, 0, 0]
+
+
+_DEFAULT = Progressor()
+
+progress = _DEFAULT.progress
+progress_trace = _DEFAULT.trace
+cache_info = _DEFAULT.cache_info
+clear_cache = _DEFAULT.clear_cache

@@ -1,6 +1,648 @@
-"""PLACEHOLDER (to be replaced by the simplifier helper)."""
-from .formula import Formula
+"""Rewrite-rule LTL simplifier: an equivalent, never larger, canonical formula.
+
+``simplify(f)`` normalizes bottom-up without recursion over the input: every distinct
+subformula is rewritten once by *smart constructors* (``_Simplifier.norm``) that assume
+normal children and return a normal node (a node the rules map to itself), so the result
+is a fixpoint and ``simplify(simplify(f)) is simplify(f)``. The rule list, with proofs
+and the finite-trace (LTLf) marks, is in ``docs/simplifier.md``.
+
+Rules that would recurse deeply (merging ``X a | X b`` into ``X(a | b)``, implication
+checks, pushing a negation through a large operand list) are gated on the height or
+number of the operands, so their result depends only on the formula, never on the
+recursion depth or on what is cached: the output is deterministic.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Iterable
+
+from .formula import (
+    FALSE, TRUE, Always, And, Eventually, Formula, Iff, Implies, Next, Not, Op, Or, Release,
+    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+)
+
+# Quadratic rules (pairwise implication / contradiction) only on at most this many operands.
+PAIRWISE_CAP = 16
+# Rules that rebuild below the node (merges, negation inside complement checks) only when
+# the operands are at most this high; bounds the Python recursion depth of the rules.
+MERGE_HEIGHT = 48
+# Syntactic implication is only attempted when the two heights sum to at most this.
+IMPLICATION_HEIGHT = 64
+# Above this many cached entries all caches are dropped (results never depend on them).
+CACHE_LIMIT = 400_000
+
+_DUAL = {
+    Op.AND: Op.OR, Op.OR: Op.AND, Op.EVENTUALLY: Op.ALWAYS, Op.ALWAYS: Op.EVENTUALLY,
+    Op.UNTIL: Op.RELEASE, Op.RELEASE: Op.UNTIL, Op.WEAK_UNTIL: Op.STRONG_RELEASE,
+    Op.STRONG_RELEASE: Op.WEAK_UNTIL,
+}
+_BUILD: dict[Op, Callable[..., Formula]] = {
+    Op.NOT: Not, Op.NEXT: Next, Op.STRONG_NEXT: StrongNext, Op.EVENTUALLY: Eventually,
+    Op.ALWAYS: Always, Op.XOR: Xor, Op.IMPLIES: Implies, Op.IFF: Iff, Op.UNTIL: Until,
+    Op.RELEASE: Release, Op.WEAK_UNTIL: WeakUntil, Op.STRONG_RELEASE: StrongRelease,
+    Op.AND: And, Op.OR: Or,
+}
+_BINARY_TEMPORAL = frozenset({Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE})
+
+
+def _sort_key(f: Formula) -> tuple[int, int, str, int]:
+    return f.sort_key()
+
+
+class _Simplifier:
+    """One simplifier per semantics (infinite words, or finite traces with ``finite``)."""
+
+    def __init__(self, finite: bool) -> None:
+        self.finite = finite
+        self.normal: dict[Formula, Formula] = {}  # node -> its normal form (normal -> itself)
+        self.negated: dict[Formula, Formula] = {}  # normal node -> normal form of its negation
+        self.flags: dict[Formula, tuple[bool, bool]] = {}  # node -> (eventual, universal)
+        self.implied: dict[tuple[Formula, Formula], bool] = {}
+
+    # ----------------------------------------------------------------- driver
+    def clear(self) -> None:
+        """Drop every cache (results never depend on them)."""
+        self.normal.clear()
+        self.negated.clear()
+        self.flags.clear()
+        self.implied.clear()
+
+    def simplify(self, f: Formula) -> Formula:
+        """Normal form of ``f``: iterative post-order, skipping already-normalized subtrees."""
+        normal = self.normal
+        hit = normal.get(f)
+        if hit is not None:
+            return hit
+        if len(normal) + len(self.implied) > CACHE_LIMIT:
+            self.clear()
+        stack: list[tuple[Formula, bool]] = [(f, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if node in normal:
+                continue
+            if expanded or not node.children:
+                kids = tuple(normal[c] for c in node.children)
+                normal[node] = self.norm(node.op, kids) if node.children else node
+            else:
+                stack.append((node, True))
+                stack.extend((c, False) for c in node.children if c not in normal)
+        return normal[f]
+
+    def norm(self, op: Op, kids: tuple[Formula, ...]) -> Formula:
+        """Smart constructor: normal form of ``op(kids)`` for normal ``kids``."""
+        raw = _BUILD[op](*kids)
+        hit = self.normal.get(raw)
+        if hit is not None:
+            return hit
+        result = self._settle(raw)
+        self.normal[raw] = result
+        return result
+
+    def _settle(self, raw: Formula) -> Formula:
+        """Apply the rules at the root until they map the node to itself (a local fixpoint)."""
+        current = raw
+        for _ in range(16):
+            if not current.children:
+                break
+            nxt = self.rules(current)
+            if nxt.size > current.size:  # never larger: keep the smaller form
+                nxt = current
+            if nxt is current:
+                self.normal[current] = current
+                break
+            hit = self.normal.get(nxt)
+            if hit is not None and self.normal.get(hit) is hit:
+                current = hit
+                break
+            current = nxt
+        return current
+
+    def is_normal(self, f: Formula) -> bool:
+        return self.normal.get(f) is f
+
+    # ------------------------------------------------------------ dispatcher
+    def rules(self, f: Formula) -> Formula:
+        """One rewrite step at the root of ``f`` (children already normal)."""
+        op = f.op
+        if op is Op.AND or op is Op.OR:
+            return self.rules_nary(op, f.children)
+        if op is Op.NOT:
+            return self.negate(f.children[0])
+        handler = getattr(self, "rules_" + op.name.lower())
+        return handler(*f.children)
+
+    # --------------------------------------------------------------- negation
+    def negate(self, x: Formula) -> Formula:
+        """Normal form of ``!x`` for normal ``x`` (negation pushed down where not larger)."""
+        memo = self.negated
+        hit = memo.get(x)
+        if hit is not None:
+            return hit
+        stack: list[tuple[Formula, bool]] = [(x, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if node in memo:
+                continue
+            deps = self._negation_deps(node)
+            if expanded or not deps:
+                memo[node] = self._negate_one(node)
+            else:
+                stack.append((node, True))
+                stack.extend((c, False) for c in deps if c not in memo)
+        return memo[x]
+
+    def _negation_deps(self, node: Formula) -> tuple[Formula, ...]:
+        if node.op in _DUAL or node.op in (Op.NEXT, Op.STRONG_NEXT):
+            return node.children
+        if node.op is Op.IMPLIES:
+            return node.children[1:]
+        return ()
+
+    def _negate_one(self, node: Formula) -> Formula:
+        op = node.op
+        if op is Op.TRUE:
+            return FALSE
+        if op is Op.FALSE:
+            return TRUE
+        if op is Op.NOT:
+            return node.children[0]
+        if op is Op.XOR:
+            return self.norm(Op.IFF, node.children)
+        if op is Op.IFF:
+            return self.norm(Op.XOR, node.children)
+        if op is Op.IMPLIES:  # !(a -> b) = a & !b
+            return self.norm(Op.AND, (node.children[0], self.negated[node.children[1]]))
+        plain = Not(node)
+        if op is Op.AP:
+            return plain
+        if op in (Op.NEXT, Op.STRONG_NEXT):
+            dual = (Op.STRONG_NEXT if op is Op.NEXT else Op.NEXT) if self.finite else Op.NEXT
+        else:
+            dual = _DUAL[op]
+        pushed = self.norm(dual, tuple(self.negated[c] for c in node.children))
+        return pushed if pushed.size <= plain.size else plain
+
+    # ------------------------------------------------------------------ flags
+    def eventual(self, f: Formula) -> bool:
+        """Purely eventual: ``F f`` is equivalent to ``f`` (syntactic sufficient test)."""
+        return self._flags(f)[0]
+
+    def universal(self, f: Formula) -> bool:
+        """Purely universal: ``G f`` is equivalent to ``f`` (syntactic sufficient test)."""
+        return self._flags(f)[1]
+
+    def _flags(self, f: Formula) -> tuple[bool, bool]:
+        memo = self.flags
+        hit = memo.get(f)
+        if hit is not None:
+            return hit
+        stack: list[tuple[Formula, bool]] = [(f, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if node in memo:
+                continue
+            if expanded or not node.children:
+                memo[node] = self._flags_one(node)
+            else:
+                stack.append((node, True))
+                stack.extend((c, False) for c in node.children if c not in memo)
+        return memo[f]
+
+    def _flags_one(self, node: Formula) -> tuple[bool, bool]:
+        op, memo = node.op, self.flags
+        kids = [memo[c] for c in node.children]
+        if op in (Op.TRUE, Op.FALSE):
+            return True, True
+        if op is Op.EVENTUALLY:
+            return True, kids[0][1]
+        if op is Op.ALWAYS:
+            return kids[0][0], True
+        if op is Op.AND or op is Op.OR:
+            return all(k[0] for k in kids), all(k[1] for k in kids)
+        if op is Op.NEXT and not self.finite:
+            return kids[0]
+        if op is Op.UNTIL:
+            return kids[1][0], False
+        if op is Op.RELEASE:
+            return False, kids[1][1]
+        if op is Op.STRONG_RELEASE:
+            return kids[0][0] and kids[1][0], False
+        return False, False
+
+    # ------------------------------------------------------ syntactic implication
+    def implies(self, f: Formula, g: Formula) -> bool:
+        """Sound, incomplete test that ``f -> g`` is valid (both normal)."""
+        if f is g or g is TRUE or f is FALSE:
+            return True
+        if f is TRUE or g is FALSE or f.height + g.height > IMPLICATION_HEIGHT:
+            return False
+        key = (f, g)
+        hit = self.implied.get(key)
+        if hit is None:
+            self.implied[key] = False  # cycle guard; overwritten below
+            hit = self._implies(f, g)
+            self.implied[key] = hit
+        return hit
+
+    def _implies(self, f: Formula, g: Formula) -> bool:
+        imp = self.implies
+        fo, go = f.op, g.op
+        if go is Op.AND:
+            return all(imp(f, c) for c in g.children)
+        if fo is Op.OR:
+            return all(imp(c, g) for c in f.children)
+        if fo is Op.AND and any(imp(c, g) for c in f.children):
+            return True
+        if go is Op.OR and any(imp(f, c) for c in g.children):
+            return True
+        if fo is Op.NOT and go is Op.NOT:
+            return imp(g.children[0], f.children[0])
+        if fo is Op.ALWAYS and imp(f.children[0], g):
+            return True
+        if fo in _BINARY_TEMPORAL:
+            a, b = f.children
+            if fo in (Op.RELEASE, Op.STRONG_RELEASE) and imp(b, g):  # a R b -> b
+                return True
+            if fo in (Op.UNTIL, Op.WEAK_UNTIL) and imp(a, g) and imp(b, g):  # a U b -> a | b
+                return True
+        if self.eventual(g) and self._eventually_implies(f, g):
+            return True
+        if go is Op.EVENTUALLY and imp(f, g.children[0]):
+            return True
+        if self.universal(f) and go is Op.ALWAYS and imp(f, g.children[0]):
+            return True
+        if go in _BINARY_TEMPORAL:
+            return self._implies_binary(f, g)
+        if go in (Op.NEXT, Op.STRONG_NEXT) and fo in (Op.NEXT, Op.STRONG_NEXT):
+            if go is Op.STRONG_NEXT and fo is Op.NEXT and self.finite:
+                return False
+            return imp(f.children[0], g.children[0])
+        return False
+
+    def _eventually_implies(self, f: Formula, g: Formula) -> bool:
+        """For eventual ``g``: ``f`` implies ``F h`` for some ``h`` that implies ``g``."""
+        imp = self.implies
+        fo = f.op
+        if fo is Op.EVENTUALLY:
+            return imp(f.children[0], g)
+        if fo is Op.UNTIL:
+            return imp(f.children[1], g)
+        if fo is Op.STRONG_RELEASE:  # a M b -> F a & F b
+            return imp(f.children[0], g) or imp(f.children[1], g)
+        if fo is Op.STRONG_NEXT or (fo is Op.NEXT and not self.finite):
+            return imp(f.children[0], g)
+        return False
+
+    def _implies_binary(self, f: Formula, g: Formula) -> bool:
+        imp = self.implies
+        go, (a, b) = g.op, g.children
+        fo = f.op
+        if go is Op.UNTIL:
+            if imp(f, b):
+                return True
+            return fo is Op.UNTIL and imp(f.children[0], a) and imp(f.children[1], b)
+        if go is Op.WEAK_UNTIL:
+            if imp(f, b):
+                return True
+            if self.universal(f) and imp(f, a):  # f = G f -> G a -> a W b
+                return True
+            return (fo in (Op.UNTIL, Op.WEAK_UNTIL)
+                    and imp(f.children[0], a) and imp(f.children[1], b))
+        if go is Op.RELEASE:
+            if imp(f, b) and (imp(f, a) or self.universal(f)):
+                return True
+            return (fo in (Op.RELEASE, Op.STRONG_RELEASE)
+                    and imp(f.children[0], a) and imp(f.children[1], b))
+        # STRONG_RELEASE
+        if imp(f, a) and imp(f, b):
+            return True
+        return fo is Op.STRONG_RELEASE and imp(f.children[0], a) and imp(f.children[1], b)
+
+    # ------------------------------------------------------------ & and |
+    def rules_nary(self, op: Op, kids: Iterable[Formula]) -> Formula:
+        """Flatten, fold constants, dedupe, absorb, merge and sort an ``&``/``|``."""
+        is_and = op is Op.AND
+        unit, zero = (TRUE, FALSE) if is_and else (FALSE, TRUE)
+        items: set[Formula] = set()
+        for k in kids:
+            if k.op is op:
+                items.update(k.children)
+            elif k is zero:
+                return zero
+            elif k is not unit:
+                items.add(k)
+        for k in items:
+            if k.op is Op.NOT and k.children[0] in items:  # p & !p, p | !p
+                return zero
+        ordered = sorted(items, key=_sort_key)
+        ordered = self._absorb_linear(is_and, ordered)
+        if len(ordered) <= PAIRWISE_CAP:
+            if self._pairwise_complement(is_and, ordered):
+                return zero
+            ordered = self._absorb_pairwise(is_and, ordered)
+        ordered = self._merge(op, ordered)
+        if not ordered:
+            return unit
+        if len(ordered) == 1:
+            return ordered[0]
+        return _BUILD[op](*sorted(set(ordered), key=_sort_key))
+
+    def _absorb_linear(self, is_and: bool, ordered: list[Formula]) -> list[Formula]:
+        """Drop operands implied (``&``) / implying (``|``) another, found by a linear walk.
+
+        ``d`` implies each subformula reached through ``&``, ``G``, ``R``-right and
+        ``M``-right ("direct"), and implies ``F s`` for each ``s`` reached after also
+        passing ``F``, ``U``-right, ``M``-left, ``X[!]`` (and ``X`` on infinite words);
+        ``F s`` is ``s`` when ``s`` is purely eventual.
+        """
+        if len(ordered) < 2:
+            return ordered
+        operands = set(ordered)
+        drop: set[Formula] = set()
+        for d in ordered:
+            for c in self._weakenings(d, operands):
+                drop.add(c if is_and else d)
+        return [x for x in ordered if x not in drop] if drop else ordered
+
+    def _weakenings(self, d: Formula, targets: set[Formula]) -> Iterable[Formula]:
+        """The targets (other than ``d``) that ``d`` implies by the walk of _absorb_linear."""
+        found: list[Formula] = []
+        seen: set[tuple[Formula, bool]] = set()
+        stack = [(c, m) for c, m in self._walk_children(d, False)]
+        while stack:
+            node, ev_mode = stack.pop()
+            if (node, ev_mode) in seen:
+                continue
+            seen.add((node, ev_mode))
+            if node in targets and (not ev_mode or self.eventual(node)):
+                found.append(node)
+            stack.extend(self._walk_children(node, ev_mode))
+        return found
+
+    def _walk_children(self, node: Formula, ev_mode: bool) -> list[tuple[Formula, bool]]:
+        op = node.op
+        if op is Op.AND:
+            return [(c, ev_mode) for c in node.children]
+        if op is Op.ALWAYS:
+            return [(node.children[0], ev_mode)]
+        if op is Op.RELEASE:
+            return [(node.children[1], ev_mode)]
+        if op is Op.STRONG_RELEASE:
+            return [(node.children[1], ev_mode), (node.children[0], True)]
+        if op is Op.EVENTUALLY or op is Op.STRONG_NEXT or (op is Op.NEXT and not self.finite):
+            return [(node.children[0], True)]
+        if op is Op.UNTIL:
+            return [(node.children[1], True)]
+        return []
+
+    def _pairwise_complement(self, is_and: bool, ordered: list[Formula]) -> bool:
+        """``&`` is false if one operand implies the negation of another; ``|`` dually."""
+        small = [x for x in ordered if x.height <= MERGE_HEIGHT // 2]
+        if len(small) < 2:
+            return False
+        negs = {x: self.negate(x) for x in small}
+        for x in small:
+            for y in small:
+                if x is y:
+                    continue
+                if is_and and self.implies(x, negs[y]):
+                    return True
+                if not is_and and self.implies(negs[x], y):
+                    return True
+        return False
+
+    def _absorb_pairwise(self, is_and: bool, ordered: list[Formula]) -> list[Formula]:
+        """Drop an operand implied by (``&``) / implying (``|``) a kept one; ties keep the later."""
+        kept = list(ordered)
+        i = 0
+        while i < len(kept):
+            x = kept[i]
+            redundant = any(
+                y is not x and (self.implies(y, x) if is_and else self.implies(x, y))
+                for y in kept
+            )
+            if redundant:
+                del kept[i]
+            else:
+                i += 1
+        return kept
+
+    def _merge(self, op: Op, ordered: list[Formula]) -> list[Formula]:
+        """Merge operands sharing an operator: ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``..."""
+        is_and = op is Op.AND
+        groups: dict[tuple, list[Formula]] = {}
+        rest: list[Formula] = []
+        for x in ordered:
+            key = self._merge_key(is_and, x) if x.height <= MERGE_HEIGHT else None
+            if key is None:
+                rest.append(x)
+            else:
+                groups.setdefault(key, []).append(x)
+        if all(len(g) < 2 for g in groups.values()):
+            return ordered
+        for key, members in groups.items():
+            if len(members) < 2:
+                rest.extend(members)
+            else:
+                rest.append(self._merge_group(op, key, members))
+        return rest
+
+    def _merge_key(self, is_and: bool, x: Formula) -> tuple | None:
+        op = x.op
+        if op in (Op.NEXT, Op.STRONG_NEXT):
+            return (op,)
+        if is_and:
+            if op is Op.ALWAYS:
+                return (op,)
+            if op is Op.EVENTUALLY and x.children[0].op is Op.ALWAYS:
+                return ("FG",)
+            if op in (Op.UNTIL, Op.WEAK_UNTIL):
+                return (op, x.children[1])  # (a U c) & (b U c) = (a & b) U c
+            if op in (Op.RELEASE, Op.STRONG_RELEASE):
+                return (op, x.children[0])  # (a R b) & (a R c) = a R (b & c)
+            return None
+        if op is Op.EVENTUALLY:
+            return (op,)
+        if op is Op.ALWAYS and x.children[0].op is Op.EVENTUALLY:
+            return ("GF",)
+        if op in (Op.UNTIL, Op.WEAK_UNTIL):
+            return (op, x.children[0])  # (a U b) | (a U c) = a U (b | c)
+        if op in (Op.RELEASE, Op.STRONG_RELEASE):
+            return (op, x.children[1])  # (a R c) | (b R c) = (a | b) R c
+        return None
+
+    def _merge_group(self, op: Op, key: tuple, members: list[Formula]) -> Formula:
+        tag = key[0]
+        if tag == "FG" or tag == "GF":
+            outer, inner = (Op.EVENTUALLY, Op.ALWAYS) if tag == "FG" else (Op.ALWAYS, Op.EVENTUALLY)
+            body = self.norm(op, tuple(m.children[0].children[0] for m in members))
+            return self.norm(outer, (self.norm(inner, (body,)),))
+        if len(key) == 1:
+            return self.norm(tag, (self.norm(op, tuple(m.children[0] for m in members)),))
+        shared = key[1]
+        shared_left = (op is Op.AND) == (tag in (Op.RELEASE, Op.STRONG_RELEASE))
+        if shared_left:  # a R (b & c), a U (b | c), ...
+            body = self.norm(op, tuple(m.children[1] for m in members))
+            return self.norm(tag, (shared, body))
+        body = self.norm(op, tuple(m.children[0] for m in members))
+        return self.norm(tag, (body, shared))
+
+    # ------------------------------------------------------------ unary
+    def rules_next(self, x: Formula) -> Formula:
+        if x is TRUE or (not self.finite and (x is FALSE or (self.eventual(x) and self.universal(x)))):
+            return x
+        return Next(x)
+
+    def rules_strong_next(self, x: Formula) -> Formula:
+        if not self.finite:
+            return self.norm(Op.NEXT, (x,))
+        return x if x is FALSE else StrongNext(x)
+
+    def rules_eventually(self, x: Formula) -> Formula:
+        if self.eventual(x):  # includes constants, F F a, F G F a
+            return x
+        op = x.op
+        if op is Op.UNTIL:  # F(a U b) = F b
+            return self.norm(Op.EVENTUALLY, (x.children[1],))
+        if op is Op.STRONG_RELEASE:  # F(a M b) = F(a & b)
+            return self.norm(Op.EVENTUALLY, (self.norm(Op.AND, x.children),))
+        if op is Op.OR and any(c.op is Op.EVENTUALLY for c in x.children):  # F(a | F b) = F(a | b)
+            inner = tuple(c.children[0] if c.op is Op.EVENTUALLY else c for c in x.children)
+            return self.norm(Op.EVENTUALLY, (self.norm(Op.OR, inner),))
+        return Eventually(x)
+
+    def rules_always(self, x: Formula) -> Formula:
+        if self.universal(x):  # includes constants, G G a, G F G a
+            return x
+        op = x.op
+        if op is Op.RELEASE:  # G(a R b) = G b
+            return self.norm(Op.ALWAYS, (x.children[1],))
+        if op is Op.WEAK_UNTIL:  # G(a W b) = G(a | b)
+            return self.norm(Op.ALWAYS, (self.norm(Op.OR, x.children),))
+        if op is Op.AND and any(c.op is Op.ALWAYS for c in x.children):  # G(a & G b) = G(a & b)
+            inner = tuple(c.children[0] if c.op is Op.ALWAYS else c for c in x.children)
+            return self.norm(Op.ALWAYS, (self.norm(Op.AND, inner),))
+        return Always(x)
+
+    # ------------------------------------------------------------ boolean binary
+    def rules_implies(self, a: Formula, b: Formula) -> Formula:
+        if a is TRUE:
+            return b
+        if a is FALSE or b is TRUE or self.implies(a, b):
+            return TRUE
+        if b is FALSE:
+            return self.negate(a)
+        na = self.negate(a)
+        if na.size <= a.size:  # a -> b = !a | b when negating a is free
+            return self.norm(Op.OR, (na, b))
+        return Implies(a, b)
+
+    def rules_xor(self, a: Formula, b: Formula) -> Formula:
+        return self._parity(Op.XOR, a, b)
+
+    def rules_iff(self, a: Formula, b: Formula) -> Formula:
+        return self._parity(Op.IFF, a, b)
+
+    def _parity(self, op: Op, a: Formula, b: Formula) -> Formula:
+        """``xor``/``<->``: constants, ``a xor a``, ``!a xor b = a <-> b``, sorted operands."""
+        flip = Op.IFF if op is Op.XOR else Op.XOR
+        if a is b:
+            return FALSE if op is Op.XOR else TRUE
+        for x, y in ((a, b), (b, a)):
+            if x.is_constant:
+                return y if (x is TRUE) == (op is Op.IFF) else self.negate(y)
+            if x.op is Op.NOT:
+                return self.norm(flip, (x.children[0], y))
+        first, second = sorted((a, b), key=_sort_key)
+        return _BUILD[op](first, second)
+
+    # ------------------------------------------------------------ temporal binary
+    def _next_pair(self, op: Op, a: Formula, b: Formula) -> Formula | None:
+        """``X a op X b = X(a op b)`` on infinite words."""
+        if not self.finite and a.op is Op.NEXT and b.op is Op.NEXT and a.height <= MERGE_HEIGHT:
+            return self.norm(Op.NEXT, (self.norm(op, (a.children[0], b.children[0])),))
+        return None
+
+    def rules_until(self, a: Formula, b: Formula) -> Formula:
+        if b.is_constant or a is FALSE or a is b:
+            return b if b.is_constant or a is FALSE else a
+        if a is TRUE:
+            return self.norm(Op.EVENTUALLY, (b,))
+        if self.eventual(b) or self.implies(a, b):  # a U e = e ; a U b = b if a -> b
+            return b
+        if b.op in (Op.UNTIL, Op.WEAK_UNTIL) and b.children[0] is a:  # a U (a U b), a U (a W b)
+            return b
+        if a.op is Op.UNTIL and a.children[1] is b:  # (a U b) U b = a U b
+            return a
+        return self._next_pair(Op.UNTIL, a, b) or Until(a, b)
+
+    def rules_release(self, a: Formula, b: Formula) -> Formula:
+        if b.is_constant or a is TRUE or a is b:
+            return b if b.is_constant or a is TRUE else a
+        if a is FALSE:
+            return self.norm(Op.ALWAYS, (b,))
+        if self.universal(b) or self.implies(b, a):  # a R u = u ; a R b = b if b -> a
+            return b
+        if b.op in (Op.RELEASE, Op.STRONG_RELEASE) and b.children[0] is a:  # a R (a R b), a R (a M b)
+            return b
+        if a.op is Op.RELEASE and a.children[1] is b:  # (a R b) R b = a R b
+            return a
+        return self._next_pair(Op.RELEASE, a, b) or Release(a, b)
+
+    def rules_weak_until(self, a: Formula, b: Formula) -> Formula:
+        if b is TRUE or a is TRUE:
+            return TRUE
+        if b is FALSE:
+            return self.norm(Op.ALWAYS, (a,))
+        if a is FALSE or a is b or self.implies(a, b):  # a W b = b if a -> b
+            return b
+        if b.op is Op.WEAK_UNTIL and b.children[0] is a:  # a W (a W b) = a W b
+            return b
+        if b.op is Op.UNTIL and b.children[0] is a:  # a W (a U b) = a W b
+            return self.norm(Op.WEAK_UNTIL, (a, b.children[1]))
+        if a.op is Op.WEAK_UNTIL and a.children[1] is b:  # (a W b) W b = a W b
+            return a
+        return self._next_pair(Op.WEAK_UNTIL, a, b) or WeakUntil(a, b)
+
+    def rules_strong_release(self, a: Formula, b: Formula) -> Formula:
+        if b is FALSE or a is FALSE:
+            return FALSE
+        if b is TRUE:
+            return self.norm(Op.EVENTUALLY, (a,))
+        if a is TRUE or a is b or self.implies(b, a):  # a M b = b if b -> a
+            return b
+        if b.op is Op.STRONG_RELEASE and b.children[0] is a:  # a M (a M b) = a M b
+            return b
+        if b.op is Op.RELEASE and b.children[0] is a:  # a M (a R b) = a M b
+            return self.norm(Op.STRONG_RELEASE, (a, b.children[1]))
+        if a.op is Op.STRONG_RELEASE and a.children[1] is b:  # (a M b) M b = a M b
+            return a
+        return self._next_pair(Op.STRONG_RELEASE, a, b) or StrongRelease(a, b)
+
+
+_INFINITE = _Simplifier(finite=False)
+_FINITE = _Simplifier(finite=True)
 
 
 def simplify(f: Formula, finite: bool = False) -> Formula:
-    return f
+    """An equivalent formula, never larger (``size``), canonical and idempotent.
+
+    ``finite=False``: equivalent on every infinite word (LTL). ``finite=True``: equivalent
+    on every non-empty finite trace (LTLf; ``X`` weak, ``X[!]`` strong), using only the
+    rules that are sound there.
+    """
+    if not isinstance(f, Formula):
+        raise TypeError(f"simplify expects a Formula, got {type(f).__name__}: {f!r}")
+    return (_FINITE if finite else _INFINITE).simplify(f)
+
+
+def implies(f: Formula, g: Formula, finite: bool = False) -> bool:
+    """Sound but incomplete syntactic test that ``f -> g`` is valid (after simplifying)."""
+    engine = _FINITE if finite else _INFINITE
+    return engine.implies(engine.simplify(f), engine.simplify(g))
+
+
+def clear_caches() -> None:
+    """Drop the simplifier's caches (memory; results do not depend on them)."""
+    _INFINITE.clear()
+    _FINITE.clear()

@@ -1,0 +1,276 @@
+"""The ``ltl`` command: parse, simplify, progress, evaluate, draw, sample and count LTL tasks.
+
+Formulas are given in Spot syntax (``-`` reads one from standard input). Traces are steps
+separated by ``;`` with the true atoms of a step separated by ``,``; an empty step or ``-``
+means no atom is true (so ``"a;"`` is two steps: ``{a}`` then ``{}``). Bad input exits
+with status 2 and a short message on standard error, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable, Sequence, TextIO
+
+from .formula import Formula, Op
+
+EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
+
+_LABELS = {
+    Op.TRUE: "1", Op.FALSE: "0", Op.NOT: "!", Op.NEXT: "X", Op.STRONG_NEXT: "X[!]",
+    Op.EVENTUALLY: "F", Op.ALWAYS: "G", Op.AND: "&", Op.OR: "|", Op.XOR: "xor",
+    Op.IMPLIES: "->", Op.IFF: "<->", Op.UNTIL: "U", Op.RELEASE: "R", Op.WEAK_UNTIL: "W",
+    Op.STRONG_RELEASE: "M",
+}
+
+
+class UsageError(ValueError):
+    """Bad command-line input that is not a formula syntax error."""
+
+
+# --------------------------------------------------------------------------- input helpers
+def read_formula(text: str) -> Formula:
+    """Parse a formula argument (``-``: read it from standard input)."""
+    from .parser import parse
+
+    if text == "-":
+        text = sys.stdin.read().strip()
+    return parse(text)
+
+
+def parse_step(text: str) -> frozenset[str]:
+    """One step: comma-separated atoms; ``""`` or ``-`` for none."""
+    text = text.strip()
+    if text in ("", "-"):
+        return frozenset()
+    atoms = [a.strip() for a in text.split(",")]
+    if any(not a for a in atoms):
+        raise UsageError(f"empty atom name in step {text!r} (write atoms as 'a,b', '-' for none)")
+    return frozenset(atoms)
+
+
+def parse_trace(text: str) -> list[frozenset[str]]:
+    """Steps separated by ``;`` (``"a;b,c;-"`` is ``[{a}, {b, c}, {}]``)."""
+    return [parse_step(step) for step in text.split(";")]
+
+
+def _show_step(step: frozenset[str]) -> str:
+    return "{" + ",".join(sorted(step)) + "}"
+
+
+# --------------------------------------------------------------------------- tree drawing
+def label(node: Formula) -> str:
+    """The text shown for a syntax-tree node: the atom name or the operator symbol."""
+    return node.name if node.op is Op.AP else _LABELS[node.op]
+
+
+def ascii_tree(f: Formula) -> str:
+    """The syntax tree drawn with box characters, one node per line (iterative)."""
+    lines: list[str] = []
+    stack: list[tuple[Formula, str, str]] = [(f, "", "")]
+    while stack:
+        node, lead, rest = stack.pop()
+        lines.append(lead + label(node))
+        kids = node.children
+        for i in range(len(kids) - 1, -1, -1):
+            last = i == len(kids) - 1
+            stack.append((kids[i], rest + ("└── " if last else "├── "),
+                          rest + ("    " if last else "│   ")))
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- commands
+def cmd_parse(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the formula and its basic measures."""
+    f = read_formula(args.formula)
+    print(f"formula: {f}", file=out)
+    print(f"size: {f.size}", file=out)
+    print(f"height: {f.height}", file=out)
+    print(f"temporal depth: {f.temporal_depth}", file=out)
+    print(f"atoms: {', '.join(sorted(f.atoms)) or '(none)'}", file=out)
+    try:
+        from .tuples import to_tuple
+    except ImportError:
+        return EXIT_OK
+    print(f"tuple: {to_tuple(f)!r}", file=out)
+    return EXIT_OK
+
+
+def cmd_simplify(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the simplified formula."""
+    from .simplifier import simplify
+
+    print(simplify(read_formula(args.formula), finite=args.finite), file=out)
+    return EXIT_OK
+
+
+def cmd_progress(args: argparse.Namespace, out: TextIO) -> int:
+    """Progress the formula through each given step and print every intermediate formula."""
+    from .progression import progress
+
+    f = read_formula(args.formula)
+    steps = [parse_step(s) for s in args.steps]
+    width = len(str(len(steps)))
+    print(f"{0:>{width}}  {'':<{_step_width(steps)}}  {f}", file=out)
+    for i, step in enumerate(steps, 1):
+        f = progress(f, step)
+        print(f"{i:>{width}}  {_show_step(step):<{_step_width(steps)}}  {f}", file=out)
+    return EXIT_OK
+
+
+def _step_width(steps: Sequence[frozenset[str]]) -> int:
+    return max((len(_show_step(s)) for s in steps), default=0)
+
+
+def cmd_eval(args: argparse.Namespace, out: TextIO) -> int:
+    """Evaluate on a lasso ``prefix loop^ω`` or, with ``--finite``, on a finite trace."""
+    from . import semantics
+
+    f = read_formula(args.formula)
+    if args.finite:
+        if args.trace is None:
+            raise UsageError("eval --finite needs --trace 'a;b;...' (the finite trace)")
+        if args.loop is not None or args.prefix is not None:
+            raise UsageError("eval --finite takes --trace, not --prefix/--loop")
+        result = semantics.evaluate_finite(f, parse_trace(args.trace))
+    else:
+        if args.trace is not None:
+            raise UsageError("--trace is for finite traces: add --finite, or use --prefix/--loop")
+        if args.loop is None:
+            raise UsageError("eval needs --loop 'c;d' (the part repeated forever) "
+                             "or --finite --trace 'a;b'")
+        prefix = parse_trace(args.prefix) if args.prefix else []
+        result = semantics.evaluate(f, prefix=prefix, loop=parse_trace(args.loop))
+    print("true" if result else "false", file=out)
+    return EXIT_OK
+
+
+def cmd_tree(args: argparse.Namespace, out: TextIO) -> int:
+    """Draw the syntax tree as text, and as an image with ``--out`` (networkx+matplotlib)."""
+    f = read_formula(args.formula)
+    print(ascii_tree(f), file=out)
+    if args.out:
+        try:
+            from .graph import draw
+
+            draw(f, args.out)
+        except ImportError as exc:
+            print(f"ltl: cannot draw {args.out}: {exc} (needs networkx and matplotlib: "
+                  "pip install networkx matplotlib)", file=sys.stderr)
+            return EXIT_ERROR
+        print(f"wrote {args.out}", file=out)
+    return EXIT_OK
+
+
+def cmd_sample(args: argparse.Namespace, out: TextIO) -> int:
+    """Print ``-n`` tasks sampled from a preset with a seed."""
+    import random
+
+    from .tasks import preset
+
+    if args.n < 0:
+        raise UsageError(f"-n must be >= 0, got {args.n}")
+    sampler = preset(args.preset, propositions=args.propositions)
+    rng = random.Random(args.seed)
+    for _ in range(args.n):
+        print(sampler.sample(rng), file=out)
+    return EXIT_OK
+
+
+def cmd_count(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the exact number of distinct tasks of one preset or of all of them."""
+    from .tasks import PRESETS, preset
+
+    names = [args.preset] if args.preset else list(PRESETS)
+    rows = []
+    for name in names:
+        s = preset(name, propositions=args.propositions)
+        rows.append((name, s.count("syntax"), s.count("commutative")))
+    width = max(len(r[0]) for r in rows)
+    print(f"{'preset':<{width}}  {'syntax trees':>12}  {'modulo & | order':>16}  exact (syntax)",
+          file=out)
+    for name, syntax, comm in rows:
+        print(f"{name:<{width}}  {syntax:>12.4g}  {comm:>16.4g}  {syntax}", file=out)
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------- argparse
+def _propositions_arg(text: str) -> list[str]:
+    props = [p.strip() for p in text.split(",") if p.strip()]
+    if not props:
+        raise argparse.ArgumentTypeError("expected comma-separated proposition names")
+    return props
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one sub-command per operation."""
+    p = argparse.ArgumentParser(prog="ltl", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def add(name: str, fn: Callable[[argparse.Namespace, TextIO], int], text: str,
+            formula: bool = True) -> argparse.ArgumentParser:
+        q = sub.add_parser(name, help=text, description=text)
+        if formula:
+            q.add_argument("formula", help="LTL formula in Spot syntax ('-': read stdin)")
+        q.set_defaults(run=fn)
+        return q
+
+    add("parse", cmd_parse, "print a formula with its size, height, atoms and tuple form")
+    q = add("simplify", cmd_simplify, "print an equivalent simplified formula")
+    q.add_argument("--finite", action="store_true", help="simplify under LTLf semantics")
+    q = add("progress", cmd_progress, "progress a formula through steps")
+    q.add_argument("steps", nargs="*", metavar="STEP",
+                   help="one step's true atoms, comma-separated ('' or '-': none)")
+    q = add("eval", cmd_eval, "evaluate on a lasso word prefix loop^w, or a finite trace")
+    q.add_argument("--prefix", help="steps before the loop, e.g. 'a;b,c;-'")
+    q.add_argument("--loop", help="steps repeated forever, e.g. 'c;-'")
+    q.add_argument("--finite", action="store_true", help="LTLf: evaluate on --trace")
+    q.add_argument("--trace", help="finite trace for --finite, e.g. 'a;b'")
+    q = add("tree", cmd_tree, "draw the syntax tree")
+    q.add_argument("--out", help="also write an image (png/svg/pdf) with networkx+matplotlib")
+    q = add("sample", cmd_sample, "print tasks sampled from a preset", formula=False)
+    q.add_argument("preset", help="preset name (see 'ltl count')")
+    q.add_argument("-n", type=int, default=10, help="number of tasks (default 10)")
+    q.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    q.add_argument("--propositions", type=_propositions_arg, default=None,
+                   help="comma-separated propositions (default a..l)")
+    q = add("count", cmd_count, "exact number of distinct tasks of the presets", formula=False)
+    q.add_argument("preset", nargs="?", help="one preset (default: all)")
+    q.add_argument("--propositions", type=_propositions_arg, default=None,
+                   help="comma-separated propositions (default a..l)")
+    return p
+
+
+def _error(message: str) -> int:
+    print(f"ltl: error: {message}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``ltl`` script; returns the exit status."""
+    from .parser import ParseError
+
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its message
+        return int(exc.code or 0)
+    try:
+        return args.run(args, sys.stdout)
+    except ParseError as exc:
+        return _error(f"cannot parse formula: {exc}")
+    except (ValueError, TypeError) as exc:
+        return _error(str(exc))
+    except BrokenPipeError:  # output closed early (e.g. piped into head)
+        return EXIT_OK
+    except OSError as exc:
+        print(f"ltl: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except RecursionError:
+        return _error("formula too deeply nested")
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

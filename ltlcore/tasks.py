@@ -1,0 +1,427 @@
+"""The paper's task spaces (Appendix B.1) as seeded samplers, exact task counts, presets
+and the myopic baseline's reasoning vector.
+
+Samplers are frozen dataclasses (picklable) with ``sample(rng) -> Formula``; ``rng`` is an
+int seed, a ``random.Random`` or a numpy ``Generator``/``RandomState`` (duck-typed, numpy
+is never imported here). ``count(convention)`` is computed combinatorially, never by
+sampling; see docs/tasks.md for the conventions.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass, field
+from math import comb, factorial, perm
+from typing import Any, Callable, Iterable, Sequence
+
+from .formula import And, Atom, Eventually, Formula, Not, Op, Or, Until, rebuild
+
+__all__ = [
+    "LETTERS", "CONVENTIONS", "PRESETS", "PartiallyOrdered", "Avoidance", "FixedTasks",
+    "preset", "preset_names", "myopic_vector", "canonical",
+]
+
+LETTERS: tuple[str, ...] = tuple("abcdefghijkl")
+CONVENTIONS = ("syntax", "commutative", "set")
+
+
+# --------------------------------------------------------------------------- random numbers
+class _Rng:
+    """Uniform view of the random sources we accept: ``randint``, ``random``, ``sample``."""
+
+    __slots__ = ("_src", "_numpy")
+
+    def __init__(self, source: Any) -> None:
+        if isinstance(source, bool):
+            raise TypeError("rng must be an int seed, random.Random or numpy Generator, not bool")
+        if isinstance(source, int):
+            source = random.Random(source)
+        if isinstance(source, random.Random):
+            self._numpy = None
+        elif hasattr(source, "integers") and hasattr(source, "choice"):
+            self._numpy = "generator"
+        elif hasattr(source, "random_sample") and hasattr(source, "randint"):
+            self._numpy = "randomstate"
+        else:
+            raise TypeError(
+                "rng must be an int seed, a random.Random or a numpy Generator/RandomState, "
+                f"got {type(source).__name__}"
+            )
+        self._src = source
+
+    def randint(self, low: int, high: int) -> int:
+        """Uniform integer in ``[low, high]`` (both inclusive)."""
+        if self._numpy == "generator":
+            return int(self._src.integers(low, high + 1))
+        if self._numpy == "randomstate":
+            return int(self._src.randint(low, high + 1))
+        return self._src.randint(low, high)
+
+    def random(self) -> float:
+        """Uniform float in ``[0, 1)``."""
+        if self._numpy == "randomstate":
+            return float(self._src.random_sample())
+        return float(self._src.random())
+
+    def sample(self, population: Sequence[str], k: int) -> list[str]:
+        """``k`` distinct elements of ``population`` in random order."""
+        if self._numpy is None:
+            return self._src.sample(population, k)
+        picks = self._src.choice(len(population), size=k, replace=False)
+        return [population[int(i)] for i in picks]
+
+
+def as_rng(rng: Any) -> _Rng:
+    """Wrap a seed / ``random.Random`` / numpy generator for the samplers."""
+    return rng if isinstance(rng, _Rng) else _Rng(rng)
+
+
+# --------------------------------------------------------------------------- validation
+def _propositions(props: Iterable[str]) -> tuple[str, ...]:
+    """Validate a proposition list: non-empty, distinct, non-empty strings."""
+    if isinstance(props, str):
+        props = [p.strip() for p in props.split(",") if p.strip()]
+    out = tuple(props)
+    if not out:
+        raise ValueError("propositions must be a non-empty list of names")
+    for p in out:
+        if not isinstance(p, str) or not p:
+            raise ValueError(f"propositions must be non-empty strings, got {p!r}")
+    if len(set(out)) != len(out):
+        dup = sorted({p for p in out if out.count(p) > 1})
+        raise ValueError(f"propositions must be distinct, repeated: {', '.join(dup)}")
+    return out
+
+
+def _range(label: str, low: int, high: int) -> None:
+    """Check ``1 <= low <= high`` for an integer parameter range."""
+    for v in (low, high):
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise TypeError(f"{label} bounds must be ints, got {v!r}")
+    if not 1 <= low <= high:
+        raise ValueError(f"{label} range must satisfy 1 <= min <= max, got {low}..{high}")
+
+
+def _convention(convention: str) -> str:
+    """Validate a counting convention name."""
+    if convention not in CONVENTIONS:
+        raise ValueError(f"unknown counting convention {convention!r}; valid: {', '.join(CONVENTIONS)}")
+    return convention
+
+
+def _set_attr(obj: object, name: str, value: object) -> None:
+    object.__setattr__(obj, name, value)
+
+
+# --------------------------------------------------------------------------- Partially-Ordered
+@dataclass(frozen=True)
+class PartiallyOrdered:
+    """Partially-Ordered Tasks: a conjunction of sequences ``F(term & F(term & ... F term))``.
+
+    A term is one proposition, or with ``disjunction_probability`` a disjunction of two
+    distinct ones; consecutive terms of a sequence share no proposition.
+    """
+
+    propositions: tuple[str, ...] = LETTERS
+    min_depth: int = 1
+    max_depth: int = 5
+    min_conjuncts: int = 1
+    max_conjuncts: int = 4
+    disjunction_probability: float = 0.25
+
+    def __post_init__(self) -> None:
+        _set_attr(self, "propositions", _propositions(self.propositions))
+        _range("depth", self.min_depth, self.max_depth)
+        _range("conjuncts", self.min_conjuncts, self.max_conjuncts)
+        p = self.disjunction_probability
+        if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0.0 <= p <= 1.0:
+            raise ValueError(f"disjunction_probability must be a number in [0, 1], got {p!r}")
+        if self.max_depth >= 2 and len(self.propositions) < 3:
+            raise ValueError(
+                "partially-ordered sequences of depth >= 2 need at least 3 propositions "
+                f"(consecutive terms share none), got {len(self.propositions)}"
+            )
+
+    def sample(self, rng: Any) -> Formula:
+        """One task: ``min..max`` conjuncts, each a sequence of ``min..max`` terms."""
+        r = as_rng(rng)
+        k = r.randint(self.min_conjuncts, self.max_conjuncts)
+        return And(*[self._sequence(r) for _ in range(k)])
+
+    __call__ = sample
+
+    def _sequence(self, r: _Rng) -> Formula:
+        """``F(t1 & F(t2 & ... F(tn)))`` with consecutive terms over disjoint propositions."""
+        depth = r.randint(self.min_depth, self.max_depth)
+        terms: list[Formula] = []
+        previous: Sequence[str] = ()
+        for _ in range(depth):
+            pool = [p for p in self.propositions if p not in previous]
+            if len(pool) >= 2 and r.random() < self.disjunction_probability:
+                previous = r.sample(pool, 2)
+                terms.append(Or(Atom(previous[0]), Atom(previous[1])))
+            else:
+                previous = r.sample(pool, 1)
+                terms.append(Atom(previous[0]))
+        task = Eventually(terms[-1])
+        for term in reversed(terms[:-1]):
+            task = Eventually(And(term, task))
+        return task
+
+    def sequence_counts(self, ordered: bool = True) -> list[int]:
+        """Number of distinct sequences of each depth ``1..max_depth`` (index 0 is depth 1).
+
+        ``ordered``: ``a | b`` and ``b | a`` count as two terms (as sampled) or one.
+        """
+        n, prob = len(self.propositions), self.disjunction_probability
+
+        def singles(m: int) -> int:
+            return m if (prob < 1 or m < 2) else 0
+
+        def pairs(m: int) -> int:
+            if prob <= 0 or m < 2:
+                return 0
+            return m * (m - 1) if ordered else m * (m - 1) // 2
+
+        # DP on the size of the last term (it decides how many propositions stay allowed)
+        end1, end2 = singles(n), pairs(n)
+        counts = [end1 + end2]
+        for _ in range(1, self.max_depth):
+            end1, end2 = (end1 * singles(n - 1) + end2 * singles(n - 2),
+                          end1 * pairs(n - 1) + end2 * pairs(n - 2))
+            counts.append(end1 + end2)
+        return counts
+
+    def count(self, convention: str = "syntax") -> int:
+        """Exact number of distinct formulas this sampler can produce (see docs/tasks.md)."""
+        convention = _convention(convention)
+        per_depth = self.sequence_counts(ordered=convention == "syntax")
+        s = sum(per_depth[self.min_depth - 1:self.max_depth])
+        ks = range(self.min_conjuncts, self.max_conjuncts + 1)
+        if convention == "syntax":
+            return sum(s ** k for k in ks)
+        if convention == "commutative":
+            return sum(comb(s + k - 1, k) for k in ks)  # multisets of k sequences
+        # "set": duplicates merge, so any set of 1..max_conjuncts distinct sequences
+        return sum(comb(s, j) for j in range(1, self.max_conjuncts + 1))
+
+
+# --------------------------------------------------------------------------- Avoidance
+@dataclass(frozen=True)
+class Avoidance:
+    """Avoidance Tasks: a conjunction of ``!p1 U (q1 & (!p2 U (q2 & ... !pn U qn)))``.
+
+    No proposition occurs twice in a task, so a task needs ``2 * total depth`` propositions.
+    """
+
+    propositions: tuple[str, ...] = LETTERS
+    min_depth: int = 1
+    max_depth: int = 3
+    min_conjuncts: int = 1
+    max_conjuncts: int = 2
+
+    def __post_init__(self) -> None:
+        _set_attr(self, "propositions", _propositions(self.propositions))
+        _range("depth", self.min_depth, self.max_depth)
+        _range("conjuncts", self.min_conjuncts, self.max_conjuncts)
+        need = 2 * self.max_depth * self.max_conjuncts
+        if need > len(self.propositions):
+            raise ValueError(
+                f"avoidance tasks with up to {self.max_conjuncts} conjunct(s) of depth up to "
+                f"{self.max_depth} use up to {need} distinct propositions (2 per level, none "
+                f"repeated), but only {len(self.propositions)} were given"
+            )
+
+    def sample(self, rng: Any) -> Formula:
+        """One task: ``min..max`` conjuncts of ``min..max`` levels over fresh propositions."""
+        r = as_rng(rng)
+        k = r.randint(self.min_conjuncts, self.max_conjuncts)
+        depths = [r.randint(self.min_depth, self.max_depth) for _ in range(k)]
+        props = iter(r.sample(self.propositions, 2 * sum(depths)))
+        return And(*[self._sequence(props, d) for d in depths])
+
+    __call__ = sample
+
+    @staticmethod
+    def _sequence(props: Iterable[str], depth: int) -> Formula:
+        """``!p U (q & ...)`` of ``depth`` levels, outermost level first from ``props``."""
+        it = iter(props)
+        levels = [(Atom(next(it)), Atom(next(it))) for _ in range(depth)]
+        avoid, goal = levels[-1]
+        task = Until(Not(avoid), goal)
+        for avoid, goal in reversed(levels[:-1]):
+            task = Until(Not(avoid), And(goal, task))
+        return task
+
+    def count(self, convention: str = "syntax") -> int:
+        """Exact number of distinct formulas this sampler can produce (see docs/tasks.md)."""
+        convention = _convention(convention)
+        n = len(self.propositions)
+        total = 0
+        for k in range(self.min_conjuncts, self.max_conjuncts + 1):
+            ordered = sum(ways * perm(n, 2 * levels)
+                          for levels, ways in _compositions(k, self.min_depth, self.max_depth).items())
+            # conjuncts use disjoint propositions, so they are pairwise distinct:
+            # each unordered conjunction arises from exactly k! orders
+            total += ordered if convention == "syntax" else ordered // factorial(k)
+        return total
+
+
+def _compositions(k: int, low: int, high: int) -> dict[int, int]:
+    """``{total: number of ordered k-tuples in [low, high]^k summing to total}``."""
+    ways = {0: 1}
+    for _ in range(k):
+        step: dict[int, int] = {}
+        for total, w in ways.items():
+            for d in range(low, high + 1):
+                step[total + d] = step.get(total + d, 0) + w
+        ways = step
+    return ways
+
+
+# --------------------------------------------------------------------------- fixed lists
+@dataclass(frozen=True)
+class FixedTasks:
+    """Uniform choice from a given list of formulas (or formula strings)."""
+
+    formulas: tuple[Formula, ...]
+    propositions: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        items = tuple(self.formulas)
+        if not items:
+            raise ValueError("FixedTasks needs at least one formula")
+        parsed = tuple(_as_formula(f) for f in items)
+        _set_attr(self, "formulas", parsed)
+        if not self.propositions:
+            atoms = sorted(set().union(*(f.atoms for f in parsed)))
+            _set_attr(self, "propositions", tuple(atoms))
+        else:
+            _set_attr(self, "propositions", _propositions(self.propositions))
+
+    def sample(self, rng: Any) -> Formula:
+        """One of the formulas, uniformly (by position in the list)."""
+        return self.formulas[as_rng(rng).randint(0, len(self.formulas) - 1)]
+
+    __call__ = sample
+
+    def count(self, convention: str = "syntax") -> int:
+        """Number of distinct formulas in the list under ``convention``."""
+        convention = _convention(convention)
+        if convention == "syntax":
+            return len(set(self.formulas))
+        return len({canonical(f, dedupe=convention == "set") for f in self.formulas})
+
+
+def _as_formula(f: Formula | str) -> Formula:
+    """A Formula as is; a string through ``ltlcore.parse``."""
+    if isinstance(f, Formula):
+        return f
+    if isinstance(f, str):
+        from .parser import parse
+
+        return parse(f)
+    raise TypeError(f"expected a Formula or a formula string, got {type(f).__name__}: {f!r}")
+
+
+def canonical(f: Formula, dedupe: bool = False) -> Formula:
+    """``f`` with the operands of every ``&``/``|`` sorted (and de-duplicated if ``dedupe``):
+    the representative of ``f`` modulo commutativity (and idempotence) of ``&`` and ``|``."""
+
+    def step(node: Formula, kids: tuple[Formula, ...]) -> Formula:
+        if node.op is Op.AND or node.op is Op.OR:
+            ordered = sorted(set(kids) if dedupe else kids, key=Formula.sort_key)
+            return (And if node.op is Op.AND else Or)(*ordered)
+        return rebuild(node, kids)
+
+    return f.fold(step)
+
+
+# --------------------------------------------------------------------------- presets
+def _po(**kw: int) -> Callable[[tuple[str, ...]], PartiallyOrdered]:
+    return lambda props: PartiallyOrdered(props, **kw)
+
+
+def _av(**kw: int) -> Callable[[tuple[str, ...]], Avoidance]:
+    return lambda props: Avoidance(props, **kw)
+
+
+PRESETS: dict[str, tuple[str, Callable[[tuple[str, ...]], Any]]] = {
+    "partially-ordered": (
+        "LetterWorld training: 1-4 sequences of depth 1-5",
+        _po(min_depth=1, max_depth=5, min_conjuncts=1, max_conjuncts=4)),
+    "avoidance": (
+        "LetterWorld training: 1-2 sequences of depth 1-3",
+        _av(min_depth=1, max_depth=3, min_conjuncts=1, max_conjuncts=2)),
+    "partially-ordered-depth": (
+        "generalization, larger depth: 2-4 sequences of depth 15",
+        _po(min_depth=15, max_depth=15, min_conjuncts=2, max_conjuncts=4)),
+    "partially-ordered-conjuncts": (
+        "generalization, more conjuncts: 12 sequences of depth 3-5",
+        _po(min_depth=3, max_depth=5, min_conjuncts=12, max_conjuncts=12)),
+    "avoidance-depth": (
+        "generalization, larger depth: 1 sequence of depth 6",
+        _av(min_depth=6, max_depth=6, min_conjuncts=1, max_conjuncts=1)),
+    "avoidance-conjuncts": (
+        "generalization, more conjuncts: 3 sequences of depth 2",
+        _av(min_depth=2, max_depth=2, min_conjuncts=3, max_conjuncts=3)),
+    "zones-avoidance": (
+        "ZoneEnv reduced avoidance: 1 sequence of depth 1-2",
+        _av(min_depth=1, max_depth=2, min_conjuncts=1, max_conjuncts=1)),
+}
+
+
+def preset_names() -> list[str]:
+    """Names accepted by :func:`preset` (LTL2Action-style ``Eventually_a_b_c_d`` /
+    ``Until_a_b_c_d`` names are accepted too)."""
+    return list(PRESETS)
+
+
+def preset(name: str, propositions: Iterable[str] | None = None) -> Any:
+    """The sampler for a named distribution of the paper, over ``propositions`` (a..l)."""
+    props = LETTERS if propositions is None else _propositions(propositions)
+    if name in PRESETS:
+        return PRESETS[name][1](props)
+    legacy = _legacy(name, props)
+    if legacy is not None:
+        return legacy
+    raise ValueError(
+        f"unknown task preset {name!r}; valid: {', '.join(PRESETS)} "
+        "(or LTL2Action-style Eventually_<mindepth>_<maxdepth>_<minconj>_<maxconj> / Until_...)"
+    )
+
+
+def _legacy(name: str, props: tuple[str, ...]) -> Any:
+    """LTL2Action's sampler ids, e.g. ``Eventually_1_5_1_4`` or ``Until_1_3_1_2``."""
+    parts = name.split("_")
+    if len(parts) != 5 or parts[0] not in ("Eventually", "Until") or not all(
+        p.isdigit() for p in parts[1:]
+    ):
+        return None
+    lo_d, hi_d, lo_c, hi_c = (int(p) for p in parts[1:])
+    cls = PartiallyOrdered if parts[0] == "Eventually" else Avoidance
+    return cls(props, lo_d, hi_d, lo_c, hi_c)
+
+
+# --------------------------------------------------------------------------- myopic reasoning
+PROGRESSES, NO_EFFECT, FALSIFIES = 1, 0, -1
+
+
+def myopic_vector(f: Formula, propositions: Iterable[str]) -> tuple[int, ...]:
+    """For each proposition p, the effect of a step where only p is true, versus a step where
+    nothing is: -1 if it progresses ``f`` to FALSE, 0 if the result is the same as with
+    nothing true, +1 otherwise (see docs/tasks.md)."""
+    from .progression import progress
+
+    idle = progress(f, frozenset())
+    out = []
+    for p in propositions:
+        after = progress(f, frozenset((p,)))
+        if after.op is Op.FALSE:
+            out.append(FALSIFIES)
+        elif after is idle:
+            out.append(NO_EFFECT)
+        else:
+            out.append(PROGRESSES)
+    return tuple(out)
+

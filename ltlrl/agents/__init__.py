@@ -1,0 +1,20 @@
+"""Agents: vocabulary, LTL modules (R-GCN/GRU/LSTM), env modules, the actor-critic, transfer."""
+
+from .encoders import (
+    FormulaEncoder, ProgressVectorEncoder, RGCNEncoder, SequenceEncoder, build_encoder,
+    count_parameters,
+)
+from .model import (
+    ActorCritic, ActResult, EvalResult, ModelConfig, build_model,
+)
+from .transfer import (
+    TransferError, load_ltl_module, load_model, save_ltl_module, save_model, set_frozen,
+)
+from .vocabulary import Vocabulary, binary_children
+
+__all__ = [
+    "ActResult", "ActorCritic", "EvalResult", "FormulaEncoder", "ModelConfig",
+    "ProgressVectorEncoder", "RGCNEncoder", "SequenceEncoder", "TransferError", "Vocabulary",
+    "binary_children", "build_encoder", "build_model", "count_parameters",
+    "load_ltl_module", "load_model", "save_ltl_module", "save_model", "set_frozen",
+]

@@ -1,0 +1,283 @@
+"""LTL modules: R-GCN (Section 4.1, Eq. 2) and 2-layer bidirectional GRU/LSTM over prefix tokens.
+
+Every formula encoder maps a sequence of ``ltlcore.Formula`` to a (B, output_dim) tensor:
+
+* ``encoder(formulas)`` computes with gradients (PPO updates);
+* ``encoder.embed_formulas(formulas)`` computes without gradients and caches each formula's
+  embedding, for rollouts. The cache is dropped automatically when any parameter of the encoder
+  changes (optimizer steps, ``load_state_dict``, moving devices: tracked through the parameters'
+  version counters and storage pointers) and explicitly with ``clear_cache()``.
+
+Design decisions (see docs/models.md): n-ary ``&``/``|`` are binarized right-nested; the R-GCN's
+node input x^0 is a linear embedding of the token's feature vector to 32 dims (``input="linear"``,
+default) or the feature vector zero-padded to 32 (``input="pad"``); W_r in R^{64x32} per edge type,
+shared over the T=8 steps, no bias (Eq. 2 has none); the formula embedding is the root's x^T. The
+sequence encoders output the concatenated final hidden states of both directions of the last layer.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import torch
+from torch import nn
+from torch.nn.utils.rnn import pack_padded_sequence
+
+from ltlcore.formula import Formula
+
+from .graph_batch import EDGE_TYPES, TreeGraph, UnionGraph, UnionGraphBuilder, tree_graph
+from .vocabulary import Vocabulary
+
+
+def count_parameters(module: nn.Module | None) -> int:
+    """Number of trainable scalars in ``module`` (0 for None)."""
+    if module is None:
+        return 0
+    return sum(p.numel() for p in module.parameters())
+
+
+class FormulaEncoder(nn.Module):
+    """Base class: formulas -> embeddings, with a rollout cache of per-formula embeddings."""
+
+    kind: str = "base"
+
+    def __init__(self, vocab: Vocabulary, output_dim: int, cache_size: int = 100_000) -> None:
+        super().__init__()
+        self.vocab = vocab
+        self.output_dim = output_dim
+        self.cache_size = cache_size
+        self.register_buffer("features", vocab.feature_matrix(), persistent=False)
+        self._cache: dict[Formula, torch.Tensor] = {}
+        self._cache_key: tuple | None = None
+
+    # --- to be provided by subclasses ------------------------------------------------------
+    def encode_distinct(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """(B, output_dim) embeddings of ``formulas`` (a list without repeats)."""
+        raise NotImplementedError
+
+    def hyperparameters(self) -> dict:
+        """Plain-data architecture description (compared when a pretrained module is loaded)."""
+        raise NotImplementedError
+
+    # --- shared machinery ------------------------------------------------------------------
+    @property
+    def device(self) -> torch.device:
+        return self.features.device
+
+    def forward(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """(B, output_dim) embeddings, one per input formula (repeats computed once)."""
+        formulas = _check_formulas(formulas)
+        if not formulas:
+            return self.features.new_zeros(0, self.output_dim)
+        slot: dict[Formula, int] = {}
+        for f in formulas:
+            slot.setdefault(f, len(slot))
+        emb = self.encode_distinct(list(slot))
+        if len(slot) == len(formulas):
+            return emb
+        pos = torch.tensor([slot[f] for f in formulas], dtype=torch.long, device=emb.device)
+        return emb[pos]
+
+    def embed_formulas(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """Like ``forward`` but without gradients, reusing cached embeddings while weights are fixed."""
+        formulas = _check_formulas(formulas)
+        self._check_cache()
+        missing = list(dict.fromkeys(f for f in formulas if f not in self._cache))
+        if missing:
+            if len(self._cache) + len(missing) > self.cache_size:
+                self._cache.clear()
+            with torch.no_grad():
+                emb = self.encode_distinct(missing)
+            for f, row in zip(missing, emb):
+                self._cache[f] = row
+        if not formulas:
+            return self.features.new_zeros(0, self.output_dim)
+        return torch.stack([self._cache[f] for f in formulas])
+
+    def clear_cache(self) -> None:
+        """Forget cached embeddings (call after each optimizer step if weights change in place)."""
+        self._cache.clear()
+        self._cache_key = None
+
+    def _check_cache(self) -> None:
+        key = tuple((p.data_ptr(), p._version) for p in self.parameters())
+        key += (self.features.data_ptr(), self.training)
+        if key != self._cache_key:
+            self._cache.clear()
+            self._cache_key = key
+
+
+def _check_formulas(formulas: Sequence[Formula]) -> list[Formula]:
+    formulas = list(formulas)
+    for f in formulas:
+        if not isinstance(f, Formula):
+            raise TypeError(f"LTL encoders take ltlcore.Formula objects, got {type(f).__name__}")
+    return formulas
+
+
+class RGCNEncoder(FormulaEncoder):
+    """R-GCN over the formula graph (self/unary/left/right edges, children -> parents)."""
+
+    kind = "gnn"
+
+    def __init__(
+        self,
+        vocab: Vocabulary,
+        hidden: int = 32,
+        steps: int = 8,
+        input: str = "linear",
+        cache_size: int = 100_000,
+    ) -> None:
+        super().__init__(vocab, hidden, cache_size)
+        if input not in ("linear", "pad"):
+            raise ValueError(f"gnn input must be 'linear' or 'pad', got {input!r}")
+        if input == "pad" and vocab.feature_dim > hidden:
+            raise ValueError(
+                f"gnn input='pad' needs feature_dim <= hidden ({vocab.feature_dim} > {hidden}); "
+                f"use input='linear' or a larger hidden size"
+            )
+        if steps < 1 or hidden < 1:
+            raise ValueError(f"gnn steps and hidden must be >= 1, got steps={steps}, hidden={hidden}")
+        self.hidden, self.steps, self.input_mode = hidden, steps, input
+        self.input_layer = nn.Linear(vocab.feature_dim, hidden) if input == "linear" else None
+        # W_r for r in EDGE_TYPES, acting on [x^t; x^0] (2*hidden) -> hidden
+        self.weight = nn.Parameter(torch.empty(len(EDGE_TYPES), 2 * hidden, hidden))
+        bound = math.sqrt(6.0 / (3 * hidden))  # Glorot-uniform for fan_in=2h, fan_out=h
+        nn.init.uniform_(self.weight, -bound, bound)
+        self.builder = UnionGraphBuilder(vocab)
+        self._trees: dict[Formula, TreeGraph] = {}
+
+    def hyperparameters(self) -> dict:
+        return {"kind": self.kind, "hidden": self.hidden, "steps": self.steps,
+                "input": self.input_mode}
+
+    def node_inputs(self, tokens: torch.Tensor) -> torch.Tensor:
+        """x^0 for nodes with the given token ids: (n, hidden)."""
+        feats = self.features[tokens]
+        if self.input_layer is not None:
+            return self.input_layer(feats)
+        return nn.functional.pad(feats, (0, self.hidden - feats.shape[1]))
+
+    def encode_distinct(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        return self.encode_union(self.builder.build(formulas).to(self.device))
+
+    def encode_union(self, graph: UnionGraph) -> torch.Tensor:
+        """Eq. 2 over the DAG of distinct subformulas, T steps; returns the roots' x^T."""
+        n, h = graph.num_nodes, self.hidden
+        x0 = self.node_inputs(graph.tokens)
+        w_state, w_input = self.weight[:, :h, :], self.weight[:, h:, :]  # (4, h, h) each
+        w_state = w_state.permute(1, 0, 2).reshape(h, 4 * h)
+        # the x^0 half of [x^t; x^0] W_r is the same at every step: compute it once
+        const = x0 @ w_input.permute(1, 0, 2).reshape(h, 4 * h)
+        pad = x0.new_zeros(1, 4, h)
+        x = x0
+        for _ in range(self.steps):
+            m = torch.cat([(x @ w_state + const).view(n, 4, h), pad])  # row n: "no such child"
+            x = torch.tanh(m[:n, 0] + m[graph.unary, 1] + m[graph.left, 2] + m[graph.right, 3])
+        return x[graph.roots]
+
+    def encode_tree_by_tree(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """Reference: Eq. 2 literally (normalized sums over typed edges), one expanded tree at a time."""
+        out = []
+        for f in _check_formulas(formulas):
+            tree = self._trees.get(f)
+            if tree is None:
+                if len(self._trees) > self.cache_size:
+                    self._trees.clear()
+                tree = self._trees[f] = tree_graph(f, self.vocab)
+            out.append(self._encode_tree(tree))
+        return torch.stack(out) if out else self.features.new_zeros(0, self.hidden)
+
+    def _encode_tree(self, tree: TreeGraph) -> torch.Tensor:
+        dev = self.device
+        src, dst, etype = tree.edge_src.to(dev), tree.edge_dst.to(dev), tree.edge_type.to(dev)
+        n = int(tree.tokens.shape[0])
+        x0 = self.node_inputs(tree.tokens.to(dev))
+        # 1/|N_r(v)|: in-degree of each (receiver, relation) pair
+        degree = torch.zeros(n, len(EDGE_TYPES), device=dev)
+        degree.index_put_((dst, etype), torch.ones_like(dst, dtype=degree.dtype), accumulate=True)
+        norm = 1.0 / degree[dst, etype]
+        x = x0
+        for _ in range(self.steps):
+            inp = torch.cat([x, x0], dim=1)
+            msg = torch.bmm(inp[src].unsqueeze(1), self.weight[etype]).squeeze(1) * norm[:, None]
+            x = torch.tanh(torch.zeros_like(x).index_add_(0, dst, msg))
+        return x[0]
+
+
+class SequenceEncoder(FormulaEncoder):
+    """2-layer bidirectional GRU or LSTM over the formula's prefix tokens (feature vectors)."""
+
+    def __init__(
+        self,
+        vocab: Vocabulary,
+        cell: str = "gru",
+        hidden: int = 16,
+        layers: int = 2,
+        cache_size: int = 100_000,
+    ) -> None:
+        super().__init__(vocab, 2 * hidden, cache_size)
+        rnn_types = {"gru": nn.GRU, "lstm": nn.LSTM}
+        if cell not in rnn_types:
+            raise ValueError(f"sequence encoder cell must be 'gru' or 'lstm', got {cell!r}")
+        if hidden < 1 or layers < 1:
+            raise ValueError(f"rnn hidden and layers must be >= 1, got {hidden}, {layers}")
+        self.kind, self.hidden, self.layers = cell, hidden, layers
+        self.rnn = rnn_types[cell](vocab.feature_dim, hidden, num_layers=layers,
+                                   bidirectional=True, batch_first=True)
+        self._ids: dict[Formula, list[int]] = {}
+
+    def hyperparameters(self) -> dict:
+        return {"kind": self.kind, "hidden": self.hidden, "layers": self.layers}
+
+    def token_ids(self, formula: Formula) -> list[int]:
+        """Cached prefix token ids of ``formula``."""
+        ids = self._ids.get(formula)
+        if ids is None:
+            if len(self._ids) >= self.cache_size:
+                self._ids.clear()
+            ids = self._ids[formula] = self.vocab.prefix_ids(formula)
+        return ids
+
+    def encode_distinct(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        seqs = [self.token_ids(f) for f in formulas]
+        lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
+        padded = torch.zeros(len(seqs), int(lengths.max()), dtype=torch.long)
+        for i, s in enumerate(seqs):
+            padded[i, : len(s)] = torch.tensor(s, dtype=torch.long)
+        x = self.features[padded.to(self.device)]
+        packed = pack_padded_sequence(x, lengths, batch_first=True, enforce_sorted=False)
+        _, hn = self.rnn(packed)
+        if isinstance(hn, tuple):  # LSTM: (h_n, c_n)
+            hn = hn[0]
+        last = hn.view(self.layers, 2, len(seqs), self.hidden)[-1]  # last layer, both directions
+        return torch.cat([last[0], last[1]], dim=1)
+
+
+class ProgressVectorEncoder(nn.Module):
+    """Myopic baseline's task input: the per-proposition {1, 0, -1} vector, used as is."""
+
+    kind = "myopic"
+
+    def __init__(self, num_propositions: int) -> None:
+        super().__init__()
+        self.output_dim = num_propositions
+
+    def forward(self, vectors: torch.Tensor) -> torch.Tensor:
+        if vectors.dim() != 2 or vectors.shape[1] != self.output_dim:
+            raise ValueError(f"myopic task must have shape (N, {self.output_dim}), "
+                             f"got {tuple(vectors.shape)}")
+        return vectors.float()
+
+    def hyperparameters(self) -> dict:
+        return {"kind": self.kind, "num_propositions": self.output_dim}
+
+
+def build_encoder(kind: str, vocab: Vocabulary, **kwargs) -> FormulaEncoder:
+    """An LTL module by name: 'gnn', 'gru' or 'lstm'."""
+    if kind == "gnn":
+        return RGCNEncoder(vocab, **kwargs)
+    if kind in ("gru", "lstm"):
+        return SequenceEncoder(vocab, cell=kind, **kwargs)
+    raise ValueError(f"formula encoder must be one of 'gnn', 'gru', 'lstm', got {kind!r}")

@@ -1,0 +1,365 @@
+"""The actor-critic (Section 4, Appendix B.2): env module + LTL module + RL module.
+
+``build_model(observation_space, action_space, propositions, ModelConfig(...))`` returns an
+:class:`ActorCritic`. Observations are the batched dicts of the vector envs:
+``{"obs": array (N, ...), "task": tuple[Formula, ...] | array (N, P)}`` ("obs" absent for
+LTLBootcamp, "task" absent for the No-LTL baseline); numpy is converted to torch here.
+
+Trainer-facing API (all take ``state``/``done_mask`` and ignore them when not recurrent):
+
+* ``initial_state(batch)`` -> zeros (batch, state_size), or None when not recurrent.
+* ``forward(obs, state, done_mask)`` -> ``(dist, value, new_state)``; ``done_mask[i]`` true means
+  ``obs[i]`` starts a new episode, so the state of row i is reset to zero before the step.
+* ``act(obs, state, done_mask, deterministic)`` -> :class:`ActResult` (numpy actions, log-probs,
+  values; the new state as a tensor), without gradients and with cached formula embeddings.
+* ``evaluate_actions(obs, actions, state, done_mask)`` -> :class:`EvalResult` (tensors with
+  gradients) for PPO.
+* ``ltl_module`` (the formula encoder, for transfer/freezing; None for No-LTL) and
+  ``clear_cache()`` (drop cached formula embeddings; also automatic when weights change).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+from typing import Any, Mapping, NamedTuple, Sequence
+
+import gymnasium as gym
+import numpy as np
+import torch
+from torch import nn
+from torch.distributions import Categorical, Distribution, Independent, Normal
+
+from .encoders import FormulaEncoder, ProgressVectorEncoder, build_encoder, count_parameters
+from .env_modules import build_env_module, resolve_env_module
+from .vocabulary import ENCODINGS, Vocabulary
+
+ENCODERS = ("gnn", "gru", "lstm", "none", "myopic")
+MEMORIES = ("lstm", "gru")
+HEADS = ("auto", "mlp", "linear")
+
+
+@dataclass
+class ModelConfig:
+    """Architecture choices; the defaults are the paper's (Appendix B.2)."""
+
+    encoder: str = "gnn"  # gnn | gru | lstm | none (No LTL) | myopic
+    recurrent: bool = False  # memory cell after the env module (GRU and No-LTL baselines)
+    memory: str = "lstm"  # lstm | gru: the memory cell when recurrent
+    memory_size: int = 128
+    env_module: str = "auto"  # auto | conv | mlp | none
+    heads: str = "auto"  # auto (linear without env observation, i.e. Bootcamp) | mlp | linear
+    proposition_encoding: str = "onehot"  # onehot | random (Appendix C.1)
+    random_dim: int = 3
+    random_seed: int = 0
+    gnn_hidden: int = 32
+    gnn_steps: int = 8
+    gnn_input: str = "linear"  # linear | pad: how token features become 32-dim x^0
+    rnn_hidden: int = 16
+    rnn_layers: int = 2
+    actor_hidden: tuple[int, ...] = (64, 64, 64)
+    critic_hidden: tuple[int, ...] = (64, 64)
+    cache_size: int = 100_000
+
+    def __post_init__(self) -> None:
+        self.actor_hidden = tuple(int(h) for h in self.actor_hidden)
+        self.critic_hidden = tuple(int(h) for h in self.critic_hidden)
+        _choice("encoder", self.encoder, ENCODERS)
+        _choice("memory", self.memory, MEMORIES)
+        _choice("heads", self.heads, HEADS)
+        _choice("proposition_encoding", self.proposition_encoding, ENCODINGS)
+        for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
+                     "rnn_layers", "cache_size"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 1:
+                raise ValueError(f"ModelConfig.{name} must be a positive int, got {value!r}")
+
+    def to_dict(self) -> dict:
+        """Plain-data form (for checkpoints)."""
+        out = asdict(self)
+        out["actor_hidden"] = list(self.actor_hidden)
+        out["critic_hidden"] = list(self.critic_hidden)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "ModelConfig":
+        """Inverse of ``to_dict``; unknown keys are an error naming them."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"unknown ModelConfig fields {unknown}; allowed: {sorted(known)}")
+        return cls(**dict(data))
+
+
+def _choice(name: str, value: object, allowed: Sequence[str]) -> None:
+    if value not in allowed:
+        raise ValueError(f"ModelConfig.{name} must be one of {tuple(allowed)}, got {value!r}")
+
+
+class ActResult(NamedTuple):
+    """Output of ``ActorCritic.act`` (numpy, batch first)."""
+
+    actions: np.ndarray  # as sampled, unclipped for Box spaces (see ``clip_actions``)
+    log_probs: np.ndarray
+    values: np.ndarray
+    state: torch.Tensor | None
+
+
+class EvalResult(NamedTuple):
+    """Output of ``ActorCritic.evaluate_actions`` (tensors with gradients)."""
+
+    log_probs: torch.Tensor
+    entropy: torch.Tensor
+    values: torch.Tensor
+    state: torch.Tensor | None
+
+
+def _mlp(d_in: int, hidden: Sequence[int], activation: type[nn.Module]) -> tuple[nn.Module, int]:
+    layers: list[nn.Module] = []
+    for d_out in hidden:
+        layers += [nn.Linear(d_in, d_out), activation()]
+        d_in = d_out
+    return nn.Sequential(*layers), d_in
+
+
+class ActorCritic(nn.Module):
+    """Env module + LTL module (+ optional memory) -> actor head and critic head."""
+
+    def __init__(
+        self,
+        observation_space: gym.spaces.Dict,
+        action_space: gym.Space,
+        propositions: Sequence[str],
+        config: ModelConfig | None = None,
+    ) -> None:
+        super().__init__()
+        config = config or ModelConfig()
+        if not isinstance(observation_space, gym.spaces.Dict):
+            raise ValueError(f"observation_space must be a gymnasium Dict with 'obs' and/or 'task', "
+                             f"got {observation_space!r}")
+        self.config = config
+        self.observation_space, self.action_space = observation_space, action_space
+        self.propositions = tuple(propositions)
+        self.vocab = Vocabulary(self.propositions, config.proposition_encoding,
+                                config.random_dim, config.random_seed)
+        env_space = observation_space.spaces.get("obs")
+        self.has_env_obs = env_space is not None
+        self.env_kind = resolve_env_module(config.env_module, env_space)
+        projection = None
+        if config.proposition_encoding == "random" and self.env_kind == "conv":
+            projection = self.vocab.proposition_matrix()
+        self.env_module = build_env_module(self.env_kind, env_space, projection)
+        self.ltl_module = self._build_ltl_module(observation_space.spaces.get("task"))
+        self.memory = self._build_memory()
+        features = (config.memory_size if self.memory is not None else self.env_module.output_dim)
+        features += self.ltl_module.output_dim if self.ltl_module is not None else 0
+        if features == 0:
+            raise ValueError("the model has no input: no env observation and encoder='none'")
+        linear = config.heads == "linear" or (config.heads == "auto" and not self.has_env_obs)
+        self.heads_kind = "linear" if linear else "mlp"
+        self.actor, actor_out = _mlp(features, () if linear else config.actor_hidden, nn.ReLU)
+        self.critic, critic_out = _mlp(features, () if linear else config.critic_hidden, nn.Tanh)
+        self.value_head = nn.Linear(critic_out, 1)
+        self._build_policy_head(action_space, actor_out)
+
+    # --- construction helpers -------------------------------------------------------------
+    def _build_ltl_module(self, task_space: gym.Space | None) -> nn.Module | None:
+        cfg = self.config
+        if cfg.encoder == "none":
+            return None
+        if task_space is None:
+            raise ValueError(f"encoder={cfg.encoder!r} needs a 'task' entry in the observation "
+                             "space (task_observation='drop' removes it; use encoder='none')")
+        if not self.propositions:
+            raise ValueError(f"encoder={cfg.encoder!r} needs the env's propositions, got none")
+        if cfg.encoder == "myopic":
+            want = (len(self.propositions),)
+            if not isinstance(task_space, gym.spaces.Box) or task_space.shape != want:
+                raise ValueError(f"encoder='myopic' needs task_observation='partial' (a Box of shape "
+                                 f"{want}), got {task_space!r}")
+            return ProgressVectorEncoder(len(self.propositions))
+        if isinstance(task_space, gym.spaces.Box):
+            raise ValueError(f"encoder={cfg.encoder!r} needs formula tasks (task_observation "
+                             f"'full' or 'none'), got a vector task space {task_space!r}; "
+                             "use encoder='myopic'")
+        if cfg.encoder == "gnn":
+            return build_encoder("gnn", self.vocab, hidden=cfg.gnn_hidden, steps=cfg.gnn_steps,
+                                 input=cfg.gnn_input, cache_size=cfg.cache_size)
+        return build_encoder(cfg.encoder, self.vocab, hidden=cfg.rnn_hidden,
+                             layers=cfg.rnn_layers, cache_size=cfg.cache_size)
+
+    def _build_memory(self) -> nn.Module | None:
+        cfg = self.config
+        if not cfg.recurrent:
+            return None
+        if self.env_module.output_dim == 0:
+            raise ValueError("recurrent=True puts a memory after the env module, but this "
+                             "observation space has no env observation ('obs')")
+        cell = nn.LSTMCell if cfg.memory == "lstm" else nn.GRUCell
+        return cell(self.env_module.output_dim, cfg.memory_size)
+
+    def _build_policy_head(self, action_space: gym.Space, width: int) -> None:
+        if isinstance(action_space, gym.spaces.Discrete):
+            self.continuous = False
+            self.logits = nn.Linear(width, int(action_space.n))
+        elif isinstance(action_space, gym.spaces.Box) and len(action_space.shape) == 1:
+            self.continuous = True
+            dim = int(action_space.shape[0])
+            self.mean_head, self.std_head = nn.Linear(width, dim), nn.Linear(width, dim)
+        else:
+            raise ValueError(f"action space must be Discrete or a 1-d Box, got {action_space!r}")
+
+    # --- state ----------------------------------------------------------------------------
+    @property
+    def recurrent(self) -> bool:
+        return self.memory is not None
+
+    @property
+    def state_size(self) -> int:
+        """Width of the recurrent state ([h, c] for an LSTM memory); 0 when not recurrent."""
+        if self.memory is None:
+            return 0
+        return self.config.memory_size * (2 if self.config.memory == "lstm" else 1)
+
+    @property
+    def device(self) -> torch.device:
+        return self.value_head.weight.device
+
+    def initial_state(self, batch: int) -> torch.Tensor | None:
+        """Zero recurrent state for ``batch`` environments (None when not recurrent)."""
+        if self.memory is None:
+            return None
+        return torch.zeros(batch, self.state_size, device=self.device)
+
+    # --- forward --------------------------------------------------------------------------
+    def forward(
+        self,
+        obs: Mapping[str, Any],
+        state: torch.Tensor | None = None,
+        done_mask: Any = None,
+    ) -> tuple[Distribution, torch.Tensor, torch.Tensor | None]:
+        """Action distribution, value (N,) and new recurrent state for a batch of observations."""
+        env_x, batch = self._env_input(obs)
+        feats = self.env_module(env_x)
+        new_state = None
+        if self.memory is not None:
+            feats, new_state = self._step_memory(feats, state, done_mask, batch)
+        task = self._task_embedding(obs, batch)
+        if task is not None:
+            feats = torch.cat([feats, task], dim=1)
+        value = self.value_head(self.critic(feats)).squeeze(1)
+        return self._distribution(self.actor(feats)), value, new_state
+
+    def _env_input(self, obs: Mapping[str, Any]) -> tuple[torch.Tensor, int]:
+        if not isinstance(obs, Mapping):
+            raise TypeError(f"observations must be a dict with 'obs'/'task', got {type(obs).__name__}")
+        if self.has_env_obs:
+            if "obs" not in obs:
+                raise KeyError(f"observation lacks 'obs' (has {sorted(obs)})")
+            x = torch.as_tensor(np.asarray(obs["obs"]) if not torch.is_tensor(obs["obs"])
+                                else obs["obs"], dtype=torch.float32, device=self.device)
+            return x, int(x.shape[0])
+        if "task" not in obs:
+            raise KeyError(f"observation lacks 'task' (has {sorted(obs)})")
+        batch = len(obs["task"])
+        return torch.zeros(batch, 0, device=self.device), batch
+
+    def _step_memory(self, feats: torch.Tensor, state: torch.Tensor | None, done_mask: Any,
+                     batch: int) -> tuple[torch.Tensor, torch.Tensor]:
+        if state is None:
+            state = self.initial_state(batch)
+        state = torch.as_tensor(state, dtype=torch.float32, device=self.device)
+        if state.shape != (batch, self.state_size):
+            raise ValueError(f"recurrent state must have shape ({batch}, {self.state_size}), "
+                             f"got {tuple(state.shape)}")
+        if done_mask is not None:
+            done = torch.as_tensor(np.asarray(done_mask) if not torch.is_tensor(done_mask)
+                                   else done_mask, device=self.device)
+            state = state * (1.0 - done.reshape(batch, 1).float())
+        m = self.config.memory_size
+        if self.config.memory == "lstm":
+            h, c = self.memory(feats, (state[:, :m], state[:, m:]))
+            return h, torch.cat([h, c], dim=1)
+        h = self.memory(feats, state)
+        return h, h
+
+    def _task_embedding(self, obs: Mapping[str, Any], batch: int) -> torch.Tensor | None:
+        module = self.ltl_module
+        if module is None:
+            return None
+        if "task" not in obs:
+            raise KeyError(f"observation lacks 'task' (has {sorted(obs)})")
+        task = obs["task"]
+        if isinstance(module, ProgressVectorEncoder):
+            vec = task if torch.is_tensor(task) else torch.as_tensor(np.asarray(task, np.float32))
+            return module(vec.to(self.device))
+        formulas = list(task)
+        if len(formulas) != batch:
+            raise ValueError(f"{len(formulas)} tasks for {batch} env observations")
+        assert isinstance(module, FormulaEncoder)
+        frozen = not any(p.requires_grad for p in module.parameters())
+        if frozen or not torch.is_grad_enabled():
+            return module.embed_formulas(formulas)
+        return module(formulas)
+
+    def _distribution(self, hidden: torch.Tensor) -> Distribution:
+        if not self.continuous:
+            return Categorical(logits=self.logits(hidden))
+        std = nn.functional.softplus(self.std_head(hidden)) + 1e-3
+        return Independent(Normal(self.mean_head(hidden), std), 1)
+
+    # --- trainer API ------------------------------------------------------------------------
+    @torch.no_grad()
+    def act(self, obs: Mapping[str, Any], state: torch.Tensor | None = None,
+            done_mask: Any = None, deterministic: bool = False) -> ActResult:
+        """Sample (or take the mode of) actions for a batch; numpy out, no gradients."""
+        dist, value, new_state = self(obs, state, done_mask)
+        if deterministic:
+            actions = dist.mean if self.continuous else dist.probs.argmax(dim=-1)
+        else:
+            actions = dist.sample()
+        log_probs = dist.log_prob(actions)
+        return ActResult(actions.cpu().numpy(), log_probs.cpu().numpy(), value.cpu().numpy(),
+                         new_state)
+
+    def clip_actions(self, actions: np.ndarray) -> np.ndarray:
+        """Gaussian samples clipped into the Box action space (identity for Discrete)."""
+        if not self.continuous:
+            return actions
+        return np.clip(actions, self.action_space.low, self.action_space.high)
+
+    def evaluate_actions(self, obs: Mapping[str, Any], actions: Any,
+                         state: torch.Tensor | None = None, done_mask: Any = None) -> EvalResult:
+        """Log-probs, entropies and values (with gradients) of given actions, for PPO."""
+        dist, value, new_state = self(obs, state, done_mask)
+        acts = actions if torch.is_tensor(actions) else torch.as_tensor(np.asarray(actions))
+        acts = acts.to(self.device)
+        acts = acts.float() if self.continuous else acts.long()
+        return EvalResult(dist.log_prob(acts), dist.entropy(), value, new_state)
+
+    def clear_cache(self) -> None:
+        """Drop cached formula embeddings (the trainer calls this after each update)."""
+        if isinstance(self.ltl_module, FormulaEncoder):
+            self.ltl_module.clear_cache()
+
+    def parameter_counts(self) -> dict[str, int]:
+        """Trainable parameters per module and in total."""
+        heads = [self.actor, self.critic, self.value_head]
+        heads += [self.logits] if not self.continuous else [self.mean_head, self.std_head]
+        counts = {
+            "env": count_parameters(self.env_module),
+            "ltl": count_parameters(self.ltl_module),
+            "memory": count_parameters(self.memory),
+            "rl": sum(count_parameters(m) for m in heads),
+        }
+        counts["total"] = count_parameters(self)
+        return counts
+
+
+def build_model(
+    observation_space: gym.spaces.Dict,
+    action_space: gym.Space,
+    propositions: Sequence[str],
+    config: ModelConfig | None = None,
+) -> ActorCritic:
+    """The actor-critic for an env's spaces and propositions (see ``ModelConfig``)."""
+    return ActorCritic(observation_space, action_space, propositions, config)

@@ -1,0 +1,173 @@
+"""Saving and loading the LTL module alone (pretraining transfer, Section 4.2), and whole models.
+
+``save_ltl_module(model, path)`` writes the LTL module's weights with its architecture and
+vocabulary; ``load_ltl_module(model, path, freeze=...)`` puts them into another model's LTL
+module, changing nothing else, after checking that they fit. A misfit is refused with a
+:class:`TransferError` naming every difference. One-hot vocabularies must be identical (a
+one-hot position means a token); with random proposition encodings only the encoding
+(dimension, seed) must agree, since the weights never see the proposition set (Appendix C.1).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Sequence
+
+import gymnasium as gym
+import torch
+from torch import nn
+
+from .encoders import FormulaEncoder, count_parameters
+from .model import ActorCritic, ModelConfig
+
+LTL_FORMAT = "ltl2action/ltl-module/v1"
+MODEL_FORMAT = "ltl2action/model/v1"
+
+
+class TransferError(ValueError):
+    """A saved module does not fit the target (the message lists what differs)."""
+
+
+def _atomic_save(payload: dict, path: str | os.PathLike) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        torch.save(payload, tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return path
+
+
+def _load(path: str | os.PathLike, fmt: str) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such file: {path}")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # pickle/zip errors: say which file and what it should have been
+        raise TransferError(f"{path} is not a readable {fmt} checkpoint ({exc})") from None
+    if not isinstance(payload, dict) or payload.get("format") != fmt:
+        found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
+        raise TransferError(f"{path} is not a {fmt} checkpoint (format: {found!r})")
+    return payload
+
+
+def ltl_module_of(target: ActorCritic | FormulaEncoder) -> FormulaEncoder:
+    """The formula encoder of a model (or the encoder itself); refuses models without one."""
+    module = target.ltl_module if isinstance(target, ActorCritic) else target
+    if not isinstance(module, FormulaEncoder):
+        kind = "none" if module is None else getattr(module, "kind", type(module).__name__)
+        raise TransferError(f"the model's LTL module ({kind}) has no trainable formula encoder; "
+                            "only 'gnn', 'gru' and 'lstm' modules can be transferred")
+    return module
+
+
+def save_ltl_module(target: ActorCritic | FormulaEncoder, path: str | os.PathLike) -> Path:
+    """Write the LTL module's weights, architecture and vocabulary to ``path`` (atomically)."""
+    module = ltl_module_of(target)
+    payload = {
+        "format": LTL_FORMAT,
+        "hyperparameters": module.hyperparameters(),
+        "vocabulary": module.vocab.describe(),
+        "num_parameters": count_parameters(module),
+        "state_dict": {k: v.detach().cpu() for k, v in module.state_dict().items()},
+    }
+    return _atomic_save(payload, path)
+
+
+def _vocabulary_differences(saved: dict, target: dict) -> list[str]:
+    diffs = []
+    if saved["encoding"] != target["encoding"]:
+        return [f"proposition encoding: saved {saved['encoding']!r}, target {target['encoding']!r}"]
+    if saved["encoding"] == "onehot":
+        if saved["propositions"] != target["propositions"]:
+            diffs.append(f"propositions: saved {saved['propositions']}, "
+                         f"target {target['propositions']} (one-hot vocabularies must be identical)")
+        elif saved["tokens"] != target["tokens"]:
+            diffs.append(f"tokens: saved {saved['tokens']}, target {target['tokens']}")
+    else:
+        for key in ("random_dim", "seed"):
+            if saved[key] != target[key]:
+                diffs.append(f"random encoding {key}: saved {saved[key]}, target {target[key]}")
+    if not diffs and saved["feature_dim"] != target["feature_dim"]:
+        diffs.append(f"feature_dim: saved {saved['feature_dim']}, target {target['feature_dim']}")
+    return diffs
+
+
+def _differences(payload: dict, module: FormulaEncoder) -> list[str]:
+    diffs = []
+    saved_hp, target_hp = payload["hyperparameters"], module.hyperparameters()
+    for key in sorted(set(saved_hp) | set(target_hp)):
+        if saved_hp.get(key) != target_hp.get(key):
+            diffs.append(f"{key}: saved {saved_hp.get(key)!r}, target {target_hp.get(key)!r}")
+    diffs += _vocabulary_differences(payload["vocabulary"], module.vocab.describe())
+    if diffs:
+        return diffs
+    own = module.state_dict()
+    saved_sd = payload["state_dict"]
+    for key in sorted(set(own) | set(saved_sd)):
+        if key not in own or key not in saved_sd:
+            diffs.append(f"weight {key!r} only in the {'saved' if key in saved_sd else 'target'} module")
+        elif tuple(own[key].shape) != tuple(saved_sd[key].shape):
+            diffs.append(f"weight {key!r}: saved shape {tuple(saved_sd[key].shape)}, "
+                         f"target {tuple(own[key].shape)}")
+    return diffs
+
+
+def load_ltl_module(
+    target: ActorCritic | FormulaEncoder, path: str | os.PathLike, freeze: bool = False
+) -> FormulaEncoder:
+    """Load a saved LTL module into ``target``'s LTL module (only); optionally freeze it."""
+    module = ltl_module_of(target)
+    payload = _load(path, LTL_FORMAT)
+    diffs = _differences(payload, module)
+    if diffs:
+        raise TransferError(f"pretrained LTL module {path} does not fit this model: "
+                            + "; ".join(diffs))
+    module.load_state_dict(payload["state_dict"])
+    set_frozen(module, freeze)
+    module.clear_cache()
+    return module
+
+
+def set_frozen(module: nn.Module, frozen: bool = True) -> None:
+    """Stop (or restart) gradient updates of ``module``'s parameters."""
+    for p in module.parameters():
+        p.requires_grad_(not frozen)
+
+
+def save_model(model: ActorCritic, path: str | os.PathLike, extra: dict[str, Any] | None = None
+               ) -> Path:
+    """Write a whole model (config, propositions, weights) to ``path`` (atomically)."""
+    payload = {
+        "format": MODEL_FORMAT,
+        "config": model.config.to_dict(),
+        "propositions": list(model.propositions),
+        "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},
+        "extra": dict(extra or {}),
+    }
+    return _atomic_save(payload, path)
+
+
+def load_model(
+    path: str | os.PathLike,
+    observation_space: gym.spaces.Dict,
+    action_space: gym.Space,
+    propositions: Sequence[str] | None = None,
+) -> ActorCritic:
+    """Rebuild a model saved by ``save_model`` for the given spaces (propositions default to saved)."""
+    payload = _load(path, MODEL_FORMAT)
+    props = payload["propositions"] if propositions is None else list(propositions)
+    model = ActorCritic(observation_space, action_space, props,
+                        ModelConfig.from_dict(payload["config"]))
+    try:
+        model.load_state_dict(payload["state_dict"])
+    except RuntimeError as exc:
+        raise TransferError(f"model {path} does not fit these spaces: {exc}") from None
+    return model

@@ -1,0 +1,156 @@
+"""Token vocabulary shared by the LTL encoders and the env module.
+
+Tokens are the LTL operators, the constants ``true``/``false`` and the propositions (in the
+environment's ``propositions`` order). Each token has a fixed input feature vector:
+
+* ``"onehot"`` (default, Section 4.1): the one-hot vector of the token, ``dim = 16 + P``.
+* ``"random"`` (Appendix C.1): operators and constants stay one-hot; each proposition is a fixed
+  random unit vector in R^d (``dim = 16 + d``), derived only from the proposition's *name* and a
+  seed, so an unseen letter gets its own vector and the env observation (whose letter channels
+  are projected with the same vectors) and the formula agree.
+
+n-ary ``&``/``|`` are binarized right-nested (``a & b & c`` -> ``and(a, and(b, c))``), the same
+way for the graph encoder and for the prefix tokens of the sequence encoders.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Sequence
+
+import numpy as np
+import torch
+
+from ltlcore.formula import NARY, Formula, Op, rebuild_op
+
+OPERATOR_TOKENS: tuple[str, ...] = (
+    "not", "and", "or", "next", "until", "eventually", "always",
+    "release", "weak_until", "strong_release", "implies", "iff", "xor", "strong_next",
+    "true", "false",
+)
+
+OP_TOKEN: dict[Op, str] = {
+    Op.NOT: "not", Op.AND: "and", Op.OR: "or", Op.NEXT: "next", Op.UNTIL: "until",
+    Op.EVENTUALLY: "eventually", Op.ALWAYS: "always", Op.RELEASE: "release",
+    Op.WEAK_UNTIL: "weak_until", Op.STRONG_RELEASE: "strong_release", Op.IMPLIES: "implies",
+    Op.IFF: "iff", Op.XOR: "xor", Op.STRONG_NEXT: "strong_next", Op.TRUE: "true",
+    Op.FALSE: "false",
+}
+
+ENCODINGS = ("onehot", "random")
+
+
+def binary_children(node: Formula) -> tuple[Formula, ...]:
+    """The node's children in the binarized syntax tree (n-ary ``&``/``|`` nested to the right)."""
+    kids = node.children
+    if node.op in NARY and len(kids) > 2:
+        # And(c2, ..., cn) is itself an interned formula, so the tails are shared like any subterm
+        return (kids[0], rebuild_op(node.op, None, kids[1:]))
+    return kids
+
+
+def proposition_vector(name: str, dim: int, seed: int = 0) -> np.ndarray:
+    """A fixed random unit vector in R^dim for proposition ``name`` (same in every run)."""
+    digest = hashlib.blake2b(f"{seed}:{name}".encode("utf-8"), digest_size=8).digest()
+    rng = np.random.default_rng(int.from_bytes(digest, "big"))
+    vec = rng.standard_normal(dim)
+    return (vec / np.linalg.norm(vec)).astype(np.float32)
+
+
+class Vocabulary:
+    """Operators + constants + propositions, with their input feature vectors."""
+
+    def __init__(
+        self,
+        propositions: Sequence[str],
+        encoding: str = "onehot",
+        random_dim: int = 3,
+        seed: int = 0,
+    ) -> None:
+        props = tuple(propositions)
+        if encoding not in ENCODINGS:
+            raise ValueError(f"proposition_encoding must be one of {ENCODINGS}, got {encoding!r}")
+        if not all(isinstance(p, str) and p for p in props):
+            raise ValueError(f"propositions must be non-empty strings, got {props!r}")
+        if len(set(props)) != len(props):
+            raise ValueError(f"propositions must be distinct, got {props!r}")
+        clash = set(props) & set(OPERATOR_TOKENS)
+        if clash:
+            raise ValueError(f"propositions may not be named like operators: {sorted(clash)}")
+        if encoding == "random" and (not isinstance(random_dim, int) or random_dim < 1):
+            raise ValueError(f"random_dim must be a positive int, got {random_dim!r}")
+        self.propositions = props
+        self.encoding = encoding
+        self.random_dim = int(random_dim)
+        self.seed = int(seed)
+        self.tokens: tuple[str, ...] = OPERATOR_TOKENS + props
+        self.index: dict[str, int] = {t: i for i, t in enumerate(self.tokens)}
+        self._op_index = {op: self.index[tok] for op, tok in OP_TOKEN.items()}
+
+    # --- sizes and features ---------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.tokens)
+
+    @property
+    def proposition_dim(self) -> int:
+        """Width of one proposition's encoding (P for one-hot, d for random)."""
+        return len(self.propositions) if self.encoding == "onehot" else self.random_dim
+
+    @property
+    def feature_dim(self) -> int:
+        """Width of a token's input feature vector."""
+        return len(OPERATOR_TOKENS) + self.proposition_dim
+
+    def proposition_matrix(self) -> torch.Tensor:
+        """(P, proposition_dim) encodings of the propositions, in ``propositions`` order."""
+        if self.encoding == "onehot":
+            return torch.eye(len(self.propositions))
+        rows = [proposition_vector(p, self.random_dim, self.seed) for p in self.propositions]
+        return torch.from_numpy(np.stack(rows)) if rows else torch.zeros(0, self.random_dim)
+
+    def feature_matrix(self) -> torch.Tensor:
+        """(len(vocab), feature_dim) input feature of every token."""
+        n_ops = len(OPERATOR_TOKENS)
+        feats = torch.zeros(len(self.tokens), self.feature_dim)
+        feats[:n_ops, :n_ops] = torch.eye(n_ops)
+        feats[n_ops:, n_ops:] = self.proposition_matrix()
+        return feats
+
+    # --- tokens -----------------------------------------------------------------------------
+    def token_id(self, node: Formula) -> int:
+        """Vocabulary index of a formula node's own token (operator, constant or proposition)."""
+        if node.op is Op.AP:
+            idx = self.index.get(node.name)  # type: ignore[arg-type]
+            if idx is None or idx < len(OPERATOR_TOKENS):
+                raise ValueError(
+                    f"proposition {node.name!r} is not in the vocabulary; "
+                    f"allowed: {', '.join(self.propositions)}"
+                )
+            return idx
+        return self._op_index[node.op]
+
+    def prefix_ids(self, formula: Formula) -> list[int]:
+        """Token ids of the binarized formula in prefix (Polish) notation."""
+        out: list[int] = []
+        stack = [formula]
+        while stack:  # iterative: deeply nested formulas must not hit the recursion limit
+            node = stack.pop()
+            out.append(self.token_id(node))
+            stack.extend(reversed(binary_children(node)))
+        return out
+
+    # --- identity for transfer checks ---------------------------------------------------------
+    def describe(self) -> dict:
+        """Plain-data description (saved with a pretrained LTL module and compared on load)."""
+        return {
+            "tokens": list(self.tokens),
+            "propositions": list(self.propositions),
+            "encoding": self.encoding,
+            "random_dim": self.random_dim if self.encoding == "random" else None,
+            "seed": self.seed if self.encoding == "random" else None,
+            "feature_dim": self.feature_dim,
+        }
+
+    def __repr__(self) -> str:
+        return (f"Vocabulary({list(self.propositions)!r}, encoding={self.encoding!r}, "
+                f"feature_dim={self.feature_dim})")

@@ -1,0 +1,77 @@
+"""``ltlrl evaluate RUN...``: total reward, discounted return and success rates (paper Table 1)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from collections import defaultdict
+from pathlib import Path
+
+from ..evaluation import SPLITS, aggregate, evaluate, format_table
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("evaluate", help="evaluate trained runs on a task split",
+                       description=__doc__)
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run directories (one per seed)")
+    p.add_argument("--tasks", default="iid",
+                   help=f"task split: {', '.join(SPLITS)} or any task preset (default iid)")
+    p.add_argument("--formula", help="evaluate on this one task instead of a split")
+    p.add_argument("--episodes", type=int, default=100, help="episodes per run (default 100)")
+    p.add_argument("--seed", type=int, help="env seed (default: each run's training seed)")
+    p.add_argument("--deterministic", action="store_true", help="greedy actions, not sampled")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead")
+    p.add_argument("--video", metavar="OUT.gif", help="also record a few episodes of the first run")
+    p.set_defaults(func=run)
+
+
+def _group_label(run) -> str:
+    cfg = run.config
+    return f"{cfg.method} ({cfg.env}, {cfg.tasks})"
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..training.trainer import load_run
+
+    runs = [load_run(Path(p)) for p in args.runs]
+    per_run, groups = {}, defaultdict(list)
+    for r in runs:
+        stats = evaluate(r, tasks=args.tasks, episodes=args.episodes, seed=args.seed,
+                         deterministic=args.deterministic, formula=args.formula)
+        per_run[str(r.path)] = stats
+        groups[_group_label(r)].append(stats)
+    split = args.formula or args.tasks
+    if args.json:
+        print(json.dumps(_as_json(split, per_run, groups), indent=2, default=_nan_none))
+    else:
+        rows = {path: aggregate([s]) for path, s in per_run.items()}
+        if len(runs) > 1:
+            rows.update({f"{label}: {len(v)} runs": aggregate(v) for label, v in groups.items()})
+        print(f"tasks: {split}, {args.episodes} episodes per run (± = 90% CI over runs)")
+        print(format_table(rows))
+    if args.video:
+        from ..video import record_episodes
+
+        out = record_episodes(runs[0], args.video, split=args.tasks, formula=args.formula)
+        print(f"video: {out}")
+    return 0
+
+
+def _flat(table: dict) -> dict:
+    out = {k: v["mean"] for k, v in table.items()}
+    out.update({f"{k}_ci90": v["ci90"] for k, v in table.items() if k not in ("runs", "episodes")})
+    return out
+
+
+def _as_json(split: str, per_run: dict, groups: dict) -> dict:
+    return {
+        "tasks": split,
+        "runs": {path: s.summary() for path, s in per_run.items()},
+        "aggregate": {label: _flat(aggregate(v)) for label, v in groups.items()},
+        **_flat(aggregate(list(per_run.values()))),
+    }
+
+
+def _nan_none(value):
+    return None if isinstance(value, float) and math.isnan(value) else value

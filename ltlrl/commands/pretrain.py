@@ -1,0 +1,29 @@
+"""``ltlrl pretrain``: train on LTLBootcamp (Table 5 presets) and save the LTL module alone."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .train import add_common_arguments, config_from_args
+
+
+def register(subparsers) -> None:
+    """Add ``ltlrl pretrain``."""
+    parser = subparsers.add_parser("pretrain", help="pretrain an LTL module on LTLBootcamp",
+                                   description=__doc__.splitlines()[0])
+    add_common_arguments(parser, default_frames=10_000_000)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Pretrain, then write ``ltl_module.pt`` into the run directory."""
+    from ..training import pretrain
+    if args.method not in ("gnn", "gru", "lstm"):
+        raise ValueError(f"pretraining needs an LTL encoder method (gnn, gru, lstm), got {args.method!r}")
+    if args.out is None:
+        args.out = f"runs/pretrain-{args.tasks}-{args.method}-s{args.seed}"
+    config = config_from_args(args, "bootcamp")
+    result, path = pretrain(config, resume=args.resume)
+    print(f"pretrained {result.frames:,} frames -> LTL module {path}")
+    return 0

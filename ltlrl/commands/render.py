@@ -1,0 +1,334 @@
+"""``ltlrl render zones``: a GIF (or PNG) of ZoneEnv following an LTL task under a random or scripted policy.
+
+The task progresses each step through ``ltlrl.envs.taskable.TaskableEnv`` when that wrapper is
+available (a minimal progression wrapper otherwise); the picture's caption shows the progressed task.
+The other registered worlds (``letterworld``, ``doors``, ...) render the same way under random actions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+ENVS = ("zones", "letterworld", "doors", "bootcamp")
+
+
+class FixedTask:
+    """A task sampler that always returns the same formula (the ``--task`` given)."""
+
+    def __init__(self, formula: Any, propositions: tuple[str, ...]) -> None:
+        self.formula = formula
+        self.propositions = propositions
+
+    def sample(self, rng: Any = None) -> Any:
+        """The fixed formula, whatever the random generator."""
+        return self.formula
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``render`` sub-command."""
+    p = subparsers.add_parser(
+        "render", help="render an episode of an environment following an LTL task to a GIF",
+        description="Render an episode of ZoneEnv (or another world) following an LTL task to an "
+                    "animated GIF (or the final frame to a PNG).",
+    )
+    p.add_argument("env", choices=ENVS, help="environment to render (scripted policy: zones only)")
+    p.add_argument("--task", default=None,
+                   help='LTL task in Spot syntax, e.g. "F blue & F (green & F yellow)" '
+                        "(default: one drawn from the world's default task distribution)"),
+    p.add_argument("--out", required=True, type=Path, help="output file (.gif animation or .png final frame)")
+    p.add_argument("--policy", choices=("random", "scripted"), default="scripted",
+                   help="random actions, or steer to the zone the task needs next (default)")
+    p.add_argument("--seed", type=int, default=0, help="seed for the layout and the random policy")
+    p.add_argument("--steps", type=_positive_int, default=1000, help="maximum steps (default 1000)")
+    p.add_argument("--every", type=_positive_int, default=2, help="keep every K-th frame (default 2)")
+    p.add_argument("--fps", type=_positive_int, default=25, help="GIF frames per second (default 25)")
+    p.add_argument("--size", type=_positive_int, default=384, help="picture width in pixels (default 384)")
+    p.set_defaults(func=run)
+
+
+def _positive_int(text: str) -> int:
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+# ---------------------------------------------------------------------- task and env
+
+
+def parse_task(text: str, propositions: tuple[str, ...], world: str = "ZoneEnv") -> Any:
+    """Parse the task and check that it only mentions the env's propositions."""
+    import ltlcore
+    parse = getattr(ltlcore, "parse", None)
+    if parse is None:
+        from ltlcore.parser import parse  # noqa: PLC0415 - before the lead exports it
+    formula = parse(text)
+    unknown = sorted(formula.atoms - set(propositions))
+    if unknown:
+        raise ValueError(f"task mentions {', '.join(unknown)}, which {world} does not have; "
+                         f"its propositions are {', '.join(propositions)}")
+    return formula
+
+
+def make_zone_env(formula: Any, size: int, max_steps: int) -> Any:
+    """ZoneEnv (rgb_array) wrapped so that the task progresses with the robot's events.
+
+    ``formula`` None draws tasks from the ``zones-avoidance`` preset (needs TaskableEnv).
+    """
+    from ltlrl.envs.zones import ZoneEnv, labeller
+    bare = ZoneEnv(render_mode="rgb_array", render_size=size)
+    try:
+        from ltlrl.envs.taskable import TaskableEnv
+    except ImportError:
+        if formula is None:
+            raise ValueError("--task is needed here (no TaskableEnv to draw tasks from)") from None
+        return ProgressingEnv(bare, formula, max_steps)
+    sampler = FixedTask(formula, bare.propositions) if formula is not None else "zones-avoidance"
+    return TaskableEnv(bare, labeller, sampler, task_observation="full",
+                       propositions=bare.propositions, max_steps=max_steps)
+
+
+def make_other_env(name: str, task_text: str | None, max_steps: int) -> Any:
+    """A registered Taskable world by short name, rendering rgb_array, with the given task if any."""
+    import gymnasium as gym
+    from ltlrl.envs import ENV_IDS
+    if name not in ENV_IDS:
+        raise ValueError(f"unknown world {name!r}; registered: {', '.join(sorted(ENV_IDS))}")
+    env = gym.make(ENV_IDS[name], render_mode="rgb_array", timeout=max_steps, disable_env_checker=True)
+    if task_text is not None:
+        propositions = tuple(env.unwrapped.propositions)
+        formula = parse_task(task_text, propositions, world=name)
+        env.close()
+        env = gym.make(ENV_IDS[name], render_mode="rgb_array", timeout=max_steps, disable_env_checker=True,
+                       tasks=FixedTask(formula, propositions))
+    return env
+
+
+class ProgressingEnv:
+    """Fallback for TaskableEnv: progresses one fixed task by the bare env's events."""
+
+    def __init__(self, env: Any, formula: Any, max_steps: int) -> None:
+        self.env, self.unwrapped, self.formula, self.max_steps = env, env, formula, max_steps
+        self.action_space = env.action_space
+
+    def reset(self, *, seed: int | None = None) -> tuple[Any, dict]:
+        """Reset the world and the task."""
+        obs, _ = self.env.reset(seed=seed)
+        self.progressed, self.t = self.formula, 0
+        self.env.set_caption(str(self.formula))
+        return obs, {"task": self.formula, "progressed": self.formula, "events": frozenset()}
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
+        """Step the world, progress the task, reward +1/-1 on TRUE/FALSE."""
+        from ltlcore import FALSE, TRUE, progress
+        obs, reward, _, truncated, _ = self.env.step(action)
+        events = self.env.events()
+        self.progressed = progress(self.progressed, events)
+        self.t += 1
+        self.env.set_caption(str(self.progressed))
+        done = self.progressed is TRUE or self.progressed is FALSE
+        reward += 1.0 if self.progressed is TRUE else -1.0 if self.progressed is FALSE else 0.0
+        info = {"task": self.formula, "progressed": self.progressed, "events": events}
+        truncated = (truncated or self.t >= self.max_steps) and not done
+        if done or truncated:
+            info["satisfied"], info["falsified"] = self.progressed is TRUE, self.progressed is FALSE
+        return obs, reward, done, truncated, info
+
+    def render(self) -> np.ndarray:
+        """The bare env's picture."""
+        return self.env.render()
+
+
+# ---------------------------------------------------------------------- policies
+
+
+def target_colours(formula: Any, propositions: tuple[str, ...]) -> tuple[list[str], set[str]]:
+    """Colours worth visiting next (best first) and colours to avoid, by one-step progression."""
+    from ltlcore import FALSE, TRUE, progress
+    good: list[tuple[int, str]] = []
+    bad: set[str] = set()
+    for colour in propositions:
+        nxt = progress(formula, frozenset((colour,)))
+        if nxt is FALSE:
+            bad.add(colour)
+        elif nxt is TRUE:
+            good.append((0, colour))
+        elif nxt is not formula:
+            good.append((nxt.size, colour))
+    good.sort()
+    return [c for s, c in good if s == good[0][0]] if good else [], bad
+
+
+def steer(env: Any, goal: tuple[float, float] | None, avoid: list[tuple[float, float]],
+          rng: np.random.Generator) -> np.ndarray:
+    """A (force, turn) action that heads for ``goal`` while pushing away from zones in ``avoid``."""
+    x, y, heading = env.robot_pose
+    if goal is None:
+        dx, dy = math.cos(heading) + 0.3 * rng.standard_normal(), math.sin(heading) + 0.3 * rng.standard_normal()
+    else:
+        dx, dy = goal[0] - x, goal[1] - y
+        norm = math.hypot(dx, dy) or 1.0
+        dx, dy = dx / norm, dy / norm
+    margin = env.zone_radius + env.robot_radius + 0.35
+    for ax, ay in avoid:
+        ox, oy = x - ax, y - ay
+        d = math.hypot(ox, oy) or 1e-6
+        if d < margin:
+            push = 2.5 * (margin - d) / margin
+            dx, dy = dx + push * ox / d, dy + push * oy / d
+    lim = env.half_size - 0.3
+    dx += 1.5 * max(0.0, -lim - x) - 1.5 * max(0.0, x - lim)  # keep off the walls
+    dy += 1.5 * max(0.0, -lim - y) - 1.5 * max(0.0, y - lim)
+    error = (math.atan2(dy, dx) - heading + math.pi) % (2 * math.pi) - math.pi
+    turn = max(-1.0, min(1.0, 2.0 * error))
+    forward = max(-0.2, math.cos(error)) * (0.6 if goal is None else 1.0)
+    return np.array([forward, turn], dtype=np.float32)
+
+
+def scripted_policy(env: Any, propositions: tuple[str, ...], seed: int) -> Callable[[Any], np.ndarray]:
+    """Steer toward the nearest zone of a colour that advances the task, avoiding falsifying ones."""
+    rng = np.random.default_rng(seed)
+    bare = env.unwrapped
+
+    def act(progressed: Any) -> np.ndarray:
+        wanted, bad = target_colours(progressed, propositions)
+        x, y, _ = bare.robot_pose
+        goals = [(zx, zy) for zx, zy, c in bare.zones if c in wanted]
+        goal = min(goals, key=lambda g: (g[0] - x) ** 2 + (g[1] - y) ** 2) if goals else None
+        avoid = [(zx, zy) for zx, zy, c in bare.zones if c in bad]
+        return steer(bare, goal, avoid, rng)
+
+    return act
+
+
+def random_policy(env: Any, seed: int) -> Callable[[Any], np.ndarray]:
+    """Uniform random actions from the env's action space, seeded."""
+    env.action_space.seed(seed)
+    return lambda progressed: env.action_space.sample()
+
+
+# ---------------------------------------------------------------------- episode and output
+
+
+def record_episode(env: Any, policy: Callable[[Any], np.ndarray], seed: int, steps: int,
+                   every: int, frame: Callable[[], np.ndarray] | None = None) -> tuple[list[np.ndarray], dict]:
+    """Run one episode, keeping every ``every``-th frame and the last; return frames and a summary.
+
+    By default frames come from the bare world with its caption set to the progressed task
+    (ZoneEnv's caption area has a fixed size, as GIF frames must); ``frame`` overrides that.
+    """
+    _, info = env.reset(seed=seed)
+    own_caption = frame is None
+    if own_caption:
+        frame = env.unwrapped.render
+        _caption(env, info)
+    frames = [frame()]
+    total, t, last_info = 0.0, 0, info
+    terminated = truncated = False
+    while t < steps and not (terminated or truncated):
+        _, reward, terminated, truncated, last_info = env.step(policy(last_info["progressed"]))
+        if own_caption:
+            _caption(env, last_info)
+        total += float(reward)
+        t += 1
+        if t % every == 0 or terminated or truncated or t == steps:
+            frames.append(frame())
+    progressed = last_info["progressed"]
+    summary = {"steps": t, "return": total, "task": str(info["task"]), "progressed": str(progressed),
+               "satisfied": bool(last_info.get("satisfied", False)),
+               "falsified": bool(last_info.get("falsified", False))}
+    return frames, summary
+
+
+def _caption(env: Any, info: dict) -> None:
+    """Show the progressed task (and the original when it differs) in the picture."""
+    task, now = info["task"], info["progressed"]
+    text = str(task) if now is task else f"{now}   (was: {task})"
+    env.unwrapped.set_caption(text)
+
+
+def _check_out(out: Path) -> str:
+    """The output's suffix, which must be .gif or .png."""
+    suffix = out.suffix.lower()
+    if suffix not in (".gif", ".png"):
+        raise ValueError(f"--out must end in .gif or .png, got {out.name!r}")
+    return suffix
+
+
+def write_frames(frames: list[np.ndarray], out: Path, fps: int) -> None:
+    """Write an animated GIF (holding the last frame) or, for .png, the last frame; atomically."""
+    from PIL import Image
+    suffix = _check_out(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=suffix)
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; give it ordinary permissions
+    try:
+        images = [Image.fromarray(f) for f in frames]
+        if suffix == ".png":
+            images[-1].save(tmp, format="PNG")
+        else:
+            frame_ms = max(20, round(1000 / fps))
+            durations = [frame_ms] * (len(images) - 1) + [1500]
+            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                           duration=durations, loop=0, optimize=False)
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _same_size(frames: list[np.ndarray]) -> list[np.ndarray]:
+    """Frames padded with white to a common size (captions may wrap to more lines)."""
+    height = max(f.shape[0] for f in frames)
+    width = max(f.shape[1] for f in frames)
+    out = []
+    for f in frames:
+        if f.shape[:2] != (height, width):
+            padded = np.full((height, width, 3), 255, dtype=np.uint8)
+            padded[: f.shape[0], : f.shape[1]] = f[..., :3]
+            f = padded
+        out.append(f)
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    """Render one episode as asked on the command line."""
+    _check_out(args.out)
+    if args.env == "zones":
+        from ltlrl.envs.zones import DEFAULT_COLOURS
+        formula = parse_task(args.task, DEFAULT_COLOURS) if args.task is not None else None
+        env = make_zone_env(formula, args.size, args.steps)
+        if args.policy == "scripted":
+            policy = scripted_policy(env, DEFAULT_COLOURS, args.seed)
+        else:
+            policy = random_policy(env, args.seed)
+        frames, summary = record_episode(env, policy, args.seed, args.steps, args.every)
+    else:
+        if args.policy == "scripted":
+            raise ValueError(f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}")
+        env = make_other_env(args.env, args.task, args.steps)
+        frames, summary = record_episode(env, random_policy(env, args.seed), args.seed, args.steps,
+                                         args.every, frame=env.render)
+        if not isinstance(frames[0], np.ndarray):
+            raise ValueError(f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})")
+        frames = _same_size(frames)
+    write_frames(frames, args.out, args.fps)
+    outcome = ("satisfied" if summary["satisfied"] else "falsified" if summary["falsified"]
+               else f"unfinished (now: {summary['progressed']})")
+    print(f"wrote {args.out}: {len(frames)} frames, {summary['steps']} steps, "
+          f"task {summary['task']!r} {outcome}, return {summary['return']:+.1f}")
+    return 0

@@ -1,0 +1,218 @@
+"""LetterWorld: the paper's 7x7 toroidal grid with 12 letters, each on two squares.
+
+The agent starts at the top-left corner and moves along the four cardinal directions, wrapping
+around the edges. It observes the whole grid egocentrically (the agent's square is the centre):
+one channel per letter plus one for the agent. The event of a step is the letter under the agent.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import render as draw
+
+LETTERS = tuple("abcdefghijkl")
+MOVES = np.array([(-1, 0), (0, 1), (1, 0), (0, -1)], dtype=np.int64)  # up, right, down, left
+ACTION_NAMES = ("up", "right", "down", "left")
+MAP_MODES = ("fixed", "random")
+EMPTY = -1
+
+
+def _flood_reach(empty: np.ndarray, start: tuple[int, int]) -> np.ndarray:
+    """Squares reachable from ``start`` through empty squares on the torus, for a batch of maps."""
+    reach = np.zeros_like(empty)
+    reach[:, start[0], start[1]] = True
+    while True:
+        grown = reach | np.roll(reach, 1, 1) | np.roll(reach, -1, 1) | np.roll(reach, 1, 2) | np.roll(reach, -1, 2)
+        grown &= empty
+        if (grown == reach).all():
+            return reach
+        reach = grown
+
+
+def valid_maps(grids: np.ndarray, start: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """Which maps are valid: every empty square reachable from the start without stepping on a
+    letter, and every letter square next to such a reachable square (so each letter can be
+    reached without stepping on another letter first)."""
+    empty = grids == EMPTY
+    reach = _flood_reach(empty, start)
+    near = reach | np.roll(reach, 1, 1) | np.roll(reach, -1, 1) | np.roll(reach, 1, 2) | np.roll(reach, -1, 2)
+    flat = lambda a: a.reshape(len(a), -1)  # noqa: E731
+    return (flat(reach) == flat(empty)).all(1) & (flat(near) | flat(empty)).all(1)
+
+
+def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
+                 start: tuple[int, int] = (0, 0), batch: int = 64, max_batches: int = 2000) -> np.ndarray:
+    """A uniformly random valid map: ``(size, size)`` int8, letter index or -1 for empty."""
+    cells = size * size
+    placed = n_letters * copies
+    if placed >= cells:
+        raise ValueError(f"{n_letters} letters x {copies} copies do not fit on a {size}x{size} grid "
+                         f"(at most {cells - 1} letter squares)")
+    start_index = start[0] * size + start[1]
+    free = np.array([i for i in range(cells) if i != start_index])
+    labels = np.repeat(np.arange(n_letters, dtype=np.int8), copies)
+    for _ in range(max_batches):
+        order = np.argsort(rng.random((batch, cells - 1)), axis=1)[:, :placed]
+        grids = np.full((batch, cells), EMPTY, dtype=np.int8)
+        np.put_along_axis(grids, free[order], labels[None, :], axis=1)
+        grids = grids.reshape(batch, size, size)
+        ok = np.flatnonzero(valid_maps(grids, start))
+        if ok.size:
+            return grids[ok[0]].copy()
+    raise ValueError(f"could not place {placed} letters on a {size}x{size} grid so that every square "
+                     f"stays reachable; use fewer letters or copies")
+
+
+def egocentric_views(grid: np.ndarray, n_letters: int) -> np.ndarray:
+    """For each agent square ``r*W+c``, the observation ``(H, W, n_letters+1)`` with the agent centred."""
+    h, w = grid.shape
+    onehot = np.zeros((h, w, n_letters + 1), dtype=np.float32)
+    rows, cols = np.nonzero(grid >= 0)
+    onehot[rows, cols, grid[rows, cols]] = 1.0
+    ch, cw = h // 2, w // 2
+    pr, pc = np.divmod(np.arange(h * w), w)
+    vr = (pr[:, None] + np.arange(h)[None, :] - ch) % h  # (positions, H)
+    vc = (pc[:, None] + np.arange(w)[None, :] - cw) % w  # (positions, W)
+    views = onehot[vr[:, :, None], vc[:, None, :]]  # (positions, H, W, C)
+    views[:, ch, cw, n_letters] = 1.0
+    return views
+
+
+class LetterWorld(gym.Env):
+    """The bare LetterWorld (no task, no reward): use ``TaskableEnv`` or ``gym.make`` for tasks.
+
+    ``map_mode="fixed"``: the map is drawn from the seed of a seeded ``reset`` (or from
+    ``map_seed`` if given, for every episode) and kept across unseeded resets, as in the paper;
+    ``map_mode="random"``: a fresh map every episode.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
+
+    def __init__(self, size: int = 7, letters: Sequence[str] | str = LETTERS, copies: int = 2,
+                 map_mode: str = "fixed", map_seed: int | None = None,
+                 render_mode: str | None = None) -> None:
+        if map_mode not in MAP_MODES:
+            raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+        if not isinstance(size, (int, np.integer)) or size < 2:
+            raise ValueError(f"size must be an integer >= 2, got {size!r}")
+        letters = tuple(letters)
+        if len(set(letters)) != len(letters) or not letters:
+            raise ValueError(f"letters must be distinct and non-empty, got {letters!r}")
+        if copies < 1:
+            raise ValueError(f"copies must be >= 1, got {copies!r}")
+        self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
+        self.propositions: tuple[str, ...] = letters
+        self.render_mode = render_mode
+        n = len(letters)
+        self.observation_space = spaces.Box(0.0, 1.0, (self.size, self.size, n + 1), np.float32)
+        self.action_space = spaces.Discrete(4)
+        self.start = (0, 0)
+        self._event_sets = tuple(frozenset((p,)) for p in letters) + (frozenset(),)
+        self.grid: np.ndarray | None = None
+        self._views: np.ndarray | None = None
+        self._flat: np.ndarray | None = None
+        self.pos = 0
+        if map_seed is not None:
+            self._set_map(generate_map(np.random.default_rng(map_seed), self.size, n, self.copies, self.start))
+
+    # --- map ---------------------------------------------------------------------------------
+    def _set_map(self, grid: np.ndarray) -> None:
+        """Install a map and precompute its egocentric views."""
+        self.grid = grid
+        self._flat = grid.reshape(-1).astype(np.int64)
+        self._views = egocentric_views(grid, len(self.propositions))
+
+    def new_map(self) -> np.ndarray:
+        """Draw a valid map from the env's generator."""
+        return generate_map(self.np_random, self.size, len(self.propositions), self.copies, self.start)
+
+    def set_map(self, grid: np.ndarray) -> None:
+        """Use a given map (``int`` letter indices, -1 empty); it must be valid."""
+        grid = np.asarray(grid, dtype=np.int8)
+        if grid.shape != (self.size, self.size) or grid.max() >= len(self.propositions) or grid.min() < EMPTY:
+            raise ValueError(f"a map must be a {self.size}x{self.size} array of letter indices "
+                             f"0..{len(self.propositions) - 1} or -1, got shape {grid.shape}")
+        if not valid_maps(grid[None], self.start)[0] or grid[self.start] != EMPTY:
+            raise ValueError("invalid map: some square cannot be reached from the start without stepping on a letter")
+        self._set_map(grid.copy())
+
+    # --- gymnasium API -----------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        """Put the agent at the start corner; draw a map as the map mode says."""
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; LetterWorld takes none "
+                             "(the Taskable wrapper takes 'task')")
+        super().reset(seed=seed)
+        fixed_map = self.map_mode == "fixed"
+        if self.map_seed is None and (not fixed_map or seed is not None or self.grid is None):
+            self._set_map(self.new_map())
+        self.pos = self.start[0] * self.size + self.start[1]
+        return self._views[self.pos].copy(), {}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Move one square (wrapping around the edges)."""
+        try:
+            a = int(action)
+        except (TypeError, ValueError):
+            a = -1
+        if not 0 <= a < 4 or (not isinstance(action, (int, np.integer)) and np.ndim(action) != 0):
+            raise ValueError(f"action {action!r} is outside the action space Discrete(4) "
+                             f"({', '.join(f'{i}={n}' for i, n in enumerate(ACTION_NAMES))})")
+        r, c = divmod(self.pos, self.size)
+        dr, dc = MOVES[a]
+        self.pos = ((r + dr) % self.size) * self.size + (c + dc) % self.size
+        return self._views[self.pos].copy(), 0.0, False, False, {}
+
+    def event_index(self) -> int:
+        """Index of the letter under the agent, or ``len(propositions)`` for none."""
+        k = self._flat[self.pos]
+        return len(self.propositions) if k < 0 else int(k)
+
+    def events(self) -> frozenset[str]:
+        """The labelling function: the letter under the agent (as a set)."""
+        return self._event_sets[self._flat[self.pos]]
+
+    @property
+    def agent(self) -> tuple[int, int]:
+        """The agent's (row, column)."""
+        return divmod(self.pos, self.size)
+
+    def render(self) -> np.ndarray | str | None:
+        """The grid as a picture (letters and the agent) or as text."""
+        if self.render_mode == "ansi":
+            return self.render_ansi()
+        if self.render_mode == "rgb_array":
+            return self.render_rgb()
+        return None
+
+    def render_ansi(self) -> str:
+        """Text map: letters, ``.`` for empty, the agent's square in brackets."""
+        ar, ac = self.agent
+        lines = []
+        for r in range(self.size):
+            row = []
+            for c in range(self.size):
+                k = self.grid[r, c]
+                ch = self.propositions[k] if k >= 0 else "."
+                row.append(f"[{ch}]" if (r, c) == (ar, ac) else f" {ch} ")
+            lines.append("".join(row))
+        return "\n".join(lines)
+
+    def render_rgb(self, cell: int = 40) -> np.ndarray:
+        """Picture of the (absolute, not egocentric) map with letters and the agent."""
+        img, d = draw.grid_canvas(self.size, self.size, cell)
+        for r in range(self.size):
+            for c in range(self.size):
+                k = self.grid[r, c]
+                if k >= 0:
+                    draw.fill_cell(d, r, c, cell, draw.LIGHT)
+                    draw.letter_cell(d, r, c, cell, self.propositions[k])
+        draw.agent_marker(d, *self.agent, cell)
+        return draw.to_array(img)

@@ -1,0 +1,394 @@
+"""Native batched (numpy) Taskable envs for LetterWorld and LTLBootcamp, and ``make_vec``.
+
+They implement ``gymnasium.vector.VectorEnv`` with same-step autoreset and reproduce, sub-env by
+sub-env, the trajectories of the single Taskable env seeded alike (sub-env ``i`` of a reset with
+``seed=s`` behaves as ``gym.make(id).reset(seed=s + i)``). Progression is memoized per
+(formula, event) in a table shared by all sub-envs.
+"""
+
+from __future__ import annotations
+
+import random
+from typing import Any, Iterable, Sequence
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ltlcore.formula import FALSE, TRUE, Formula
+from ltlcore.progression import progress
+
+from .letterworld import LETTERS, EMPTY, MOVES, MAP_MODES, egocentric_views, generate_map
+from .spaces import FormulaSpace
+from .taskable import TASK_OBSERVATIONS, myopic_vector, resolve_sampler
+
+__all__ = ["BatchedTaskableEnv", "LetterWorldVectorEnv", "BootcampVectorEnv", "make_vec"]
+
+
+class BatchedTaskableEnv(VectorEnv):
+    """Shared machinery: tasks, progression, rewards, time-outs and same-step autoreset."""
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int, propositions: Sequence[str], tasks: Any, task_observation: str,
+                 max_steps: int | None, env_space: spaces.Space | None, seed: int | None) -> None:
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if task_observation not in TASK_OBSERVATIONS:
+            raise ValueError(f"unknown task_observation {task_observation!r}; allowed: {list(TASK_OBSERVATIONS)}")
+        if max_steps is not None and max_steps <= 0:
+            raise ValueError(f"max_steps must be positive or None, got {max_steps!r}")
+        self.num_envs = int(num_envs)
+        self.propositions = tuple(propositions)
+        self.sampler = resolve_sampler(tasks, self.propositions)
+        extra = set(getattr(self.sampler, "propositions", ())) - set(self.propositions)
+        if extra:
+            raise ValueError(f"the task sampler uses propositions {sorted(extra)} that the env cannot "
+                             f"produce; allowed: {list(self.propositions)}")
+        self.task_observation = task_observation
+        self.max_steps = max_steps
+        # event index k < P: proposition k alone; k == P: nothing true
+        self._event_sets = tuple(frozenset((p,)) for p in self.propositions) + (frozenset(),)
+        self._table: dict[Formula, list] = {}
+        self._myopic: dict[Formula, np.ndarray] = {}
+        entries: dict[str, spaces.Space] = {}
+        if env_space is not None:
+            entries["obs"] = env_space
+        if task_observation in ("full", "none"):
+            entries["task"] = FormulaSpace(self.propositions, sampler=self.sampler)
+        elif task_observation == "partial":
+            entries["task"] = spaces.Box(-1.0, 1.0, (len(self.propositions),), np.float32)
+        self.single_observation_space = spaces.Dict(entries)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._pending_seed = seed
+        n = self.num_envs
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._task_rngs = [random.Random() for _ in range(n)]
+        self._tasks: list[Formula] = [TRUE] * n
+        self._formulas: list[Formula] = [TRUE] * n
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._ready = False
+
+    # --- hooks for the worlds ---------------------------------------------------------------
+    def _reset_world(self, i: int, seeded: bool) -> None:
+        raise NotImplementedError
+
+    def _step_world(self, actions: np.ndarray) -> np.ndarray:
+        """Advance every world; return the (N,) event indices."""
+        raise NotImplementedError
+
+    def _world_obs(self) -> np.ndarray | None:
+        raise NotImplementedError
+
+    def _rng(self, i: int) -> np.random.Generator:
+        """Sub-env ``i``'s world generator (from entropy if never seeded)."""
+        if self._rngs[i] is None:
+            self._rngs[i] = seeding.np_random()[0]
+        return self._rngs[i]
+
+    # --- VectorEnv API ----------------------------------------------------------------------
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
+              options: dict | None = None) -> tuple[dict, dict]:
+        """Reset every sub-env; ``seed`` an int (sub-env i gets seed+i) or one per sub-env."""
+        if seed is None and self._pending_seed is not None:
+            seed = self._pending_seed
+        self._pending_seed = None
+        seeds = self._split_seeds(seed)
+        options = dict(options or {})
+        task = options.pop("task", None)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; allowed: ['task']")
+        tasks = self._split_tasks(task)
+        for i in range(self.num_envs):
+            self._reset_one(i, seeds[i], tasks[i])
+        self._ready = True
+        return self._observe(), self._step_infos(np.zeros(self.num_envs, bool), frozen=True)
+
+    def _split_seeds(self, seed: Any) -> list[int | None]:
+        """One seed (or None) per sub-env."""
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)):
+            return [int(seed) + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"got {len(seeds)} seeds for {self.num_envs} sub-envs")
+        return seeds
+
+    def _split_tasks(self, task: Any) -> list[Formula | None]:
+        """``options["task"]``: one task for all sub-envs, or a sequence of one per sub-env."""
+        from .taskable import as_formula
+
+        if task is None:
+            return [None] * self.num_envs
+        if isinstance(task, (Formula, str)):
+            task = [task] * self.num_envs
+        tasks = [as_formula(t) for t in task]
+        if len(tasks) != self.num_envs:
+            raise ValueError(f"got {len(tasks)} tasks for {self.num_envs} sub-envs")
+        allowed = frozenset(self.propositions)
+        for f in tasks:
+            if not f.atoms <= allowed:
+                raise ValueError(f"task {f} uses propositions {sorted(f.atoms - allowed)} that the env "
+                                 f"cannot produce; allowed: {list(self.propositions)}")
+        return tasks
+
+    def _reset_one(self, i: int, seed: int | None, task: Formula | None = None) -> None:
+        """Reset sub-env ``i`` exactly as the single Taskable env resets."""
+        if seed is not None:
+            self._rngs[i] = seeding.np_random(seed)[0]
+            self._task_rngs[i] = random.Random(seed)
+        self._reset_world(i, seed is not None)
+        f = task if task is not None else self.sampler.sample(self._task_rngs[i])
+        self._tasks[i] = self._formulas[i] = f
+        self._steps[i] = 0
+
+    def step(self, actions: Any) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Step all sub-envs; ended ones are reset within the step (``final_obs``/``final_info``)."""
+        if not self._ready:
+            raise RuntimeError("call reset() before step()")
+        acts = self._check_actions(actions)
+        events = self._step_world(acts).tolist()
+        n = self.num_envs
+        rewards = np.zeros(n, dtype=np.float64)
+        terminated = np.zeros(n, dtype=bool)
+        table, formulas, event_sets = self._table, self._formulas, self._event_sets
+        width = len(event_sets)
+        for i in range(n):
+            f = formulas[i]
+            row = table.get(f)
+            if row is None:
+                row = table[f] = [None] * width
+            k = events[i]
+            nxt = row[k]
+            if nxt is None:
+                nxt = row[k] = self._progress_miss(f, row, k)
+            formulas[i] = nxt
+            if nxt is TRUE:
+                rewards[i] = 1.0
+                terminated[i] = True
+            elif nxt is FALSE:
+                rewards[i] = -1.0
+                terminated[i] = True
+        self._steps += 1
+        if self.max_steps is None:
+            truncated = np.zeros(n, dtype=bool)
+        else:
+            truncated = (self._steps >= self.max_steps) & ~terminated
+        done = terminated | truncated
+        infos = self._step_infos(done, events=events)
+        if done.any():
+            obs_before = self._observe()
+            final_obs = np.full(n, None, dtype=object)
+            final_info: dict[str, Any] = {}
+            for i in np.flatnonzero(done):
+                final_obs[i] = {key: value[i] for key, value in obs_before.items()}
+                final_info = self._add_info(final_info, {
+                    "task": self._tasks[i], "progressed": formulas[i], "events": event_sets[events[i]],
+                    "satisfied": bool(formulas[i] is TRUE), "falsified": bool(formulas[i] is FALSE),
+                }, int(i))
+                self._reset_one(int(i), None)
+            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+            infos["final_info"], infos["_final_info"] = final_info, done.copy()
+            if len(self._table) > 500_000:
+                self._table.clear()
+        return self._observe(), rewards, terminated, truncated, infos
+
+    def _progress_miss(self, f: Formula, row: list, k: int) -> Formula:
+        """Progress ``f`` by event ``k``; an event outside ``f``'s atoms acts as no event."""
+        none = len(self.propositions)
+        if k != none and self.propositions[k] not in f.atoms:
+            if row[none] is None:
+                row[none] = progress(f, self._event_sets[none])
+            return row[none]
+        return progress(f, self._event_sets[k])
+
+    def _check_actions(self, actions: Any) -> np.ndarray:
+        """The actions as an (N,) int array; a clear error for anything outside the action space."""
+        acts = np.asarray(actions)
+        n_actions = self.single_action_space.n
+        if acts.shape != (self.num_envs,) or not np.issubdtype(acts.dtype, np.integer):
+            raise ValueError(f"actions must be {self.num_envs} integers in 0..{n_actions - 1} "
+                             f"(action space {self.action_space}), got {actions!r}")
+        if acts.min() < 0 or acts.max() >= n_actions:
+            bad = acts[(acts < 0) | (acts >= n_actions)]
+            raise ValueError(f"action(s) {bad.tolist()} outside the action space Discrete({n_actions}) "
+                             f"of each sub-env (allowed 0..{n_actions - 1})")
+        return acts.astype(np.int64, copy=False)
+
+    def _step_infos(self, done: np.ndarray, events: list[int] | None = None, frozen: bool = False) -> dict:
+        """Per-step infos: tasks, progressed formulas, events, satisfied/falsified (for ended envs)."""
+        formulas = self._formulas
+        ev = (frozenset(),) * self.num_envs if events is None else tuple(self._event_sets[k] for k in events)
+        satisfied = np.fromiter((f is TRUE for f in formulas), bool, self.num_envs) & done
+        falsified = np.fromiter((f is FALSE for f in formulas), bool, self.num_envs) & done
+        return {"task": tuple(self._tasks), "progressed": tuple(formulas), "events": ev,
+                "satisfied": satisfied, "_satisfied": done.copy(),
+                "falsified": falsified, "_falsified": done.copy()}
+
+    def _observe(self) -> dict:
+        """The batched Dict observation."""
+        out: dict[str, Any] = {}
+        world = self._world_obs()
+        if world is not None:
+            out["obs"] = world
+        mode = self.task_observation
+        if mode == "full":
+            out["task"] = tuple(self._formulas)
+        elif mode == "none":
+            out["task"] = tuple(self._tasks)
+        elif mode == "partial":
+            rows = []
+            for f in self._formulas:
+                vec = self._myopic.get(f)
+                if vec is None:
+                    vec = self._myopic[f] = myopic_vector(f, self.propositions)
+                rows.append(vec)
+            out["task"] = np.stack(rows)
+        return out
+
+
+class LetterWorldVectorEnv(BatchedTaskableEnv):
+    """N LetterWorlds stepped together with numpy (see ``ltlrl.envs.letterworld.LetterWorld``)."""
+
+    def __init__(self, num_envs: int, tasks: Any = "avoidance", task_observation: str = "full",
+                 timeout: int | None = 75, size: int = 7, letters: Sequence[str] | str = LETTERS,
+                 copies: int = 2, map_mode: str = "fixed", map_seed: int | None = None,
+                 seed: int | None = None, render_mode: str | None = None) -> None:
+        if map_mode not in MAP_MODES:
+            raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
+        if render_mode is not None:
+            raise ValueError(f"the batched LetterWorld does not render (render_mode={render_mode!r}); "
+                             "use gym.make('ltlrl/LetterWorld-v0', render_mode=...)")
+        letters = tuple(letters)
+        self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
+        self.single_action_space = spaces.Discrete(4)
+        n_ch = len(letters) + 1
+        env_space = spaces.Box(0.0, 1.0, (self.size, self.size, n_ch), np.float32)
+        super().__init__(num_envs, letters, tasks, task_observation, timeout, env_space, seed)
+        cells = self.size * self.size
+        self._maps = np.full((self.num_envs, cells), EMPTY, dtype=np.int64)
+        self._views = np.zeros((self.num_envs, cells, self.size, self.size, n_ch), dtype=np.float32)
+        self._has_map = np.zeros(self.num_envs, dtype=bool)
+        self._pos = np.zeros(self.num_envs, dtype=np.int64)
+        self._moves = MOVES
+        self._rows = np.arange(self.num_envs)
+        if map_seed is not None:
+            grid = generate_map(np.random.default_rng(map_seed), self.size, len(letters), self.copies)
+            for i in range(self.num_envs):
+                self._install(i, grid)
+
+    def _install(self, i: int, grid: np.ndarray) -> None:
+        """Give sub-env ``i`` a map."""
+        self._maps[i] = grid.reshape(-1)
+        self._views[i] = egocentric_views(grid, len(self.propositions))
+        self._has_map[i] = True
+
+    def _reset_world(self, i: int, seeded: bool) -> None:
+        if self.map_seed is None and (self.map_mode == "random" or seeded or not self._has_map[i]):
+            self._install(i, generate_map(self._rng(i), self.size, len(self.propositions), self.copies))
+        self._pos[i] = 0
+
+    def _step_world(self, actions: np.ndarray) -> np.ndarray:
+        size = self.size
+        r, c = np.divmod(self._pos, size)
+        d = self._moves[actions]
+        self._pos = ((r + d[:, 0]) % size) * size + (c + d[:, 1]) % size
+        ev = self._maps[self._rows, self._pos]
+        return np.where(ev < 0, len(self.propositions), ev)
+
+    def _world_obs(self) -> np.ndarray:
+        return self._views[self._rows, self._pos]
+
+    def maps(self) -> np.ndarray:
+        """The sub-envs' current maps, ``(N, size, size)`` (letter index or -1)."""
+        return self._maps.reshape(self.num_envs, self.size, self.size).copy()
+
+
+class BootcampVectorEnv(BatchedTaskableEnv):
+    """N LTLBootcamps: action i makes proposition i true; no env observation."""
+
+    def __init__(self, num_envs: int, tasks: Any = "avoidance", task_observation: str = "full",
+                 timeout: int | None = 75, propositions: Sequence[str] | str = LETTERS,
+                 seed: int | None = None, render_mode: str | None = None) -> None:
+        if render_mode is not None:
+            raise ValueError(f"the batched LTLBootcamp does not render (render_mode={render_mode!r})")
+        props = tuple(propositions)
+        self.single_action_space = spaces.Discrete(len(props))
+        super().__init__(num_envs, props, tasks, task_observation, timeout, None, seed)
+
+    def _reset_world(self, i: int, seeded: bool) -> None:
+        if seeded:
+            self._rng(i)
+
+    def _step_world(self, actions: np.ndarray) -> np.ndarray:
+        return actions
+
+    def _world_obs(self) -> None:
+        return None
+
+
+class TaskSyncVectorEnv(SyncVectorEnv):
+    """``SyncVectorEnv`` (same-step autoreset) that seeds its first reset and lifts
+    ``satisfied``/``falsified`` of ended episodes to top-level (N,) arrays, as the native envs do."""
+
+    def __init__(self, env_fns: Iterable, seed: int | None = None) -> None:
+        super().__init__(list(env_fns), autoreset_mode=AutoresetMode.SAME_STEP)
+        self._pending_seed = seed
+
+    def reset(self, *, seed: Any = None, options: dict | None = None):
+        if seed is None and self._pending_seed is not None:
+            seed = self._pending_seed
+        self._pending_seed = None
+        return super().reset(seed=seed, options=options)
+
+    def step(self, actions: Any):
+        obs, rewards, terminated, truncated, infos = super().step(actions)
+        done = np.asarray(terminated) | np.asarray(truncated)
+        final = infos.get("final_info", {})
+        for key in ("satisfied", "falsified"):
+            values = np.zeros(self.num_envs, dtype=bool)
+            if key in final:
+                values[:] = np.asarray(final[key], dtype=bool) & done
+            infos[key], infos[f"_{key}"] = values, done.copy()
+        return obs, rewards, terminated, truncated, infos
+
+
+_NATIVE_OPTIONS = {
+    "ltlrl/LetterWorld-v0": ("letterworld", LetterWorldVectorEnv),
+    "ltlrl/LTLBootcamp-v0": ("bootcamp", BootcampVectorEnv),
+}
+
+
+def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool = True, **kwargs: Any):
+    """A batched Taskable env: native numpy for LetterWorld/Bootcamp, else ``TaskSyncVectorEnv``."""
+    from . import BOOTCAMP_OPTIONS, DEFAULT_TASKS, ENV_IDS, LETTERWORLD_OPTIONS, TIMEOUTS, _options
+
+    env_id = ENV_IDS.get(env_id, env_id)
+    if env_id not in gym.registry or not env_id.startswith("ltlrl/"):
+        raise ValueError(f"unknown env id {env_id!r}; allowed: {sorted(ENV_IDS)} or {sorted(ENV_IDS.values())}")
+    if native and env_id in _NATIVE_OPTIONS:
+        name, cls = _NATIVE_OPTIONS[env_id]
+        allowed = LETTERWORLD_OPTIONS if name == "letterworld" else BOOTCAMP_OPTIONS
+        opts = _options(env_id, kwargs, allowed)
+        opts["tasks"] = opts["tasks"] or DEFAULT_TASKS[name]
+        opts["timeout"] = opts["timeout"] or TIMEOUTS[name]
+        return cls(num_envs, seed=seed, **opts)
+    if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+    gym.make(env_id, **kwargs).close()  # fail early, with the env's own message, on bad options
+    return TaskSyncVectorEnv([_Maker(env_id, kwargs) for _ in range(num_envs)], seed=seed)
+
+
+class _Maker:
+    """A picklable ``gym.make(env_id, **kwargs)`` thunk."""
+
+    def __init__(self, env_id: str, kwargs: dict) -> None:
+        self.env_id, self.kwargs = env_id, kwargs
+
+    def __call__(self) -> gym.Env:
+        return gym.make(self.env_id, **self.kwargs)

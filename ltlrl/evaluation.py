@@ -1,0 +1,205 @@
+"""Evaluating trained runs on task distributions: the paper's Table 1 with confidence intervals.
+
+``evaluate(run, tasks="depth", episodes=100)`` plays a fixed number of episodes per run and
+returns an :class:`EpisodeStats`; ``aggregate`` pools runs (seeds) into means with 90%
+confidence intervals; ``format_table`` prints them in the paper's "total (discounted)" style.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+import torch
+
+from ltlcore import tasks as ltl_tasks
+
+SPLITS = ("iid", "depth", "conjuncts")
+
+# two-sided 90% Student-t quantiles t_{0.95, df}, df = 1..30 (beyond: the normal 1.645)
+_T95 = (6.314, 2.920, 2.353, 2.132, 2.015, 1.943, 1.895, 1.860, 1.833, 1.812, 1.796, 1.782,
+        1.771, 1.761, 1.753, 1.746, 1.740, 1.734, 1.729, 1.725, 1.721, 1.717, 1.714, 1.711,
+        1.708, 1.706, 1.703, 1.701, 1.699, 1.697)
+
+
+@dataclass
+class EpisodeStats:
+    """Per-episode outcomes of one run on one task distribution."""
+
+    run: str
+    split: str
+    rewards: list[float]
+    discounted: list[float]
+    lengths: list[int]
+    satisfied: list[bool]
+    falsified: list[bool]
+
+    def summary(self) -> dict[str, float]:
+        """Means over episodes (steps to success averaged over successful episodes only)."""
+        n = len(self.rewards)
+        wins = [l for l, s in zip(self.lengths, self.satisfied) if s]
+        return {
+            "episodes": n,
+            "total_reward": float(np.mean(self.rewards)),
+            "discounted_return": float(np.mean(self.discounted)),
+            "success_rate": float(np.mean(self.satisfied)),
+            "violation_rate": float(np.mean(self.falsified)),
+            "mean_steps_to_success": float(np.mean(wins)) if wins else math.nan,
+        }
+
+
+def task_sampler(family: str, split: str, propositions: Sequence[str]) -> Any:
+    """The sampler for ``split`` (iid / depth / conjuncts) of a training family, or a preset."""
+    if split == "iid":
+        return ltl_tasks.preset(family, propositions)
+    if split in ("depth", "conjuncts"):
+        base = family.removeprefix("zones-")
+        return ltl_tasks.preset(f"{base}-{split}", propositions)
+    try:
+        return ltl_tasks.preset(split, propositions)
+    except ValueError:
+        raise ValueError(f"unknown evaluation split {split!r}; valid: {', '.join(SPLITS)} "
+                         f"or a task preset ({', '.join(ltl_tasks.preset_names())})") from None
+
+
+def _quotas(episodes: int, num_envs: int) -> np.ndarray:
+    """Episodes each env must finish, so that short episodes are not over-represented."""
+    base, extra = divmod(episodes, num_envs)
+    return np.array([base + (i < extra) for i in range(num_envs)])
+
+
+def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int | None = None,
+             num_envs: int = 16, deterministic: bool = False, formula: str | None = None,
+             recorder: Any = None) -> EpisodeStats:
+    """Play ``episodes`` episodes of ``run``'s policy on a task split, a sampler or one formula.
+
+    ``seed`` defaults to the run's own seed, so LetterWorld's fixed maps are the training maps.
+    """
+    from .training.trainer import make_envs, propositions_of
+
+    if episodes <= 0:
+        raise ValueError(f"episodes must be positive, got {episodes}")
+    config = run.config
+    seed = config.seed if seed is None else seed
+    num_envs = max(1, min(num_envs, episodes))
+    probe = make_envs(dataclasses.replace(config, num_envs=1), seed)
+    props = propositions_of(probe)
+    probe.close()
+    if formula is not None:
+        sampler, split = ltl_tasks.FixedTasks([formula]), formula
+    elif isinstance(tasks, str):
+        sampler, split = task_sampler(config.tasks, tasks, props), tasks
+    else:
+        sampler, split = tasks, getattr(tasks, "name", type(tasks).__name__)
+    env_kwargs = {**config.env_kwargs, "tasks": sampler}
+    envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs), seed)
+    try:
+        return _play(run, envs, _quotas(episodes, num_envs), split, seed, deterministic, recorder)
+    finally:
+        envs.close()
+
+
+def _play(run: Any, envs: Any, quotas: np.ndarray, split: str, seed: int, deterministic: bool,
+          recorder: Any) -> EpisodeStats:
+    """Step ``envs`` until every env has finished its quota of episodes."""
+    model, gamma = run.model, run.config.ppo.discount
+    n = len(quotas)
+    stats = EpisodeStats(str(getattr(run, "path", "")), split, [], [], [], [], [])
+    obs, _ = envs.reset(seed=seed)
+    state, start = model.initial_state(n), np.ones(n, dtype=bool)
+    ret, disc, length = np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64)
+    done_count = np.zeros(n, dtype=np.int64)
+    while (done_count < quotas).any():
+        with torch.no_grad():
+            res = model.act(obs, state, start, deterministic=deterministic)
+        obs, reward, term, trunc, infos = envs.step(model.clip_actions(res.actions))
+        if recorder is not None:
+            recorder(envs, infos)
+        ret += reward
+        disc += reward * gamma ** length
+        length += 1
+        ended = np.asarray(term) | np.asarray(trunc)
+        for i in np.flatnonzero(ended):
+            if done_count[i] < quotas[i]:
+                sat, fal = _outcome(infos, i)
+                stats.rewards.append(float(ret[i]))
+                stats.discounted.append(float(disc[i]))
+                stats.lengths.append(int(length[i]))
+                stats.satisfied.append(sat)
+                stats.falsified.append(fal)
+                done_count[i] += 1
+            ret[i] = disc[i] = 0.0
+            length[i] = 0
+        state, start = res.state, ended
+    return stats
+
+
+def _outcome(infos: dict, i: int) -> tuple[bool, bool]:
+    """(satisfied, falsified) of env i's finished episode, from the vector env's infos."""
+    values = []
+    for key in ("satisfied", "falsified"):
+        if key in infos:
+            values.append(bool(np.asarray(infos[key])[i]))
+            continue
+        final = infos.get("final_info", {})
+        if isinstance(final, dict) and key in final:
+            values.append(bool(np.asarray(final[key])[i]))
+        else:
+            values.append(False)
+    return values[0], values[1]
+
+
+def t_quantile_90(df: int) -> float:
+    """Two-sided 90% Student-t quantile for ``df`` degrees of freedom."""
+    if df <= 0:
+        return math.nan
+    return _T95[df - 1] if df <= len(_T95) else 1.645
+
+
+def mean_ci(values: Iterable[float]) -> tuple[float, float]:
+    """Mean and half-width of the 90% confidence interval (NaN width for one value)."""
+    arr = np.array([v for v in values if not math.isnan(v)], dtype=float)
+    if arr.size == 0:
+        return math.nan, math.nan
+    if arr.size == 1:
+        return float(arr[0]), math.nan
+    half = t_quantile_90(arr.size - 1) * arr.std(ddof=1) / math.sqrt(arr.size)
+    return float(arr.mean()), float(half)
+
+
+def aggregate(results: Sequence[EpisodeStats]) -> dict[str, dict[str, float]]:
+    """Pool runs (seeds): per metric, the mean of the runs' means and its 90% CI."""
+    summaries = [r.summary() for r in results]
+    table: dict[str, dict[str, float]] = {}
+    for key in ("total_reward", "discounted_return", "success_rate", "violation_rate",
+                "mean_steps_to_success"):
+        mean, half = mean_ci(s[key] for s in summaries)
+        table[key] = {"mean": mean, "ci90": half}
+    table["runs"] = {"mean": float(len(results)), "ci90": math.nan}
+    table["episodes"] = {"mean": float(sum(s["episodes"] for s in summaries)), "ci90": math.nan}
+    return table
+
+
+def _cell(entry: dict[str, float], digits: int = 3) -> str:
+    mean, half = entry["mean"], entry["ci90"]
+    if math.isnan(mean):
+        return "-"
+    return f"{mean:.{digits}f}" + ("" if math.isnan(half) else f" ± {half:.{digits}f}")
+
+
+def format_table(rows: dict[str, dict[str, dict[str, float]]]) -> str:
+    """A text table, one row per label: total reward (discounted return) and the rates."""
+    head = ("", "total reward", "discounted return", "success", "violation", "steps to success")
+    body = [head] + [
+        (label, _cell(t["total_reward"]), _cell(t["discounted_return"]),
+         _cell(t["success_rate"]), _cell(t["violation_rate"]),
+         _cell(t["mean_steps_to_success"], 1))
+        for label, t in rows.items()
+    ]
+    widths = [max(len(r[i]) for r in body) for i in range(len(head))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in body]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -1,0 +1,121 @@
+"""Learning curves like the paper's figures: a metric against frames, mean and 90% CI over seeds.
+
+Runs are grouped by label (by default the run's method, e.g. all seeds of ``gnn``); each run's
+curve is smoothed, interpolated onto a shared frame grid, and the seeds are pooled.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections import defaultdict
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .evaluation import t_quantile_90
+
+METRICS = ("discounted_return_mean", "return_mean")
+_TITLES = {"discounted_return_mean": "Discounted return", "return_mean": "Total reward"}
+
+
+def run_label(path: Path) -> str:
+    """A run's label: its method and task family from config.json, else the folder name."""
+    cfg = path / "config.json"
+    if cfg.is_file():
+        data = json.loads(cfg.read_text())
+        return f"{data.get('method', path.name)} ({data.get('tasks', '?')})"
+    return path.name
+
+
+def read_curve(path: Path, metric: str) -> tuple[np.ndarray, np.ndarray]:
+    """(frames, metric) from a run's log.csv, rows without a value dropped."""
+    from .training.logging import read_log
+
+    if not (path / "log.csv").is_file():
+        raise FileNotFoundError(f"{path} has no log.csv: is it a training run directory?")
+    rows = read_log(path)
+    if rows and metric not in rows[0]:
+        raise ValueError(f"{path}/log.csv has no column {metric!r}; valid: {METRICS}")
+    pts = [(r["frames"], r[metric]) for r in rows if not np.isnan(r[metric])]
+    if not pts:
+        return np.zeros(0), np.zeros(0)
+    frames, values = map(np.asarray, zip(*pts))
+    return frames, values
+
+
+def smooth(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average over ``window`` log rows (shorter at the start)."""
+    if window <= 1 or values.size == 0:
+        return values
+    cum = np.cumsum(np.insert(values, 0, 0.0))
+    idx = np.arange(1, values.size + 1)
+    lo = np.maximum(0, idx - window)
+    return (cum[idx] - cum[lo]) / (idx - lo)
+
+
+def pooled_curves(paths: Sequence[Path], metric: str, smoothing: int, points: int = 200,
+                  labels: Sequence[str] | None = None) -> dict[str, tuple[np.ndarray, ...]]:
+    """Per label: (frame grid, mean, CI half-width, number of seeds)."""
+    groups: dict[str, list[tuple[np.ndarray, np.ndarray]]] = defaultdict(list)
+    for i, path in enumerate(paths):
+        frames, values = read_curve(path, metric)
+        if frames.size:
+            label = labels[i] if labels else run_label(path)
+            groups[label].append((frames, smooth(values, smoothing)))
+    pooled = {}
+    for label, curves in groups.items():
+        end = min(f[-1] for f, _ in curves)
+        start = max(f[0] for f, _ in curves)
+        grid = np.linspace(start, end, points) if end > start else np.array([end])
+        stack = np.stack([np.interp(grid, f, v) for f, v in curves])
+        mean = stack.mean(axis=0)
+        n = stack.shape[0]
+        half = (t_quantile_90(n - 1) * stack.std(axis=0, ddof=1) / np.sqrt(n)
+                if n > 1 else np.zeros_like(mean))
+        pooled[label] = (grid, mean, half, np.array(n))
+    return pooled
+
+
+def plot_runs(paths: Sequence[str | Path], out: str | Path, metric: str = METRICS[0],
+              smoothing: int = 5, title: str | None = None,
+              labels: Sequence[str] | None = None) -> Path:
+    """Draw the pooled learning curves of ``paths`` into ``out`` (PNG/PDF/SVG), atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if metric not in METRICS:
+        raise ValueError(f"unknown metric {metric!r}; valid: {', '.join(METRICS)}")
+    run_paths = [Path(p) for p in paths]
+    missing = [str(p) for p in run_paths if not p.is_dir()]
+    if missing:
+        raise FileNotFoundError(f"no such run directory: {', '.join(missing)}")
+    pooled = pooled_curves(run_paths, metric, smoothing, labels=labels)
+    if not pooled:
+        raise ValueError("none of the runs has logged any episode yet")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for label, (grid, mean, half, n) in pooled.items():
+        line, = ax.plot(grid / 1e6, mean, label=f"{label}, {int(n)} seed{'s' * (int(n) > 1)}")
+        ax.fill_between(grid / 1e6, mean - half, mean + half, color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("Frames (millions)")
+    ax.set_ylabel(_TITLES[metric])
+    ax.set_title(title or "Learning curves (mean and 90% CI over seeds)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=out.suffix)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, out)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return out

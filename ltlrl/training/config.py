@@ -1,0 +1,225 @@
+"""Typed training configuration and the paper's PPO presets (Appendix Tables 3-5).
+
+``make_config(env, tasks, method, **overrides)`` gives a :class:`TrainConfig` whose PPO part is
+exactly the paper's hyperparameters for that (environment, method, task family); every field
+can still be overridden. Unknown names raise ``ValueError`` listing the valid ones.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field, asdict
+from typing import Any
+
+ENVS = ("letterworld", "zones", "doors", "bootcamp")
+TASK_FAMILIES = ("avoidance", "partially-ordered")
+METHODS = ("gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic")
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    """How a method name maps onto a model and an observation mode."""
+
+    encoder: str            # model's LTL module: gnn | gru | lstm | none | myopic
+    task_observation: str   # env's task observation: full | none | partial | drop
+    recurrent: bool         # memory after the env module (GRU baseline, No LTL)
+    pretrained: bool        # the "pre" variants: the LTL module comes from `ltlrl pretrain`
+    preset_column: str      # the column of the paper's tables
+
+
+METHOD_SPECS: dict[str, MethodSpec] = {
+    "gnn": MethodSpec("gnn", "full", False, False, "GNN_prog"),
+    "gru": MethodSpec("gru", "full", False, False, "GRU_prog"),
+    "lstm": MethodSpec("lstm", "full", False, False, "LSTM_prog"),
+    "gnn-pre": MethodSpec("gnn", "full", False, True, "GNN_prog^pre"),
+    "gru-pre": MethodSpec("gru", "full", False, True, "GRU_prog^pre"),
+    "gru-noprog": MethodSpec("gru", "none", True, False, "GRU"),
+    "no-ltl": MethodSpec("none", "drop", True, False, "No LTL"),
+    "myopic": MethodSpec("myopic", "partial", False, False, "Myopic"),
+}
+
+
+@dataclass
+class PPOConfig:
+    """PPO hyperparameters (names follow the paper's tables)."""
+
+    steps_per_update: int = 2048      # env steps per update, all envs together
+    epochs: int = 4
+    minibatch_size: int = 256
+    discount: float = 0.94
+    lr: float = 3e-4
+    gae_lambda: float = 0.95
+    entropy_coef: float = 0.01
+    value_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    clip: float = 0.2
+    adam_eps: float = 1e-8
+    clip_value: bool = True           # torch-ac clips the value loss with the same ε
+    normalize_advantages: bool = False  # torch-ac does not
+    recurrence: int = 1               # BPTT length: 4 for the recurrent baselines
+    truncation_bootstrap: bool = True  # False = time-outs terminal, as in the paper's code
+
+
+@dataclass
+class TrainConfig:
+    """Everything one training run needs; saved as ``config.json`` in the run directory."""
+
+    env: str = "letterworld"
+    tasks: str = "avoidance"
+    method: str = "gnn"
+    frames: int = 20_000_000
+    seed: int = 1
+    num_envs: int = 16
+    out: str = "runs/default"
+    pretrained: str | None = None
+    freeze_ltl: bool = False
+    device: str = "cpu"
+    threads: int = 1
+    checkpoint_every: int = 10          # updates between checkpoints (and at the end)
+    log_every: int = 1                  # updates between log rows
+    progress_bar: bool = True
+    tensorboard: bool = True
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    model: dict[str, Any] = field(default_factory=dict)   # extra ModelConfig fields
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    preset: str = ""                    # which table column the PPO part came from
+
+    @property
+    def spec(self) -> MethodSpec:
+        """The method's model/observation settings."""
+        return METHOD_SPECS[self.method]
+
+    @property
+    def steps_per_env(self) -> int:
+        """Rollout length per env (steps_per_update / num_envs)."""
+        return self.ppo.steps_per_update // self.num_envs
+
+    def validate(self) -> "TrainConfig":
+        """Check names and sizes; raise ValueError naming what is wrong and what is allowed."""
+        check_name("env", self.env, ENVS)
+        check_name("tasks", self.tasks, TASK_FAMILIES, allow_other=True)
+        check_name("method", self.method, METHODS)
+        if self.spec.pretrained and not self.pretrained:
+            raise ValueError(f"method {self.method!r} needs --pretrained PATH (an LTL module "
+                             "saved by `ltlrl pretrain`)")
+        if self.freeze_ltl and not self.pretrained:
+            raise ValueError("--freeze-ltl needs --pretrained PATH")
+        for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        ppo = self.ppo
+        if ppo.steps_per_update % self.num_envs:
+            raise ValueError(f"steps_per_update ({ppo.steps_per_update}) must be a multiple of "
+                             f"num_envs ({self.num_envs})")
+        if self.steps_per_env % ppo.recurrence:
+            raise ValueError(f"steps per env ({self.steps_per_env}) must be a multiple of "
+                             f"recurrence ({ppo.recurrence})")
+        if ppo.epochs <= 0 or ppo.minibatch_size <= 0 or ppo.lr <= 0:
+            raise ValueError("epochs, minibatch_size and lr must be positive")
+        if not 0 <= ppo.discount <= 1 or not 0 <= ppo.gae_lambda <= 1:
+            raise ValueError("discount and gae_lambda must lie in [0, 1]")
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict."""
+        return asdict(self)
+
+    def to_json(self) -> str:
+        """The config as pretty JSON (what config.json holds)."""
+        return json.dumps(self.to_dict(), indent=2, sort_keys=True)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "TrainConfig":
+        """Rebuild from :meth:`to_dict` output; unknown keys are an error."""
+        data = dict(data)
+        ppo = PPOConfig(**_known(PPOConfig, data.pop("ppo", {}), "ppo"))
+        return cls(ppo=ppo, **_known(cls, data, "config"))
+
+
+def _known(cls: type, data: dict[str, Any], what: str) -> dict[str, Any]:
+    """``data`` if all its keys are fields of ``cls``, else ValueError naming the strays."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    stray = sorted(set(data) - names)
+    if stray:
+        raise ValueError(f"unknown {what} field(s) {stray}; valid: {sorted(names)}")
+    return data
+
+
+def check_name(kind: str, value: str, valid: tuple[str, ...], allow_other: bool = False) -> None:
+    """Raise ValueError if ``value`` is not among ``valid`` (unless ``allow_other``)."""
+    if value not in valid and not allow_other:
+        raise ValueError(f"unknown {kind} {value!r}; valid: {', '.join(valid)}")
+
+
+# --------------------------------------------------------------------------- the paper's tables
+
+# Table 3 (LetterWorld; same for Avoidance and Partially-Ordered): only epochs, minibatch and
+# lr differ between columns.
+_LETTER_COLUMNS = {
+    # method: (epochs, minibatch, lr)
+    "gnn-pre": (4, 256, 3e-4), "gru-pre": (8, 256, 3e-4), "gnn": (4, 256, 3e-4),
+    "gru": (8, 256, 3e-4), "lstm": (8, 256, 3e-4), "myopic": (8, 256, 1e-4),
+    "gru-noprog": (4, 1024, 3e-4), "no-ltl": (4, 1024, 3e-4),
+}
+
+# Table 4 (ZoneEnv, Avoidance only): columns GNN_prog^pre, GNN_prog, Myopic.
+_ZONE_COLUMNS = {"gnn-pre": 2048, "gnn": 2048, "myopic": 1024}   # minibatch sizes
+
+# Table 5 (LTLBootcamp pretraining): (a) Avoidance, (b) Partially-Ordered; GNN_prog, GRU_prog.
+_BOOTCAMP = {
+    ("avoidance", "gnn"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
+    ("avoidance", "gru"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
+    ("partially-ordered", "gnn"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
+    ("partially-ordered", "gru"): dict(epochs=4, lr=3e-3, gae_lambda=0.95, clip=0.2),
+}
+
+# Steps per update split as num_envs x steps_per_env, as torch-ac's procs x frames_per_proc.
+_NUM_ENVS = {"letterworld": 16, "doors": 16, "zones": 16, "bootcamp": 16}
+
+
+def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
+    """The paper's PPO hyperparameters for (env, tasks, method) and a note naming the source."""
+    check_name("env", env, ENVS)
+    check_name("method", method, METHODS)
+    spec = METHOD_SPECS[method]
+    recurrence = 4 if spec.recurrent else 1
+    if env in ("letterworld", "doors"):
+        epochs, minibatch, lr = _LETTER_COLUMNS[method]
+        source = "Table 3 (LetterWorld)" if env == "letterworld" else \
+            "Table 3 (LetterWorld; the paper has no table for the door world)"
+        return PPOConfig(steps_per_update=2048, epochs=epochs, minibatch_size=minibatch,
+                         discount=0.94, lr=lr, gae_lambda=0.95, entropy_coef=0.01,
+                         recurrence=recurrence), f"{source}, column {spec.preset_column}"
+    if env == "zones":
+        column = method if method in _ZONE_COLUMNS else "gnn"
+        source = f"Table 4 (ZoneEnv), column {METHOD_SPECS[column].preset_column}"
+        if column != method:
+            source += f" (the paper has no ZoneEnv column for {spec.preset_column})"
+        return PPOConfig(steps_per_update=65536, epochs=10, minibatch_size=_ZONE_COLUMNS[column],
+                         discount=0.998, lr=3e-4, gae_lambda=0.95, entropy_coef=0.003,
+                         recurrence=recurrence), source
+    family = tasks if tasks in TASK_FAMILIES else "avoidance"
+    encoder = "gru" if spec.encoder in ("gru", "lstm") else "gnn"
+    row = _BOOTCAMP[(family, encoder)]
+    part = "(a) Avoidance" if family == "avoidance" else "(b) Partially-Ordered"
+    source = f"Table 5 {part} (LTLBootcamp), column {METHOD_SPECS[encoder].preset_column}"
+    if method not in ("gnn", "gru"):
+        source += f" (used for {method})"
+    return PPOConfig(steps_per_update=8192, minibatch_size=1024, discount=0.9,
+                     entropy_coef=0.01, recurrence=recurrence, **row), source
+
+
+def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str = "gnn",
+                ppo_overrides: dict[str, Any] | None = None, **overrides: Any) -> TrainConfig:
+    """A validated :class:`TrainConfig` with the paper's preset for (env, tasks, method)."""
+    ppo, source = preset(env, tasks, method)
+    unknown = set(ppo_overrides or {}) - {f.name for f in dataclasses.fields(PPOConfig)}
+    if unknown:
+        raise ValueError(f"unknown PPO field(s) {sorted(unknown)}; valid: "
+                         f"{[f.name for f in dataclasses.fields(PPOConfig)]}")
+    ppo = dataclasses.replace(ppo, **(ppo_overrides or {}))
+    overrides.setdefault("num_envs", _NUM_ENVS[env])
+    _known(TrainConfig, overrides, "config")
+    return TrainConfig(env=env, tasks=tasks, method=method, ppo=ppo, preset=source,
+                       **overrides).validate()

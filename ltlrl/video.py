@@ -1,0 +1,74 @@
+"""Recording a run's policy as an animated GIF (frames from the env's ``rgb_array`` render)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+
+def _batched(obs: Any) -> Any:
+    """A single env observation as a batch of one, in the vector env's layout."""
+    if isinstance(obs, dict):
+        return {k: (v,) if k == "task" and not isinstance(v, np.ndarray) else np.asarray(v)[None]
+                for k, v in obs.items()}
+    return np.asarray(obs)[None]
+
+
+def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "iid",
+                    formula: str | None = None, seed: int | None = None, fps: int = 8,
+                    deterministic: bool = False) -> Path:
+    """Play ``episodes`` episodes of a task split (or one formula) with ``run``'s model and
+    write them as one GIF, atomically."""
+    import random
+
+    import gymnasium as gym
+    from PIL import Image
+
+    from ltlcore.tasks import FixedTasks
+
+    from .envs import ENV_IDS
+    from .evaluation import task_sampler
+
+    config = run.config
+    kwargs = {**config.env_kwargs, "task_observation": config.spec.task_observation,
+              "tasks": config.tasks}
+    env = gym.make(ENV_IDS[config.env], render_mode="rgb_array", **kwargs)
+    props = env.get_wrapper_attr("propositions")
+    sampler = FixedTasks([formula]) if formula else task_sampler(config.tasks, split, props)
+    model = run.model
+    frames: list[np.ndarray] = []
+    seed = config.seed if seed is None else seed
+    rng = random.Random(seed)
+    try:
+        for episode in range(episodes):
+            obs, _ = env.reset(seed=seed if episode == 0 else None,
+                               options={"task": sampler.sample(rng)})
+            state, start, done = model.initial_state(1), np.ones(1, dtype=bool), False
+            frames.append(env.render())
+            while not done:
+                with torch.no_grad():
+                    res = model.act(_batched(obs), state, start, deterministic=deterministic)
+                action = model.clip_actions(res.actions)[0]
+                obs, _, term, trunc, _ = env.step(action)
+                frames.append(env.render())
+                state, start, done = res.state, np.zeros(1, dtype=bool), term or trunc
+    finally:
+        env.close()
+    images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".gif")
+    os.close(fd)
+    try:
+        images[0].save(tmp, save_all=True, append_images=images[1:], duration=1000 // fps,
+                       loop=0)
+        os.replace(tmp, out)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return out

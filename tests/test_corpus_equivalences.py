@@ -1,0 +1,109 @@
+"""The published corpus against the lasso semantics and progression.
+
+Every pair of equivalences.tsv is decided on lasso words: ``equivalent`` pairs must agree on
+all small lassos over their atoms (exhaustive up to a budget) and on random ones; for ``not``
+pairs a distinguishing lasso must be found. Every formula of formulas.tsv must satisfy the
+progression theorem on a few random lassos.
+"""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import pytest
+
+from ltlcore.progression import Progressor, progress
+from ltlcore.semantics import Lasso, all_lassos, evaluate, find_counterexample
+
+try:
+    from ltlcore.parser import parse
+except ImportError:  # the parser is written by another helper
+    parse = None
+
+CORPUS = Path("/work/shared/data/ltl-corpus")
+EXHAUSTIVE_BUDGET = 6000  # lassos per pair, before the random ones
+RANDOM_LASSOS = 300
+
+pytestmark = [
+    pytest.mark.skipif(parse is None, reason="ltlcore.parser.parse is not available yet"),
+    pytest.mark.skipif(not CORPUS.is_dir(), reason=f"corpus not found at {CORPUS}"),
+]
+
+
+def read_tsv(name: str) -> list[list[str]]:
+    lines = (CORPUS / name).read_text(encoding="utf-8").splitlines()
+    return [line.split("\t") for line in lines if line.strip()]
+
+
+def exhaustive_shape(n_atoms: int) -> tuple[int, int]:
+    """The largest ``(max_prefix, max_loop)`` whose lassos fit the budget (at least (0, 1))."""
+    letters = 2 ** n_atoms
+    best = (0, 1)
+    for total in range(2, 7):
+        for p in range(total):
+            m = total - p
+            count = sum(letters ** (i + j) for i in range(p + 1) for j in range(1, m + 1))
+            if count <= EXHAUSTIVE_BUDGET and p + m > sum(best):
+                best = (p, m)
+    return best
+
+
+def random_lassos(atoms: list[str], rng: random.Random, count: int) -> list[Lasso]:
+    def letter() -> set[str]:
+        return {x for x in atoms if rng.random() < 0.5}
+
+    return [
+        Lasso([letter() for _ in range(rng.randint(0, 5))],
+              [letter() for _ in range(rng.randint(1, 5))])
+        for _ in range(count)
+    ]
+
+
+PAIRS = read_tsv("equivalences.tsv") if CORPUS.is_dir() else []
+FORMULAS = read_tsv("formulas.tsv") if CORPUS.is_dir() else []
+
+
+def test_corpus_is_complete():
+    assert len(PAIRS) == 543 and {p[2] for p in PAIRS} == {"equivalent", "not"}
+    assert len(FORMULAS) == 335
+
+
+@pytest.mark.parametrize("chunk", range(4))
+def test_equivalences(chunk):
+    """Each pair's verdict (for infinite words) is reproduced by the lasso semantics."""
+    failures = []
+    for line, (left, right, verdict) in enumerate(PAIRS):
+        if line % 4 != chunk:
+            continue
+        f, g = parse(left), parse(right)
+        atoms = sorted(f.atoms | g.atoms)
+        rng = random.Random(line)
+        words = list(all_lassos(atoms, *exhaustive_shape(len(atoms))))
+        found = find_counterexample(f, g, words) or find_counterexample(
+            f, g, random_lassos(atoms, rng, RANDOM_LASSOS))
+        if verdict == "equivalent" and found is not None:
+            failures.append(f"line {line + 1}: {left!r} vs {right!r} differ on {found}")
+        elif verdict == "not" and found is None:
+            failures.append(f"line {line + 1}: {left!r} vs {right!r}: no distinguishing lasso")
+        if found is not None:
+            assert evaluate(f, found) != evaluate(g, found)
+    assert not failures, "\n".join(failures)
+
+
+RAW = Progressor(simplify=False)
+
+
+def test_progression_theorem_on_corpus_formulas():
+    """sigma |= f iff sigma[1:] |= prog(f, sigma[0]) for every corpus formula."""
+    failures = []
+    for line, (source, text) in enumerate(FORMULAS):
+        f = parse(text)
+        rng = random.Random(1000 + line)
+        for word in random_lassos(sorted(f.atoms), rng, 4):
+            expected = evaluate(f, word)
+            tail, first = word.tail(), word.letter(0)
+            for name, p in (("raw", RAW.progress), ("simplified", progress)):
+                if evaluate(p(f, first), tail) != expected:
+                    failures.append(f"line {line + 1} ({name}): {text!r} on {word}")
+    assert not failures, "\n".join(failures[:20])

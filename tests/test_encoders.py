@@ -1,0 +1,247 @@
+"""Vocabulary, graph construction and the LTL modules (R-GCN, GRU, LSTM)."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from hypothesis import given
+from hypothesis import strategies as st
+
+from ltlcore.formula import (
+    FALSE, TRUE, And, Atom, Eventually, Next, Not, Or, Until,
+)
+from ltlrl.agents.encoders import RGCNEncoder, SequenceEncoder, build_encoder, count_parameters
+from ltlrl.agents.graph_batch import LEFT, RIGHT, SELF, UNARY, UnionGraphBuilder, tree_graph
+from ltlrl.agents.vocabulary import OPERATOR_TOKENS, Vocabulary, binary_children
+from strategies import formulas
+
+LETTERS = tuple("abcdefghijkl")
+a, b, c, d, j, k, p, r = (Atom(x) for x in "abcdjkpr")
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    """Small tensors: one intra-op thread is much faster on a shared 2-core machine."""
+    old = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(old)
+
+
+def paper_batch() -> list:
+    """Formulas shaped like the paper's tasks, with shared subterms and constants."""
+    seq = lambda *xs: Eventually(And(xs[0], seq(*xs[1:]))) if len(xs) > 1 else Eventually(xs[0])  # noqa: E731
+    avoid = Until(Not(a), And(b, Until(Not(c), d)))
+    return [
+        avoid, seq(a, b, c), And(seq(a, b), seq(c, d)), And(avoid, seq(a, b, c, d)),
+        Or(a, b, c, d), And(a, a), TRUE, FALSE, a, seq(a, b, c), Next(Next(a)),
+    ]
+
+
+# --- vocabulary ---------------------------------------------------------------------------
+
+def test_vocabulary_tokens_and_features() -> None:
+    vocab = Vocabulary(LETTERS)
+    assert len(vocab) == len(OPERATOR_TOKENS) + 12 == 28
+    assert vocab.feature_matrix().shape == (28, 28)
+    assert torch.equal(vocab.feature_matrix(), torch.eye(28))
+    assert vocab.token_id(a) == 16 and vocab.token_id(Atom("l")) == 27
+    assert vocab.tokens[vocab.token_id(TRUE)] == "true"
+    assert vocab.tokens[vocab.token_id(Until(a, b))] == "until"
+
+
+def test_vocabulary_rejects_unknown_proposition_naming_allowed() -> None:
+    vocab = Vocabulary(("a", "b"))
+    with pytest.raises(ValueError, match=r"'z' is not in the vocabulary; allowed: a, b"):
+        vocab.token_id(Atom("z"))
+    with pytest.raises(ValueError, match="not in the vocabulary"):
+        vocab.token_id(Atom("not"))  # an atom named like an operator token is not the operator
+    with pytest.raises(ValueError, match="distinct"):
+        Vocabulary(("a", "a"))
+    with pytest.raises(ValueError, match="proposition_encoding"):
+        Vocabulary(("a",), encoding="binary")
+
+
+def test_random_encoding_unit_vectors_depend_on_name_only() -> None:
+    v1 = Vocabulary(("a", "b", "c"), encoding="random", random_dim=3)
+    v2 = Vocabulary(("x", "c", "a"), encoding="random", random_dim=3)
+    m1, m2 = v1.proposition_matrix(), v2.proposition_matrix()
+    assert m1.shape == (3, 3) and v1.feature_dim == 16 + 3
+    assert torch.allclose(m1.norm(dim=1), torch.ones(3))
+    assert torch.equal(m1[0], m2[2]) and torch.equal(m1[2], m2[1])
+    assert not torch.equal(m1[0], m1[1])
+    other_seed = Vocabulary(("a",), encoding="random", seed=1).proposition_matrix()
+    assert not torch.equal(other_seed[0], m1[0])
+
+
+def test_binarization_is_right_nested() -> None:
+    assert binary_children(And(a, b, c)) == (a, And(b, c))
+    assert binary_children(And(b, c)) == (b, c)
+    vocab = Vocabulary(LETTERS)
+    names = [vocab.tokens[i] for i in vocab.prefix_ids(Or(a, b, Not(c)))]
+    assert names == ["or", "a", "or", "b", "not", "c"]
+    names = [vocab.tokens[i] for i in vocab.prefix_ids(Until(Not(a), And(b, c, d)))]
+    assert names == ["until", "not", "a", "and", "b", "and", "c", "d"]
+
+
+# --- graphs -----------------------------------------------------------------------------------
+
+def test_tree_graph_edge_types_of_paper_example() -> None:
+    # Figure 1(b): !r U (j & (!p U k))
+    f = Until(Not(r), And(j, Until(Not(p), k)))
+    vocab = Vocabulary(("j", "k", "p", "r"))
+    g = tree_graph(f, vocab)
+    n = 9
+    assert g.tokens.shape == (n,)
+    types = g.edge_type.tolist()
+    assert types.count(SELF) == n
+    assert types.count(UNARY) == 2  # r -> !r, p -> !p
+    assert types.count(LEFT) == 3 and types.count(RIGHT) == 3
+    for s, t, e in zip(g.edge_src.tolist(), g.edge_dst.tolist(), types):
+        if e == SELF:
+            assert s == t
+        else:  # child -> parent: children are discovered after (numbered above) their parent
+            assert s > t
+    root_in = {e for s, t, e in zip(g.edge_src.tolist(), g.edge_dst.tolist(), types) if t == 0}
+    assert root_in == {SELF, LEFT, RIGHT}
+
+
+def test_union_graph_shares_subformulas() -> None:
+    vocab = Vocabulary(LETTERS)
+    shared = Until(Not(a), b)
+    batch = [And(shared, c), shared, Or(shared, Not(a)), And(shared, c)]
+    g = UnionGraphBuilder(vocab).build(batch)
+    distinct = {shared, a, Not(a), b, c, And(shared, c), Or(shared, Not(a))}
+    assert g.num_nodes == len(distinct)
+    assert g.roots[0] == g.roots[3] and len(set(g.roots.tolist())) == 3
+    for v in range(g.num_nodes):  # children come before parents
+        for idx in (g.unary[v], g.left[v], g.right[v]):
+            assert idx == g.num_nodes or idx < v
+
+
+# --- R-GCN ---------------------------------------------------------------------------------
+
+def test_rgcn_parameter_count_and_shape() -> None:
+    vocab = Vocabulary(LETTERS)
+    enc = RGCNEncoder(vocab)
+    expected = 4 * (32 + 32) * 32 + (28 * 32 + 32)  # W_r for 4 edge types + linear input
+    assert count_parameters(enc) == expected
+    padded = RGCNEncoder(vocab, input="pad")
+    assert count_parameters(padded) == 4 * 64 * 32
+    print(f"\nR-GCN parameters (12 letters): linear input {expected}, padded input "
+          f"{count_parameters(padded)}")
+    assert enc(paper_batch()).shape == (len(paper_batch()), 32)
+    with pytest.raises(ValueError, match="feature_dim <= hidden"):
+        RGCNEncoder(Vocabulary([f"p{i}" for i in range(20)]), input="pad")
+
+
+@pytest.mark.parametrize("mode", ["linear", "pad"])
+def test_rgcn_union_equals_tree_by_tree(mode: str) -> None:
+    torch.manual_seed(0)
+    enc = RGCNEncoder(Vocabulary(LETTERS), input=mode)
+    batch = paper_batch()
+    union, trees = enc(batch), enc.encode_tree_by_tree(batch)
+    assert torch.allclose(union, trees, atol=1e-5)
+    enc64 = enc.double()
+    enc64.features = enc64.features.double()
+    assert torch.allclose(enc64(batch), enc64.encode_tree_by_tree(batch), atol=1e-10, rtol=0)
+
+
+@given(st.lists(formulas(atoms=("a", "b", "c"), max_leaves=10), min_size=1, max_size=6))
+def test_rgcn_union_equals_tree_by_tree_random(batch: list) -> None:
+    enc = _shared_rgcn()
+    assert torch.allclose(enc(batch), enc.encode_tree_by_tree(batch), atol=1e-9, rtol=0)
+
+
+_RGCN64: list[RGCNEncoder] = []
+
+
+def _shared_rgcn() -> RGCNEncoder:
+    if not _RGCN64:
+        torch.manual_seed(1)
+        enc = RGCNEncoder(Vocabulary(("a", "b", "c"))).double()
+        enc.features = enc.features.double()
+        _RGCN64.append(enc)
+    return _RGCN64[0]
+
+
+def test_rgcn_messages_flow_up_at_most_T_edges() -> None:
+    torch.manual_seed(0)
+    enc = RGCNEncoder(Vocabulary(LETTERS), steps=3)
+    deep = lambda leaf, n: leaf if n == 0 else Next(deep(leaf, n - 1))  # noqa: E731
+    # a leaf 3 edges below the root reaches it (its x^0 enters at step 1); 4 edges does not
+    assert not torch.allclose(enc([deep(a, 3)]), enc([deep(b, 3)]))
+    assert torch.equal(enc([deep(a, 4)]), enc([deep(b, 4)]))
+
+
+def test_rgcn_distinguishes_left_and_right() -> None:
+    enc = RGCNEncoder(Vocabulary(LETTERS))
+    assert not torch.allclose(enc([Until(a, b)]), enc([Until(b, a)]))
+
+
+def test_deep_formulas_do_not_recurse() -> None:
+    f = a
+    for _ in range(3000):
+        f = Next(f)
+    vocab = Vocabulary(LETTERS)
+    for enc in (RGCNEncoder(vocab), SequenceEncoder(vocab, "gru")):
+        assert enc([f, a]).shape == (2, 32)
+
+
+def test_gradients_reach_all_rgcn_weights() -> None:
+    enc = RGCNEncoder(Vocabulary(LETTERS))
+    enc(paper_batch()).sum().backward()
+    assert enc.weight.grad is not None and (enc.weight.grad.abs().sum(dim=(1, 2)) > 0).all()
+    assert enc.input_layer.weight.grad.abs().sum() > 0
+
+
+# --- sequence encoders -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("cell,gates", [("gru", 3), ("lstm", 4)])
+def test_sequence_encoder_shape_and_parameters(cell: str, gates: int) -> None:
+    enc = build_encoder(cell, Vocabulary(LETTERS))
+    f_in, h = 28, 16
+    layer = lambda d_in: 2 * gates * (h * d_in + h * h + 2 * h)  # noqa: E731  two directions
+    assert count_parameters(enc) == layer(f_in) + layer(2 * h)
+    print(f"\n{cell.upper()} parameters (12 letters): {count_parameters(enc)}")
+    out = enc(paper_batch())
+    assert out.shape == (len(paper_batch()), 32)
+
+
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+def test_sequence_batching_equals_one_by_one(cell: str) -> None:
+    torch.manual_seed(0)
+    enc = build_encoder(cell, Vocabulary(LETTERS))
+    batch = paper_batch()
+    alone = torch.cat([enc([f]) for f in batch])
+    assert torch.allclose(enc(batch), alone, atol=1e-6)
+    assert not torch.allclose(enc([Until(a, b)]), enc([Until(b, a)]))
+
+
+# --- rollout cache ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("kind", ["gnn", "gru", "lstm"])
+def test_embedding_cache_follows_weight_changes(kind: str) -> None:
+    torch.manual_seed(0)
+    enc = build_encoder(kind, Vocabulary(LETTERS))
+    batch = paper_batch()
+    cached = enc.embed_formulas(batch)
+    assert not cached.requires_grad
+    assert torch.allclose(cached, enc(batch), atol=1e-6)
+    assert len(enc._cache) == len(set(batch))
+    opt = torch.optim.SGD(enc.parameters(), lr=0.5)
+    enc(batch).sum().backward()
+    opt.step()  # in-place update: the cache must notice
+    fresh = enc(batch).detach()
+    assert not torch.allclose(cached, fresh)
+    assert torch.allclose(enc.embed_formulas(batch), fresh, atol=1e-6)
+    enc.clear_cache()
+    assert not enc._cache
+
+
+def test_encoders_reject_non_formulas() -> None:
+    enc = RGCNEncoder(Vocabulary(LETTERS))
+    with pytest.raises(TypeError, match="ltlcore.Formula"):
+        enc(["F a"])
+    with pytest.raises(ValueError, match="'z' is not in the vocabulary"):
+        enc([Eventually(Atom("z"))])

@@ -1,0 +1,112 @@
+"""LetterWorld: map validity, egocentric observation, torus moves, map modes, checker, render."""
+
+import warnings
+from collections import deque
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import ltlrl.envs  # noqa: F401
+from ltlrl.envs.letterworld import LetterWorld, generate_map, valid_maps
+
+
+def reachable_by_bfs(grid):
+    """Independent check: empty squares reachable from (0, 0) via empty squares on the torus."""
+    h, w = grid.shape
+    seen, todo = {(0, 0)}, deque([(0, 0)])
+    while todo:
+        r, c = todo.popleft()
+        for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            n = ((r + dr) % h, (c + dc) % w)
+            if n not in seen and grid[n] < 0:
+                seen.add(n)
+                todo.append(n)
+    return seen
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_generated_maps_are_valid(seed):
+    grid = generate_map(np.random.default_rng(seed), 7, 12, 2)
+    assert grid[0, 0] == -1 and sorted(np.bincount(grid[grid >= 0])) == [2] * 12
+    seen = reachable_by_bfs(grid)
+    assert seen == {tuple(x) for x in np.argwhere(grid < 0)}
+    for r, c in np.argwhere(grid >= 0):
+        assert any(((r + dr) % 7, (c + dc) % 7) in seen for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)))
+
+
+def test_invalid_map_is_rejected():
+    grid = np.full((7, 7), -1)
+    grid[0, 1] = grid[1, 0] = grid[0, 6] = grid[6, 0] = 0  # walls the start in
+    assert not valid_maps(grid[None])[0]
+    with pytest.raises(ValueError, match="invalid map"):
+        LetterWorld(letters="a", copies=4).set_map(grid)
+
+
+def test_egocentric_observation_and_torus_moves():
+    env = LetterWorld()
+    obs, _ = env.reset(seed=3)
+    grid = env.grid
+    assert obs.shape == (7, 7, 13) and obs.dtype == np.float32
+    assert obs[3, 3, 12] == 1 and obs[..., 12].sum() == 1
+    for (r, c) in [(0, 0), (6, 6), (2, 5)]:
+        k = grid[r, c]
+        view = obs[(r + 3) % 7, (c + 3) % 7]
+        assert (view[:12].argmax() == k) if k >= 0 else not view[:12].any()
+    obs, *_ = env.step(0)  # up from row 0 wraps to row 6
+    assert env.agent == (6, 0)
+    env.step(3)
+    assert env.agent == (6, 6)
+    k = grid[6, 6]
+    assert env.events() == (frozenset({env.propositions[k]}) if k >= 0 else frozenset())
+
+
+def test_fixed_and_random_map_modes():
+    fixed = LetterWorld(map_mode="fixed")
+    fixed.reset(seed=1)
+    m1 = fixed.grid.copy()
+    fixed.reset()
+    assert np.array_equal(fixed.grid, m1)  # kept across unseeded resets
+    fixed.reset(seed=1)
+    assert np.array_equal(fixed.grid, m1)  # a map per seed
+    fresh = LetterWorld(map_mode="random")
+    fresh.reset(seed=1)
+    maps = [fresh.grid.copy()] + [fresh.reset()[0] is not None and fresh.grid.copy() for _ in range(3)]
+    assert not all(np.array_equal(maps[0], m) for m in maps[1:])
+    pinned = [LetterWorld(map_seed=9) for _ in range(2)]
+    pinned[0].reset(seed=1)
+    pinned[1].reset(seed=2)
+    assert np.array_equal(pinned[0].grid, pinned[1].grid)
+
+
+@pytest.mark.parametrize("map_mode", ["fixed", "random"])
+def test_check_env(map_mode):
+    env = gym.make("ltlrl/LetterWorld-v0", map_mode=map_mode, tasks="avoidance")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(env)
+        check_env(gym.make("ltlrl/LetterWorld-bare-v0").unwrapped)
+
+
+def test_configurable_size_letters_timeout():
+    env = gym.make("ltlrl/LetterWorld-v0", size=5, letters="abcd", copies=1, timeout=4,
+                   tasks="partially-ordered")
+    obs, _ = env.reset(seed=0)
+    assert obs["obs"].shape == (5, 5, 5) and env.propositions == tuple("abcd")
+    env.reset(options={"task": "X X X X X a"})  # decided only after 6 steps
+    ends = [env.step(1)[2:4] for _ in range(4)]
+    assert ends == [(False, False)] * 3 + [(False, True)]
+
+
+def test_render_modes():
+    env = gym.make("ltlrl/LetterWorld-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[0] > frame.shape[1]  # caption below
+    text = gym.make("ltlrl/LetterWorld-v0", render_mode="ansi")
+    text.reset(seed=0)
+    out = text.render()
+    assert "[.]" in out and "task:" in out
+    with pytest.raises(ValueError, match="unknown map_mode 'maze'"):
+        gym.make("ltlrl/LetterWorld-v0", map_mode="maze")

@@ -1,0 +1,223 @@
+"""The actor-critic: env modules, heads, recurrent baselines, Myopic, save/load."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Not, Until
+from ltlrl.agents.encoders import ProgressVectorEncoder, RGCNEncoder, SequenceEncoder
+from ltlrl.agents.env_modules import ConvEnvModule, MLPEnvModule, NoEnvModule
+from ltlrl.agents.model import ActorCritic, ModelConfig, build_model
+from ltlrl.agents.transfer import load_model, save_model
+
+LETTERS = tuple("abcdefghijkl")
+a, b, c, d = (Atom(x) for x in "abcd")
+TASKS = (Until(Not(a), And(b, Until(Not(c), d))), Eventually(And(a, Eventually(b))), TRUE, FALSE,
+         Eventually(c), Eventually(c))
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    """Small tensors: one intra-op thread is much faster on a shared 2-core machine."""
+    old = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(old)
+
+
+def formula_space() -> gym.Space:
+    """The env helper's FormulaSpace when available; any non-Box space stands for it."""
+    try:
+        from ltlrl.envs.spaces import FormulaSpace
+
+        return FormulaSpace(LETTERS)
+    except Exception:  # the envs are written concurrently; the model only needs "not a Box"
+        return gym.spaces.Space()
+
+
+def letter_spaces(task: str = "full") -> tuple[gym.spaces.Dict, gym.Space]:
+    obs = {"obs": gym.spaces.Box(0, 1, (7, 7, 13), np.float32)}
+    if task == "full":
+        obs["task"] = formula_space()
+    elif task == "partial":
+        obs["task"] = gym.spaces.Box(-1, 1, (12,), np.float32)
+    return gym.spaces.Dict(obs), gym.spaces.Discrete(4)
+
+
+def letter_obs(n: int = len(TASKS), seed: int = 0, task: str = "full") -> dict:
+    rng = np.random.default_rng(seed)
+    out: dict = {"obs": (rng.random((n, 7, 7, 13)) < 0.2).astype(np.float32)}
+    if task == "full":
+        out["task"] = tuple(TASKS[i % len(TASKS)] for i in range(n))
+    elif task == "partial":
+        out["task"] = rng.integers(-1, 2, (n, 12)).astype(np.float32)
+    return out
+
+
+@pytest.mark.parametrize("encoder,cls", [("gnn", RGCNEncoder), ("gru", SequenceEncoder),
+                                         ("lstm", SequenceEncoder)])
+def test_letterworld_model_shapes(encoder: str, cls: type) -> None:
+    model = build_model(*letter_spaces(), LETTERS, ModelConfig(encoder=encoder))
+    assert isinstance(model.env_module, ConvEnvModule) and model.env_module.output_dim == 1024
+    assert isinstance(model.ltl_module, cls) and model.heads_kind == "mlp"
+    assert [m.out_features for m in model.actor if isinstance(m, torch.nn.Linear)] == [64, 64, 64]
+    assert [m.out_features for m in model.critic if isinstance(m, torch.nn.Linear)] == [64, 64]
+    assert any(isinstance(m, torch.nn.Tanh) for m in model.critic)
+    print(f"\n{encoder}: {model.parameter_counts()}")
+    obs = letter_obs()
+    res = model.act(obs)
+    n = len(TASKS)
+    assert res.actions.shape == (n,) and res.actions.dtype == np.int64
+    assert set(res.actions) <= set(range(4))
+    assert res.log_probs.shape == res.values.shape == (n,) and res.state is None
+    ev = model.evaluate_actions(obs, res.actions)
+    assert ev.log_probs.requires_grad and ev.entropy.shape == (n,)
+    assert np.allclose(ev.log_probs.detach().numpy(), res.log_probs, atol=1e-5)
+    assert np.allclose(ev.values.detach().numpy(), res.values, atol=1e-5)
+    ev.log_probs.sum().backward()
+    assert any(p.grad is not None and p.grad.abs().sum() > 0
+               for p in model.ltl_module.parameters())
+
+
+def test_zone_model_is_gaussian_with_mlp_env_module() -> None:
+    space = gym.spaces.Dict({"obs": gym.spaces.Box(-np.inf, np.inf, (40,), np.float32),
+                             "task": formula_space()})
+    actions = gym.spaces.Box(-1, 1, (2,), np.float32)
+    model = build_model(space, actions, LETTERS)
+    assert isinstance(model.env_module, MLPEnvModule) and model.env_module.output_dim == 128
+    obs = {"obs": np.random.default_rng(0).normal(size=(4, 40)).astype(np.float32),
+           "task": TASKS[:4]}
+    res = model.act(obs)
+    assert res.actions.shape == (4, 2) and res.log_probs.shape == (4,)
+    clipped = model.clip_actions(res.actions * 100)
+    assert clipped.min() >= -1 and clipped.max() <= 1
+    det = model.act(obs, deterministic=True)
+    assert np.allclose(det.actions, model.act(obs, deterministic=True).actions)
+    ev = model.evaluate_actions(obs, res.actions)
+    assert np.allclose(ev.log_probs.detach().numpy(), res.log_probs, atol=1e-4)
+
+
+def test_bootcamp_model_has_linear_heads_and_no_env_module() -> None:
+    space = gym.spaces.Dict({"task": formula_space()})
+    model = build_model(space, gym.spaces.Discrete(12), LETTERS)
+    assert isinstance(model.env_module, NoEnvModule) and model.heads_kind == "linear"
+    assert model.logits.in_features == 32 and len(model.actor) == 0 and len(model.critic) == 0
+    res = model.act({"task": TASKS})
+    assert res.actions.shape == (len(TASKS),)
+
+
+def test_myopic_consumes_progress_vector() -> None:
+    model = build_model(*letter_spaces("partial"), LETTERS, ModelConfig(encoder="myopic"))
+    assert isinstance(model.ltl_module, ProgressVectorEncoder)
+    obs = letter_obs(5, task="partial")
+    res = model.act(obs)
+    assert res.actions.shape == (5,)
+    other = dict(obs, task=-obs["task"])
+    d1, _, _ = model(obs)
+    d2, _, _ = model(other)
+    assert not torch.allclose(d1.logits, d2.logits)  # the vector is actually used
+    with pytest.raises(ValueError, match="task_observation='partial'"):
+        build_model(*letter_spaces("full"), LETTERS, ModelConfig(encoder="myopic"))
+    with pytest.raises(ValueError, match="use encoder='myopic'"):
+        build_model(*letter_spaces("partial"), LETTERS, ModelConfig(encoder="gnn"))
+
+
+@pytest.mark.parametrize("memory", ["lstm", "gru"])
+def test_no_ltl_recurrent_state_and_reset(memory: str) -> None:
+    cfg = ModelConfig(encoder="none", recurrent=True, memory=memory)
+    model = build_model(*letter_spaces("drop"), LETTERS, cfg)
+    assert model.ltl_module is None and model.recurrent
+    n = 3
+    state = model.initial_state(n)
+    assert state.shape == (n, model.state_size) and not state.any()
+    obs = letter_obs(n, task="drop")
+    res = model.act(obs, state, np.ones(n, dtype=bool))
+    assert res.state.shape == state.shape and res.state.abs().sum() > 0
+    busy = model.act(obs, res.state, np.zeros(n, dtype=bool))
+    reset = model.act(obs, res.state, np.array([True, False, True]), deterministic=True)
+    fresh = model.act(obs, state, np.zeros(n, dtype=bool), deterministic=True)
+    assert torch.allclose(reset.state[[0, 2]], fresh.state[[0, 2]])
+    assert torch.allclose(reset.state[1], busy.state[1])
+    assert not torch.allclose(reset.state[1], fresh.state[1])
+    # the memory is differentiable through steps (the trainer's truncated BPTT)
+    st = model.initial_state(n)
+    for _ in range(3):
+        dist, value, st = model(obs, st, np.zeros(n, dtype=bool))
+    value.sum().backward()
+    assert all(p.grad is not None for p in model.memory.parameters())
+
+
+def test_gru_baseline_is_recurrent_over_original_formula() -> None:
+    cfg = ModelConfig(encoder="gru", recurrent=True)
+    model = build_model(*letter_spaces(), LETTERS, cfg)
+    obs = letter_obs()
+    ev = model.evaluate_actions(obs, np.zeros(len(TASKS), dtype=np.int64),
+                                model.initial_state(len(TASKS)), np.ones(len(TASKS)))
+    assert ev.state.shape == (len(TASKS), 2 * cfg.memory_size)
+    with pytest.raises(ValueError, match=r"state must have shape \(6, 256\)"):
+        model.act(obs, torch.zeros(6, 3))
+
+
+def test_random_proposition_encoding_shared_with_observation() -> None:
+    cfg = ModelConfig(proposition_encoding="random", random_dim=3)
+    model = build_model(*letter_spaces(), LETTERS, cfg)
+    assert model.env_module.net[0].in_channels == 3 + 1  # d projected letter dims + agent
+    assert model.ltl_module.vocab.feature_dim == 16 + 3
+    # unseen letters: a model over other propositions takes the same weights
+    unseen = tuple("mnopqrstuvwx")
+    model2 = build_model(*letter_spaces(), unseen, cfg)
+    model2.load_state_dict(model.state_dict())
+    obs = letter_obs(2)
+    obs["task"] = (Eventually(Atom("m")), Until(Not(Atom("n")), Atom("o")))
+    assert model2.act(obs).actions.shape == (2,)
+
+
+def test_rollout_uses_cache_and_training_does_not() -> None:
+    model = build_model(*letter_spaces(), LETTERS)
+    obs = letter_obs()
+    model.act(obs)
+    assert len(model.ltl_module._cache) == len(set(TASKS))
+    model.clear_cache()
+    assert not model.ltl_module._cache
+    model.evaluate_actions(obs, np.zeros(len(TASKS), dtype=np.int64))
+    assert not model.ltl_module._cache
+
+
+def test_save_load_gives_identical_actions(tmp_path) -> None:
+    for cfg in (ModelConfig(), ModelConfig(encoder="lstm", recurrent=True, memory="gru")):
+        torch.manual_seed(0)
+        model = build_model(*letter_spaces(), LETTERS, cfg)
+        path = save_model(model, tmp_path / "m.pt")
+        loaded = load_model(path, *letter_spaces())
+        obs, n = letter_obs(), len(TASKS)
+        s0, s1 = model.initial_state(n), loaded.initial_state(n)
+        torch.manual_seed(5)
+        r0 = model.act(obs, s0)
+        torch.manual_seed(5)
+        r1 = loaded.act(obs, s1)
+        assert np.array_equal(r0.actions, r1.actions)
+        assert np.allclose(r0.log_probs, r1.log_probs) and np.allclose(r0.values, r1.values)
+        d0, d1 = model(obs, s0)[0], loaded(obs, s1)[0]
+        assert torch.allclose(d0.logits, d1.logits)
+    assert [p.name for p in tmp_path.iterdir()] == ["m.pt"]  # no temp files left behind
+
+
+def test_bad_configuration_is_explained() -> None:
+    with pytest.raises(ValueError, match=r"encoder must be one of .*'gnn'.* got 'transformer'"):
+        ModelConfig(encoder="transformer")
+    with pytest.raises(ValueError, match="gnn_steps must be a positive int"):
+        ModelConfig(gnn_steps=0)
+    with pytest.raises(ValueError, match="needs a 'task' entry"):
+        build_model(*letter_spaces("drop"), LETTERS, ModelConfig(encoder="gnn"))
+    with pytest.raises(ValueError, match="no env observation"):
+        build_model(gym.spaces.Dict({"task": formula_space()}), gym.spaces.Discrete(2), LETTERS,
+                    ModelConfig(recurrent=True))
+    with pytest.raises(ValueError, match="Discrete or a 1-d Box"):
+        build_model(*letter_spaces()[:1], gym.spaces.MultiBinary(3), LETTERS)
+    with pytest.raises(ValueError, match="gymnasium Dict"):
+        ActorCritic(gym.spaces.Box(0, 1, (3,)), gym.spaces.Discrete(2), LETTERS)
+    with pytest.raises(ValueError, match="unknown ModelConfig fields"):
+        ModelConfig.from_dict({"encoder": "gnn", "layers": 3})

@@ -1,0 +1,130 @@
+"""The Taskable MDP wrapper: rewards, termination, infos, observation modes, bad input."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+import ltlrl.envs  # noqa: F401  (registers the ids)
+from ltlcore.formula import FALSE, TRUE, Always, And, Atom, Eventually, Not, Until
+from ltlrl.envs import ChoiceSampler, LTLBootcamp, TaskableEnv, events_labeller
+
+a, b, c = Atom("a"), Atom("b"), Atom("c")
+
+
+def bootcamp(task, mode="full", max_steps=10, props="abc"):
+    return TaskableEnv(LTLBootcamp(tuple(props)), events_labeller, ChoiceSampler([task], tuple(props)),
+                       task_observation=mode, max_steps=max_steps)
+
+
+def test_satisfaction_gives_plus_one_and_terminates():
+    env = bootcamp(Eventually(And(a, Eventually(b))))
+    obs, info = env.reset(seed=0)
+    assert info["events"] == frozenset() and info["task"] is info["progressed"] is obs["task"]
+    obs, r, term, trunc, info = env.step(0)
+    assert (r, term, trunc) == (0.0, False, False) and obs["task"] is Eventually(b)
+    assert info["events"] == frozenset({"a"}) and "satisfied" not in info
+    obs, r, term, trunc, info = env.step(1)
+    assert (r, term, trunc) == (1.0, True, False) and obs["task"] is TRUE
+    assert info["satisfied"] is True and info["falsified"] is False
+    assert info["task"] is Eventually(And(a, Eventually(b)))
+
+
+def test_falsification_gives_minus_one():
+    env = bootcamp(Until(Not(c), a))
+    env.reset(seed=0)
+    _, r, term, _, info = env.step(2)
+    assert (r, term) == (-1.0, True) and info["falsified"] and not info["satisfied"]
+    assert info["progressed"] is FALSE
+
+
+def test_timeout_truncates():
+    env = bootcamp(Always(Not(c)), max_steps=3)
+    env.reset(seed=0)
+    for t in range(3):
+        _, r, term, trunc, info = env.step(0)
+    assert (r, term, trunc) == (0.0, False, True)
+    assert info["satisfied"] is False and info["falsified"] is False
+
+
+def test_observation_modes():
+    task = Eventually(And(a, Eventually(b)))
+    none = bootcamp(task, "none")
+    none.reset(seed=0)
+    assert none.step(0)[0]["task"] is task  # never progressed
+    drop = bootcamp(task, "drop")
+    assert drop.reset(seed=0)[0] == {} and "task" not in drop.observation_space.spaces
+    partial = bootcamp(task, "partial")
+    obs, _ = partial.reset(seed=0)
+    assert isinstance(partial.observation_space["task"], spaces.Box)
+    assert obs["task"].tolist() == [1.0, 0.0, 0.0]
+    assert partial.step(0)[0]["task"].tolist() == [0.0, 1.0, 0.0]
+
+
+def test_reset_task_option_formula_and_string():
+    env = bootcamp(Eventually(a))
+    _, info = env.reset(seed=0, options={"task": Eventually(c)})
+    assert info["task"] is Eventually(c)
+    _, info = env.reset(options={"task": "F(b & F c)"})
+    assert info["task"] is Eventually(And(b, Eventually(c)))
+
+
+def test_task_draws_are_seeded():
+    env = gym.make("ltlrl/LTLBootcamp-v0")
+    first = [env.reset(seed=s)[1]["task"] for s in range(5)]
+    again = [env.reset(seed=s)[1]["task"] for s in range(5)]
+    assert first == again and len(set(first)) > 1
+
+
+def test_base_reward_is_added_and_custom_env_wrapping():
+    class Coin(gym.Env):
+        observation_space = spaces.Discrete(2)
+        action_space = spaces.Discrete(2)
+
+        def reset(self, *, seed=None, options=None):
+            super().reset(seed=seed)
+            self.side = 0
+            return 0, {}
+
+        def step(self, action):
+            self.side = int(action)
+            return self.side, 0.5, False, False, {"base": True}
+
+    env = TaskableEnv(Coin(), lambda e, act: {"heads"} if e.unwrapped.side else set(),
+                      ChoiceSampler([Eventually(Atom("heads"))]), propositions=("heads",))
+    env.reset(seed=1)
+    obs, r, term, _, info = env.step(0)
+    assert (r, term, obs["obs"], info["base"]) == (0.5, False, 0, True)
+    assert env.step(1)[1:3] == (1.5, True)
+
+
+def test_bad_input_messages():
+    env = bootcamp(Eventually(a))
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action 7 is outside the action space Discrete\(3\)"):
+        env.step(7)
+    with pytest.raises(ValueError, match=r"\['z'\].*allowed: \['a', 'b', 'c'\]"):
+        env.reset(options={"task": Eventually(Atom("z"))})
+    with pytest.raises(ValueError, match=r"sampler uses propositions \['z'\]"):
+        TaskableEnv(LTLBootcamp(("a",)), events_labeller, ChoiceSampler([Eventually(Atom("z"))]))
+    with pytest.raises(ValueError, match=r"unknown reset options \['colour'\]"):
+        env.reset(options={"colour": 1})
+    with pytest.raises(ValueError, match=r"unknown task_observation 'myopic'.*'partial'"):
+        bootcamp(Eventually(a), "myopic")
+    bad = TaskableEnv(LTLBootcamp(("a", "b")), lambda e, act: {"q"}, ChoiceSampler([Eventually(a)]))
+    bad.reset(seed=0)
+    with pytest.raises(ValueError, match=r"labelling function returned unknown propositions \['q'\]"):
+        bad.step(0)
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['colour'\].*allowed"):
+        gym.make("ltlrl/LetterWorld-v0", colour="red")
+    with pytest.raises(gym.error.Error, match="NoSuchWorld"):
+        gym.make("ltlrl/NoSuchWorld-v0")
+    with pytest.raises(ValueError, match=r"unknown task preset 'nope'"):
+        gym.make("ltlrl/LetterWorld-v0", tasks="nope")
+
+
+def test_render_caption_shows_task():
+    env = TaskableEnv(LTLBootcamp(("a", "b"), render_mode="ansi"), events_labeller,
+                      ChoiceSampler([Eventually(a)]))
+    env.reset(seed=0)
+    assert "task: F a" in env.render().replace("(", "").replace(")", "")

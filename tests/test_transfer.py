@@ -1,0 +1,137 @@
+"""Transfer of a pretrained LTL module: only its weights change; misfits are refused clearly."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+from ltlcore.formula import And, Atom, Eventually, Not, Until
+from ltlrl.agents.model import ModelConfig, build_model
+from ltlrl.agents.transfer import (
+    TransferError, load_ltl_module, save_ltl_module, save_model,
+)
+
+LETTERS = tuple("abcdefghijkl")
+a, b, c = (Atom(x) for x in "abc")
+TASKS = (Until(Not(a), And(b, Eventually(c))), Eventually(a), Eventually(And(b, Eventually(c))))
+
+
+@pytest.fixture(autouse=True)
+def _one_thread():
+    """Small tensors: one intra-op thread is much faster on a shared 2-core machine."""
+    old = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(old)
+
+
+def task_space() -> gym.Space:
+    try:
+        from ltlrl.envs.spaces import FormulaSpace
+
+        return FormulaSpace(LETTERS)
+    except Exception:  # the env helper's module may be mid-edit; any non-Box space will do
+        return gym.spaces.Space()
+
+
+def bootcamp(props=LETTERS, **cfg):
+    """A pretraining (LTLBootcamp-like) model: task only, linear heads."""
+    space = gym.spaces.Dict({"task": task_space()})
+    return build_model(space, gym.spaces.Discrete(len(props)), props, ModelConfig(**cfg))
+
+
+def letterworld(props=LETTERS, **cfg):
+    space = gym.spaces.Dict({"obs": gym.spaces.Box(0, 1, (7, 7, len(props) + 1), np.float32),
+                             "task": task_space()})
+    return build_model(space, gym.spaces.Discrete(4), props, ModelConfig(**cfg))
+
+
+@pytest.mark.parametrize("kind", ["gnn", "gru", "lstm"])
+def test_loading_changes_only_the_ltl_module(tmp_path, kind: str) -> None:
+    torch.manual_seed(0)
+    source = bootcamp(encoder=kind)
+    torch.manual_seed(1)
+    target = letterworld(encoder=kind)
+    before = {k: v.clone() for k, v in target.state_dict().items()}
+    path = save_ltl_module(source, tmp_path / "ltl.pt")
+    load_ltl_module(target, path)
+    after = target.state_dict()
+    src = source.ltl_module.state_dict()
+    changed = 0
+    for key, value in after.items():
+        if key.startswith("ltl_module."):
+            assert torch.equal(value, src[key[len("ltl_module."):]])
+            changed += not torch.equal(value, before[key])
+        else:
+            assert torch.equal(value, before[key]), f"{key} changed"
+    assert changed == len(src) > 0
+    assert torch.allclose(target.ltl_module(list(TASKS)), source.ltl_module(list(TASKS)))
+    assert [p.name for p in tmp_path.iterdir()] == ["ltl.pt"]
+
+
+def test_freeze_stops_ltl_updates_only(tmp_path) -> None:
+    source, target = bootcamp(), letterworld()
+    load_ltl_module(target, save_ltl_module(source, tmp_path / "ltl.pt"), freeze=True)
+    assert not any(p.requires_grad for p in target.ltl_module.parameters())
+    trainable = [p for p in target.parameters() if p.requires_grad]
+    frozen_before = [p.clone() for p in target.ltl_module.parameters()]
+    opt = torch.optim.Adam(trainable, lr=1e-2)
+    obs = {"obs": np.zeros((3, 7, 7, 13), np.float32), "task": TASKS}
+    ev = target.evaluate_actions(obs, np.array([0, 1, 2]))
+    (-ev.log_probs.sum() + ev.values.sum()).backward()
+    opt.step()
+    for p, q in zip(target.ltl_module.parameters(), frozen_before):
+        assert torch.equal(p, q)
+    assert target.ltl_module._cache  # a frozen module reuses cached embeddings in training too
+
+
+def test_mismatched_vocabulary_is_refused_with_differences(tmp_path) -> None:
+    path = save_ltl_module(bootcamp(), tmp_path / "ltl.pt")
+    other = tuple("abcdefghijkm")
+    with pytest.raises(TransferError, match=r"propositions: saved \[.*'l'\], target \[.*'m'\]"):
+        load_ltl_module(letterworld(other), path)
+    with pytest.raises(TransferError, match="proposition encoding: saved 'onehot', target 'random'"):
+        load_ltl_module(letterworld(proposition_encoding="random"), path)
+
+
+def test_mismatched_sizes_are_refused_with_differences(tmp_path) -> None:
+    path = save_ltl_module(bootcamp(), tmp_path / "ltl.pt")
+    with pytest.raises(TransferError, match=r"hidden: saved 32, target 64.*steps: saved 8, target 4"):
+        load_ltl_module(letterworld(gnn_hidden=64, gnn_steps=4), path)
+    with pytest.raises(TransferError, match="kind: saved 'gnn', target 'gru'"):
+        load_ltl_module(letterworld(encoder="gru"), path)
+    gru_path = save_ltl_module(bootcamp(encoder="gru"), tmp_path / "gru.pt")
+    with pytest.raises(TransferError, match="hidden: saved 16, target 8"):
+        load_ltl_module(letterworld(encoder="gru", rnn_hidden=8), gru_path)
+    target = letterworld(gnn_hidden=64)
+    before = {k: v.clone() for k, v in target.state_dict().items()}
+    with pytest.raises(TransferError):
+        load_ltl_module(target, path)
+    assert all(torch.equal(v, before[k]) for k, v in target.state_dict().items())
+
+
+def test_random_encoding_transfers_across_propositions(tmp_path) -> None:
+    source = bootcamp(proposition_encoding="random")
+    path = save_ltl_module(source, tmp_path / "ltl.pt")
+    load_ltl_module(letterworld(tuple("mnopqrstuvwx"), proposition_encoding="random"), path)
+    with pytest.raises(TransferError, match="random encoding random_dim: saved 3, target 4"):
+        load_ltl_module(letterworld(proposition_encoding="random", random_dim=4), path)
+
+
+def test_bad_files_and_models_are_refused(tmp_path) -> None:
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        load_ltl_module(letterworld(), tmp_path / "missing.pt")
+    junk = tmp_path / "junk.pt"
+    junk.write_text("not a checkpoint")
+    with pytest.raises(TransferError, match="not a readable"):
+        load_ltl_module(letterworld(), junk)
+    whole = save_model(letterworld(), tmp_path / "model.pt")
+    with pytest.raises(TransferError, match="is not a ltl2action/ltl-module/v1 checkpoint"):
+        load_ltl_module(letterworld(), whole)
+    space = gym.spaces.Dict({"obs": gym.spaces.Box(0, 1, (7, 7, 13), np.float32)})
+    no_ltl = build_model(space, gym.spaces.Discrete(4), LETTERS,
+                         ModelConfig(encoder="none", recurrent=True))
+    with pytest.raises(TransferError, match="no trainable formula encoder"):
+        save_ltl_module(no_ltl, tmp_path / "x.pt")

@@ -1,0 +1,75 @@
+"""Native batched envs match N single envs seeded alike; Sync/Async vector envs; make_vec errors."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AsyncVectorEnv, AutoresetMode
+
+import ltlrl.envs as envs
+from ltlcore.formula import TRUE
+
+
+def run_pair(env_id, n, steps, n_actions, **kw):
+    native = envs.make_vec(env_id, n, seed=7, **kw)
+    sync = envs.make_vec(env_id, n, seed=7, native=False, **kw)
+    assert native.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP
+    o1, i1 = native.reset()
+    o2, i2 = sync.reset()
+    rng = np.random.default_rng(0)
+    ended = 0
+    for t in range(steps):
+        if "obs" in o1:
+            assert np.array_equal(o1["obs"], o2["obs"]), t
+        if isinstance(o1["task"], np.ndarray):
+            assert np.array_equal(o1["task"], o2["task"]), t
+        else:
+            assert o1["task"] == tuple(o2["task"]), t
+        acts = rng.integers(0, n_actions, n)
+        o1, r1, te1, tr1, i1 = native.step(acts)
+        o2, r2, te2, tr2, i2 = sync.step(acts)
+        assert np.array_equal(r1, r2) and np.array_equal(te1, te2) and np.array_equal(tr1, tr2), t
+        assert np.array_equal(i1["satisfied"], i2["satisfied"]), t
+        done = te1 | tr1
+        ended += done.sum()
+        for k in np.flatnonzero(done):
+            assert i1["final_info"]["progressed"][k] is i2["final_info"]["progressed"][k]
+            assert i1["final_info"]["satisfied"][k] == (i1["final_info"]["progressed"][k] is TRUE)
+            assert np.array_equal(i1["final_obs"][k]["obs"] if "obs" in o1 else 0, i2["final_obs"][k]["obs"] if "obs" in o1 else 0)
+    assert ended > 0
+    return native
+
+
+def test_letterworld_native_equals_single_envs():
+    env = run_pair("letterworld", 4, 300, 4)
+    assert env.observation_space["obs"].shape == (4, 7, 7, 13)
+
+
+def test_letterworld_random_maps_and_partial_tasks():
+    run_pair("letterworld", 3, 120, 4, map_mode="random", task_observation="partial")
+
+
+def test_bootcamp_native_equals_single_envs():
+    run_pair("bootcamp", 5, 200, 12, tasks="partially-ordered")
+
+
+def test_async_vector_env_runs():
+    venv = AsyncVectorEnv([lambda: gym.make("ltlrl/Doors-v0") for _ in range(2)], shared_memory=False,
+                          autoreset_mode=AutoresetMode.SAME_STEP)
+    try:
+        obs, _ = venv.reset(seed=3)
+        assert obs["obs"].shape == (2, 5, 11, 7) and len(obs["task"]) == 2
+        for _ in range(5):
+            obs, *_ = venv.step(np.array([0, 1]))
+    finally:
+        venv.close()
+
+
+def test_make_vec_bad_input():
+    with pytest.raises(ValueError, match=r"unknown env id 'mars'.*letterworld"):
+        envs.make_vec("mars", 2)
+    venv = envs.make_vec("letterworld", 2, seed=0)
+    venv.reset()
+    with pytest.raises(ValueError, match=r"action\(s\) \[9\] outside the action space Discrete\(4\)"):
+        venv.step(np.array([0, 9]))
+    with pytest.raises(ValueError, match=r"unknown option\(s\) \['speed'\]"):
+        envs.make_vec("letterworld", 2, speed=3)
