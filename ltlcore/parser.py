@@ -11,7 +11,7 @@ import re
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Iterator
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
@@ -21,23 +21,25 @@ from .formula import (
     StrongNext, StrongRelease, Until, WeakUntil, Xor,
 )
 
-__all__ = ["ParseError", "parse", "is_plain_name", "KEYWORD_TOKENS"]
+__all__ = ["ParseError", "parse", "parse_uncached", "is_plain_name"]
 
-#: names that Spot's lexer reads as operators, with the grammar terminal they become
-KEYWORD_TOKENS: dict[str, str] = {
-    "xor": "_XOR", "U": "_UNTIL", "R": "_RELEASE", "V": "_RELEASE", "W": "_WEAK_UNTIL",
-    "M": "_STRONG_RELEASE",
-}
-_CONSTANT_NAMES = {"true": "TRUE", "false": "FALSE"}
-_PREFIX_OPS = {"F": Eventually, "G": Always, "X": Next}
 _DIGITS = frozenset("0123456789")
 _PLAIN_NAME = re.compile(r"[a-zA-Z_.][a-zA-Z0-9_.]*\Z")
+#: one-letter operators and the grammar terminal each becomes
+_LETTER_OPS = {
+    "F": "_EVENTUALLY", "G": "_ALWAYS", "X": "_NEXT", "U": "_UNTIL", "R": "_RELEASE",
+    "V": "_RELEASE", "W": "_WEAK_UNTIL", "M": "_STRONG_RELEASE",
+}
+_UNARY_LETTERS = frozenset("FGX")
+_ESCAPE = re.compile(r"\\(.)", re.S)
+# after an atom or ')' Spot's lexer is in its `not_prop` state: no atom may start with these
+_NOT_PROP_FIRST = frozenset("FGXMURVW")
 
 _OPERAND = "a formula (atom, constant, '(' or a unary operator)"
 _OPERAND_NAMES = ("atom", "constant", "'('", "unary operator")
 _OPERAND_TERMINALS = frozenset(
-    {"NAME", "QUOTED", "PREFIXED", "TRUE", "FALSE", "ONE", "ZERO", "LPAR",
-     "_NOT", "_NEXT", "_EVENTUALLY", "_ALWAYS", "OPS"}
+    {"NAME", "QUOTED", "TRUE", "FALSE", "LPAR",
+     "_NOT", "_NEXT", "_STRONG_NEXT", "_EVENTUALLY", "_ALWAYS"}
 )
 _BINARY_NAMES = {
     "_AND": "'&'", "_OR": "'|'", "_XOR": "'xor'", "_IMPLIES": "'->'", "_IFF": "'<->'",
@@ -59,6 +61,10 @@ class ParseError(ValueError):
         self.expected = sorted(set(expected))
         super().__init__(f"line {line}, column {column}: {reason}\n{_excerpt(text, line, column)}")
 
+    def __reduce__(self):  # picklable, e.g. across worker processes
+        return (type(self), (self.reason, self.text, self.line, self.column, self.found,
+                             self.expected))
+
 
 def _excerpt(text: str, line: int, column: int, width: int = 72) -> str:
     """The offending input line (windowed when long) with a caret under ``column``."""
@@ -74,23 +80,57 @@ def _excerpt(text: str, line: int, column: int, width: int = 72) -> str:
 
 # --- lexical helpers -----------------------------------------------------------------------
 
-def prefix_length(name: str) -> int:
-    """How many leading F/G/X letters of a NAME are operators (Spot: unless a digit follows)."""
-    i = 0
-    while i < len(name) and name[i] in _PREFIX_OPS and (
-        i + 1 == len(name) or name[i + 1] not in _DIGITS
-    ):
-        i += 1
-    return i
+def _spot_tokens(run: str, after_atom: bool) -> list[tuple[str, int, int]]:
+    """Split a run of name characters as Spot's flex lexer does: ``(type, start, end)`` list.
+
+    Longest match wins and ties go to the earliest flex rule (constants, ``xor``, one-letter
+    operators, then atoms). ``after_atom`` is Spot's ``not_prop`` start condition.
+    """
+    out: list[tuple[str, int, int]] = []
+    i, n = 0, len(run)
+    while i < n:
+        best, best_len = "", 0
+        head = run[i:i + 5].lower()
+        if head[:4] == "true" or run[i] == "1":
+            best, best_len = "TRUE", 1 if run[i] == "1" else 4
+        elif head == "false" or run[i] == "0":
+            best, best_len = "FALSE", 1 if run[i] == "0" else 5
+        elif run.startswith("xor", i):
+            best, best_len = "_XOR", 3
+        elif run[i] in _LETTER_OPS:
+            best, best_len = _LETTER_OPS[run[i]], 1
+        atom_len = _atom_length(run, i, after_atom)
+        if atom_len > best_len:
+            best, best_len = "NAME", atom_len
+        if not best_len:
+            out.append(("?", i, i + 1))  # a digit other than 0/1: not a token
+            return out
+        out.append((best, i, i + best_len))
+        after_atom = best == "NAME"
+        i += best_len
+    return out
+
+
+def _atom_length(run: str, i: int, after_atom: bool) -> int:
+    """Length of the atom Spot's lexer would read at ``run[i]`` (0 if none)."""
+    first, rest = run[i], len(run) - i
+    if first in _DIGITS:
+        return 0
+    if not after_atom:
+        if first not in _UNARY_LETTERS or (rest > 1 and run[i + 1] in _DIGITS):
+            return rest
+        return 0
+    if first in _NOT_PROP_FIRST:
+        return 0
+    return rest if rest == 1 or run[i + 1] not in _UNARY_LETTERS else 1
 
 
 def is_plain_name(name: str) -> bool:
-    """Whether ``name`` lexes back as exactly this atom without quotes."""
+    """Whether ``name`` reads back as exactly this atom without quotes (where an operand goes)."""
     return (
         _PLAIN_NAME.match(name) is not None
-        and name not in KEYWORD_TOKENS
-        and name.lower() not in _CONSTANT_NAMES
-        and prefix_length(name) == 0
+        and name != "first_match"  # a PSL keyword in Spot
+        and _spot_tokens(name, False) == [("NAME", 0, len(name))]
     )
 
 
@@ -131,62 +171,66 @@ def _position(text: str, offset: int) -> tuple[int, int]:
     return line, offset - (text.rfind("\n", 0, offset) + 1) + 1
 
 
-# --- lexer callbacks: Spot's reading of names ------------------------------------------------
+# --- postlexer: Spot's reading of names -------------------------------------------------------
 
 class _LexError(Exception):
-    """Raised inside lexer callbacks; turned into a ParseError where the text is known."""
+    """Raised by the postlexer; turned into a ParseError where the text is known."""
 
-    def __init__(self, reason: str, token: Token, offset: int, expected: list[str]) -> None:
+    def __init__(self, reason: str, token: Token, expected: list[str]) -> None:
         super().__init__(reason)
-        self.reason, self.token, self.offset, self.expected = reason, token, offset, expected
+        self.reason, self.token, self.expected = reason, token, expected
 
 
-def _retype_name(tok: Token) -> Token:
-    """Re-type a NAME as Spot's lexer reads it: keyword, constant, F/G/X chain, or atom."""
-    value = str(tok)
-    if value in KEYWORD_TOKENS:
-        return Token.new_borrow_pos(KEYWORD_TOKENS[value], value, tok)
-    constant = _CONSTANT_NAMES.get(value.lower())
-    if constant:
-        return Token.new_borrow_pos(constant, value, tok)
-    k = prefix_length(value)
-    if k == 0:
-        return tok
-    if k == len(value):
-        return Token.new_borrow_pos("OPS", value, tok)
-    rest = value[k:]
-    if rest in KEYWORD_TOKENS:
-        raise _LexError(f"unexpected {rest!r} after unary operator {value[k - 1]!r}; "
-                        f"expected {_OPERAND}", tok, k, list(_OPERAND_NAMES))
-    return Token.new_borrow_pos("PREFIXED", value, tok)
+def _piece(tok: Token, type_: str, start: int, end: int) -> Token:
+    """A sub-token of ``tok`` covering ``tok[start:end]`` (NAME runs never span lines)."""
+    return Token(type_, str(tok)[start:end], tok.start_pos + start, tok.line,
+                 tok.column + start, tok.line, tok.column + end, tok.start_pos + end)
 
 
-_ESCAPE = re.compile(r"\\(.)", re.S)
+class _SpotPostLexer:
+    """Splits NAME runs as Spot does, tracks its after-atom state, and builds ``X[!]``."""
 
+    always_accept = ("NAME", "STRONG_MARK")
 
-def _check_quoted(tok: Token) -> Token:
-    """Reject the empty quoted atom ``""`` where it occurs."""
-    if len(tok) == 2:
-        raise _LexError("empty quoted atom '\"\"'; an atom needs a name", tok, 0, ["atom"])
-    return tok
+    def process(self, stream: Iterator[Token]) -> Iterator[Token]:
+        after_atom = False
+        pending: Token | None = None  # a letter X that a following `[!]` makes strong
+        for tok in stream:
+            if tok.type == "STRONG_MARK" and pending is not None:
+                yield Token("_STRONG_NEXT", "X" + str(tok), pending.start_pos, pending.line,
+                            pending.column, tok.end_line, tok.end_column, tok.end_pos)
+                pending, after_atom = None, False
+                continue
+            if pending is not None:
+                yield pending
+                pending = None
+            pieces = self._split(tok, after_atom) if tok.type == "NAME" else [tok]
+            for piece in pieces:
+                if pending is not None:
+                    yield pending
+                    pending = None
+                if piece.type == "_NEXT" and piece == "X":
+                    pending = piece
+                else:
+                    yield piece
+            after_atom = pieces[-1].type in ("NAME", "QUOTED", "RPAR")
+        if pending is not None:
+            yield pending
 
-
-# --- the transformer: formulas built during parsing -----------------------------------------
-
-def _apply_ops(ops: str, operand: Formula) -> Formula:
-    """Apply a chain of prefix operators like ``GFX[!]`` to ``operand`` (innermost last)."""
-    builders = []
-    i = 0
-    while i < len(ops):
-        if ops.startswith("X[!]", i):
-            builders.append(StrongNext)
-            i += 4
-        else:
-            builders.append(_PREFIX_OPS[ops[i]])
-            i += 1
-    for build in reversed(builders):
-        operand = build(operand)
-    return operand
+    @staticmethod
+    def _split(tok: Token, after_atom: bool) -> list[Token]:
+        value = str(tok)
+        if not after_atom and value[0] not in _UNARY_LETTERS and value not in _LETTER_OPS \
+                and value != "xor" and value.lower() not in ("true", "false"):
+            return [tok]  # fast path: the whole run is one atom
+        pieces = []
+        for type_, start, end in _spot_tokens(value, after_atom):
+            if type_ == "?":
+                piece = _piece(tok, "NAME", start, end)
+                raise _LexError(f"unexpected character {value[start]!r}", piece,
+                                ["atom", "constant", "operator", "'('", "')'"])
+            pieces.append(_piece(tok, type_, start, end))
+        return pieces
 
 
 class _Builder(Transformer):
@@ -196,15 +240,10 @@ class _Builder(Transformer):
         return Atom(str(c[0]))
 
     def quoted_atom(self, c):
-        return Atom(_ESCAPE.sub(r"\1", str(c[0])[1:-1]))
-
-    def prefixed(self, c):
-        value = str(c[0])
-        k = prefix_length(value)
-        rest = value[k:]
-        constant = _CONSTANT_NAMES.get(rest.lower())
-        leaf = (TRUE if constant == "TRUE" else FALSE) if constant else Atom(rest)
-        return _apply_ops(value[:k], leaf)
+        name = _ESCAPE.sub(r"\1", str(c[0])[1:-1])
+        if not name:
+            raise _LexError("empty quoted atom '\"\"'; an atom needs a name", c[0], ["atom"])
+        return Atom(name)
 
     def true(self, _c):
         return TRUE
@@ -212,8 +251,8 @@ class _Builder(Transformer):
     def false(self, _c):
         return FALSE
 
-    def prefix_ops(self, c):
-        return _apply_ops(str(c[0]), c[1])
+    def strong_next(self, c):
+        return StrongNext(c[0])
 
     def not_(self, c):
         return Not(c[0])
@@ -268,7 +307,7 @@ def _lark() -> Lark:
     """The parser, built once (LALR, basic lexer, inline transformer)."""
     return Lark(
         _grammar_text(), parser="lalr", lexer="basic", transformer=_Builder(),
-        lexer_callbacks={"NAME": _retype_name, "QUOTED": _check_quoted},
+        postlex=_SpotPostLexer(),
     )
 
 
@@ -357,8 +396,7 @@ def parse_uncached(text: str) -> Formula:
     try:
         return _lark().parse(blanked)
     except _LexError as exc:
-        line, column = exc.token.line, exc.token.column + exc.offset
-        found = str(exc.token)[exc.offset:] if exc.offset else str(exc.token)
-        raise ParseError(exc.reason, text, line, column, found, exc.expected) from None
+        tok = exc.token
+        raise ParseError(exc.reason, text, tok.line, tok.column, str(tok), exc.expected) from None
     except LarkError as exc:
         raise _from_lark(exc, text, blanked) from None

@@ -117,7 +117,7 @@ _SPOT = _Style(
 )
 
 _UNICODE = _Style(
-    unary={Op.NOT: "¬", Op.NEXT: "◯", Op.STRONG_NEXT: "◯[!]", Op.EVENTUALLY: "◇",
+    unary={Op.NOT: "¬", Op.NEXT: "◯", Op.STRONG_NEXT: "Ⓧ", Op.EVENTUALLY: "◇",
            Op.ALWAYS: "□"},
     binary={Op.AND: " ∧ ", Op.OR: " ∨ ", Op.XOR: " ⊕ ", Op.IMPLIES: " → ", Op.IFF: " ↔ ",
             Op.UNTIL: " 𝖴 ", Op.RELEASE: " 𝖱 ", Op.WEAK_UNTIL: " 𝖶 ",
@@ -157,7 +157,7 @@ def to_spot(f: Formula) -> str:
 
 
 def to_unicode(f: Formula) -> str:
-    """Unicode rendering, e.g. ``□(a → ◇b)`` (for display; not meant to be parsed)."""
+    """Unicode rendering, e.g. ``□(a → ◇b)``; ``parse`` reads it back to the same formula."""
     return _render(f, _UNICODE)
 
 

@@ -1,7 +1,8 @@
 """Bacchus–Kabanza LTL progression over the whole language, memoized for RL hot loops.
 
 ``progress(f, sigma)`` rewrites ``f`` into what the rest of the word must satisfy after a
-step labelled ``sigma``: for every infinite word, ``sigma·w ⊨ f`` iff ``w ⊨ progress(f, sigma)``.
+step labelled ``sigma``: for every infinite word ``sigma·w``, ``sigma·w ⊨ f`` iff
+``w ⊨ progress(f, sigma)``.
 Results are constant-folded while they are built and then passed to ``ltlcore.simplify``.
 
 The cache is keyed by the formula and the assignment restricted to the formula's atoms,
@@ -50,7 +51,7 @@ def _not(x: Formula) -> Formula:
 
 
 def _junction(items: Iterable[Formula], op: Op, unit: Formula, zero: Formula) -> Formula:
-    """n-ary ``&``/``|``: drops units, short-circuits on the zero, flattens, dedupes, ``y ∘ !y``."""
+    """n-ary ``&``/``|``: drop units, stop at the zero, flatten, dedupe, fold ``y ∘ !y``."""
     out: list[Formula] = []
     seen: set[int] = set()
     for x in items:
@@ -258,17 +259,23 @@ class Progressor:
         def progress(f: Formula, assignment: Iterable[str]) -> Formula:
             """Progress ``f`` through one step where exactly ``assignment``'s atoms are true."""
             entry = table_get(id(f))
-            if entry is not None and assignment.__class__ is frozenset:
-                atoms, results, _ = entry
-                if atoms.isdisjoint(assignment):
-                    r = results.get(_EMPTY)
-                elif assignment <= atoms:
-                    r = results.get(assignment)
-                else:
-                    r = results.get(atoms & assignment)
-                if r is not None:
-                    return r
-                return compute(f, as_assignment(assignment))
+            if entry is not None:
+                cls = assignment.__class__
+                if cls is frozenset:
+                    atoms, results, _ = entry
+                    if atoms.isdisjoint(assignment):
+                        r = results.get(_EMPTY)
+                    elif assignment <= atoms:
+                        r = results.get(assignment)
+                    else:
+                        r = results.get(atoms & assignment)
+                    if r is not None:
+                        return r
+                elif cls is set:
+                    atoms, results, _ = entry
+                    r = results.get(_EMPTY if atoms.isdisjoint(assignment) else atoms & assignment)
+                    if r is not None:
+                        return r
             return compute(f, as_assignment(assignment))
 
         def trace(f: Formula, letters: Iterable[Iterable[str]]) -> list[Formula]:

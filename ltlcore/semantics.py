@@ -17,7 +17,14 @@ from typing import Callable
 
 from .formula import Formula, Op
 
-Assignment = frozenset  # the set of atoms that are true at one position
+# Enum attribute access costs ~150 ns in CPython 3.11; the evaluator compares module globals.
+_AP, _TRUE, _FALSE, _NOT, _AND, _OR, _XOR, _IMPLIES, _IFF = (
+    Op.AP, Op.TRUE, Op.FALSE, Op.NOT, Op.AND, Op.OR, Op.XOR, Op.IMPLIES, Op.IFF
+)
+_X, _XS, _F, _G, _U, _R, _W, _M = (
+    Op.NEXT, Op.STRONG_NEXT, Op.EVENTUALLY, Op.ALWAYS,
+    Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE,
+)
 
 
 def as_assignment(letter: object, where: str = "assignment") -> frozenset[str]:
@@ -39,7 +46,8 @@ def as_assignment(letter: object, where: str = "assignment") -> frozenset[str]:
         )
     elif not isinstance(letter, Iterable):
         raise TypeError(
-            f"{where} must be a set (iterable) of atom names, got {type(letter).__name__}: {letter!r}"
+            f"{where} must be a set (iterable) of atom names, "
+            f"got {type(letter).__name__}: {letter!r}"
         )
     letter = frozenset(letter)
     bad = [a for a in letter if not isinstance(a, str)]
@@ -71,6 +79,15 @@ class Lasso:
         if not self.loop:
             raise ValueError("a lasso's loop must be non-empty (the word u v^omega needs v)")
 
+    @classmethod
+    def _trusted(cls, prefix: tuple[frozenset[str], ...], loop: tuple[frozenset[str], ...],
+                 ) -> "Lasso":
+        """Build from already-validated tuples of frozensets (no checks; internal use)."""
+        word = object.__new__(cls)
+        object.__setattr__(word, "prefix", prefix)
+        object.__setattr__(word, "loop", loop)
+        return word
+
     def __len__(self) -> int:
         """Number of distinct positions ``|u| + |v|``."""
         return len(self.prefix) + len(self.loop)
@@ -88,9 +105,9 @@ class Lasso:
         """The suffix from position ``i``, again as a lasso."""
         p, m = len(self.prefix), len(self.loop)
         if i <= p:
-            return Lasso(self.prefix[i:], self.loop)
+            return Lasso._trusted(self.prefix[i:], self.loop)
         r = (i - p) % m
-        return Lasso((), self.loop[r:] + self.loop[:r])
+        return Lasso._trusted((), self.loop[r:] + self.loop[:r])
 
     def unroll(self, length: int) -> list[frozenset[str]]:
         """The first ``length`` letters."""
@@ -136,44 +153,44 @@ def _bits(
     for node in f.subformulas():
         op = node.op
         kids = [val[id(c)] for c in node.children]
-        if op is Op.AP:
+        if op is _AP:
             r = atom_bits[node.name]
-        elif op is Op.TRUE:
+        elif op is _TRUE:
             r = mask
-        elif op is Op.FALSE:
+        elif op is _FALSE:
             r = 0
-        elif op is Op.NOT:
+        elif op is _NOT:
             r = mask ^ kids[0]
-        elif op is Op.AND:
+        elif op is _AND:
             r = mask
             for k in kids:
                 r &= k
-        elif op is Op.OR:
+        elif op is _OR:
             r = 0
             for k in kids:
                 r |= k
-        elif op is Op.XOR:
+        elif op is _XOR:
             r = kids[0] ^ kids[1]
-        elif op is Op.IMPLIES:
+        elif op is _IMPLIES:
             r = (mask ^ kids[0]) | kids[1]
-        elif op is Op.IFF:
+        elif op is _IFF:
             r = mask ^ kids[0] ^ kids[1]
-        elif op is Op.NEXT:
+        elif op is _X:
             r = weak_next(kids[0])
-        elif op is Op.STRONG_NEXT:
+        elif op is _XS:
             r = strong_next(kids[0])
-        elif op is Op.EVENTUALLY:
+        elif op is _F:
             r = until(mask, kids[0])
-        elif op is Op.ALWAYS:
+        elif op is _G:
             r = mask ^ until(mask, mask ^ kids[0])
-        elif op is Op.UNTIL:
+        elif op is _U:
             r = until(kids[0], kids[1])
-        elif op is Op.RELEASE:
+        elif op is _R:
             r = mask ^ until(mask ^ kids[0], mask ^ kids[1])
-        elif op is Op.WEAK_UNTIL:
+        elif op is _W:
             a, b = kids
             r = until(a, b) | (mask ^ until(mask, mask ^ a))
-        elif op is Op.STRONG_RELEASE:
+        elif op is _M:
             a, b = kids
             r = until(b, a & b)
         else:  # pragma: no cover - Op is closed
@@ -213,32 +230,54 @@ def _pack(chunks: list[int], width: int) -> int:
     return chunks[0] if chunks else 0
 
 
-def _group_vector(f: Formula, words: Sequence[Lasso]) -> tuple[int, int]:
-    """Truth vectors of ``f`` on same-shaped lassos at once: ``(bits, stride)``.
+class _ShapeGroup:
+    """Same-shaped lassos laid side by side in one bit vector, with their atoms cached.
 
-    Lasso ``j`` occupies bits ``j*stride .. j*stride+n-1``; after them come ``|v|`` bits
+    Lasso ``j`` occupies bits ``j*width .. j*width+n-1``; after them come ``|v|`` bits
     where until unrolls the loop and one zero bit that stops chains leaking into ``j+1``.
     """
-    p, m = len(words[0].prefix), len(words[0].loop)
-    n = p + m
-    width, count = n + m + 1, len(words)
-    mask = _repeat((1 << n) - 1, width, count)
-    firsts = _repeat(1, width, count)
-    loops = _repeat((1 << m) - 1, width, count)
-    last = n - 1
 
-    def nxt(s: int) -> int:
-        return ((s >> 1) & mask) | (((s >> p) & firsts) << last)
+    def __init__(self, words: list[Lasso]) -> None:
+        self.words = words
+        self.p, self.m = len(words[0].prefix), len(words[0].loop)
+        self.n = self.p + self.m
+        self.width = self.n + self.m + 1
+        count = len(words)
+        self.mask = _repeat((1 << self.n) - 1, self.width, count)
+        self.firsts = _repeat(1, self.width, count)
+        self.loops = _repeat((1 << self.m) - 1, self.width, count)
+        self._atoms: dict[str, int] = {}
 
-    def until(a: int, b: int) -> int:
-        # one extra copy of the loop after each lasso: every witness lies within one period
-        a |= ((a >> p) & loops) << n
-        b |= ((b >> p) & loops) << n
-        return _linear_until(a, b) & mask
+    def atom(self, name: str) -> int:
+        """Packed bit vector of the positions where atom ``name`` is true."""
+        bits = self._atoms.get(name)
+        if bits is None:
+            chunks = []
+            for w in self.words:
+                c = 0
+                for i, letter in enumerate(w.prefix + w.loop):
+                    if name in letter:
+                        c |= 1 << i
+                chunks.append(c)
+            bits = self._atoms[name] = _pack(chunks, self.width)
+        return bits
 
-    per_word = [_atom_bits(f, w.prefix + w.loop) for w in words]
-    atom_bits = {name: _pack([bits[name] for bits in per_word], width) for name in f.atoms}
-    return _bits(f, atom_bits, mask, until, nxt, nxt), width
+    def vector(self, f: Formula) -> int:
+        """Truth vector of ``f`` on every lasso of the group at once."""
+        p, n, mask, firsts, loops = self.p, self.n, self.mask, self.firsts, self.loops
+        last = n - 1
+
+        def nxt(s: int) -> int:
+            return ((s >> 1) & mask) | (((s >> p) & firsts) << last)
+
+        def until(a: int, b: int) -> int:
+            # one extra copy of the loop after each lasso: every witness is within one period
+            a |= ((a >> p) & loops) << n
+            b |= ((b >> p) & loops) << n
+            return _linear_until(a, b) & mask
+
+        atom_bits = {name: self.atom(name) for name in f.atoms}
+        return _bits(f, atom_bits, mask, until, nxt, nxt)
 
 
 def _as_lasso(word: object) -> Lasso:
@@ -249,13 +288,47 @@ def _as_lasso(word: object) -> Lasso:
     raise TypeError(f"expected a Lasso or a (prefix, loop) pair, got {word!r}")
 
 
-def _by_shape(words: Iterable[object]) -> dict[tuple[int, int], list[tuple[int, Lasso]]]:
-    """Lassos grouped by ``(|u|, |v|)``, each with its index in the input."""
-    groups: dict[tuple[int, int], list[tuple[int, Lasso]]] = {}
-    for i, word in enumerate(words):
-        w = _as_lasso(word)
-        groups.setdefault((len(w.prefix), len(w.loop)), []).append((i, w))
-    return groups
+class LassoBatch:
+    """A fixed collection of lasso words on which many formulas are evaluated quickly.
+
+    Same-shaped words share one bit vector per subformula and atom vectors are cached,
+    so checking many formulas against thousands of lassos stays cheap.
+    """
+
+    def __init__(self, words: Iterable[object]) -> None:
+        self.words = [_as_lasso(w) for w in words]
+        shapes: dict[tuple[int, int], list[int]] = {}
+        for i, w in enumerate(self.words):
+            shapes.setdefault((len(w.prefix), len(w.loop)), []).append(i)
+        self._groups = [
+            (idx, _ShapeGroup([self.words[i] for i in idx])) for idx in shapes.values()
+        ]
+
+    def __len__(self) -> int:
+        return len(self.words)
+
+    def evaluate(self, f: Formula) -> list[bool]:
+        """``[evaluate(f, w) for w in self.words]``."""
+        _check_formula(f)
+        out = [False] * len(self.words)
+        for idx, group in self._groups:
+            width = group.width
+            raw = group.vector(f).to_bytes((width * len(idx) + 7) // 8, "little")
+            for j, i in enumerate(idx):
+                k = j * width
+                out[i] = bool(raw[k >> 3] >> (k & 7) & 1)
+        return out
+
+    def counterexample(self, f: Formula, g: Formula) -> Lasso | None:
+        """A word of the batch, or a suffix of one, satisfying exactly one of ``f`` and ``g``."""
+        _check_formula(f)
+        _check_formula(g)
+        for _, group in self._groups:
+            diff = group.vector(f) ^ group.vector(g)
+            if diff:
+                k = (diff & -diff).bit_length() - 1
+                return group.words[k // group.width].suffix(k % group.width)
+        return None
 
 
 def truth_vector(f: Formula, prefix: object = (), loop: object = None) -> int:
@@ -264,7 +337,7 @@ def truth_vector(f: Formula, prefix: object = (), loop: object = None) -> int:
     Positions are ``0 .. |u|+|v|-1``; ``prefix`` may also be a :class:`Lasso`.
     """
     _check_formula(f)
-    return _group_vector(f, [_lasso_of(prefix, loop)])[0]
+    return _ShapeGroup([_lasso_of(prefix, loop)]).vector(f)
 
 
 def evaluate(f: Formula, prefix: object = (), loop: object = None) -> bool:
@@ -273,20 +346,8 @@ def evaluate(f: Formula, prefix: object = (), loop: object = None) -> bool:
 
 
 def evaluate_many(f: Formula, words: Iterable[object]) -> list[bool]:
-    """``[evaluate(f, w) for w in words]``, with same-shaped lassos evaluated in one pass.
-
-    ``words`` holds :class:`Lasso` objects or ``(prefix, loop)`` pairs.
-    """
-    _check_formula(f)
-    groups = _by_shape(words)
-    out: list[bool] = [False] * sum(len(g) for g in groups.values())
-    for group in groups.values():
-        bits, width = _group_vector(f, [w for _, w in group])
-        raw = bits.to_bytes((width * len(group) + 7) // 8, "little")
-        for j, (i, _) in enumerate(group):
-            k = j * width
-            out[i] = bool(raw[k >> 3] >> (k & 7) & 1)
-    return out
+    """``[evaluate(f, w) for w in words]`` (Lassos or ``(prefix, loop)`` pairs), batched."""
+    return LassoBatch(words).evaluate(f)
 
 
 def find_counterexample(f: Formula, g: Formula, words: Iterable[object]) -> Lasso | None:
@@ -295,27 +356,18 @@ def find_counterexample(f: Formula, g: Formula, words: Iterable[object]) -> Lass
     All positions are compared, so suffixes of the given words are searched too; ``None``
     if ``f`` and ``g`` agree on all of them.
     """
-    _check_formula(f)
-    _check_formula(g)
-    for group in _by_shape(words).values():
-        lassos = [w for _, w in group]
-        bits_f, width = _group_vector(f, lassos)
-        diff = bits_f ^ _group_vector(g, lassos)[0]
-        if diff:
-            k = (diff & -diff).bit_length() - 1
-            return lassos[k // width].suffix(k % width)
-    return None
+    return LassoBatch(words).counterexample(f, g)
 
 
 def all_lassos(atoms: Iterable[str], max_prefix: int, max_loop: int) -> Iterator[Lasso]:
-    """Every lasso over the powerset of ``atoms`` with ``|u| <= max_prefix``, ``1 <= |v| <= max_loop``."""
+    """Every lasso over subsets of ``atoms`` with ``|u| <= max_prefix``, ``|v| <= max_loop``."""
     names = sorted(set(atoms))
     letters = [frozenset(x for j, x in enumerate(names) if bits >> j & 1)
                for bits in range(1 << len(names))]
     for p in range(max_prefix + 1):
         for m in range(1, max_loop + 1):
             for word in itertools.product(letters, repeat=p + m):
-                yield Lasso(word[:p], word[p:])
+                yield Lasso._trusted(word[:p], word[p:])
 
 
 def truth_vector_finite(f: Formula, trace: object) -> int:

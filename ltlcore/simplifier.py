@@ -28,6 +28,8 @@ PAIRWISE_CAP = 16
 MERGE_HEIGHT = 48
 # Syntactic implication is only attempted when the two heights sum to at most this.
 IMPLICATION_HEIGHT = 64
+# Complement tests (x & y false because x -> !y) only on operands at most this high.
+COMPLEMENT_HEIGHT = 6
 # Above this many cached entries all caches are dropped (results never depend on them).
 CACHE_LIMIT = 400_000
 
@@ -359,19 +361,30 @@ class _Simplifier:
             return ordered
         operands = set(ordered)
         drop: set[Formula] = set()
+        smallest = ordered[0].size  # sorted by size first
+        seen_atoms: set[str] = set()
+        shared: set[str] = set()  # a target inside another operand has only shared atoms
+        for x in ordered:
+            shared.update(seen_atoms.intersection(x.atoms))
+            seen_atoms.update(x.atoms)
+        if not shared and all(x.atoms for x in ordered):
+            return ordered
+        wanted = frozenset(shared)
         for d in ordered:
-            for c in self._weakenings(d, operands):
+            for c in self._weakenings(d, operands, smallest, wanted):
                 drop.add(c if is_and else d)
         return [x for x in ordered if x not in drop] if drop else ordered
 
-    def _weakenings(self, d: Formula, targets: set[Formula]) -> Iterable[Formula]:
+    def _weakenings(self, d: Formula, targets: set[Formula], smallest: int,
+                    wanted: frozenset[str]) -> Iterable[Formula]:
         """The targets (other than ``d``) that ``d`` implies by the walk of _absorb_linear."""
         found: list[Formula] = []
         seen: set[tuple[Formula, bool]] = set()
-        stack = [(c, m) for c, m in self._walk_children(d, False)]
+        stack = self._walk_children(d, False)
         while stack:
             node, ev_mode = stack.pop()
-            if (node, ev_mode) in seen:
+            if node.size < smallest or (node, ev_mode) in seen or (
+                    node.atoms.isdisjoint(wanted) and node.atoms):
                 continue
             seen.add((node, ev_mode))
             if node in targets and (not ev_mode or self.eventual(node)):
@@ -396,18 +409,22 @@ class _Simplifier:
         return []
 
     def _pairwise_complement(self, is_and: bool, ordered: list[Formula]) -> bool:
-        """``&`` is false if one operand implies the negation of another; ``|`` dually."""
-        small = [x for x in ordered if x.height <= MERGE_HEIGHT // 2]
+        """``&`` is false if one operand implies the negation of another; ``|`` dually.
+
+        Only tried on small operands that share an atom (else the test cannot succeed for
+        operands that are not themselves constant, which normal forms mostly fold).
+        """
+        small = [x for x in ordered if x.height <= COMPLEMENT_HEIGHT]
         if len(small) < 2:
             return False
-        negs = {x: self.negate(x) for x in small}
-        for x in small:
-            for y in small:
-                if x is y:
+        for i, x in enumerate(small):
+            for y in small[i + 1:]:
+                if x.atoms.isdisjoint(y.atoms):
                     continue
-                if is_and and self.implies(x, negs[y]):
+                if is_and and (self.implies(x, self.negate(y)) or self.implies(y, self.negate(x))):
                     return True
-                if not is_and and self.implies(negs[x], y):
+                if not is_and and (self.implies(self.negate(x), y)
+                                   or self.implies(self.negate(y), x)):
                     return True
         return False
 
@@ -418,7 +435,8 @@ class _Simplifier:
         while i < len(kept):
             x = kept[i]
             redundant = any(
-                y is not x and (self.implies(y, x) if is_and else self.implies(x, y))
+                y is not x and not x.atoms.isdisjoint(y.atoms)
+                and (self.implies(y, x) if is_and else self.implies(x, y))
                 for y in kept
             )
             if redundant:

@@ -105,7 +105,9 @@ def _range(label: str, low: int, high: int) -> None:
 def _convention(convention: str) -> str:
     """Validate a counting convention name."""
     if convention not in CONVENTIONS:
-        raise ValueError(f"unknown counting convention {convention!r}; valid: {', '.join(CONVENTIONS)}")
+        raise ValueError(
+            f"unknown counting convention {convention!r}; valid: {', '.join(CONVENTIONS)}"
+        )
     return convention
 
 
@@ -259,8 +261,8 @@ class Avoidance:
         n = len(self.propositions)
         total = 0
         for k in range(self.min_conjuncts, self.max_conjuncts + 1):
-            ordered = sum(ways * perm(n, 2 * levels)
-                          for levels, ways in _compositions(k, self.min_depth, self.max_depth).items())
+            depth_sums = _compositions(k, self.min_depth, self.max_depth)
+            ordered = sum(ways * perm(n, 2 * levels) for levels, ways in depth_sums.items())
             # conjuncts use disjoint propositions, so they are pairwise distinct:
             # each unordered conjunction arises from exactly k! orders
             total += ordered if convention == "syntax" else ordered // factorial(k)

@@ -97,7 +97,10 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     env_kwargs = {**config.env_kwargs, "tasks": sampler}
     envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs), seed)
     try:
-        return _play(run, envs, _quotas(episodes, num_envs), split, seed, deterministic, recorder)
+        with torch.random.fork_rng():
+            torch.manual_seed(seed)
+            return _play(run, envs, _quotas(episodes, num_envs), split, seed, deterministic,
+                         recorder)
     finally:
         envs.close()
 
@@ -135,6 +138,42 @@ def _play(run: Any, envs: Any, quotas: np.ndarray, split: str, seed: int, determ
             length[i] = 0
         state, start = res.state, ended
     return stats
+
+
+class RandomPolicy:
+    """Uniformly random actions: the reference row of the paper's Table 6."""
+
+    def __init__(self, action_space: Any, seed: int = 0):
+        self.space = action_space
+        self.space.seed(seed)
+
+    def initial_state(self, batch: int) -> None:
+        return None
+
+    def act(self, obs: Any, state: Any = None, done_mask: Any = None,
+            deterministic: bool = False) -> Any:
+        batch = len(obs["task"]) if isinstance(obs, dict) and "task" in obs else len(obs["obs"])
+        actions = np.stack([self.space.sample() for _ in range(batch)])
+        return _Act(actions)
+
+    def clip_actions(self, actions: np.ndarray) -> np.ndarray:
+        return actions
+
+
+@dataclass
+class _Act:
+    actions: np.ndarray
+    state: Any = None
+
+
+def random_run(run: Any) -> Any:
+    """A copy of ``run`` whose policy acts uniformly at random (same env, tasks and discount)."""
+    from .training.trainer import make_envs
+
+    probe = make_envs(dataclasses.replace(run.config, num_envs=1), run.config.seed)
+    policy = RandomPolicy(probe.single_action_space, run.config.seed)
+    probe.close()
+    return dataclasses.replace(run, model=policy, path="random policy")
 
 
 def _outcome(infos: dict, i: int) -> tuple[bool, bool]:

@@ -8,13 +8,15 @@ progression theorem on a few random lassos.
 
 from __future__ import annotations
 
+import functools
 import random
 from pathlib import Path
 
 import pytest
 
 from ltlcore.progression import Progressor, progress
-from ltlcore.semantics import Lasso, all_lassos, evaluate, find_counterexample
+from ltlcore.formula import Atom, Formula
+from ltlcore.semantics import Lasso, LassoBatch, all_lassos, evaluate
 
 try:
     from ltlcore.parser import parse
@@ -22,8 +24,8 @@ except ImportError:  # the parser is written by another helper
     parse = None
 
 CORPUS = Path("/work/shared/data/ltl-corpus")
-EXHAUSTIVE_BUDGET = 6000  # lassos per pair, before the random ones
-RANDOM_LASSOS = 300
+EXHAUSTIVE_BUDGET = 20_000  # lassos per pair, before the random ones
+RANDOM_LASSOS = 1000
 
 pytestmark = [
     pytest.mark.skipif(parse is None, reason="ltlcore.parser.parse is not available yet"),
@@ -37,14 +39,14 @@ def read_tsv(name: str) -> list[list[str]]:
 
 
 def exhaustive_shape(n_atoms: int) -> tuple[int, int]:
-    """The largest ``(max_prefix, max_loop)`` whose lassos fit the budget (at least (0, 1))."""
+    """The longest, then most balanced, ``(max_prefix, max_loop)`` whose lassos fit the budget."""
     letters = 2 ** n_atoms
     best = (0, 1)
-    for total in range(2, 7):
-        for p in range(total):
-            m = total - p
-            count = sum(letters ** (i + j) for i in range(p + 1) for j in range(1, m + 1))
-            if count <= EXHAUSTIVE_BUDGET and p + m > sum(best):
+    for p in range(10):
+        for m in range(1, 10):
+            count = sum(letters ** i for i in range(p + 1)) * sum(
+                letters ** j for j in range(1, m + 1))
+            if count <= EXHAUSTIVE_BUDGET and (p + m, min(p, m)) > (sum(best), min(best)):
                 best = (p, m)
     return best
 
@@ -60,6 +62,22 @@ def random_lassos(atoms: list[str], rng: random.Random, count: int) -> list[Lass
     ]
 
 
+@functools.lru_cache(maxsize=None)
+def batches(n_atoms: int) -> tuple[LassoBatch, LassoBatch]:
+    """Exhaustive and random lassos over the atoms x0..x{n-1} (shared by all pairs)."""
+    names = [f"x{i}" for i in range(n_atoms)]
+    exhaustive = LassoBatch(all_lassos(names, *exhaustive_shape(n_atoms)))
+    rng = random.Random(n_atoms)
+    return exhaustive, LassoBatch(random_lassos(names, rng, RANDOM_LASSOS))
+
+
+def canonical_atoms(f: Formula, g: Formula) -> tuple[Formula, Formula, int]:
+    """Rename the pair's atoms to x0, x1, ... (equivalence is invariant under renaming)."""
+    atoms = sorted(f.atoms | g.atoms)
+    mapping = {Atom(a): Atom(f"x{i}") for i, a in enumerate(atoms)}
+    return f.substitute(mapping), g.substitute(mapping), len(atoms)
+
+
 PAIRS = read_tsv("equivalences.tsv") if CORPUS.is_dir() else []
 FORMULAS = read_tsv("formulas.tsv") if CORPUS.is_dir() else []
 
@@ -69,19 +87,13 @@ def test_corpus_is_complete():
     assert len(FORMULAS) == 335
 
 
-@pytest.mark.parametrize("chunk", range(4))
-def test_equivalences(chunk):
+def test_equivalences():
     """Each pair's verdict (for infinite words) is reproduced by the lasso semantics."""
     failures = []
     for line, (left, right, verdict) in enumerate(PAIRS):
-        if line % 4 != chunk:
-            continue
-        f, g = parse(left), parse(right)
-        atoms = sorted(f.atoms | g.atoms)
-        rng = random.Random(line)
-        words = list(all_lassos(atoms, *exhaustive_shape(len(atoms))))
-        found = find_counterexample(f, g, words) or find_counterexample(
-            f, g, random_lassos(atoms, rng, RANDOM_LASSOS))
+        f, g, n_atoms = canonical_atoms(parse(left), parse(right))
+        exhaustive, rand = batches(n_atoms)
+        found = exhaustive.counterexample(f, g) or rand.counterexample(f, g)
         if verdict == "equivalent" and found is not None:
             failures.append(f"line {line + 1}: {left!r} vs {right!r} differ on {found}")
         elif verdict == "not" and found is None:

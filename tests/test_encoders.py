@@ -142,6 +142,7 @@ def test_rgcn_union_equals_tree_by_tree(mode: str) -> None:
     batch = paper_batch()
     union, trees = enc(batch), enc.encode_tree_by_tree(batch)
     assert torch.allclose(union, trees, atol=1e-5)
+    assert torch.allclose(enc.encode_forest(batch), trees, atol=1e-5)
     enc64 = enc.double()
     enc64.features = enc64.features.double()
     assert torch.allclose(enc64(batch), enc64.encode_tree_by_tree(batch), atol=1e-10, rtol=0)

@@ -4,6 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from ltlcore import And, Atom, Eventually, Not, Until
 from ltlcore.tasks import FixedTasks
 from ltlrl.envs import make_vec
 from ltlrl.training import make_config, train
@@ -43,7 +44,10 @@ def test_gnn_learns_bootcamp_avoidance(tmp_path):
 
 @pytest.mark.slow
 def test_gnn_learns_letterworld_fixed_tasks(tmp_path):
-    tasks = FixedTasks(["F a", "F b", "F (a & F c)", "F (d & F e)", "!f U g"])
+    a, b, c, d, e, f, g = (Atom(x) for x in "abcdefg")
+    tasks = FixedTasks((Eventually(a), Eventually(b), Eventually(And(a, Eventually(c))),
+                        Eventually(And(d, Eventually(e))), Until(Not(f), g)),
+                       propositions=tuple("abcdefghijkl"))
 
     def envs(config, seed):
         return make_vec("letterworld", config.num_envs, seed=seed, tasks=tasks,

@@ -107,6 +107,10 @@ def test_bootcamp_model_has_linear_heads_and_no_env_module() -> None:
     assert model.logits.in_features == 32 and len(model.actor) == 0 and len(model.critic) == 0
     res = model.act({"task": TASKS})
     assert res.actions.shape == (len(TASKS),)
+    empty = gym.spaces.Dict({"obs": gym.spaces.Box(0, 1, (0,), np.float32), "task": formula_space()})
+    model = build_model(empty, gym.spaces.Discrete(12), LETTERS)
+    assert isinstance(model.env_module, NoEnvModule) and model.heads_kind == "linear"
+    assert model.act({"obs": np.zeros((2, 0), np.float32), "task": TASKS[:2]}).actions.shape == (2,)
 
 
 def test_myopic_consumes_progress_vector() -> None:
@@ -173,6 +177,10 @@ def test_random_proposition_encoding_shared_with_observation() -> None:
     obs = letter_obs(2)
     obs["task"] = (Eventually(Atom("m")), Until(Not(Atom("n")), Atom("o")))
     assert model2.act(obs).actions.shape == (2,)
+    doors = gym.spaces.Dict({"obs": gym.spaces.Box(0, 1, (5, 5, 4), np.float32),
+                             "task": formula_space()})
+    with pytest.raises(ValueError, match="12 proposition channels \\+ 1 agent channel, got 4"):
+        build_model(doors, gym.spaces.Discrete(4), LETTERS, cfg)
 
 
 def test_rollout_uses_cache_and_training_does_not() -> None:

@@ -59,6 +59,18 @@ def test_rules(text, expected):
     ('X"X"', Next(Atom("X"))), ('X"U"', Next(Atom("U"))), ("XX[!]a", Next(StrongNext(a))),
     ("GX[!]Fa", Always(StrongNext(Eventually(a)))), ("X[!]X[!]a", StrongNext(StrongNext(a))),
     ("X[!]F a", StrongNext(Eventually(a))), ("G!a", Always(Not(a))),
+    # flex's longest match: a constant beats the F of FALSE; a longer atom beats a constant
+    ("XFalse", Next(FALSE)), ("FALSE", FALSE), ("Gtruex", Always(Atom("truex"))),
+    ("X[]a", Next(Always(a))), ("X [!] a", StrongNext(a)), ("X[ !]a", StrongNext(a)),
+    # right after an atom or ')', names cannot start with M U R V W (Spot's not_prop state)
+    ("a Ub", Until(a, b)), ("a UFXb", Until(a, Eventually(Next(b)))), ("(a)Rb", Release(a, b)),
+    ("a Wb", WeakUntil(a, b)), ("a Mb", StrongRelease(a, b)), ('"a"Ub', Until(a, b)),
+    ("a xor b", Xor(a, b)), ("a U1", Until(a, TRUE)),
+    # Spot's Unicode operators, plus the sans-serif letters of ltlcore's Unicode printer
+    ("□◇a", Always(Eventually(a))), ("¬a ∧ ⊤ ∨ ⊥", Or(And(Not(a), TRUE), FALSE)),
+    ("◯a → ○b ↔ c", Implies(Next(a), Iff(Next(b), c))), ("Ⓧa", StrongNext(a)),
+    ("a 𝖴 b 𝖱 c 𝖶 d 𝖬 a", Until(a, Release(b, WeakUntil(c, StrongRelease(d, a))))),
+    ("a ⊕ b ⇒ c ⇔ d", Implies(Xor(a, b), Iff(c, d))),
 ])
 def test_fgx_lexical_rule(text, expected):
     assert parse(text) is expected
@@ -69,6 +81,7 @@ def test_bare_operator_chains():
     assert parse("F(b)") is Eventually(b)
     assert parse("GF b") is Always(Eventually(b))
     assert parse("GFX (a)") is Always(Eventually(Next(a)))
+    assert parse("G" * 1000 + "a").height == 1001
 
 
 @pytest.mark.parametrize("text, expected", [
@@ -158,7 +171,11 @@ def test_error_on_line_three():
     ("a U U b", 1, 5, "unexpected 'U'"),
     ("10", 1, 2, "unexpected '0'"),
     ("a -> -> b", 1, 6, "unexpected '->'"),
-    ("X [!] a", 1, 3, "unexpected character '['"),
+    ("a [!]", 1, 3, "unexpected '[!]'"),
+    ("X[2] a", 1, 2, "unexpected character '['"),
+    ("FALSEx", 1, 6, "unexpected 'x'"),
+    ("FALSE2", 1, 6, "unexpected character '2'"),
+    ("a aUb", 1, 3, "unexpected 'aUb'"),
     ("\n\n  a b", 3, 5, "unexpected 'b'"),
 ])
 def test_errors(text, line, column, words):
@@ -198,7 +215,7 @@ def test_is_plain_name():
     for name in ["a", "p0", "X0", "F100ZX", "_x", ".b.", "aUb", "xora"]:
         assert is_plain_name(name), name
     for name in ["Fa", "F", "GF", "U", "R", "V", "W", "M", "xor", "true", "FALSE", "0",
-                 "a b", "1a", "", "F_1", "é"]:
+                 "a b", "1a", "", "F_1", "é", "first_match", "Falsey"]:
         assert not is_plain_name(name), name
 
 

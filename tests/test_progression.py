@@ -58,7 +58,15 @@ def test_cache_key_ignores_irrelevant_atoms(f, sigma, extra):
     assert progress_raw(f, relevant) is expected
 
 
-propositional = formulas().filter(lambda f: not any(g.is_temporal for g in f.subformulas()))
+PROPOSITIONAL = (Not, And, Or, Xor, Implies, Iff)
+propositional = st.recursive(
+    st.sampled_from([a, b, c, TRUE, FALSE]),
+    lambda kids: st.one_of(
+        kids.map(Not),
+        st.tuples(st.sampled_from(PROPOSITIONAL[1:]), kids, kids).map(lambda t: t[0](t[1], t[2])),
+    ),
+    max_leaves=10,
+)
 
 
 @given(propositional, assignments())

@@ -1,7 +1,6 @@
 """FormulaSpace (contains, sample, seeding, vector batching) and the Graph / token adapters."""
 
 import gymnasium as gym
-import numpy as np
 import pytest
 from gymnasium import spaces
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate

@@ -100,6 +100,8 @@ def test_base_reward_is_added_and_custom_env_wrapping():
 
 def test_bad_input_messages():
     env = bootcamp(Eventually(a))
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)
     env.reset(seed=0)
     with pytest.raises(ValueError, match=r"action 7 is outside the action space Discrete\(3\)"):
         env.step(7)
@@ -128,3 +130,18 @@ def test_render_caption_shows_task():
                       ChoiceSampler([Eventually(a)]))
     env.reset(seed=0)
     assert "task: F a" in env.render().replace("(", "").replace(")", "")
+
+
+def test_zone_env_is_registered_when_present():
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+
+    pytest.importorskip("ltlrl.envs.zones")
+    env = gym.make("ltlrl/ZoneEnv-v0")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(env)
+    venv = ltlrl.envs.make_vec("zones", 2, seed=0)
+    obs, _ = venv.reset()
+    assert len(obs["task"]) == 2 and obs["obs"].shape[0] == 2

@@ -346,3 +346,31 @@ def test_myopic_vector_on_sampled_tasks_matches_progress():
         goals = {x.children[1].name if x.children[1].op is Op.AP else x.children[1].children[0].name
                  for x in (f.children if f.op is Op.AND else (f,))}
         assert {p for p, v in zip(tasks.LETTERS, vec) if v == 1} == goals
+
+
+def test_partially_ordered_tasks_are_never_falsified():
+    from ltlcore import progress
+
+    sampler, rng = tasks.preset("partially-ordered"), random.Random(11)
+    steps = [frozenset()] + [frozenset((p,)) for p in tasks.LETTERS]
+    for _ in range(40):
+        f = sampler(rng)
+        for _ in range(40):
+            f = progress(f, rng.choice(steps))
+            assert f is not FALSE
+
+
+@pytest.mark.parametrize("name", ["partially-ordered", "avoidance", "avoidance-depth"])
+def test_following_the_myopic_vector_solves_sampled_tasks(name):
+    """Every sampled task is solvable, and taking a +1 letter each step reaches TRUE."""
+    from ltlcore import progress
+
+    sampler, rng = tasks.preset(name), random.Random(5)
+    for _ in range(25):
+        f = sampler(rng)
+        for _ in range(200):
+            if f is TRUE:
+                break
+            vec = myopic_vector(f, sampler.propositions)
+            f = progress(f, {rng.choice([p for p, v in zip(sampler.propositions, vec) if v == 1])})
+        assert f is TRUE

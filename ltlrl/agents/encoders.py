@@ -26,7 +26,9 @@ from torch.nn.utils.rnn import pack_padded_sequence
 
 from ltlcore.formula import Formula
 
-from .graph_batch import EDGE_TYPES, TreeGraph, UnionGraph, UnionGraphBuilder, tree_graph
+from .graph_batch import (
+    EDGE_TYPES, TreeGraph, UnionGraph, UnionGraphBuilder, concat_trees, tree_graph,
+)
 from .vocabulary import Vocabulary
 
 
@@ -179,17 +181,29 @@ class RGCNEncoder(FormulaEncoder):
 
     def encode_tree_by_tree(self, formulas: Sequence[Formula]) -> torch.Tensor:
         """Reference: Eq. 2 literally (normalized sums over typed edges), one expanded tree at a time."""
-        out = []
-        for f in _check_formulas(formulas):
-            tree = self._trees.get(f)
-            if tree is None:
-                if len(self._trees) > self.cache_size:
-                    self._trees.clear()
-                tree = self._trees[f] = tree_graph(f, self.vocab)
-            out.append(self._encode_tree(tree))
-        return torch.stack(out) if out else self.features.new_zeros(0, self.hidden)
+        root = torch.zeros(1, dtype=torch.long)
+        out = [self.encode_trees(self.tree(f), root) for f in _check_formulas(formulas)]
+        return torch.cat(out) if out else self.features.new_zeros(0, self.hidden)
 
-    def _encode_tree(self, tree: TreeGraph) -> torch.Tensor:
+    def encode_forest(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """Eq. 2 over the disjoint union of the expanded trees (batching without sharing)."""
+        formulas = _check_formulas(formulas)
+        if not formulas:
+            return self.features.new_zeros(0, self.hidden)
+        forest, roots = concat_trees([self.tree(f) for f in formulas])
+        return self.encode_trees(forest, roots)
+
+    def tree(self, formula: Formula) -> TreeGraph:
+        """Cached expanded tree of ``formula``."""
+        tree = self._trees.get(formula)
+        if tree is None:
+            if len(self._trees) >= self.cache_size:
+                self._trees.clear()
+            tree = self._trees[formula] = tree_graph(formula, self.vocab)
+        return tree
+
+    def encode_trees(self, tree: TreeGraph, roots: torch.Tensor) -> torch.Tensor:
+        """Eq. 2 literally: normalized sums of W_r [x_u; x_u^0] over typed edges; rows ``roots``."""
         dev = self.device
         src, dst, etype = tree.edge_src.to(dev), tree.edge_dst.to(dev), tree.edge_type.to(dev)
         n = int(tree.tokens.shape[0])
@@ -203,7 +217,7 @@ class RGCNEncoder(FormulaEncoder):
             inp = torch.cat([x, x0], dim=1)
             msg = torch.bmm(inp[src].unsqueeze(1), self.weight[etype]).squeeze(1) * norm[:, None]
             x = torch.tanh(torch.zeros_like(x).index_add_(0, dst, msg))
-        return x[0]
+        return x[roots.to(dev)]
 
 
 class SequenceEncoder(FormulaEncoder):

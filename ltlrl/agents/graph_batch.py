@@ -61,6 +61,21 @@ def tree_graph(formula: Formula, vocab: Vocabulary) -> TreeGraph:
     return TreeGraph(as_long(tokens), as_long(src), as_long(dst), as_long(etype))
 
 
+def concat_trees(trees: Sequence[TreeGraph]) -> tuple[TreeGraph, torch.Tensor]:
+    """Disjoint union of expanded trees (one big forest) and the index of each tree's root."""
+    sizes = torch.tensor([int(t.tokens.shape[0]) for t in trees], dtype=torch.long)
+    offsets = torch.cumsum(sizes, 0) - sizes
+    edge_counts = torch.tensor([int(t.edge_src.shape[0]) for t in trees], dtype=torch.long)
+    shift = torch.repeat_interleave(offsets, edge_counts)
+    forest = TreeGraph(
+        torch.cat([t.tokens for t in trees]),
+        torch.cat([t.edge_src for t in trees]) + shift,
+        torch.cat([t.edge_dst for t in trees]) + shift,
+        torch.cat([t.edge_type for t in trees]),
+    )
+    return forest, offsets
+
+
 @dataclass
 class UnionGraph:
     """The DAG of distinct subformulas of a batch, as gather indices.
@@ -84,6 +99,16 @@ class UnionGraph:
         """The same graph with its index tensors on ``device``."""
         return UnionGraph(*(t.to(device) for t in
                             (self.tokens, self.unary, self.left, self.right, self.roots)))
+
+
+def forest_as_gather(forest: TreeGraph, roots: torch.Tensor) -> UnionGraph:
+    """An expanded forest in the gather layout of :class:`UnionGraph` (no sharing; for benchmarks)."""
+    n = int(forest.tokens.shape[0])
+    slots = [torch.full((n,), n, dtype=torch.long) for _ in range(3)]
+    for slot, rel in zip(slots, (UNARY, LEFT, RIGHT)):
+        mask = forest.edge_type == rel
+        slot[forest.edge_dst[mask]] = forest.edge_src[mask]
+    return UnionGraph(forest.tokens, *slots, roots)
 
 
 class UnionGraphBuilder:

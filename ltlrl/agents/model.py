@@ -129,9 +129,11 @@ class ActorCritic(nn.Module):
         observation_space: gym.spaces.Dict,
         action_space: gym.Space,
         propositions: Sequence[str],
-        config: ModelConfig | None = None,
+        config: ModelConfig | Mapping[str, Any] | None = None,
     ) -> None:
         super().__init__()
+        if isinstance(config, Mapping):
+            config = ModelConfig.from_dict(config)
         config = config or ModelConfig()
         if not isinstance(observation_space, gym.spaces.Dict):
             raise ValueError(f"observation_space must be a gymnasium Dict with 'obs' and/or 'task', "
@@ -142,12 +144,12 @@ class ActorCritic(nn.Module):
         self.vocab = Vocabulary(self.propositions, config.proposition_encoding,
                                 config.random_dim, config.random_seed)
         env_space = observation_space.spaces.get("obs")
+        if env_space is not None and env_space.shape is not None and not np.prod(env_space.shape):
+            env_space = None  # a zero-size observation (bare LTLBootcamp) is no observation
         self.has_env_obs = env_space is not None
         self.env_kind = resolve_env_module(config.env_module, env_space)
-        projection = None
-        if config.proposition_encoding == "random" and self.env_kind == "conv":
-            projection = self.vocab.proposition_matrix()
-        self.env_module = build_env_module(self.env_kind, env_space, projection)
+        self.env_module = build_env_module(self.env_kind, env_space,
+                                           self._proposition_projection(env_space))
         self.ltl_module = self._build_ltl_module(observation_space.spaces.get("task"))
         self.memory = self._build_memory()
         features = (config.memory_size if self.memory is not None else self.env_module.output_dim)
@@ -162,6 +164,18 @@ class ActorCritic(nn.Module):
         self._build_policy_head(action_space, actor_out)
 
     # --- construction helpers -------------------------------------------------------------
+    def _proposition_projection(self, env_space: gym.Space | None) -> torch.Tensor | None:
+        """The P x d matrix mapping LetterWorld's letter channels to random encodings, if used."""
+        if self.config.proposition_encoding != "random" or self.env_kind != "conv":
+            return None
+        channels = env_space.shape[-1]  # type: ignore[union-attr]
+        if channels != len(self.propositions) + 1:
+            raise ValueError(
+                f"proposition_encoding='random' projects the image's letter channels, so it "
+                f"needs the LetterWorld layout: {len(self.propositions)} proposition channels "
+                f"+ 1 agent channel, got {channels} channels")
+        return self.vocab.proposition_matrix()
+
     def _build_ltl_module(self, task_space: gym.Space | None) -> nn.Module | None:
         cfg = self.config
         if cfg.encoder == "none":
@@ -254,12 +268,12 @@ class ActorCritic(nn.Module):
             raise TypeError(f"observations must be a dict with 'obs'/'task', got {type(obs).__name__}")
         if self.has_env_obs:
             if "obs" not in obs:
-                raise KeyError(f"observation lacks 'obs' (has {sorted(obs)})")
+                raise ValueError(f"observation lacks 'obs' (has {sorted(obs)})")
             x = torch.as_tensor(np.asarray(obs["obs"]) if not torch.is_tensor(obs["obs"])
                                 else obs["obs"], dtype=torch.float32, device=self.device)
             return x, int(x.shape[0])
         if "task" not in obs:
-            raise KeyError(f"observation lacks 'task' (has {sorted(obs)})")
+            raise ValueError(f"observation lacks 'task' (has {sorted(obs)})")
         batch = len(obs["task"])
         return torch.zeros(batch, 0, device=self.device), batch
 
@@ -287,7 +301,7 @@ class ActorCritic(nn.Module):
         if module is None:
             return None
         if "task" not in obs:
-            raise KeyError(f"observation lacks 'task' (has {sorted(obs)})")
+            raise ValueError(f"observation lacks 'task' (has {sorted(obs)})")
         task = obs["task"]
         if isinstance(module, ProgressVectorEncoder):
             vec = task if torch.is_tensor(task) else torch.as_tensor(np.asarray(task, np.float32))
@@ -359,7 +373,7 @@ def build_model(
     observation_space: gym.spaces.Dict,
     action_space: gym.Space,
     propositions: Sequence[str],
-    config: ModelConfig | None = None,
+    config: ModelConfig | Mapping[str, Any] | None = None,
 ) -> ActorCritic:
     """The actor-critic for an env's spaces and propositions (see ``ModelConfig``)."""
     return ActorCritic(observation_space, action_space, propositions, config)

@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
         groups[_group_label(r)].append(stats)
     split = args.formula or args.tasks
     if args.json:
-        print(json.dumps(_as_json(split, per_run, groups), indent=2, default=_nan_none))
+        print(json.dumps(_finite(_as_json(split, per_run, groups)), indent=2, allow_nan=False))
     else:
         rows = {path: aggregate([s]) for path, s in per_run.items()}
         if len(runs) > 1:
@@ -59,19 +59,26 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _flat(table: dict) -> dict:
+    """``{metric: mean, metric_ci90: half-width}`` from an ``aggregate`` table."""
     out = {k: v["mean"] for k, v in table.items()}
     out.update({f"{k}_ci90": v["ci90"] for k, v in table.items() if k not in ("runs", "episodes")})
     return out
 
 
 def _as_json(split: str, per_run: dict, groups: dict) -> dict:
+    """Pooled metrics at the top level, then per group of seeds and per run."""
     return {
         "tasks": split,
-        "runs": {path: s.summary() for path, s in per_run.items()},
-        "aggregate": {label: _flat(aggregate(v)) for label, v in groups.items()},
         **_flat(aggregate(list(per_run.values()))),
+        "groups": {label: _flat(aggregate(v)) for label, v in groups.items()},
+        "per_run": {path: s.summary() for path, s in per_run.items()},
     }
 
 
-def _nan_none(value):
-    return None if isinstance(value, float) and math.isnan(value) else value
+def _finite(value):
+    """NaN (no data, or a CI from one run) becomes JSON null."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value

@@ -17,7 +17,7 @@ from gymnasium import spaces
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
 from ltlcore.formula import (
-    FALSE, TRUE, And, Atom, Eventually, Formula, Next, Not, Op, Or, Until, Always,
+    TRUE, And, Atom, Eventually, Formula, Next, Not, Op, Or, Until, Always,
 )
 
 __all__ = [

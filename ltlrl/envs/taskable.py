@@ -159,6 +159,7 @@ class TaskableEnv(gym.Wrapper):
         self._task: Formula = TRUE
         self._formula: Formula = TRUE
         self._steps = 0
+        self._was_reset = False
 
     def _build_observation_space(self, env_space: spaces.Space) -> spaces.Dict:
         """``Dict(obs=<env's space>, task=<task space>)`` for the chosen task observation."""
@@ -184,6 +185,7 @@ class TaskableEnv(gym.Wrapper):
         self._task = self.check_task(task) if task is not None else self.sampler.sample(self._task_rng)
         self._formula = self._task
         self._steps = 0
+        self._was_reset = True
         info = dict(info)
         info.update(task=self._task, progressed=self._formula, events=frozenset())
         return self._observe(obs), info
@@ -201,6 +203,8 @@ class TaskableEnv(gym.Wrapper):
 
     def step(self, action: Any) -> tuple[dict, SupportsFloat, bool, bool, dict]:
         """Step the world, progress the task with the step's events, add the task reward."""
+        if not self._was_reset:
+            raise RuntimeError("call reset() before step()")
         if not (type(action) is int and self._discrete_n is not None and 0 <= action < self._discrete_n):
             self._check_action(action)
         obs, reward, terminated, truncated, info = self.env.step(action)

@@ -1,0 +1,156 @@
+"""Training benchmark: end-to-end PPO frames/s per method on LetterWorld (paper presets),
+with the share of time in env stepping, progression, formula encoding and the PPO update.
+
+    .venv/bin/python bench/training.py [--methods gnn gru ...] [--updates 4] [--threads 1]
+                                       [--write-docs]
+
+The GNN is also timed with the tree-by-tree reference encoder (the baseline). ``--write-docs``
+replaces the ``bench:training`` section of docs/performance.md (atomically).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ltlrl.agents.ppo import ppo_update  # noqa: E402
+from ltlrl.training import make_config  # noqa: E402
+from ltlrl.training import trainer as T  # noqa: E402
+
+
+class Timers:
+    """Accumulated seconds per phase (nested phases are subtracted by the caller)."""
+
+    def __init__(self):
+        self.total: dict[str, float] = {}
+
+    def wrap(self, obj, name: str, phase: str):
+        """Replace ``obj.name`` by a timed version."""
+        fn = getattr(obj, name)
+
+        def timed(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.total[phase] = self.total.get(phase, 0.0) + time.perf_counter() - t0
+        setattr(obj, name, timed)
+
+
+def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = False) -> dict:
+    """Frames/s and phase shares of ``updates`` PPO updates (after one warm-up update)."""
+    cfg = make_config("letterworld", "avoidance", method, frames=10**9, out="/tmp/bench-training",
+                      threads=threads, progress_bar=False, tensorboard=False)
+    torch.set_num_threads(threads)
+    rng = T.seed_everything(cfg.seed)
+    envs = T.make_envs(cfg, cfg.seed)
+    model = T.make_model(cfg, envs)
+    enc = model.ltl_module
+    if tree_by_tree:
+        enc.encode_distinct = enc.encode_tree_by_tree
+    params = [p for p in model.parameters() if p.requires_grad]
+    opt = torch.optim.Adam(params, lr=cfg.ppo.lr, eps=cfg.ppo.adam_eps)
+    live = T.fresh_live(envs, model, cfg.num_envs, cfg.seed)
+    evaluate, settings = T.evaluate_fn(model), T._ppo_settings(cfg)
+    timers = Timers()
+    timers.wrap(envs, "step", "env")
+    import ltlrl.envs.vector as vec
+    timers.wrap(vec, "progress", "progression")
+    if enc is not None:
+        for name in ("forward", "embed_formulas"):
+            if hasattr(enc, name):
+                timers.wrap(enc, name, "encoding")
+
+    def one_update() -> tuple[float, float]:
+        stats = {"return": [], "disc": [], "len": [], "sat": []}
+        t0 = time.perf_counter()
+        model.eval()
+        ro = T.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
+        t1 = time.perf_counter()
+        model.train()
+        ppo_update(evaluate, params, opt, ro, settings, rng)
+        T._clear_cache(model)
+        return t1 - t0, time.perf_counter() - t1
+
+    one_update()
+    timers.total.clear()
+    rollout = update = 0.0
+    for _ in range(updates):
+        r, u = one_update()
+        rollout += r; update += u
+    total = rollout + update
+    t = timers.total
+    env_only = t.get("env", 0.0) - t.get("progression", 0.0)
+    return {"method": method + (" (tree-by-tree)" if tree_by_tree else ""),
+            "fps": updates * cfg.ppo.steps_per_update / total,
+            "env": env_only / total, "progression": t.get("progression", 0.0) / total,
+            "encoding": t.get("encoding", 0.0) / total, "update": update / total,
+            "rollout_other": (rollout - t.get("env", 0.0)) / total}
+
+
+def table(rows: list[dict]) -> str:
+    """A Markdown table of the results."""
+    head = ("| method | frames/s | env step | progression | encoding (rollout+update) | "
+            "PPO update (all) | rollout rest |\n|---|---:|---:|---:|---:|---:|---:|\n")
+    body = "".join(
+        f"| {r['method']} | {r['fps']:,.0f} | {r['env']:.0%} | {r['progression']:.0%} | "
+        f"{r['encoding']:.0%} | {r['update']:.0%} | {max(r['rollout_other'], 0):.0%} |\n" for r in rows)
+    return head + body
+
+
+def write_docs(text: str) -> None:
+    """Replace the bench:training section of docs/performance.md atomically."""
+    path = ROOT / "docs" / "performance.md"
+    begin, end = "<!-- bench:training -->", "<!-- /bench:training -->"
+    old = path.read_text() if path.exists() else "# Performance\n"
+    block = f"{begin}\n{text}\n{end}"
+    if begin in old and end in old:
+        new = old[:old.index(begin)] + block + old[old.index(end) + len(end):]
+    else:
+        new = old.rstrip("\n") + "\n\n" + block + "\n"
+    tmp = path.with_suffix(".md.tmp")
+    tmp.write_text(new)
+    os.replace(tmp, path)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--methods", nargs="+", default=["gnn", "gru", "lstm", "myopic", "gru-noprog", "no-ltl"])
+    parser.add_argument("--updates", type=int, default=4)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--no-baseline", action="store_true", help="skip the tree-by-tree GNN")
+    parser.add_argument("--write-docs", action="store_true")
+    args = parser.parse_args()
+    rows = []
+    for method in args.methods:
+        rows.append(bench_method(method, args.updates, args.threads))
+        print(rows[-1], flush=True)
+    if "gnn" in args.methods and not args.no_baseline:
+        rows.append(bench_method("gnn", args.updates, args.threads, tree_by_tree=True))
+        print(rows[-1], flush=True)
+    load = os.getloadavg()[0]
+    text = (f"### Training (bench/training.py)\n\nLetterWorld, Avoidance tasks, the paper's presets "
+            f"(2048 frames/update = 16 envs x 128 steps), {args.updates} updates after one warm-up, "
+            f"torch threads={args.threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
+            f"load average at the end {load:.1f}.\n"
+            f"Command: `.venv/bin/python bench/training.py --updates {args.updates} --threads {args.threads}`\n\n"
+            + table(rows) +
+            "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
+            "(its rollout part uses the per-formula embedding cache), env step excludes progression.\n")
+    print(text)
+    if args.write_docs:
+        write_docs(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,55 @@
+"""The README's main job: a few minutes, end to end, on a laptop-class CPU.
+
+Pretrains a GNN LTL module on LTLBootcamp, transfers it into a GNN_prog agent trained on
+LetterWorld's Avoidance tasks, evaluates the agent (and a random policy) on i.i.d. tasks and on
+the larger, unseen ↑depth / ↑conjuncts tasks, prints the table and writes the learning curve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from .evaluation import SPLITS, aggregate, evaluate, format_table, random_run
+from .plotting import plot_runs
+from .training.config import make_config
+from .training.trainer import pretrain, train
+
+
+@dataclass
+class DemoConfig:
+    """Budgets of the demo (frames are environment steps)."""
+
+    out: str = "runs/demo"
+    tasks: str = "avoidance"
+    pretrain_frames: int = 150_000
+    train_frames: int = 300_000
+    episodes: int = 100
+    seed: int = 1
+    progress_bar: bool = True
+
+
+def run_demo(cfg: DemoConfig) -> dict[str, dict]:
+    """Pretrain, train, evaluate and plot; return ``{split: {row label: table}}``."""
+    out = Path(cfg.out)
+    common = dict(seed=cfg.seed, progress_bar=cfg.progress_bar)
+    print(f"[1/4] pretraining a GNN LTL module on LTLBootcamp ({cfg.pretrain_frames:,} frames)")
+    pre_cfg = make_config("bootcamp", cfg.tasks, "gnn", frames=cfg.pretrain_frames,
+                          out=str(out / "pretrain"), **common)
+    _, module = pretrain(pre_cfg)
+    print(f"[2/4] training GNN_prog^pre on LetterWorld ({cfg.train_frames:,} frames)")
+    train_cfg = make_config("letterworld", cfg.tasks, "gnn-pre", frames=cfg.train_frames,
+                            pretrained=str(module), out=str(out / "gnn-pre"), **common)
+    run = train(train_cfg)
+    print(f"[3/4] evaluating on {cfg.episodes} episodes per split (tasks unseen in training)")
+    tables: dict[str, dict] = {}
+    for split in SPLITS:
+        tables[split] = {
+            "GNN_prog^pre": aggregate([evaluate(run, split, episodes=cfg.episodes)]),
+            "random policy": aggregate([evaluate(random_run(run), split, episodes=cfg.episodes)]),
+        }
+        print(f"\n{split} ({cfg.tasks} tasks)\n{format_table(tables[split])}")
+    curve = plot_runs([out / "gnn-pre"], out / "curves.png",
+                      title=f"GNN_prog^pre on LetterWorld, {cfg.tasks} tasks")
+    print(f"\n[4/4] learning curve: {curve}; logs, TensorBoard and checkpoints under {out}/")
+    return tables
