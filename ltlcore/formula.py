@@ -51,6 +51,7 @@ TEMPORAL = frozenset(
 )
 
 _EMPTY: frozenset[str] = frozenset()
+_EAGER_ATOMS_HEIGHT = 64
 
 
 def _name_digest(name: str) -> int:
@@ -60,14 +61,13 @@ def _name_digest(name: str) -> int:
 class Formula:
     """An interned LTL formula node. Build with the constructors, never directly."""
 
-    __slots__ = ("op", "children", "name", "size", "height", "atoms", "digest", "__weakref__")
+    __slots__ = ("op", "children", "name", "size", "height", "_atoms", "digest", "__weakref__")
 
     op: Op
     children: tuple["Formula", ...]
     name: str | None
     size: int
     height: int
-    atoms: frozenset[str]
     digest: int
 
     def __init__(self, *_args: object) -> None:
@@ -103,6 +103,17 @@ class Formula:
         return Implies(self, other)
 
     # --- queries -------------------------------------------------------------
+    @property
+    def atoms(self) -> frozenset[str]:
+        """The atomic propositions occurring in the formula (computed once, on first use).
+
+        Lazy so that long chains over distinct atoms cost linear, not quadratic, memory.
+        """
+        atoms = self._atoms
+        if atoms is None:
+            atoms = self._atoms = _collect_atoms(self)
+        return atoms
+
     @property
     def is_constant(self) -> bool:
         return self.op in CONSTANTS
@@ -193,21 +204,35 @@ def _make(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formula:
     node.name = name
     node.children = children
     if op is Op.AP:
-        node.size, node.height, node.atoms = 1, 1, frozenset((name,))
+        node.size, node.height, node._atoms = 1, 1, frozenset((name,))
         node.digest = _name_digest(name)
     elif not children:
-        node.size, node.height, node.atoms = 1, 1, _EMPTY
+        node.size, node.height, node._atoms = 1, 1, _EMPTY
         node.digest = hash((int(op), 0x5EED))
     else:
         node.size = 1 + sum(c.size for c in children)
         node.height = 1 + max(c.height for c in children)
-        if len(children) == 1:
-            node.atoms = children[0].atoms
-        else:
-            node.atoms = _union_atoms(children)
+        # eager below a height bound; deeper nodes compute theirs on first use (see atoms)
+        node._atoms = _union_atoms(children) if node.height <= _EAGER_ATOMS_HEIGHT else None
         node.digest = hash((int(op), *(c.digest for c in children)))
     _table[key] = node
     return node
+
+
+def _collect_atoms(f: Formula) -> frozenset[str]:
+    """Atoms of ``f`` by an iterative walk that stops at subformulas whose atoms are known."""
+    names: set[str] = set()
+    seen: set[int] = set()
+    stack = [f]
+    while stack:
+        node = stack.pop()
+        known = node._atoms
+        if known is not None:
+            names.update(known)
+        elif id(node) not in seen:
+            seen.add(id(node))
+            stack.extend(node.children)
+    return frozenset(names)
 
 
 def _union_atoms(children: tuple[Formula, ...]) -> frozenset[str]:

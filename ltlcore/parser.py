@@ -227,7 +227,8 @@ class _SpotPostLexer:
         for type_, start, end in _spot_tokens(value, after_atom):
             if type_ == "?":
                 piece = _piece(tok, "NAME", start, end)
-                raise _LexError(f"unexpected character {value[start]!r}", piece,
+                raise _LexError(f"unexpected character {value[start]!r}; it is not part of the "
+                                "LTL syntax", piece,
                                 ["atom", "constant", "operator", "'('", "')'"])
             pieces.append(_piece(tok, type_, start, end))
         return pieces

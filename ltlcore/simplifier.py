@@ -30,6 +30,8 @@ MERGE_HEIGHT = 48
 IMPLICATION_HEIGHT = 64
 # Complement tests (x & y false because x -> !y) only on operands at most this high.
 COMPLEMENT_HEIGHT = 6
+# Node visits per operand in the linear absorption walk.
+WALK_BUDGET = 512
 # Above this many cached entries all caches are dropped (results never depend on them).
 CACHE_LIMIT = 400_000
 
@@ -44,6 +46,11 @@ _BUILD: dict[Op, Callable[..., Formula]] = {
     Op.RELEASE: Release, Op.WEAK_UNTIL: WeakUntil, Op.STRONG_RELEASE: StrongRelease,
     Op.AND: And, Op.OR: Or,
 }
+# (wrapper, partner op, partner side equal to the wrapped operand, fused op)
+_FUSE_AND = ((Op.EVENTUALLY, Op.WEAK_UNTIL, 1, Op.UNTIL),  # F b & a W b = a U b
+             (Op.EVENTUALLY, Op.RELEASE, 0, Op.STRONG_RELEASE))  # F a & a R b = a M b
+_FUSE_OR = ((Op.ALWAYS, Op.UNTIL, 0, Op.WEAK_UNTIL),  # G a | a U b = a W b
+            (Op.ALWAYS, Op.STRONG_RELEASE, 1, Op.RELEASE))  # G b | a M b = a R b
 _BINARY_TEMPORAL = frozenset({Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE})
 
 
@@ -343,6 +350,7 @@ class _Simplifier:
                 return zero
             ordered = self._absorb_pairwise(is_and, ordered)
         ordered = self._merge(op, ordered)
+        ordered = self._combine(is_and, ordered)
         if not ordered:
             return unit
         if len(ordered) == 1:
@@ -362,6 +370,8 @@ class _Simplifier:
         operands = set(ordered)
         drop: set[Formula] = set()
         smallest = ordered[0].size  # sorted by size first
+        eventual_sizes = [x.size for x in ordered if self.eventual(x)]
+        smallest_eventual = min(eventual_sizes) if eventual_sizes else None
         seen_atoms: set[str] = set()
         shared: set[str] = set()  # a target inside another operand has only shared atoms
         for x in ordered:
@@ -371,22 +381,32 @@ class _Simplifier:
             return ordered
         wanted = frozenset(shared)
         for d in ordered:
-            for c in self._weakenings(d, operands, smallest, wanted):
+            for c in self._weakenings(d, operands, smallest, smallest_eventual, wanted):
                 drop.add(c if is_and else d)
         return [x for x in ordered if x not in drop] if drop else ordered
 
     def _weakenings(self, d: Formula, targets: set[Formula], smallest: int,
-                    wanted: frozenset[str]) -> Iterable[Formula]:
-        """The targets (other than ``d``) that ``d`` implies by the walk of _absorb_linear."""
+                    smallest_eventual: int | None, wanted: frozenset[str]) -> list[Formula]:
+        """The targets (other than ``d``) that ``d`` implies by the walk of _absorb_linear.
+
+        The walk visits at most WALK_BUDGET nodes (in a fixed order, so the result depends
+        only on the formulas) and skips nodes too small or lacking the shared atoms.
+        """
         found: list[Formula] = []
         seen: set[tuple[Formula, bool]] = set()
         stack = self._walk_children(d, False)
-        while stack:
+        budget = WALK_BUDGET
+        while stack and budget:
             node, ev_mode = stack.pop()
-            if node.size < smallest or (node, ev_mode) in seen or (
-                    node.atoms.isdisjoint(wanted) and node.atoms):
+            if ev_mode:
+                if smallest_eventual is None or node.size < smallest_eventual:
+                    continue
+            elif node.size < smallest:
+                continue
+            if (node, ev_mode) in seen or (node.atoms and node.atoms.isdisjoint(wanted)):
                 continue
             seen.add((node, ev_mode))
+            budget -= 1
             if node in targets and (not ev_mode or self.eventual(node)):
                 found.append(node)
             stack.extend(self._walk_children(node, ev_mode))
@@ -505,6 +525,39 @@ class _Simplifier:
         body = self.norm(op, tuple(m.children[0] for m in members))
         return self.norm(tag, (body, shared))
 
+    def _combine(self, is_and: bool, ordered: list[Formula]) -> list[Formula]:
+        """Fuse two operands into one, found by hashing (linear).
+
+        ``&``: ``F b & a W b = a U b``, ``F a & a R b = a M b``, ``a & XG a = G a``;
+        ``|``: ``G a | a U b = a W b``, ``G b | a M b = a R b``, ``a | XF a = F a``.
+        """
+        present = set(ordered)
+        fusions = _FUSE_AND if is_and else _FUSE_OR
+        out: list[Formula] = []
+        used: set[Formula] = set()
+        for wrap, pair_op, side, new_op in fusions:
+            by_side = {x.children[side]: x for x in ordered if x.op is pair_op}
+            if not by_side:
+                continue
+            for x in ordered:
+                if x.op is wrap and x not in used:
+                    partner = by_side.get(x.children[0])
+                    if partner is not None and partner not in used:
+                        used.update((x, partner))
+                        out.append(self.norm(new_op, partner.children))
+        step = Op.ALWAYS if is_and else Op.EVENTUALLY
+        # a | X F a = F a needs the strong next on finite traces (weak X F a holds at the end)
+        nxt = Op.STRONG_NEXT if self.finite and not is_and else Op.NEXT
+        for x in ordered:
+            if x.op is nxt and x.children[0].op is step and x not in used:
+                base = x.children[0].children[0]
+                if base in present and base not in used:
+                    used.update((x, base))
+                    out.append(self.norm(step, (base,)))
+        if not used:
+            return ordered
+        return [x for x in ordered if x not in used] + out
+
     # ------------------------------------------------------------ unary
     def rules_next(self, x: Formula) -> Formula:
         if x is TRUE or (not self.finite and (x is FALSE or (self.eventual(x) and self.universal(x)))):
@@ -520,6 +573,11 @@ class _Simplifier:
         if self.eventual(x):  # includes constants, F F a, F G F a
             return x
         op = x.op
+        if not self.finite:
+            if op is Op.NEXT:  # F X a = X F a
+                return self.norm(Op.NEXT, (self.norm(Op.EVENTUALLY, x.children),))
+            if op is Op.ALWAYS and self._has_next(x.children[0], Op.AND):  # FG(a & X b) = FG(a & b)
+                return self.norm(Op.EVENTUALLY, (self._strip_next(x, Op.AND),))
         if op is Op.UNTIL:  # F(a U b) = F b
             return self.norm(Op.EVENTUALLY, (x.children[1],))
         if op is Op.STRONG_RELEASE:  # F(a M b) = F(a & b)
@@ -533,6 +591,11 @@ class _Simplifier:
         if self.universal(x):  # includes constants, G G a, G F G a
             return x
         op = x.op
+        if not self.finite:
+            if op is Op.NEXT:  # G X a = X G a
+                return self.norm(Op.NEXT, (self.norm(Op.ALWAYS, x.children),))
+            if op is Op.EVENTUALLY and self._has_next(x.children[0], Op.OR):  # GF(a | X b) = GF(a | b)
+                return self.norm(Op.ALWAYS, (self._strip_next(x, Op.OR),))
         if op is Op.RELEASE:  # G(a R b) = G b
             return self.norm(Op.ALWAYS, (x.children[1],))
         if op is Op.WEAK_UNTIL:  # G(a W b) = G(a | b)
@@ -541,6 +604,21 @@ class _Simplifier:
             inner = tuple(c.children[0] if c.op is Op.ALWAYS else c for c in x.children)
             return self.norm(Op.ALWAYS, (self.norm(Op.AND, inner),))
         return Always(x)
+
+    @staticmethod
+    def _has_next(body: Formula, junction: Op) -> bool:
+        return body.op is Op.NEXT or (
+            body.op is junction and any(c.op is Op.NEXT for c in body.children))
+
+    def _strip_next(self, x: Formula, junction: Op) -> Formula:
+        """``G body`` / ``F body`` with the ``X`` removed from ``body`` or its operands."""
+        body = x.children[0]
+        if body.op is Op.NEXT:
+            inner = body.children[0]
+        else:
+            inner = self.norm(junction, tuple(
+                c.children[0] if c.op is Op.NEXT else c for c in body.children))
+        return self.norm(x.op, (inner,))
 
     # ------------------------------------------------------------ boolean binary
     def rules_implies(self, a: Formula, b: Formula) -> Formula:
@@ -592,6 +670,12 @@ class _Simplifier:
             return b
         if a.op is Op.UNTIL and a.children[1] is b:  # (a U b) U b = a U b
             return a
+        ga = Always(a)
+        if b is ga:  # a U G a = G a
+            return b
+        if b.op is Op.OR and ga in b.children:  # a U (b | G a) = a W b
+            rest = tuple(c for c in b.children if c is not ga)
+            return self.norm(Op.WEAK_UNTIL, (a, self.norm(Op.OR, rest)))
         return self._next_pair(Op.UNTIL, a, b) or Until(a, b)
 
     def rules_release(self, a: Formula, b: Formula) -> Formula:
@@ -605,6 +689,12 @@ class _Simplifier:
             return b
         if a.op is Op.RELEASE and a.children[1] is b:  # (a R b) R b = a R b
             return a
+        fa = Eventually(a)
+        if b is fa:  # a R F a = F a
+            return b
+        if b.op is Op.AND and fa in b.children:  # a R (b & F a) = a M b
+            rest = tuple(c for c in b.children if c is not fa)
+            return self.norm(Op.STRONG_RELEASE, (a, self.norm(Op.AND, rest)))
         return self._next_pair(Op.RELEASE, a, b) or Release(a, b)
 
     def rules_weak_until(self, a: Formula, b: Formula) -> Formula:
@@ -629,6 +719,8 @@ class _Simplifier:
             return self.norm(Op.EVENTUALLY, (a,))
         if a is TRUE or a is b or self.implies(b, a):  # a M b = b if b -> a
             return b
+        if a is Not(b) or b is Not(a):  # !b M b = b U (b & !b) = 0
+            return FALSE
         if b.op is Op.STRONG_RELEASE and b.children[0] is a:  # a M (a M b) = a M b
             return b
         if b.op is Op.RELEASE and b.children[0] is a:  # a M (a R b) = a M b

@@ -1,3 +1,36 @@
-"""ltlrl: reinforcement learning with LTL instructions (Taskable MDPs, encoders, PPO)."""
+"""ltlrl: reinforcement learning with LTL instructions (Taskable MDPs, encoders, PPO).
+
+Importing ``ltlrl`` registers the gymnasium ids (``ltlrl/LetterWorld-v0`` ...); the training
+API (which needs torch) is imported on first use: ``ltlrl.train``, ``ltlrl.evaluate`` ...
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from . import envs  # noqa: F401  (registers the environments with gymnasium)
 
 __version__ = "0.1.0"
+
+_LAZY = {
+    "make_config": "ltlrl.training.config",
+    "TrainConfig": "ltlrl.training.config",
+    "PPOConfig": "ltlrl.training.config",
+    "train": "ltlrl.training.trainer",
+    "pretrain": "ltlrl.training.trainer",
+    "load_run": "ltlrl.training.trainer",
+    "evaluate": "ltlrl.evaluation",
+    "aggregate": "ltlrl.evaluation",
+    "plot_runs": "ltlrl.plotting",
+    "run_demo": "ltlrl.demo",
+    "DemoConfig": "ltlrl.demo",
+}
+
+__all__ = ["envs", *_LAZY]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'ltlrl' has no attribute {name!r}")

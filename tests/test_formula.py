@@ -110,3 +110,11 @@ def test_python_operators():
     assert (a & b) is And(a, b)
     assert (a | b) is Or(a, b)
     assert ~a is Not(a)
+
+
+def test_long_chain_over_distinct_atoms_is_linear():
+    f = Atom("p0")
+    for i in range(1, 30_000):
+        f = Until(Atom(f"p{i}"), f)
+    assert len(f.atoms) == 30_000
+    assert f.children[1].atoms == f.atoms - {"p29999"}

@@ -208,7 +208,7 @@ def test_no_lark_exception_escapes():
             parse(text)
         except ParseError as e:
             assert not isinstance(e, lark.exceptions.LarkError)
-            assert e.__cause__ is None and e.__suppress_context__
+            assert e.__cause__ is None and (e.__context__ is None or e.__suppress_context__)
 
 
 def test_is_plain_name():

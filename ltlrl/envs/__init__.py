@@ -11,16 +11,20 @@ from typing import Any
 import gymnasium as gym
 from gymnasium.envs.registration import register, registry
 
+from ltlcore.tasks import FixedTasks
+
 from .bootcamp import LTLBootcamp
 from .doors import LockingDoors
+from .doors import default_tasks as default_door_tasks
 from .letterworld import LetterWorld
 from .spaces import FormulaSpace, GraphTaskObservation, TokenTaskObservation
-from .taskable import ChoiceSampler, TaskableEnv, events_labeller
+from .taskable import TaskableEnv, events_labeller
+from .zones import ZoneEnv
 
 __all__ = [
     "ENV_IDS", "BARE_IDS", "DISCOUNTS", "TIMEOUTS", "make_vec", "make_letterworld", "make_bootcamp",
-    "make_doors", "TaskableEnv", "FormulaSpace", "GraphTaskObservation", "TokenTaskObservation",
-    "LetterWorld", "LTLBootcamp", "LockingDoors", "ChoiceSampler", "events_labeller",
+    "make_doors", "make_zones", "TaskableEnv", "FormulaSpace", "GraphTaskObservation", "TokenTaskObservation",
+    "LetterWorld", "LTLBootcamp", "LockingDoors", "ZoneEnv", "events_labeller",
 ]
 
 ENV_IDS: dict[str, str] = {
@@ -74,19 +78,15 @@ def make_bootcamp(**kwargs: Any) -> TaskableEnv:
 
 def make_doors(**kwargs: Any) -> TaskableEnv:
     """The locking-door world as a Taskable env; default tasks: the paper's two, equally likely."""
-    from .doors import default_tasks
-
     o = _options(ENV_IDS["doors"], kwargs, DOORS_OPTIONS)
     world = LockingDoors(render_mode=o["render_mode"])
-    tasks = o["tasks"] or ChoiceSampler(default_tasks(), world.propositions)
+    tasks = o["tasks"] or FixedTasks(default_door_tasks(), world.propositions)
     return TaskableEnv(world, events_labeller, tasks, task_observation=o["task_observation"],
                        max_steps=o["timeout"] or TIMEOUTS["doors"])
 
 
 def make_zones(**kwargs: Any) -> TaskableEnv:
-    """ZoneEnv as a Taskable env (needs ``ltlrl.envs.zones.ZoneEnv``)."""
-    from .zones import ZoneEnv  # type: ignore[import-not-found]
-
+    """ZoneEnv as a Taskable env (the world's own options, e.g. ``render_size``, pass through)."""
     taskable = dict(_TASKABLE)
     world_kwargs = {k: v for k, v in kwargs.items() if k not in taskable}
     o = {**taskable, **{k: v for k, v in kwargs.items() if k in taskable}}
@@ -114,20 +114,9 @@ def _bare_doors(**kwargs: Any) -> LockingDoors:
     return LockingDoors(**_options(BARE_IDS["doors"], kwargs, {"render_mode": None}))
 
 
-def _bare_zones(**kwargs: Any):
+def _bare_zones(**kwargs: Any) -> ZoneEnv:
     """The bare ZoneEnv (no task)."""
-    from .zones import ZoneEnv  # type: ignore[import-not-found]
-
     return ZoneEnv(**kwargs)
-
-
-def _zones_available() -> bool:
-    """Whether the ZoneEnv module exists and defines ``ZoneEnv`` (it is written separately)."""
-    try:
-        from . import zones
-    except Exception:  # noqa: BLE001 - an incomplete zones.py must not break the package
-        return False
-    return hasattr(zones, "ZoneEnv")
 
 
 def _register_all() -> None:
@@ -136,9 +125,8 @@ def _register_all() -> None:
         (ENV_IDS["letterworld"], make_letterworld), (ENV_IDS["bootcamp"], make_bootcamp),
         (ENV_IDS["doors"], make_doors), (BARE_IDS["letterworld"], _bare_letterworld),
         (BARE_IDS["bootcamp"], _bare_bootcamp), (BARE_IDS["doors"], _bare_doors),
+        (ENV_IDS["zones"], make_zones), (BARE_IDS["zones"], _bare_zones),
     ]
-    if _zones_available():
-        entries += [(ENV_IDS["zones"], make_zones), (BARE_IDS["zones"], _bare_zones)]
     for env_id, entry in entries:
         if env_id not in registry:
             # The Taskable env is returned as is (no order/passive-checker wrappers), so that its

@@ -7,6 +7,7 @@ one channel per letter plus one for the agent. The event of a step is the letter
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Any, Sequence
 
 import gymnasium as gym
@@ -45,14 +46,19 @@ def valid_maps(grids: np.ndarray, start: tuple[int, int] = (0, 0)) -> np.ndarray
     return (flat(reach) == flat(empty)).all(1) & (flat(near) | flat(empty)).all(1)
 
 
-def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
-                 start: tuple[int, int] = (0, 0), batch: int = 64, max_batches: int = 2000) -> np.ndarray:
-    """A uniformly random valid map: ``(size, size)`` int8, letter index or -1 for empty."""
+def _check_fits(size: int, n_letters: int, copies: int) -> None:
+    """Error unless the letters leave at least the start square empty."""
+    if n_letters * copies >= size * size:
+        raise ValueError(f"{n_letters} letters x {copies} copies do not fit on a {size}x{size} grid "
+                         f"(at most {size * size - 1} letter squares)")
+
+
+def uniform_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
+                start: tuple[int, int] = (0, 0), batch: int = 64, max_batches: int = 2000) -> np.ndarray:
+    """A map drawn uniformly among valid ones, by rejection (slow: ~1% of 7x7 layouts are valid)."""
+    _check_fits(size, n_letters, copies)
     cells = size * size
     placed = n_letters * copies
-    if placed >= cells:
-        raise ValueError(f"{n_letters} letters x {copies} copies do not fit on a {size}x{size} grid "
-                         f"(at most {cells - 1} letter squares)")
     start_index = start[0] * size + start[1]
     free = np.array([i for i in range(cells) if i != start_index])
     labels = np.repeat(np.arange(n_letters, dtype=np.int8), copies)
@@ -65,6 +71,140 @@ def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: in
         if ok.size:
             return grids[ok[0]].copy()
     raise ValueError(f"could not place {placed} letters on a {size}x{size} grid so that every square "
+                     f"stays reachable; use fewer letters or copies")
+
+
+# --- fast map generation: letters placed one at a time, keeping the map valid ----------------
+# Squares are indexed r*size+c; a set of squares is a Python int bitboard (bit i = square i).
+_RING = ((-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1))  # N NE E SE S SW W NW
+
+
+def _ring_keeps_connected(pattern: int) -> bool:
+    """For the 8 squares around a square (bit k = ``_RING[k]`` is empty): whether its empty
+    4-neighbours (bits 0, 2, 4, 6) exist and are all joined through empty ring squares, so that
+    turning the square into a letter cannot disconnect the empty region."""
+    if pattern == 0xFF:
+        return True
+    first_gap = next(k for k in range(8) if not pattern >> k & 1)
+    arcs, in_arc, has_orth = 0, False, False
+    for j in range(1, 9):
+        k = (first_gap + j) % 8
+        if pattern >> k & 1:
+            in_arc, has_orth = True, has_orth or k % 2 == 0
+        elif in_arc:
+            arcs += has_orth
+            in_arc = has_orth = False
+    return arcs == 1
+
+
+class _Torus:
+    """Neighbour tables and bitboard masks of the ``size x size`` torus."""
+
+    def __init__(self, size: int) -> None:
+        n = self.size = size
+        self.cells = cells = n * n
+        ring = [tuple((s // n + dr) % n * n + (s % n + dc) % n for dr, dc in _RING) for s in range(cells)]
+        self.orth = [tuple(sorted({ring[s][k] for k in (0, 2, 4, 6)})) for s in range(cells)]
+        self.orth_mask = [sum(1 << u for u in o) for o in self.orth]
+        self.ring_mask = [sum(1 << u for u in set(r)) for r in ring]
+        # per square: {its ring's empty squares (bitboard): safe by the local test}; for n < 3
+        # the ring squares are not distinct, so the local test is off (always the global one)
+        self.locally_safe = [
+            {sum(1 << ring[s][k] for k in range(8) if p >> k & 1): n >= 3 and _ring_keeps_connected(p)
+             for p in range(256)}
+            for s in range(cells)
+        ]
+        self.full = (1 << cells) - 1
+        col0 = sum(1 << (r * n) for r in range(n))
+        self.col0, self.coln = col0, col0 << (n - 1)
+        self.not_col0, self.not_coln = self.full & ~col0, self.full & ~(col0 << (n - 1))
+
+    def joined(self, empty: int, seed: int, targets: int) -> bool:
+        """Whether flooding ``empty`` from the square ``seed`` (a bit) reaches all of ``targets``."""
+        n, full, last, m = self.size, self.full, self.size * (self.size - 1), self.size - 1
+        col0, coln, ncol0, ncoln = self.col0, self.coln, self.not_col0, self.not_coln
+        reach = seed
+        while True:
+            grown = (reach | (((reach << n) | (reach << last)) & full) | (reach >> n) | (reach >> last)
+                     | ((reach << 1) & ncol0) | ((reach >> 1) & ncoln)
+                     | ((reach >> m) & col0) | ((reach << m) & coln)) & empty
+            if grown & targets == targets:
+                return True
+            if grown == reach:
+                return False
+            reach = grown
+
+
+@lru_cache(maxsize=8)
+def _torus(size: int) -> _Torus:
+    """The (cached) tables of one board size."""
+    return _Torus(size)
+
+
+def _place_letters(t: _Torus, order: list[int], count: int) -> list[int] | None:
+    """Turn ``count`` squares into letters, visiting ``order`` repeatedly; None if stuck.
+
+    A square becomes a letter only if the map stays valid: it is not the last empty neighbour of
+    a letter (``blocked``) and removing it keeps the empty region connected. Passes first accept
+    only squares whose 3x3 surroundings prove that (a table look-up); once no such square is
+    left, also those that a flood fill over the whole board proves it for.
+    """
+    orth, orth_mask, ring_mask, locally_safe = t.orth, t.orth_mask, t.ring_mask, t.locally_safe
+    free_nb = [len(o) for o in orth]  # empty 4-neighbours of each square
+    blocked = [False] * t.cells
+    empty = t.full
+    placed: list[int] = []
+    todo, use_flood = order, False
+    while True:
+        skipped = []
+        for s in todo:
+            if blocked[s]:
+                skipped.append(s)
+                continue
+            if not locally_safe[s][empty & ring_mask[s]]:
+                rest = empty & ~(1 << s)
+                around = rest & orth_mask[s]
+                if not use_flood or not around or not t.joined(rest, around & -around, around):
+                    skipped.append(s)
+                    continue
+            placed.append(s)
+            if len(placed) == count:
+                return placed
+            empty &= ~(1 << s)
+            for u in orth[s]:
+                free_nb[u] -= 1
+                if free_nb[u] == 1 and not empty >> u & 1:  # letter u keeps one empty neighbour
+                    blocked[(empty & orth_mask[u]).bit_length() - 1] = True
+            if free_nb[s] == 1:
+                blocked[(empty & orth_mask[s]).bit_length() - 1] = True
+        if len(skipped) == len(todo):
+            if use_flood:
+                return None
+            use_flood = True
+        todo = skipped
+
+
+def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
+                 start: tuple[int, int] = (0, 0), max_tries: int = 200) -> np.ndarray:
+    """A random valid map, ``(size, size)`` int8 (letter index or -1 for empty), in ~70 us for 7x7.
+
+    Letter squares are chosen one at a time in a random order, each only where the map stays
+    valid (see ``valid_maps``); then the letters are shuffled over them. Not uniform over valid
+    maps (``uniform_map`` is, 20x slower), see docs/environments.md.
+    """
+    _check_fits(size, n_letters, copies)
+    t = _torus(size)
+    start_index = start[0] * size + start[1]
+    count = n_letters * copies
+    for _ in range(max_tries):
+        order = rng.permutation(t.cells - 1)
+        order[order >= start_index] += 1  # every square but the start
+        squares = _place_letters(t, order.tolist(), count)
+        if squares is not None:
+            grid = np.full(t.cells, EMPTY, dtype=np.int8)
+            grid[squares] = rng.permutation(count) % n_letters
+            return grid.reshape(size, size)
+    raise ValueError(f"could not place {count} letters on a {size}x{size} grid so that every square "
                      f"stays reachable; use fewer letters or copies")
 
 

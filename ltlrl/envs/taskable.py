@@ -15,18 +15,17 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ltlcore import ParseError, parse
 from ltlcore.formula import FALSE, TRUE, Formula
 from ltlcore.progression import progress
+from ltlcore.tasks import FixedTasks, myopic_vector, preset, preset_names
 
 from .spaces import FormulaSpace
 
-__all__ = [
-    "TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "as_formula", "resolve_sampler",
-    "ChoiceSampler", "Progressor", "myopic_vector",
-]
+__all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "as_formula", "resolve_sampler",
+           "task_caption"]
 
 TASK_OBSERVATIONS = ("full", "none", "partial", "drop")
-RESET_OPTIONS = ("task",)
 
 Labeller = Callable[[gym.Env, Any], frozenset]
 
@@ -41,78 +40,51 @@ def as_formula(task: Formula | str) -> Formula:
     if isinstance(task, Formula):
         return task
     if isinstance(task, str):
-        try:
-            from ltlcore.parser import parse
-        except ImportError as exc:  # pragma: no cover - only while the parser is missing
-            raise ValueError(f"cannot parse task {task!r}: ltlcore.parser is unavailable") from exc
         return parse(task)
     raise ValueError(f"a task must be an ltlcore Formula or a string, got {type(task).__name__}: {task!r}")
 
 
-class ChoiceSampler:
-    """A task sampler that draws uniformly from a fixed list of formulas."""
-
-    def __init__(self, tasks: Iterable[Formula | str], propositions: Iterable[str] | None = None):
-        self.tasks = tuple(as_formula(t) for t in tasks)
-        if not self.tasks:
-            raise ValueError("ChoiceSampler needs at least one task")
-        atoms = frozenset().union(*(t.atoms for t in self.tasks))
-        self.propositions = tuple(propositions) if propositions is not None else tuple(sorted(atoms))
-
-    def sample(self, rng: random.Random) -> Formula:
-        """One task, uniformly at random."""
-        return self.tasks[rng.randrange(len(self.tasks))]
-
-    def __repr__(self) -> str:
-        return f"ChoiceSampler({[str(t) for t in self.tasks]})"
-
-
 def resolve_sampler(tasks: Any, propositions: tuple[str, ...]) -> Any:
-    """A sampler from a preset name of ``ltlcore.tasks.preset``, a formula, or a sampler object."""
+    """A task sampler from: a sampler object (``.sample(rng)``), a preset name of
+    ``ltlcore.tasks.preset``, one formula (``Formula`` or text) or a list of formulas (uniform)."""
     if hasattr(tasks, "sample"):
         return tasks
-    if isinstance(tasks, Formula):
-        return ChoiceSampler([tasks], propositions)
-    if isinstance(tasks, str):
-        try:
-            from ltlcore import tasks as task_module
-        except ImportError as exc:
-            raise ValueError(
-                f"task preset {tasks!r} needs ltlcore.tasks, which is not available; "
-                "pass a sampler object (with .sample(rng) and .propositions) instead"
-            ) from exc
-        return task_module.preset(tasks, propositions=propositions)
-    raise ValueError(
-        f"tasks must be a preset name, a Formula or a sampler with .sample(rng), got {tasks!r}"
-    )
+    if isinstance(tasks, str) and tasks in preset_names():
+        return preset(tasks, propositions=propositions)
+    if isinstance(tasks, (Formula, str)):
+        tasks = [tasks]
+    if isinstance(tasks, (list, tuple)) and tasks and all(isinstance(t, (Formula, str)) for t in tasks):
+        formulas = tuple(_formula_or_preset(t, propositions) for t in tasks)
+        if len(formulas) == 1 and not isinstance(formulas[0], Formula):
+            return formulas[0]
+        if all(isinstance(f, Formula) for f in formulas):
+            return FixedTasks(formulas, propositions=propositions)
+    raise ValueError(f"tasks must be a preset name ({', '.join(preset_names())}), a formula, a list of "
+                     f"formulas or a sampler with .sample(rng), got {tasks!r}")
 
 
-def myopic_vector(f: Formula, propositions: tuple[str, ...]) -> np.ndarray:
-    """The myopic baseline's per-proposition vector in {1, 0, -1} (from ``ltlcore.tasks``)."""
-    from ltlcore.tasks import myopic_vector as core_myopic
+def _formula_or_preset(task: Formula | str, propositions: tuple[str, ...]) -> Any:
+    """A formula (given, or text over ``propositions``), else the preset sampler of that name
+    (LTL2Action-style names such as ``Eventually_1_5_1_4``); neither is an error naming both."""
+    if isinstance(task, Formula):
+        return task
+    try:
+        f = parse(task)
+        problem = (f"uses propositions {sorted(f.atoms - set(propositions))} that the env cannot "
+                   f"produce (allowed: {list(propositions)})") if not f.atoms <= set(propositions) else ""
+    except ParseError as exc:
+        problem = f"does not parse: {exc}"
+    if not problem:
+        return f
+    try:
+        return preset(task, propositions=propositions)
+    except ValueError as exc:
+        raise ValueError(f"{exc}; read as a formula, {task!r} {problem}") from None
 
-    return np.asarray(core_myopic(f, propositions), dtype=np.float32)
 
-
-class Progressor:
-    """Memoized progression keyed on (formula, event index); events come from a fixed alphabet."""
-
-    def __init__(self) -> None:
-        self._table: dict[tuple[Formula, frozenset], Formula] = {}
-
-    def __call__(self, f: Formula, events: frozenset) -> Formula:
-        key = (f, events)
-        nxt = self._table.get(key)
-        if nxt is None:
-            relevant = events & f.atoms  # progression only looks at f's own atoms
-            nxt = self._table.get((f, relevant)) if relevant != events else None
-            if nxt is None:
-                nxt = progress(f, relevant)
-                self._table[(f, relevant)] = nxt
-            if len(self._table) > 500_000:
-                self._table.clear()
-            self._table[key] = nxt
-        return nxt
+def task_caption(task: Formula, progressed: Formula) -> str:
+    """The caption of a rendered frame: the progressed task, and the original once it differs."""
+    return str(task) if progressed is task else f"{progressed}   (was: {task})"
 
 
 class TaskableEnv(gym.Wrapper):
@@ -150,7 +122,6 @@ class TaskableEnv(gym.Wrapper):
             raise ValueError(f"max_steps must be positive or None, got {max_steps!r}")
         self.max_steps = max_steps
         self.task_observation = task_observation
-        self._progress = Progressor()
         self._myopic_cache: dict[Formula, np.ndarray] = {}
         self._has_env_obs = getattr(env.unwrapped, "has_observation", True)
         self.observation_space = self._build_observation_space(env.observation_space)
@@ -216,7 +187,7 @@ class TaskableEnv(gym.Wrapper):
                 f"the labelling function returned unknown propositions {sorted(events - self._prop_set)}; "
                 f"allowed: {list(self.propositions)}"
             )
-        formula = self._formula = self._progress(self._formula, events)
+        formula = self._formula = progress(self._formula, events)
         self._steps += 1
         reward = float(reward)
         if formula is TRUE:
@@ -254,7 +225,8 @@ class TaskableEnv(gym.Wrapper):
         elif mode == "partial":
             vec = self._myopic_cache.get(self._formula)
             if vec is None:
-                vec = self._myopic_cache[self._formula] = myopic_vector(self._formula, self.propositions)
+                vec = self._myopic_cache[self._formula] = np.array(
+                    myopic_vector(self._formula, self.propositions), dtype=np.float32)
             out["task"] = vec.copy()
         return out
 
@@ -270,13 +242,21 @@ class TaskableEnv(gym.Wrapper):
         return self._formula
 
     def render(self) -> Any:
-        """The world's picture or text with the task in the caption."""
+        """The world's picture or text with the task as caption (fixed-size frames).
+
+        A bare world with ``set_caption(text)`` (ZoneEnv) draws the caption itself; for the other
+        worlds a fixed-height caption band is added under the picture.
+        """
+        text = task_caption(self._task, self._formula)
+        bare = self.env.unwrapped
+        if hasattr(bare, "set_caption"):
+            bare.set_caption(text)
+            return self.env.render()
         frame = self.env.render()
-        caption = f"task: {self._task}    now: {self._formula}"
         if isinstance(frame, np.ndarray):
             from .render import add_caption
 
-            return add_caption(frame, caption)
+            return add_caption(frame, f"task: {text}")
         if isinstance(frame, str):
-            return f"{frame}\n{caption}\n"
+            return f"{frame}\ntask: {text}\n"
         return frame
