@@ -222,6 +222,13 @@ def speed() -> None:
     print("simplify speed (cold caches, best of 3):")
     timed("conjunction of 200 PO sequences (depth 3-5)", lambda: And(*seqs))
     timed("disjunction of 200 PO sequences", lambda: Or(*seqs))
+    clear_caches()
+    for s in seqs:
+        simplify(s)
+    t0 = time.perf_counter()
+    simplify(And(*seqs[1:]))
+    print(f"  {'same 199 sequences, conjuncts already cached (top & only)':58s} "
+          f"{'':22s}{(time.perf_counter() - t0) * 1000:9.2f} ms")
     timed("conjunction of 200 distinct atoms", lambda: And(*[Atom(f"p{i}") for i in range(200)]))
     timed("conjunction of 50,000 distinct atoms", lambda: And(*[Atom(f"p{i}") for i in range(50_000)]),
           repeat=1)

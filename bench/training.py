@@ -59,7 +59,9 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
     if tree_by_tree:
         enc.encode_distinct = enc.encode_tree_by_tree
     params = [p for p in model.parameters() if p.requires_grad]
-    opt = torch.optim.Adam(params, lr=cfg.ppo.lr, eps=cfg.ppo.adam_eps)
+    make_opt = getattr(T, "make_optimizer", None)  # absent in older checkouts (--json baselines)
+    opt = (make_opt(params, cfg.ppo) if make_opt else
+           torch.optim.Adam(params, lr=cfg.ppo.lr, eps=cfg.ppo.adam_eps))
     live = T.fresh_live(envs, model, cfg.num_envs, cfg.seed)
     evaluate, settings = T.evaluate_fn(model), T._ppo_settings(cfg)
     timers = Timers()
@@ -98,12 +100,16 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
             "rollout_other": (rollout - t.get("env", 0.0)) / total}
 
 
-def table(rows: list[dict]) -> str:
-    """A Markdown table of the results."""
-    head = ("| method | frames/s | env step | progression | encoding (rollout+update) | "
-            "PPO update (all) | rollout rest |\n|---|---:|---:|---:|---:|---:|---:|\n")
+def table(rows: list[dict], before: dict[str, float] | None = None) -> str:
+    """A Markdown table of the results (with a "before" frames/s column when given)."""
+    extra = " frames/s before |" if before else ""
+    head = (f"| method | frames/s |{extra} env step | progression | encoding (rollout+update) | "
+            f"PPO update (all) | rollout rest |\n|---|---:|{'---:|' if before else ''}"
+            "---:|---:|---:|---:|---:|\n")
+    def old(r: dict) -> str:
+        return (f" {before[r['method']]:,.0f} |" if r["method"] in before else " – |") if before else ""
     body = "".join(
-        f"| {r['method']} | {r['fps']:,.0f} | {r['env']:.0%} | {r['progression']:.0%} | "
+        f"| {r['method']} | {r['fps']:,.0f} |{old(r)} {r['env']:.0%} | {r['progression']:.0%} | "
         f"{r['encoding']:.0%} | {r['update']:.0%} | {max(r['rollout_other'], 0):.0%} |\n" for r in rows)
     return head + body
 
@@ -130,7 +136,14 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--no-baseline", action="store_true", help="skip the tree-by-tree GNN")
     parser.add_argument("--write-docs", action="store_true")
+    parser.add_argument("--json", help="also save the rows as JSON here")
+    parser.add_argument("--before", help="rows (--json output) of an earlier run/checkout, "
+                        "shown as a 'frames/s before' column")
     args = parser.parse_args()
+    before = None
+    if args.before:
+        import json
+        before = {r["method"]: r["fps"] for r in json.loads(Path(args.before).read_text())}
     rows = []
     for method in args.methods:
         rows.append(bench_method(method, args.updates, args.threads))
@@ -138,13 +151,18 @@ def main() -> None:
     if "gnn" in args.methods and not args.no_baseline:
         rows.append(bench_method("gnn", args.updates, args.threads, tree_by_tree=True))
         print(rows[-1], flush=True)
+    if args.json:
+        import json
+        tmp = Path(args.json + ".tmp")
+        tmp.write_text(json.dumps(rows, indent=1))
+        os.replace(tmp, args.json)
     load = os.getloadavg()[0]
     text = (f"### Training (bench/training.py)\n\nLetterWorld, Avoidance tasks, the paper's presets "
             f"(2048 frames/update = 16 envs x 128 steps), {args.updates} updates after one warm-up, "
             f"torch threads={args.threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
             f"load average at the end {load:.1f}.\n"
             f"Command: `.venv/bin/python bench/training.py --updates {args.updates} --threads {args.threads}`\n\n"
-            + table(rows) +
+            + table(rows, before) +
             "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
             "(its rollout part uses the per-formula embedding cache), env step excludes progression.\n")
     print(text)

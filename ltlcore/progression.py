@@ -26,6 +26,8 @@ from .semantics import as_assignment
 __all__ = ["CacheInfo", "Progressor", "progress", "progress_trace", "progress_raw"]
 
 _EMPTY: frozenset[str] = frozenset()
+# id(f) -> (f.atoms, {restricted assignment: result}, f); holding f keeps id(f) valid
+_Table = dict[int, tuple[frozenset[str], dict[frozenset[str], Formula], Formula]]
 
 
 # Enum attribute access costs ~150 ns in CPython 3.11; the hot code compares module globals.
@@ -188,6 +190,150 @@ def progress_raw(f: Formula, letter: frozenset[str]) -> Formula:
     return done[id(f)]
 
 
+# --- progression that builds normal forms bottom-up ------------------------------------
+
+_NORM = _simplifier.normalizer()
+
+
+def _conj(x: Formula, y: Formula) -> Formula:
+    """Normal ``x & y`` for normal operands (constants folded without the simplifier)."""
+    if x is FALSE or y is FALSE:
+        return FALSE
+    if x is TRUE:
+        return y
+    if y is TRUE or x is y:
+        return x
+    return _NORM(_AND, (x, y))
+
+
+def _disj(x: Formula, y: Formula) -> Formula:
+    """Normal ``x | y`` for normal operands (constants folded without the simplifier)."""
+    if x is TRUE or y is TRUE:
+        return TRUE
+    if x is FALSE:
+        return y
+    if y is FALSE or x is y:
+        return x
+    return _NORM(_OR, (x, y))
+
+
+def _junction_normal(node: Formula, k: list[Formula], unit: Formula, zero: Formula) -> Formula:
+    """Normal ``&``/``|`` of the progressed operands ``k`` of the normal ``node``."""
+    kept: list[Formula] = []
+    changed = False
+    for x, c in zip(k, node.children):
+        if x is zero:
+            return zero
+        if x is not c:
+            changed = True
+        if x is not unit:
+            kept.append(x)
+    if not changed:
+        return node
+    if not kept:
+        return unit
+    if len(kept) == 1:
+        return kept[0]
+    return _NORM(node.op, tuple(kept))
+
+
+def _step_normal(node: Formula, k: list[Formula]) -> Formula:
+    """Like :func:`_step`, for a normal ``node`` with normal ``k``: the result is normal."""
+    op = node.op
+    if op is _AND:
+        return _junction_normal(node, k, TRUE, FALSE)
+    if op is _OR:
+        return _junction_normal(node, k, FALSE, TRUE)
+    if op is _F:
+        return _disj(k[0], node)
+    if op is _U or op is _W:
+        return _disj(k[1], _conj(k[0], node))
+    if op is _G:
+        return _conj(k[0], node)
+    if op is _R or op is _M:
+        return _conj(k[1], _disj(k[0], node))
+    x, y = k[0], k[1] if len(k) > 1 else None
+    if op is _NOT:
+        folded = _not(x)
+    elif op is _XOR:
+        folded = _xor(x, y)
+    elif op is _IMPLIES:
+        folded = _implies(x, y)
+    elif op is _IFF:
+        folded = _iff(x, y)
+    else:  # pragma: no cover - Op is closed
+        raise ValueError(f"unknown operator {op!r}")
+    if folded.is_constant or folded is x or folded is y:
+        return folded
+    return _NORM(op, (x,) if y is None else (x, y))
+
+
+def progress_normal(f: Formula, letter: frozenset[str]) -> Formula:
+    """``simplify(f)`` progressed through ``letter``, simplified while it is built.
+
+    Every node of a normal formula is normal, so each progressed node is normalized by the
+    simplifier's smart constructor over already-normal operands (rules at that node only);
+    the result is a fixpoint of ``simplify``. Iterative, like :func:`progress_raw`.
+    """
+    return _progress_normal(f, letter, None)[0]
+
+
+def _progress_normal(f: Formula, letter: frozenset[str],
+                     table: _Table | None) -> tuple[Formula, int]:
+    """:func:`progress_normal` and the number of results it stored in ``table``.
+
+    With ``table`` (a :class:`Progressor`'s cache) the progression of every subformula is
+    looked up there first and stored there afterwards, so the unchanged parts of a
+    progressed task cost one lookup on the next step.
+    """
+    f = _simplifier.simplify(f)
+    done: dict[int, Formula] = {}
+    stored = 0
+    stack: list[tuple[Formula, frozenset[str] | None]] = [(f, None)]
+    push, pop = stack.append, stack.pop
+    get = table.get if table is not None else {}.get
+    while stack:
+        node, key = pop()
+        nid = id(node)
+        if key is not None:  # children done
+            r = done[nid] = _step_normal(node, [done[id(c)] for c in node.children])
+            if table is not None:
+                entry = get(nid)
+                if entry is None:
+                    entry = table[nid] = (node.atoms, {}, node)
+                entry[1][key] = r
+                stored += 1
+            continue
+        if nid in done:
+            continue
+        op = node.op
+        if op is _AP:
+            done[nid] = TRUE if node.name in letter else FALSE
+        elif op is _X or op is _XS:  # normal forms on infinite words have no X[!]
+            done[nid] = node.children[0]
+        elif op is _TRUE_OP or op is _FALSE_OP:
+            done[nid] = node
+        else:
+            entry = get(nid)
+            atoms = node.atoms if entry is None else entry[0]
+            if atoms.isdisjoint(letter):
+                key = _EMPTY
+            elif letter <= atoms:
+                key = letter
+            else:
+                key = atoms & letter
+            if entry is not None:
+                r = entry[1].get(key)
+                if r is not None:
+                    done[nid] = r
+                    continue
+            push((node, key))
+            for c in node.children:
+                if id(c) not in done:
+                    push((c, None))
+    return done[id(f)], stored
+
+
 # --- the memoized progressor ------------------------------------------------------------
 
 
@@ -220,17 +366,16 @@ class Progressor:
     ) -> None:
         if not isinstance(maxsize, int) or isinstance(maxsize, bool) or maxsize < 1:
             raise ValueError(f"maxsize must be a positive int, got {maxsize!r}")
-        if simplify is True:
-            simp: Callable[[Formula], Formula] | None = lambda g: _simplifier.simplify(g)
-        elif simplify is False:
-            simp = None
+        fused = simplify is True
+        simp: Callable[[Formula], Formula] | None = None
+        if fused or simplify is False:
+            pass
         elif callable(simplify):
             simp = simplify
         else:
             raise TypeError(f"simplify must be a bool or a callable, got {simplify!r}")
         self.maxsize = maxsize
-        # id(f) -> (f.atoms, {restricted assignment: result}, f); holding f keeps id(f) valid
-        table: dict[int, tuple[frozenset[str], dict[frozenset[str], Formula], Formula]] = {}
+        table: _Table = {}
         stats = [0, 0, 0]  # misses, stored results, evictions
         self._table, self._stats = table, stats
         table_get = table.get
@@ -246,12 +391,17 @@ class Progressor:
             r = results.get(key)
             if r is not None:
                 return r
-            r = progress_raw(f, key)
-            if simp is not None and not r.is_constant:
-                r = simp(r)
-            results[key] = r
+            if fused:  # also stores the results of f's subformulas
+                r, stored = _progress_normal(f, key, table)
+            else:
+                r, stored = progress_raw(f, key), 0
+                if simp is not None and not r.is_constant:
+                    r = simp(r)
+            if key not in results:
+                results[key] = r
+                stored += 1
             stats[0] += 1
-            stats[1] += 1
+            stats[1] += stored
             if stats[1] > self.maxsize:
                 self._evict(self.maxsize // 2, keep=id(f))
             return r

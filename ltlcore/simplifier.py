@@ -752,6 +752,16 @@ def implies(f: Formula, g: Formula, finite: bool = False) -> bool:
     return engine.implies(engine.simplify(f), engine.simplify(g))
 
 
+def normalizer(finite: bool = False) -> Callable[[Op, tuple[Formula, ...]], Formula]:
+    """The smart constructor ``(op, children) -> normal form of op(children)``.
+
+    The children must already be normal (results of :func:`simplify`, or subformulas of
+    one); then the result is what ``simplify`` would keep as a fixpoint, at the cost of the
+    rules at the root only. Used by progression to build its results bottom-up.
+    """
+    return (_FINITE if finite else _INFINITE).norm
+
+
 def clear_caches() -> None:
     """Drop the simplifier's caches (memory; results do not depend on them)."""
     _INFINITE.clear()

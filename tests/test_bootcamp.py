@@ -7,8 +7,6 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from ltlrl.envs import ChoiceSampler
-
 
 def test_spaces_and_events():
     env = gym.make("ltlrl/LTLBootcamp-v0")
@@ -25,7 +23,7 @@ def test_check_env_and_render():
         warnings.simplefilter("ignore")
         check_env(gym.make("ltlrl/LTLBootcamp-v0"))
     env = gym.make("ltlrl/LTLBootcamp-v0", render_mode="rgb_array", propositions=("x", "y"),
-                   tasks=ChoiceSampler(["F x"]))
+                   tasks="F x")  # a formula as text
     env.reset(seed=0)
     env.step(1)
     frame = env.render()

@@ -246,3 +246,62 @@ def test_encoders_reject_non_formulas() -> None:
         enc(["F a"])
     with pytest.raises(ValueError, match="'z' is not in the vocabulary"):
         enc([Eventually(Atom("z"))])
+
+
+# --- padded (fast) bidirectional RNN == packed torch.nn RNN --------------------------------
+
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+@pytest.mark.parametrize("layers", [1, 2, 3])
+def test_padded_rnn_equals_packed_rnn_with_gradients(cell: str, layers: int) -> None:
+    from torch.nn.utils.rnn import pack_padded_sequence
+
+    from ltlrl.agents.padded_rnn import bidirectional_final_states
+    torch.manual_seed(layers)
+    rnn_type = torch.nn.GRU if cell == "gru" else torch.nn.LSTM
+    rnn = rnn_type(7, 5, num_layers=layers, bidirectional=True, batch_first=True)
+    lengths = torch.tensor([1, 9, 4, 9, 2, 6])
+    x = torch.randn(6, 9, 7, requires_grad=True)
+    weights = torch.randn(6, 10)
+
+    def run(fn) -> tuple[torch.Tensor, list[torch.Tensor]]:
+        rnn.zero_grad()
+        x.grad = None
+        out = fn()
+        (out * weights).sum().backward()
+        return out.detach(), [p.grad.clone() for p in rnn.parameters()] + [x.grad.clone()]
+
+    def packed() -> torch.Tensor:
+        packed_x = pack_padded_sequence(x, lengths, batch_first=True, enforce_sorted=False)
+        hn = rnn(packed_x)[1]
+        hn = hn[0] if isinstance(hn, tuple) else hn
+        last = hn.view(layers, 2, 6, 5)[-1]
+        return torch.cat([last[0], last[1]], dim=1)
+
+    ref, ref_grads = run(packed)
+    out, grads = run(lambda: bidirectional_final_states(rnn, x, lengths))
+    assert torch.allclose(out, ref, atol=1e-6, rtol=0)
+    for g, r in zip(grads, ref_grads):
+        assert torch.allclose(g, r, atol=1e-5, rtol=0)
+    # right padding values never matter
+    x2 = x.detach().clone()
+    x2[0, 1:] = 100.0
+    assert torch.allclose(bidirectional_final_states(rnn, x2, lengths), out, atol=1e-6, rtol=0)
+
+
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+def test_sequence_encoder_equals_packed_reference(cell: str) -> None:
+    torch.manual_seed(0)
+    enc = build_encoder(cell, Vocabulary(LETTERS))
+    batch = paper_batch()
+    assert torch.allclose(enc(batch), enc.encode_packed(batch), atol=1e-6, rtol=0)
+
+
+def test_union_graph_does_not_depend_on_what_the_builder_saw_before() -> None:
+    vocab = Vocabulary(LETTERS)
+    batch = [And(Until(Not(a), b), c), Or(Next(a), c), Until(Not(a), b)]
+    fresh = UnionGraphBuilder(vocab).build(batch)
+    used = UnionGraphBuilder(vocab)
+    used.build([Eventually(And(c, Next(b))), Or(Next(a), d)])  # other subterms get ids first
+    again = used.build(batch)
+    for field in ("tokens", "unary", "left", "right", "roots"):
+        assert torch.equal(getattr(fresh, field), getattr(again, field)), field

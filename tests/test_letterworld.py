@@ -9,7 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import ltlrl.envs  # noqa: F401
-from ltlrl.envs.letterworld import LetterWorld, generate_map, valid_maps
+from ltlrl.envs.letterworld import LetterWorld, generate_map, uniform_map, valid_maps
 
 
 def reachable_by_bfs(grid):
@@ -34,6 +34,33 @@ def test_generated_maps_are_valid(seed):
     assert seen == {tuple(x) for x in np.argwhere(grid < 0)}
     for r, c in np.argwhere(grid >= 0):
         assert any(((r + dr) % 7, (c + dc) % 7) in seen for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)))
+
+
+@pytest.mark.parametrize("size, letters, copies, start", [
+    (2, 1, 1, (0, 0)), (3, 2, 2, (1, 1)), (5, 4, 2, (2, 3)), (7, 12, 2, (6, 2)), (9, 12, 3, (0, 0)),
+])
+def test_generated_maps_are_valid_for_other_sizes_and_starts(size, letters, copies, start):
+    rng = np.random.default_rng(size)
+    maps = np.stack([generate_map(rng, size, letters, copies, start) for _ in range(100)])
+    assert valid_maps(maps, start).all() and (maps[:, start[0], start[1]] == -1).all()
+    assert all(sorted(np.bincount(m[m >= 0], minlength=letters)) == [copies] * letters for m in maps)
+
+
+def test_generation_is_seeded_and_varied_and_close_to_uniform():
+    maps = np.stack([generate_map(np.random.default_rng(s), 7, 12, 2) for s in range(300)])
+    again = np.stack([generate_map(np.random.default_rng(s), 7, 12, 2) for s in range(300)])
+    assert np.array_equal(maps, again) and len({m.tobytes() for m in maps}) == 300
+    rate = (maps >= 0).reshape(300, -1)[:, 1:].mean(0)  # every square but the start
+    assert 0.35 < rate.min() and rate.max() < 0.65  # uniform-valid maps: 0.45..0.59
+    uniform = np.stack([uniform_map(np.random.default_rng(s), 7, 12, 2) for s in range(20)])
+    assert valid_maps(uniform).all()
+
+
+def test_impossible_maps_are_a_clear_error():
+    with pytest.raises(ValueError, match=r"could not place 8 letters on a 3x3 grid"):
+        generate_map(np.random.default_rng(0), 3, 4, 2)
+    with pytest.raises(ValueError, match=r"do not fit on a 7x7 grid"):
+        generate_map(np.random.default_rng(0), 7, 25, 2)
 
 
 def test_invalid_map_is_rejected():

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Next, Not, Op, Or
+from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Next, Not, Or
 from ltlcore.parser import parse
 from ltlcore.progression import progress_raw
 from ltlcore.semantics import evaluate, evaluate_finite

@@ -6,7 +6,8 @@ from gymnasium import spaces
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array, iterate
 
 from ltlcore.formula import And, Atom, Eventually, Not, Until
-from ltlrl.envs import ChoiceSampler, FormulaSpace, GraphTaskObservation, TokenTaskObservation
+from ltlcore.tasks import FixedTasks
+from ltlrl.envs import FormulaSpace, GraphTaskObservation, TokenTaskObservation
 from ltlrl.envs.spaces import TaskVocabulary, formula_to_graph, formula_to_tokens
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")
@@ -25,7 +26,7 @@ def test_sample_is_seeded_and_inside():
     draws = [s1.sample() for _ in range(20)]
     assert draws == [s2.sample() for _ in range(20)] and all(d in s1 for d in draws)
     assert len(set(draws)) > 5
-    chooser = FormulaSpace("ab", sampler=ChoiceSampler([Eventually(a)]), seed=0)
+    chooser = FormulaSpace("ab", sampler=FixedTasks([Eventually(a)]), seed=0)
     assert chooser.sample() is Eventually(a)
 
 
@@ -60,7 +61,7 @@ def test_graph_of_syntax_tree():
 
 def test_adapter_wrappers_pass_space_checks():
     env = gym.make("ltlrl/LTLBootcamp-v0", propositions=("a", "b"),
-                   tasks=ChoiceSampler([Eventually(And(a, Eventually(b)))]))
+                   tasks=[Eventually(And(a, Eventually(b)))])  # a list of formulas
     graph = GraphTaskObservation(env)
     obs, _ = graph.reset(seed=0)
     assert obs in graph.observation_space and len(obs["task"].nodes) == 5

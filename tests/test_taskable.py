@@ -7,13 +7,14 @@ from gymnasium import spaces
 
 import ltlrl.envs  # noqa: F401  (registers the ids)
 from ltlcore.formula import FALSE, TRUE, Always, And, Atom, Eventually, Not, Until
-from ltlrl.envs import ChoiceSampler, LTLBootcamp, TaskableEnv, events_labeller
+from ltlcore.tasks import FixedTasks
+from ltlrl.envs import LTLBootcamp, TaskableEnv, events_labeller
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")
 
 
 def bootcamp(task, mode="full", max_steps=10, props="abc"):
-    return TaskableEnv(LTLBootcamp(tuple(props)), events_labeller, ChoiceSampler([task], tuple(props)),
+    return TaskableEnv(LTLBootcamp(tuple(props)), events_labeller, FixedTasks([task], tuple(props)),
                        task_observation=mode, max_steps=max_steps)
 
 
@@ -52,8 +53,8 @@ def test_observation_modes():
     none = bootcamp(task, "none")
     none.reset(seed=0)
     assert none.step(0)[0]["task"] is task  # never progressed
-    drop = bootcamp(task, "drop")
-    assert drop.reset(seed=0)[0] == {} and "task" not in drop.observation_space.spaces
+    drop = gym.make("ltlrl/Doors-v0", task_observation="drop")
+    assert set(drop.reset(seed=0)[0]) == {"obs"} and "task" not in drop.observation_space.spaces
     partial = bootcamp(task, "partial")
     obs, _ = partial.reset(seed=0)
     assert isinstance(partial.observation_space["task"], spaces.Box)
@@ -91,7 +92,7 @@ def test_base_reward_is_added_and_custom_env_wrapping():
             return self.side, 0.5, False, False, {"base": True}
 
     env = TaskableEnv(Coin(), lambda e, act: {"heads"} if e.unwrapped.side else set(),
-                      ChoiceSampler([Eventually(Atom("heads"))]), propositions=("heads",))
+                      FixedTasks([Eventually(Atom("heads"))]), propositions=("heads",))
     env.reset(seed=1)
     obs, r, term, _, info = env.step(0)
     assert (r, term, obs["obs"], info["base"]) == (0.5, False, 0, True)
@@ -108,12 +109,12 @@ def test_bad_input_messages():
     with pytest.raises(ValueError, match=r"\['z'\].*allowed: \['a', 'b', 'c'\]"):
         env.reset(options={"task": Eventually(Atom("z"))})
     with pytest.raises(ValueError, match=r"sampler uses propositions \['z'\]"):
-        TaskableEnv(LTLBootcamp(("a",)), events_labeller, ChoiceSampler([Eventually(Atom("z"))]))
+        TaskableEnv(LTLBootcamp(("a",)), events_labeller, FixedTasks([Eventually(Atom("z"))]))
     with pytest.raises(ValueError, match=r"unknown reset options \['colour'\]"):
         env.reset(options={"colour": 1})
     with pytest.raises(ValueError, match=r"unknown task_observation 'myopic'.*'partial'"):
         bootcamp(Eventually(a), "myopic")
-    bad = TaskableEnv(LTLBootcamp(("a", "b")), lambda e, act: {"q"}, ChoiceSampler([Eventually(a)]))
+    bad = TaskableEnv(LTLBootcamp(("a", "b")), lambda e, act: {"q"}, FixedTasks([Eventually(a)]))
     bad.reset(seed=0)
     with pytest.raises(ValueError, match=r"labelling function returned unknown propositions \['q'\]"):
         bad.step(0)
@@ -127,17 +128,16 @@ def test_bad_input_messages():
 
 def test_render_caption_shows_task():
     env = TaskableEnv(LTLBootcamp(("a", "b"), render_mode="ansi"), events_labeller,
-                      ChoiceSampler([Eventually(a)]))
+                      FixedTasks([Eventually(a)]))
     env.reset(seed=0)
     assert "task: F a" in env.render().replace("(", "").replace(")", "")
 
 
-def test_zone_env_is_registered_when_present():
+def test_zone_env_is_registered_and_batches():
     import warnings
 
     from gymnasium.utils.env_checker import check_env
 
-    pytest.importorskip("ltlrl.envs.zones")
     env = gym.make("ltlrl/ZoneEnv-v0")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -145,3 +145,91 @@ def test_zone_env_is_registered_when_present():
     venv = ltlrl.envs.make_vec("zones", 2, seed=0)
     obs, _ = venv.reset()
     assert len(obs["task"]) == 2 and obs["obs"].shape[0] == 2
+
+
+def test_every_registered_env_passes_check_env():
+    """gymnasium's checker, warnings as errors (except that gym.make returns the wrapper itself)."""
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+
+    modes = ("full", "none", "partial", "drop")
+    for short, env_id in ltlrl.envs.ENV_IDS.items():
+        for mode in modes[:3] if short == "bootcamp" else modes:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                warnings.filterwarnings("ignore", message=".*different from the unwrapped version")
+                check_env(gym.make(env_id, task_observation=mode))
+    for env_id in ltlrl.envs.BARE_IDS.values():
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            check_env(gym.make(env_id).unwrapped)
+
+
+def test_bootcamp_without_task_has_nothing_to_observe():
+    with pytest.raises(ValueError, match=r"no observation of its own.*'drop'.*allowed here"):
+        gym.make("ltlrl/LTLBootcamp-v0", task_observation="drop")
+    with pytest.raises(ValueError, match=r"no observation of its own.*'drop'"):
+        ltlrl.envs.make_vec("bootcamp", 2, task_observation="drop")
+
+
+def test_tasks_given_as_text_lists_presets_or_samplers():
+    from ltlcore.tasks import Avoidance, PartiallyOrdered
+    from ltlrl.envs.taskable import resolve_sampler
+
+    props = tuple("abc")
+    assert isinstance(resolve_sampler("avoidance", tuple("abcdefghijkl")), Avoidance)
+    assert isinstance(resolve_sampler("Eventually_1_2_1_1", props), PartiallyOrdered)
+    one = resolve_sampler("F (a & F b)", props)
+    assert one.formulas == (Eventually(And(a, Eventually(b))),) and one.propositions == props
+    two = resolve_sampler([Eventually(a), "G !c"], props)
+    assert set(two.formulas) == {Eventually(a), Always(Not(c))}
+    sampler = FixedTasks([Eventually(b)])
+    assert resolve_sampler(sampler, props) is sampler
+    with pytest.raises(ValueError, match=r"unknown task preset 'F \(a'.*does not parse"):
+        resolve_sampler("F (a", props)
+    with pytest.raises(ValueError, match=r"unknown task preset 'F z'.*\['z'\].*cannot produce"):
+        resolve_sampler("F z", props)
+    with pytest.raises(ValueError, match=r"tasks must be a preset name.*got \[\]"):
+        resolve_sampler([], props)
+    env = gym.make("ltlrl/LTLBootcamp-v0", tasks=["F a", "F b"])
+    assert {env.reset(seed=s)[1]["task"] for s in range(20)} == {Eventually(a), Eventually(b)}
+
+
+@pytest.mark.parametrize("short", ["letterworld", "doors", "bootcamp", "zones"])
+def test_render_through_the_wrapper_gives_fixed_size_captioned_frames(short):
+    from ltlrl.envs.taskable import task_caption
+
+    extra = {"render_size": 64} if short == "zones" else {}
+    env = gym.make(ltlrl.envs.ENV_IDS[short], render_mode="rgb_array", **extra)
+    p = env.propositions[0]
+    long_task = " & ".join(f"F({q} & F {p})" for q in env.propositions[1:] * 4)
+    shapes = set()
+    for task in (f"F {p}", long_task):
+        env.reset(seed=0, options={"task": task})
+        shapes.add(env.render().shape)
+        env.step(env.action_space.sample())
+        frame = env.render()
+        shapes.add(frame.shape)
+    assert len(shapes) == 1 and frame.dtype == np.uint8
+    bare = env.unwrapped
+    if short == "zones":  # ZoneEnv draws the caption itself
+        assert bare.caption == task_caption(env.task, env.progressed)
+    else:
+        assert frame.shape[0] > bare.render().shape[0]  # the caption band
+
+
+def test_environments_doc_example_runs():
+    """The "wrap your own gymnasium env" example of docs/environments.md, executed as written."""
+    import re
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "environments.md").read_text()
+    section = doc.split("## Wrapping your own gymnasium env", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    assert len(code.strip().splitlines()) < 20
+    scope: dict = {}
+    exec(compile(code, "docs/environments.md", "exec"), scope)
+    env, obs, info = scope["env"], scope["obs"], scope["info"]
+    assert isinstance(env, TaskableEnv) and set(obs) == {"obs", "task"} and obs["obs"].shape == (4,)
+    assert info["task"] in scope["tasks"].formulas and env.propositions == ("left", "right")

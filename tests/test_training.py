@@ -168,3 +168,17 @@ def test_pretrain_then_train_with_pretrained_changes_only_the_ltl_module(tmp_pat
     after = run.model.ltl_module.state_dict()
     assert all(torch.equal(before[k], after[k]) for k in before)
     assert isinstance(saved, dict) and transfer is not None
+
+
+# --------------------------------------------------------------------------- devices
+
+def test_device_option_is_checked_and_applied(tmp_path):
+    assert T.resolve_device("cpu") == torch.device("cpu")
+    with pytest.raises(ValueError, match="unknown device 'gpu0'"):
+        T.resolve_device("gpu0")
+    if not torch.cuda.is_available():
+        with pytest.raises(ValueError, match="CUDA is not available"):
+            train(tiny(tmp_path, device="cuda"))
+        assert not (tmp_path / "letterworld-gnn").exists()  # refused before writing anything
+    run = train(tiny(tmp_path, method="gru", device="cpu"))
+    assert all(p.device.type == "cpu" for p in run.model.parameters())

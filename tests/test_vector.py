@@ -29,6 +29,8 @@ def run_pair(env_id, n, steps, n_actions, **kw):
         o2, r2, te2, tr2, i2 = sync.step(acts)
         assert np.array_equal(r1, r2) and np.array_equal(te1, te2) and np.array_equal(tr1, tr2), t
         assert np.array_equal(i1["satisfied"], i2["satisfied"]), t
+        for key in ("task", "progressed", "events"):
+            assert list(i1[key]) == list(i2[key]), (t, key)
         done = te1 | tr1
         ended += done.sum()
         for k in np.flatnonzero(done):

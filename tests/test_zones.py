@@ -275,10 +275,10 @@ def test_runs_under_gymnasium_vector_reproducibly(vector_cls):
 
 
 def test_taskable_wrapper_progresses_zone_events():
-    taskable = pytest.importorskip("ltlrl.envs.taskable")
-    from ltlrl.commands.render import FixedTask
+    from ltlcore.tasks import FixedTasks
+    from ltlrl.envs.taskable import TaskableEnv
     task = And(Eventually(BLUE), Always(Not(YELLOW)))
-    env = taskable.TaskableEnv(ZoneEnv(), labeller, FixedTask(task, DEFAULT_COLOURS), max_steps=300)
+    env = TaskableEnv(ZoneEnv(), labeller, FixedTasks([task], DEFAULT_COLOURS), max_steps=300)
     env.reset(seed=0, options={"zones": [(1.0, 0.0, "blue")], "robot": (0.0, 0.0, 0.0)})
     for _ in range(300):
         _, reward, terminated, truncated, info = env.step(np.array([1.0, 0.0], np.float32))
@@ -292,10 +292,8 @@ def simplified_always_not_yellow():
     return progress(Always(Not(YELLOW)), frozenset())
 
 
-def test_registered_id_builds_zone_env_if_registered():
+def test_registered_id_builds_zone_env():
     import ltlrl.envs  # noqa: F401 - registers the ids
-    if "ltlrl/ZoneEnv-v0" not in gym.registry:
-        pytest.skip("ltlrl/ZoneEnv-v0 not registered yet")
     env = gym.make("ltlrl/ZoneEnv-v0")
     assert isinstance(env.unwrapped, ZoneEnv)
     obs, info = env.reset(seed=0)
@@ -358,7 +356,6 @@ def test_render_command_rejects_bad_input(tmp_path, capsys, args, message):
 
 
 def test_render_command_other_world_with_random_policy(tmp_path, capsys):
-    pytest.importorskip("ltlrl.envs.letterworld")
     from PIL import Image
     from ltlrl.cli import main
     out = tmp_path / "lw.gif"

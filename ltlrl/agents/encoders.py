@@ -22,13 +22,14 @@ from typing import Sequence
 
 import torch
 from torch import nn
-from torch.nn.utils.rnn import pack_padded_sequence
+from torch.nn.utils.rnn import pack_padded_sequence, pad_sequence
 
 from ltlcore.formula import Formula
 
 from .graph_batch import (
     EDGE_TYPES, TreeGraph, UnionGraph, UnionGraphBuilder, concat_trees, tree_graph,
 )
+from .padded_rnn import bidirectional_final_states
 from .vocabulary import Vocabulary
 
 
@@ -165,18 +166,27 @@ class RGCNEncoder(FormulaEncoder):
         return self.encode_union(self.builder.build(formulas).to(self.device))
 
     def encode_union(self, graph: UnionGraph) -> torch.Tensor:
-        """Eq. 2 over the DAG of distinct subformulas, T steps; returns the roots' x^T."""
+        """Eq. 2 over the DAG of distinct subformulas, T steps; returns the roots' x^T.
+
+        One matmul per step computes [x^t; x^0] W_r for all four edge types at once (the x^0 half
+        is the same at every step, so it is computed once), and one gather picks each node's
+        self/unary/left/right messages. Row n is an all-zero "no such child" node: its x^0 is
+        zero and its messages come from itself, so it stays zero at every step.
+        """
         n, h = graph.num_nodes, self.hidden
         x0 = self.node_inputs(graph.tokens)
-        w_state, w_input = self.weight[:, :h, :], self.weight[:, h:, :]  # (4, h, h) each
-        w_state = w_state.permute(1, 0, 2).reshape(h, 4 * h)
-        # the x^0 half of [x^t; x^0] W_r is the same at every step: compute it once
-        const = x0 @ w_input.permute(1, 0, 2).reshape(h, 4 * h)
-        pad = x0.new_zeros(1, 4, h)
+        x0 = torch.cat([x0, x0.new_zeros(1, h)])
+        w_state = self.weight[:, :h, :].permute(1, 0, 2).reshape(h, 4 * h)
+        const = x0 @ self.weight[:, h:, :].permute(1, 0, 2).reshape(h, 4 * h)
+        # message rows in m.view(4 (n + 1), h): node v's relation r is row 4 v + r
+        sentinel = graph.tokens.new_full((1,), n)
+        kids = [torch.cat([k, sentinel]) for k in (graph.unary, graph.left, graph.right)]
+        rows = torch.stack([torch.arange(n + 1, device=x0.device) * 4, kids[0] * 4 + 1,
+                            kids[1] * 4 + 2, kids[2] * 4 + 3], dim=1).reshape(-1)
         x = x0
         for _ in range(self.steps):
-            m = torch.cat([(x @ w_state + const).view(n, 4, h), pad])  # row n: "no such child"
-            x = torch.tanh(m[:n, 0] + m[graph.unary, 1] + m[graph.left, 2] + m[graph.right, 3])
+            m = torch.addmm(const, x, w_state).view(4 * (n + 1), h)
+            x = torch.tanh(m.index_select(0, rows).view(n + 1, 4, h).sum(dim=1))
         return x[graph.roots]
 
     def encode_tree_by_tree(self, formulas: Sequence[Formula]) -> torch.Tensor:
@@ -240,27 +250,36 @@ class SequenceEncoder(FormulaEncoder):
         self.kind, self.hidden, self.layers = cell, hidden, layers
         self.rnn = rnn_types[cell](vocab.feature_dim, hidden, num_layers=layers,
                                    bidirectional=True, batch_first=True)
-        self._ids: dict[Formula, list[int]] = {}
+        self._ids: dict[Formula, torch.Tensor] = {}
 
     def hyperparameters(self) -> dict:
         return {"kind": self.kind, "hidden": self.hidden, "layers": self.layers}
 
-    def token_ids(self, formula: Formula) -> list[int]:
-        """Cached prefix token ids of ``formula``."""
+    def token_ids(self, formula: Formula) -> torch.Tensor:
+        """Cached prefix token ids of ``formula`` (a CPU long tensor)."""
         ids = self._ids.get(formula)
         if ids is None:
             if len(self._ids) >= self.cache_size:
                 self._ids.clear()
-            ids = self._ids[formula] = self.vocab.prefix_ids(formula)
+            ids = self._ids[formula] = torch.tensor(self.vocab.prefix_ids(formula),
+                                                    dtype=torch.long)
         return ids
 
     def encode_distinct(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """Final states of the bidirectional RNN over right-padded prefix tokens (exact, fast)."""
         seqs = [self.token_ids(f) for f in formulas]
         lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
-        padded = torch.zeros(len(seqs), int(lengths.max()), dtype=torch.long)
-        for i, s in enumerate(seqs):
-            padded[i, : len(s)] = torch.tensor(s, dtype=torch.long)
-        x = self.features[padded.to(self.device)]
+        padded = pad_sequence(seqs, batch_first=True).to(self.device)
+        return bidirectional_final_states(self.rnn, self.features[padded], lengths)
+
+    def encode_packed(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """Reference: the same network run by ``torch.nn`` over packed sequences (slow on CPU)."""
+        formulas = _check_formulas(formulas)
+        if not formulas:
+            return self.features.new_zeros(0, self.output_dim)
+        seqs = [self.token_ids(f) for f in formulas]
+        lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
+        x = self.features[pad_sequence(seqs, batch_first=True).to(self.device)]
         packed = pack_padded_sequence(x, lengths, batch_first=True, enforce_sorted=False)
         _, hn = self.rnn(packed)
         if isinstance(hn, tuple):  # LSTM: (h_n, c_n)

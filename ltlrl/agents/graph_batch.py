@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
+import numpy as np
 import torch
 
 from ltlcore.formula import Formula
@@ -111,62 +112,102 @@ def forest_as_gather(forest: TreeGraph, roots: torch.Tensor) -> UnionGraph:
     return UnionGraph(forest.tokens, *slots, roots)
 
 
-class UnionGraphBuilder:
-    """Builds :class:`UnionGraph` batches; caches each subformula's token and binarized children.
+_MASK63 = (1 << 63) - 1
 
-    The cache is keyed by the (interned) formula node and bounded by ``max_nodes`` (cleared when
-    full: entries are cheap to recompute, and clearing keeps memory flat over long runs).
+
+def _height(kids: tuple[int, ...], arrays: np.ndarray) -> int:
+    """Height in the *binarized* tree (1 + the children's), so children sort before parents."""
+    return 1 + max((int(arrays[4, k]) for k in kids), default=0)
+
+
+class UnionGraphBuilder:
+    """Builds :class:`UnionGraph` batches from a persistent table of distinct subformulas.
+
+    Every binarized subformula seen so far gets a global node id, assigned children first, with
+    its token and child ids in numpy arrays; every requested formula caches the sorted ids of its
+    distinct subformulas. A batch's union DAG is then a handful of numpy index operations (no
+    per-node Python work for formulas seen before, e.g. during the PPO epochs over one rollout).
+    The table is keyed by the (interned) formula node and cleared when it reaches ``max_nodes``
+    (entries are cheap to recompute, and clearing keeps memory flat over long runs).
     """
 
     def __init__(self, vocab: Vocabulary, max_nodes: int = 200_000) -> None:
         self.vocab = vocab
         self.max_nodes = max_nodes
-        self._node_info: dict[Formula, tuple[int, tuple[Formula, ...]]] = {}
+        self.clear()
 
-    def _info(self, node: Formula) -> tuple[int, tuple[Formula, ...]]:
-        info = self._node_info.get(node)
-        if info is None:
-            if len(self._node_info) >= self.max_nodes:
-                self._node_info.clear()
-            info = (self.vocab.token_id(node), binary_children(node))
-            self._node_info[node] = info
-        return info
+    def clear(self) -> None:
+        """Drop the subformula table and the per-formula caches."""
+        self._ids: dict[Formula, int] = {}
+        self._desc: dict[Formula, np.ndarray] = {}
+        self._size = 0
+        # rows: token, unary, left, right child ids, height, 63 bits of the digest
+        self._arrays = np.zeros((6, 1024), dtype=np.int64)
+
+    def _append(self, node: Formula, kids: tuple[int, ...]) -> int:
+        if self._size == self._arrays.shape[1]:
+            grown = np.zeros((6, 2 * self._size), dtype=np.int64)
+            grown[:, : self._size] = self._arrays
+            self._arrays = grown
+        v = self._size
+        slots = [-1, -1, -1]  # unary, left, right; -1 = no such child
+        if len(kids) == 1:
+            slots[0] = kids[0]
+        elif len(kids) == 2:
+            slots[1], slots[2] = kids
+        self._arrays[:, v] = (self.vocab.token_id(node), *slots, _height(kids, self._arrays),
+                              node.digest & _MASK63)
+        self._size += 1
+        return v
+
+    def _register(self, root: Formula) -> int:
+        """Global id of ``root``, adding it and its unseen subformulas (iterative post-order)."""
+        ids = self._ids
+        stack: list[tuple[Formula, bool]] = [(root, False)]
+        while stack:
+            node, expanded = stack.pop()
+            if node in ids:
+                continue
+            kids = binary_children(node)
+            if expanded or not kids:
+                ids[node] = self._append(node, tuple(ids[k] for k in kids))
+            else:
+                stack.append((node, True))
+                stack.extend((k, False) for k in reversed(kids) if k not in ids)
+        return ids[root]
+
+    def _descendants(self, root: Formula) -> np.ndarray:
+        """Sorted global ids of the distinct subformulas of ``root`` (itself included)."""
+        desc = self._desc.get(root)
+        if desc is None:
+            seen = {self._register(root)}
+            todo = list(seen)
+            kids = self._arrays[1:4]
+            while todo:
+                v = todo.pop()
+                for k in kids[:, v].tolist():
+                    if k >= 0 and k not in seen:
+                        seen.add(k)
+                        todo.append(k)
+            desc = self._desc[root] = np.fromiter(sorted(seen), dtype=np.int64, count=len(seen))
+        return desc
 
     def build(self, formulas: Sequence[Formula]) -> UnionGraph:
         """Union DAG of all distinct binarized subformulas of ``formulas``, children first."""
-        index: dict[Formula, int] = {}
-        tokens: list[int] = []
-        kids_of: list[tuple[int, ...]] = []
-        for root in formulas:
-            if root in index:
-                continue
-            stack: list[tuple[Formula, bool]] = [(root, False)]
-            while stack:  # iterative post-order that stops at already-indexed subterms
-                node, expanded = stack.pop()
-                if node in index:
-                    continue
-                tok, kids = self._info(node)
-                if expanded or not kids:
-                    index[node] = len(tokens)
-                    tokens.append(tok)
-                    kids_of.append(tuple(index[k] for k in kids))
-                else:
-                    stack.append((node, True))
-                    for k in reversed(kids):
-                        if k not in index:
-                            stack.append((k, False))
-        n = len(tokens)
-        unary, left, right = [n] * n, [n] * n, [n] * n
-        for v, kids in enumerate(kids_of):
-            if len(kids) == 1:
-                unary[v] = kids[0]
-            elif len(kids) == 2:
-                left[v], right[v] = kids
-        as_long = lambda xs: torch.tensor(xs, dtype=torch.long)  # noqa: E731
-        roots = [index[f] for f in formulas]
-        return UnionGraph(as_long(tokens), as_long(unary), as_long(left), as_long(right),
-                          as_long(roots))
-
-    def clear(self) -> None:
-        """Drop the per-subformula cache."""
-        self._node_info.clear()
+        distinct = list(dict.fromkeys(formulas))
+        if self._size + sum(f.size for f in distinct if f not in self._desc) > self.max_nodes:
+            self.clear()
+        parts = [self._descendants(f) for f in distinct]
+        nodes = np.unique(np.concatenate(parts)) if parts else np.zeros(0, dtype=np.int64)
+        # an order that depends on the batch only, not on what the table saw before (so results
+        # are reproducible bit for bit, e.g. after a resume), children before parents
+        nodes = nodes[np.lexsort((self._arrays[5, nodes], self._arrays[4, nodes]))]
+        n = len(nodes)
+        remap = np.full(self._size + 1, n, dtype=np.int64)  # global id -> batch id; -1 -> n
+        remap[nodes] = np.arange(n)
+        sub = self._arrays[:4, nodes]
+        kids = remap[sub[1:]]  # -1 indexes the last entry, which is n ("no such child")
+        roots = remap[[self._ids[f] for f in formulas]]
+        as_tensor = torch.from_numpy
+        return UnionGraph(as_tensor(sub[0].copy()), as_tensor(kids[0]), as_tensor(kids[1]),
+                          as_tensor(kids[2]), as_tensor(roots))

@@ -317,9 +317,10 @@ class ActorCritic(nn.Module):
 
     def _distribution(self, hidden: torch.Tensor) -> Distribution:
         if not self.continuous:
-            return Categorical(logits=self.logits(hidden))
+            return Categorical(logits=self.logits(hidden), validate_args=False)
         std = nn.functional.softplus(self.std_head(hidden)) + 1e-3
-        return Independent(Normal(self.mean_head(hidden), std), 1)
+        return Independent(Normal(self.mean_head(hidden), std, validate_args=False), 1,
+                           validate_args=False)
 
     # --- trainer API ------------------------------------------------------------------------
     @torch.no_grad()

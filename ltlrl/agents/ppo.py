@@ -166,7 +166,7 @@ def select_state(state: Any, idx: np.ndarray | torch.Tensor) -> Any:
 
 def minibatch(rollout: Rollout, idx: np.ndarray) -> Minibatch:
     """The minibatch of rollout rows ``idx``."""
-    t_idx = torch.as_tensor(idx, dtype=torch.long)
+    t_idx = torch.as_tensor(idx, dtype=torch.long, device=rollout.log_probs.device)
     return Minibatch(
         obs=select_obs(rollout.obs, idx),
         actions=rollout.actions[t_idx],
@@ -174,7 +174,7 @@ def minibatch(rollout: Rollout, idx: np.ndarray) -> Minibatch:
         values=rollout.values[t_idx],
         advantages=rollout.advantages[t_idx],
         returns=rollout.returns[t_idx],
-        episode_start=rollout.episode_start[t_idx],
+        episode_start=rollout.episode_start[torch.as_tensor(idx, dtype=torch.long)],
     )
 
 
@@ -220,7 +220,7 @@ def ppo_update(
             loss, parts = _sequence_loss(evaluate, rollout, idx, rec, cfg)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
-            grad_norm = nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
+            grad_norm = nn.utils.clip_grad_norm_(params, cfg.max_grad_norm, foreach=True)
             optimizer.step()
             for key, value in parts.items():
                 sums[key] += float(value)
@@ -233,7 +233,7 @@ def _sequence_loss(evaluate: EvaluateFn, rollout: Rollout, starts: np.ndarray, r
                    cfg: PPOSettings) -> tuple[torch.Tensor, dict[str, float]]:
     """Loss averaged over the ``rec`` steps of the sequences beginning at ``starts``."""
     state = select_state(rollout.states, starts)
-    total = torch.zeros(())
+    total = torch.zeros((), device=rollout.log_probs.device)
     parts = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0, "approx_kl": 0.0,
              "clip_fraction": 0.0}
     for i in range(rec):

@@ -1,7 +1,7 @@
 """``ltlrl render zones``: a GIF (or PNG) of ZoneEnv following an LTL task under a random or scripted policy.
 
-The task progresses each step through ``ltlrl.envs.taskable.TaskableEnv`` when that wrapper is
-available (a minimal progression wrapper otherwise); the picture's caption shows the progressed task.
+The task progresses each step through the Taskable wrapper of the registered env; frames come
+from the wrapper's ``render()``, which captions them with the progressed task at a fixed size.
 The other registered worlds (``letterworld``, ``doors``, ...) render the same way under random actions.
 """
 
@@ -19,18 +19,6 @@ import numpy as np
 ENVS = ("zones", "letterworld", "doors", "bootcamp")
 
 
-class FixedTask:
-    """A task sampler that always returns the same formula (the ``--task`` given)."""
-
-    def __init__(self, formula: Any, propositions: tuple[str, ...]) -> None:
-        self.formula = formula
-        self.propositions = propositions
-
-    def sample(self, rng: Any = None) -> Any:
-        """The fixed formula, whatever the random generator."""
-        return self.formula
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``render`` sub-command."""
     p = subparsers.add_parser(
@@ -41,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("env", choices=ENVS, help="environment to render (scripted policy: zones only)")
     p.add_argument("--task", default=None,
                    help='LTL task in Spot syntax, e.g. "F blue & F (green & F yellow)" '
-                        "(default: one drawn from the world's default task distribution)"),
+                        "(default: one drawn from the world's default task distribution)")
     p.add_argument("--out", required=True, type=Path, help="output file (.gif animation or .png final frame)")
     p.add_argument("--policy", choices=("random", "scripted"), default="scripted",
                    help="random actions, or steer to the zone the task needs next (default)")
@@ -69,10 +57,8 @@ def _positive_int(text: str) -> int:
 
 def parse_task(text: str, propositions: tuple[str, ...], world: str = "ZoneEnv") -> Any:
     """Parse the task and check that it only mentions the env's propositions."""
-    import ltlcore
-    parse = getattr(ltlcore, "parse", None)
-    if parse is None:
-        from ltlcore.parser import parse  # noqa: PLC0415 - before the lead exports it
+    from ltlcore import parse
+
     formula = parse(text)
     unknown = sorted(formula.atoms - set(propositions))
     if unknown:
@@ -81,73 +67,30 @@ def parse_task(text: str, propositions: tuple[str, ...], world: str = "ZoneEnv")
     return formula
 
 
-def make_zone_env(formula: Any, size: int, max_steps: int) -> Any:
-    """ZoneEnv (rgb_array) wrapped so that the task progresses with the robot's events.
-
-    ``formula`` None draws tasks from the ``zones-avoidance`` preset (needs TaskableEnv).
-    """
-    from ltlrl.envs.zones import ZoneEnv, labeller
-    bare = ZoneEnv(render_mode="rgb_array", render_size=size)
-    try:
-        from ltlrl.envs.taskable import TaskableEnv
-    except ImportError:
-        if formula is None:
-            raise ValueError("--task is needed here (no TaskableEnv to draw tasks from)") from None
-        return ProgressingEnv(bare, formula, max_steps)
-    sampler = FixedTask(formula, bare.propositions) if formula is not None else "zones-avoidance"
-    return TaskableEnv(bare, labeller, sampler, task_observation="full",
-                       propositions=bare.propositions, max_steps=max_steps)
-
-
-def make_other_env(name: str, task_text: str | None, max_steps: int) -> Any:
-    """A registered Taskable world by short name, rendering rgb_array, with the given task if any."""
+def make_env(name: str, task_text: str | None, max_steps: int, size: int | None = None) -> Any:
+    """The registered Taskable world ``name`` rendering rgb_array, with the given task if any
+    (else its default task distribution); ``size``: ZoneEnv's picture width."""
     import gymnasium as gym
+
+    from ltlcore.tasks import FixedTasks
     from ltlrl.envs import ENV_IDS
+
     if name not in ENV_IDS:
         raise ValueError(f"unknown world {name!r}; registered: {', '.join(sorted(ENV_IDS))}")
-    env = gym.make(ENV_IDS[name], render_mode="rgb_array", timeout=max_steps, disable_env_checker=True)
+    options: dict[str, Any] = {"render_mode": "rgb_array", "timeout": max_steps}
+    if name == "zones" and size is not None:
+        options["render_size"] = size
+    env = gym.make(ENV_IDS[name], **options)
     if task_text is not None:
-        propositions = tuple(env.unwrapped.propositions)
-        formula = parse_task(task_text, propositions, world=name)
+        formula = parse_task(task_text, env.propositions, world=name)
         env.close()
-        env = gym.make(ENV_IDS[name], render_mode="rgb_array", timeout=max_steps, disable_env_checker=True,
-                       tasks=FixedTask(formula, propositions))
+        env = gym.make(ENV_IDS[name], tasks=FixedTasks([formula], env.propositions), **options)
     return env
 
 
-class ProgressingEnv:
-    """Fallback for TaskableEnv: progresses one fixed task by the bare env's events."""
-
-    def __init__(self, env: Any, formula: Any, max_steps: int) -> None:
-        self.env, self.unwrapped, self.formula, self.max_steps = env, env, formula, max_steps
-        self.action_space = env.action_space
-
-    def reset(self, *, seed: int | None = None) -> tuple[Any, dict]:
-        """Reset the world and the task."""
-        obs, _ = self.env.reset(seed=seed)
-        self.progressed, self.t = self.formula, 0
-        self.env.set_caption(str(self.formula))
-        return obs, {"task": self.formula, "progressed": self.formula, "events": frozenset()}
-
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
-        """Step the world, progress the task, reward +1/-1 on TRUE/FALSE."""
-        from ltlcore import FALSE, TRUE, progress
-        obs, reward, _, truncated, _ = self.env.step(action)
-        events = self.env.events()
-        self.progressed = progress(self.progressed, events)
-        self.t += 1
-        self.env.set_caption(str(self.progressed))
-        done = self.progressed is TRUE or self.progressed is FALSE
-        reward += 1.0 if self.progressed is TRUE else -1.0 if self.progressed is FALSE else 0.0
-        info = {"task": self.formula, "progressed": self.progressed, "events": events}
-        truncated = (truncated or self.t >= self.max_steps) and not done
-        if done or truncated:
-            info["satisfied"], info["falsified"] = self.progressed is TRUE, self.progressed is FALSE
-        return obs, reward, done, truncated, info
-
-    def render(self) -> np.ndarray:
-        """The bare env's picture."""
-        return self.env.render()
+def make_zone_env(formula: Any, size: int, max_steps: int) -> Any:
+    """ZoneEnv (rgb_array, ``size`` pixels wide) following ``formula`` (None: the default tasks)."""
+    return make_env("zones", None if formula is None else str(formula), max_steps, size)
 
 
 # ---------------------------------------------------------------------- policies
@@ -222,40 +165,22 @@ def random_policy(env: Any, seed: int) -> Callable[[Any], np.ndarray]:
 
 
 def record_episode(env: Any, policy: Callable[[Any], np.ndarray], seed: int, steps: int,
-                   every: int, frame: Callable[[], np.ndarray] | None = None) -> tuple[list[np.ndarray], dict]:
-    """Run one episode, keeping every ``every``-th frame and the last; return frames and a summary.
-
-    By default frames come from the bare world with its caption set to the progressed task
-    (ZoneEnv's caption area has a fixed size, as GIF frames must); ``frame`` overrides that.
-    """
+                   every: int) -> tuple[list[np.ndarray], dict]:
+    """Run one episode, keeping every ``every``-th frame and the last; return frames and a summary."""
     _, info = env.reset(seed=seed)
-    own_caption = frame is None
-    if own_caption:
-        frame = env.unwrapped.render
-        _caption(env, info)
-    frames = [frame()]
+    frames = [env.render()]
     total, t, last_info = 0.0, 0, info
     terminated = truncated = False
     while t < steps and not (terminated or truncated):
         _, reward, terminated, truncated, last_info = env.step(policy(last_info["progressed"]))
-        if own_caption:
-            _caption(env, last_info)
         total += float(reward)
         t += 1
         if t % every == 0 or terminated or truncated or t == steps:
-            frames.append(frame())
-    progressed = last_info["progressed"]
-    summary = {"steps": t, "return": total, "task": str(info["task"]), "progressed": str(progressed),
+            frames.append(env.render())
+    summary = {"steps": t, "return": total, "task": str(info["task"]), "progressed": str(last_info["progressed"]),
                "satisfied": bool(last_info.get("satisfied", False)),
                "falsified": bool(last_info.get("falsified", False))}
     return frames, summary
-
-
-def _caption(env: Any, info: dict) -> None:
-    """Show the progressed task (and the original when it differs) in the picture."""
-    task, now = info["task"], info["progressed"]
-    text = str(task) if now is task else f"{now}   (was: {task})"
-    env.unwrapped.set_caption(text)
 
 
 def _check_out(out: Path) -> str:
@@ -291,41 +216,19 @@ def write_frames(frames: list[np.ndarray], out: Path, fps: int) -> None:
         raise
 
 
-def _same_size(frames: list[np.ndarray]) -> list[np.ndarray]:
-    """Frames padded with white to a common size (captions may wrap to more lines)."""
-    height = max(f.shape[0] for f in frames)
-    width = max(f.shape[1] for f in frames)
-    out = []
-    for f in frames:
-        if f.shape[:2] != (height, width):
-            padded = np.full((height, width, 3), 255, dtype=np.uint8)
-            padded[: f.shape[0], : f.shape[1]] = f[..., :3]
-            f = padded
-        out.append(f)
-    return out
-
-
 def run(args: argparse.Namespace) -> int:
     """Render one episode as asked on the command line."""
     _check_out(args.out)
-    if args.env == "zones":
-        from ltlrl.envs.zones import DEFAULT_COLOURS
-        formula = parse_task(args.task, DEFAULT_COLOURS) if args.task is not None else None
-        env = make_zone_env(formula, args.size, args.steps)
-        if args.policy == "scripted":
-            policy = scripted_policy(env, DEFAULT_COLOURS, args.seed)
-        else:
-            policy = random_policy(env, args.seed)
-        frames, summary = record_episode(env, policy, args.seed, args.steps, args.every)
+    if args.policy == "scripted" and args.env != "zones":
+        raise ValueError(f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}")
+    env = make_env(args.env, args.task, args.steps, args.size)
+    if args.policy == "scripted":
+        policy = scripted_policy(env, env.propositions, args.seed)
     else:
-        if args.policy == "scripted":
-            raise ValueError(f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}")
-        env = make_other_env(args.env, args.task, args.steps)
-        frames, summary = record_episode(env, random_policy(env, args.seed), args.seed, args.steps,
-                                         args.every, frame=env.render)
-        if not isinstance(frames[0], np.ndarray):
-            raise ValueError(f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})")
-        frames = _same_size(frames)
+        policy = random_policy(env, args.seed)
+    frames, summary = record_episode(env, policy, args.seed, args.steps, args.every)
+    if not isinstance(frames[0], np.ndarray):
+        raise ValueError(f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})")
     write_frames(frames, args.out, args.fps)
     outcome = ("satisfied" if summary["satisfied"] else "falsified" if summary["falsified"]
                else f"unfinished (now: {summary['progressed']})")

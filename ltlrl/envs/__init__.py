@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
 from gymnasium.envs.registration import register, registry
 
 from ltlcore.tasks import FixedTasks

@@ -119,6 +119,11 @@ class _Torus:
         self.col0, self.coln = col0, col0 << (n - 1)
         self.not_col0, self.not_coln = self.full & ~col0, self.full & ~(col0 << (n - 1))
 
+    @lru_cache(maxsize=4)
+    def others(self, start: int) -> np.ndarray:
+        """Every square but ``start``, in index order."""
+        return np.array([i for i in range(self.cells) if i != start])
+
     def joined(self, empty: int, seed: int, targets: int) -> bool:
         """Whether flooding ``empty`` from the square ``seed`` (a bit) reaches all of ``targets``."""
         n, full, last, m = self.size, self.full, self.size * (self.size - 1), self.size - 1
@@ -145,82 +150,116 @@ def _place_letters(t: _Torus, order: list[int], count: int) -> list[int] | None:
     """Turn ``count`` squares into letters, visiting ``order`` repeatedly; None if stuck.
 
     A square becomes a letter only if the map stays valid: it is not the last empty neighbour of
-    a letter (``blocked``) and removing it keeps the empty region connected. Passes first accept
-    only squares whose 3x3 surroundings prove that (a table look-up); once no such square is
-    left, also those that a flood fill over the whole board proves it for.
+    a letter (``blocked``) and removing it keeps the empty region connected. The first pass
+    accepts only squares whose 3x3 surroundings prove that (a table look-up); later passes also
+    those that a flood fill over the whole board proves it for.
     """
-    orth, orth_mask, ring_mask, locally_safe = t.orth, t.orth_mask, t.ring_mask, t.locally_safe
+    orth, orth_mask, ring_mask, locally_safe, joined = t.orth, t.orth_mask, t.ring_mask, t.locally_safe, t.joined
     free_nb = [len(o) for o in orth]  # empty 4-neighbours of each square
     blocked = [False] * t.cells
     empty = t.full
     placed: list[int] = []
-    todo, use_flood = order, False
+    left, todo, use_flood = count, order, False
     while True:
-        skipped = []
+        skipped: list[int] = []
+        skip = skipped.append
         for s in todo:
             if blocked[s]:
-                skipped.append(s)
+                skip(s)
                 continue
             if not locally_safe[s][empty & ring_mask[s]]:
-                rest = empty & ~(1 << s)
+                if not use_flood:
+                    skip(s)
+                    continue
+                rest = empty ^ (1 << s)
                 around = rest & orth_mask[s]
-                if not use_flood or not around or not t.joined(rest, around & -around, around):
-                    skipped.append(s)
+                if not joined(rest, around & -around, around):
+                    skip(s)
                     continue
             placed.append(s)
-            if len(placed) == count:
+            left -= 1
+            if not left:
                 return placed
-            empty &= ~(1 << s)
+            empty ^= 1 << s
             for u in orth[s]:
-                free_nb[u] -= 1
-                if free_nb[u] == 1 and not empty >> u & 1:  # letter u keeps one empty neighbour
+                k = free_nb[u] = free_nb[u] - 1
+                if k == 1 and not empty >> u & 1:  # letter u has one empty neighbour left
                     blocked[(empty & orth_mask[u]).bit_length() - 1] = True
             if free_nb[s] == 1:
                 blocked[(empty & orth_mask[s]).bit_length() - 1] = True
-        if len(skipped) == len(todo):
-            if use_flood:
-                return None
-            use_flood = True
-        todo = skipped
+        if use_flood and len(skipped) == len(todo):
+            return None
+        use_flood, todo = True, skipped
 
 
 def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
                  start: tuple[int, int] = (0, 0), max_tries: int = 200) -> np.ndarray:
-    """A random valid map, ``(size, size)`` int8 (letter index or -1 for empty), in ~70 us for 7x7.
+    """A random valid map, ``(size, size)`` int8 (letter index or -1 for empty); ~60 us for 7x7.
 
     Letter squares are chosen one at a time in a random order, each only where the map stays
-    valid (see ``valid_maps``); then the letters are shuffled over them. Not uniform over valid
-    maps (``uniform_map`` is, 20x slower), see docs/environments.md.
+    valid (see ``valid_maps``), then the letters are shuffled over them. This is not uniform over
+    valid maps (``uniform_map`` is, ~20x slower); see docs/environments.md.
     """
     _check_fits(size, n_letters, copies)
     t = _torus(size)
     start_index = start[0] * size + start[1]
+    squares = t.others(start_index)
     count = n_letters * copies
     for _ in range(max_tries):
-        order = rng.permutation(t.cells - 1)
-        order[order >= start_index] += 1  # every square but the start
-        squares = _place_letters(t, order.tolist(), count)
-        if squares is not None:
-            grid = np.full(t.cells, EMPTY, dtype=np.int8)
-            grid[squares] = rng.permutation(count) % n_letters
-            return grid.reshape(size, size)
+        placed = _place_letters(t, squares[rng.permutation(t.cells - 1)].tolist(), count)
+        if placed is not None:
+            grid = [EMPTY] * t.cells
+            for s, letter in zip(placed, (rng.permutation(count) % n_letters).tolist()):
+                grid[s] = letter
+            return np.array(grid, dtype=np.int8).reshape(size, size)
     raise ValueError(f"could not place {count} letters on a {size}x{size} grid so that every square "
                      f"stays reachable; use fewer letters or copies")
 
 
-def egocentric_views(grid: np.ndarray, n_letters: int) -> np.ndarray:
-    """For each agent square ``r*W+c``, the observation ``(H, W, n_letters+1)`` with the agent centred."""
-    h, w = grid.shape
-    onehot = np.zeros((h, w, n_letters + 1), dtype=np.float32)
-    rows, cols = np.nonzero(grid >= 0)
-    onehot[rows, cols, grid[rows, cols]] = 1.0
-    ch, cw = h // 2, w // 2
-    pr, pc = np.divmod(np.arange(h * w), w)
-    vr = (pr[:, None] + np.arange(h)[None, :] - ch) % h  # (positions, H)
-    vc = (pc[:, None] + np.arange(w)[None, :] - cw) % w  # (positions, W)
-    views = onehot[vr[:, :, None], vc[:, None, :]]  # (positions, H, W, C)
-    views[:, ch, cw, n_letters] = 1.0
+def onehot_squares(grid: np.ndarray, n_letters: int) -> np.ndarray:
+    """The map as ``(cells, n_letters + 1)`` float32 rows, one per square (agent channel zero)."""
+    flat = grid.reshape(-1)
+    rows = np.zeros((flat.size, n_letters + 1), dtype=np.float32)
+    letters = np.flatnonzero(flat >= 0)
+    rows[letters, flat[letters]] = 1.0
+    return rows
+
+
+@lru_cache(maxsize=8)
+def view_index(size: int) -> np.ndarray:
+    """``(cells, size, size)``: for each agent square, the square seen at each position of the
+    egocentric view (the agent's square at the centre)."""
+    centre = size // 2
+    pr, pc = np.divmod(np.arange(size * size), size)
+    vr = (pr[:, None] + np.arange(size)[None, :] - centre) % size
+    vc = (pc[:, None] + np.arange(size)[None, :] - centre) % size
+    index = vr[:, :, None] * size + vc[:, None, :]
+    index.setflags(write=False)
+    return index
+
+
+def egocentric(rows: np.ndarray, agent: int, size: int) -> np.ndarray:
+    """The egocentric observation ``(size, size, C)`` of one map's one-hot ``rows`` (cells, C)."""
+    obs = rows.take(view_index(size)[agent], axis=0)
+    obs[size // 2, size // 2, -1] = 1.0
+    return obs
+
+
+def all_views(rows: np.ndarray, size: int) -> np.ndarray:
+    """The observations ``(cells, size, size, C)`` of one map for every agent square."""
+    views = rows.take(view_index(size), axis=0)
+    views[:, size // 2, size // 2, -1] = 1.0
     return views
+
+
+def egocentric_batch(rows: np.ndarray, agents: np.ndarray, size: int) -> np.ndarray:
+    """The observations ``(N, size, size, C)`` of N maps' one-hot ``rows`` (N, cells, C), with
+    the agents on squares ``agents`` (N,), gathered in one ``np.take``."""
+    n, cells, channels = rows.shape
+    index = (np.arange(n) * cells)[:, None, None] + view_index(size)[agents]
+    obs = np.take(rows.reshape(n * cells, channels), index, axis=0)
+    obs[:, size // 2, size // 2, -1] = 1.0
+    return obs
 
 
 class LetterWorld(gym.Env):
@@ -256,6 +295,7 @@ class LetterWorld(gym.Env):
         self.start = (0, 0)
         self._event_sets = tuple(frozenset((p,)) for p in letters) + (frozenset(),)
         self.grid: np.ndarray | None = None
+        self._rows: np.ndarray | None = None
         self._views: np.ndarray | None = None
         self._flat: np.ndarray | None = None
         self.pos = 0
@@ -264,10 +304,13 @@ class LetterWorld(gym.Env):
 
     # --- map ---------------------------------------------------------------------------------
     def _set_map(self, grid: np.ndarray) -> None:
-        """Install a map and precompute its egocentric views."""
+        """Install a map: its one-hot rows, and for a map that stays (fixed mode) all its views,
+        which are faster to copy per step than to gather (fresh maps: cheaper to gather)."""
         self.grid = grid
         self._flat = grid.reshape(-1).astype(np.int64)
-        self._views = egocentric_views(grid, len(self.propositions))
+        self._rows = onehot_squares(grid, len(self.propositions))
+        keep = self.map_mode == "fixed" or self.map_seed is not None
+        self._views = all_views(self._rows, self.size) if keep else None
 
     def new_map(self) -> np.ndarray:
         """Draw a valid map from the env's generator."""
@@ -294,7 +337,7 @@ class LetterWorld(gym.Env):
         if self.map_seed is None and (not fixed_map or seed is not None or self.grid is None):
             self._set_map(self.new_map())
         self.pos = self.start[0] * self.size + self.start[1]
-        return self._views[self.pos].copy(), {}
+        return self._observe(), {}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Move one square (wrapping around the edges)."""
@@ -308,7 +351,13 @@ class LetterWorld(gym.Env):
         r, c = divmod(self.pos, self.size)
         dr, dc = MOVES[a]
         self.pos = ((r + dr) % self.size) * self.size + (c + dc) % self.size
-        return self._views[self.pos].copy(), 0.0, False, False, {}
+        return self._observe(), 0.0, False, False, {}
+
+    def _observe(self) -> np.ndarray:
+        """The egocentric observation of the agent's square."""
+        if self._views is not None:
+            return self._views[self.pos].copy()
+        return egocentric(self._rows, self.pos, self.size)
 
     def event_index(self) -> int:
         """Index of the letter under the agent, or ``len(propositions)`` for none."""

@@ -73,16 +73,20 @@ def agent_marker(draw: ImageDraw.ImageDraw, row: int, col: int, cell: int, colou
                  outline=colour, width=max(2, cell // 12))
 
 
-def add_caption(frame: np.ndarray, text: str, size: int = 14) -> np.ndarray:
-    """Append a white strip with ``text`` (wrapped to the frame's width) under ``frame``."""
+def add_caption(frame: np.ndarray, text: str, size: int = 14, lines: int = 3) -> np.ndarray:
+    """Append a white band with ``text`` under ``frame``: wrapped to the frame's width and cut to
+    ``lines`` lines, so that every frame of an episode has the same size (as GIFs need)."""
     height, width = frame.shape[:2]
     chars = max(10, int(width / (size * 0.55)))
-    lines = textwrap.wrap(text, chars) or [""]
-    strip_h = (size + 4) * len(lines) + 6
-    img = Image.new("RGB", (width, height + strip_h), WHITE)
+    wrapped = textwrap.wrap(text, chars) or [""]
+    if len(wrapped) > lines:
+        wrapped = wrapped[:lines]
+        wrapped[-1] = wrapped[-1][: max(1, chars - 4)] + " ..."
+    band = (size + 4) * lines + 6
+    img = Image.new("RGB", (width, height + band), WHITE)
     img.paste(Image.fromarray(np.ascontiguousarray(frame[..., :3]).astype(np.uint8)), (0, 0))
     draw = ImageDraw.Draw(img)
-    for i, line in enumerate(lines):
+    for i, line in enumerate(wrapped):
         draw.text((4, height + 3 + i * (size + 4)), line, fill=BLACK, font=font(size))
     return np.asarray(img, dtype=np.uint8)
 

@@ -87,7 +87,7 @@ class FormulaSpace(spaces.Space):
         return [str(f) for f in sample_n]
 
     def from_jsonable(self, sample_n: Sequence[str]) -> list[Formula]:
-        from ltlcore import parse  # type: ignore[attr-defined]
+        from ltlcore import parse
 
         return [parse(s) for s in sample_n]
 

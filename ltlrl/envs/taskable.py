@@ -124,6 +124,10 @@ class TaskableEnv(gym.Wrapper):
         self.task_observation = task_observation
         self._myopic_cache: dict[Formula, np.ndarray] = {}
         self._has_env_obs = getattr(env.unwrapped, "has_observation", True)
+        if not self._has_env_obs and task_observation == "drop":
+            raise ValueError(f"{type(env.unwrapped).__name__} has no observation of its own, so "
+                             "task_observation='drop' would leave nothing to observe; allowed here: "
+                             f"{[m for m in TASK_OBSERVATIONS if m != 'drop']}")
         self.observation_space = self._build_observation_space(env.observation_space)
         self._discrete_n = env.action_space.n if isinstance(env.action_space, spaces.Discrete) else None
         self._task_rng = random.Random()

@@ -2,8 +2,8 @@
 
 They implement ``gymnasium.vector.VectorEnv`` with same-step autoreset and reproduce, sub-env by
 sub-env, the trajectories of the single Taskable env seeded alike (sub-env ``i`` of a reset with
-``seed=s`` behaves as ``gym.make(id).reset(seed=s + i)``). Progression is memoized per
-(formula, event) in a table shared by all sub-envs.
+``seed=s`` behaves as ``gym.make(id).reset(seed=s + i)``). Progression is ``ltlcore.progress``
+(memoized there); observations of all sub-envs are gathered with one numpy operation.
 """
 
 from __future__ import annotations
@@ -21,11 +21,17 @@ from gymnasium.vector.utils import batch_space
 from ltlcore.formula import FALSE, TRUE, Formula
 from ltlcore.progression import progress
 
-from .letterworld import LETTERS, EMPTY, MOVES, MAP_MODES, egocentric_views, generate_map
+from ltlcore.tasks import myopic_vector
+
+from .letterworld import (
+    EMPTY, LETTERS, MAP_MODES, MOVES, all_views, egocentric_batch, generate_map, onehot_squares,
+)
 from .spaces import FormulaSpace
-from .taskable import TASK_OBSERVATIONS, myopic_vector, resolve_sampler
+from .taskable import TASK_OBSERVATIONS, as_formula, resolve_sampler
 
 __all__ = ["BatchedTaskableEnv", "LetterWorldVectorEnv", "BootcampVectorEnv", "make_vec"]
+
+_TABLE_LIMIT = 200_000
 
 
 class BatchedTaskableEnv(VectorEnv):
@@ -52,9 +58,18 @@ class BatchedTaskableEnv(VectorEnv):
         self.max_steps = max_steps
         # event index k < P: proposition k alone; k == P: nothing true
         self._event_sets = tuple(frozenset((p,)) for p in self.propositions) + (frozenset(),)
-        self._table: dict[Formula, list] = {}
+        # In front of ltlcore.progress (memoized itself): formula -> successors by event index.
+        # A hit is a dict look-up and a list index, ~0.1 us against ~0.28 us for a progress()
+        # call; with warm progression (bench/envs.py "make_vec x64, 200 fixed tasks") that made
+        # stepping ~6% faster (median of 5 interleaved runs, 553k vs 521k steps/CPU-s). The
+        # single-env wrapper gains nothing from such a table and calls progress() directly.
+        # Cleared past _TABLE_LIMIT formulas, as the table keeps its formulas alive.
+        self._table: dict[Formula, list[Formula | None]] = {}
         self._myopic: dict[Formula, np.ndarray] = {}
         entries: dict[str, spaces.Space] = {}
+        if env_space is None and task_observation == "drop":
+            raise ValueError("this env has no observation of its own, so task_observation='drop' would "
+                             f"leave nothing to observe; allowed here: {[m for m in TASK_OBSERVATIONS if m != 'drop']}")
         if env_space is not None:
             entries["obs"] = env_space
         if task_observation in ("full", "none"):
@@ -106,7 +121,7 @@ class BatchedTaskableEnv(VectorEnv):
         for i in range(self.num_envs):
             self._reset_one(i, seeds[i], tasks[i])
         self._ready = True
-        return self._observe(), self._step_infos(np.zeros(self.num_envs, bool), frozen=True)
+        return self._observe(), self._reset_infos()
 
     def _split_seeds(self, seed: Any) -> list[int | None]:
         """One seed (or None) per sub-env."""
@@ -121,8 +136,6 @@ class BatchedTaskableEnv(VectorEnv):
 
     def _split_tasks(self, task: Any) -> list[Formula | None]:
         """``options["task"]``: one task for all sub-envs, or a sequence of one per sub-env."""
-        from .taskable import as_formula
-
         if task is None:
             return [None] * self.num_envs
         if isinstance(task, (Formula, str)):
@@ -151,61 +164,65 @@ class BatchedTaskableEnv(VectorEnv):
         """Step all sub-envs; ended ones are reset within the step (``final_obs``/``final_info``)."""
         if not self._ready:
             raise RuntimeError("call reset() before step()")
-        acts = self._check_actions(actions)
-        events = self._step_world(acts).tolist()
-        n = self.num_envs
-        rewards = np.zeros(n, dtype=np.float64)
-        terminated = np.zeros(n, dtype=bool)
-        table, formulas, event_sets = self._table, self._formulas, self._event_sets
-        width = len(event_sets)
-        for i in range(n):
-            f = formulas[i]
-            row = table.get(f)
-            if row is None:
-                row = table[f] = [None] * width
-            k = events[i]
-            nxt = row[k]
-            if nxt is None:
-                nxt = row[k] = self._progress_miss(f, row, k)
-            formulas[i] = nxt
-            if nxt is TRUE:
-                rewards[i] = 1.0
-                terminated[i] = True
-            elif nxt is FALSE:
-                rewards[i] = -1.0
-                terminated[i] = True
+        events = self._step_world(self._check_actions(actions)).tolist()
+        n, event_sets = self.num_envs, self._event_sets
+        formulas = self._formulas = self._progress_all(events)
+        satisfied = np.fromiter((f is TRUE for f in formulas), bool, n)
+        falsified = np.fromiter((f is FALSE for f in formulas), bool, n)
+        rewards = satisfied.astype(np.float64) - falsified
+        terminated = satisfied | falsified
         self._steps += 1
         if self.max_steps is None:
             truncated = np.zeros(n, dtype=bool)
         else:
             truncated = (self._steps >= self.max_steps) & ~terminated
         done = terminated | truncated
-        infos = self._step_infos(done, events=events)
+        step_events = tuple(map(event_sets.__getitem__, events))
+        infos = {"task": tuple(self._tasks), "progressed": tuple(formulas), "events": step_events,
+                 "satisfied": satisfied, "_satisfied": done, "falsified": falsified, "_falsified": done}
         if done.any():
-            obs_before = self._observe()
-            final_obs = np.full(n, None, dtype=object)
-            final_info: dict[str, Any] = {}
-            for i in np.flatnonzero(done):
-                final_obs[i] = {key: value[i] for key, value in obs_before.items()}
-                final_info = self._add_info(final_info, {
-                    "task": self._tasks[i], "progressed": formulas[i], "events": event_sets[events[i]],
-                    "satisfied": bool(formulas[i] is TRUE), "falsified": bool(formulas[i] is FALSE),
-                }, int(i))
-                self._reset_one(int(i), None)
-            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
-            infos["final_info"], infos["_final_info"] = final_info, done.copy()
-            if len(self._table) > 500_000:
-                self._table.clear()
+            self._finish(infos, done, step_events)
+            # as in SyncVectorEnv, an ended sub-env's infos are those of its reset
+            infos["task"], infos["progressed"] = tuple(self._tasks), tuple(self._formulas)
+            infos["events"] = tuple(frozenset() if d else e for d, e in zip(done.tolist(), step_events))
         return self._observe(), rewards, terminated, truncated, infos
 
-    def _progress_miss(self, f: Formula, row: list, k: int) -> Formula:
-        """Progress ``f`` by event ``k``; an event outside ``f``'s atoms acts as no event."""
-        none = len(self.propositions)
-        if k != none and self.propositions[k] not in f.atoms:
-            if row[none] is None:
-                row[none] = progress(f, self._event_sets[none])
-            return row[none]
-        return progress(f, self._event_sets[k])
+    def _progress_all(self, events: list[int]) -> list[Formula]:
+        """Every sub-env's formula progressed by its event (an index into ``_event_sets``)."""
+        table, event_sets, width = self._table, self._event_sets, len(self._event_sets)
+        if len(table) > _TABLE_LIMIT:
+            table.clear()
+        get = table.get
+        out = []
+        for f, k in zip(self._formulas, events):
+            row = get(f)
+            if row is None:
+                row = table[f] = [None] * width
+            nxt = row[k]
+            if nxt is None:
+                nxt = row[k] = progress(f, event_sets[k])
+            out.append(nxt)
+        return out
+
+    def _finish(self, infos: dict, done: np.ndarray, step_events: tuple) -> None:
+        """Fill ``final_obs``/``final_info`` of the ended sub-envs (as ``SyncVectorEnv`` does), then reset them."""
+        ended = np.flatnonzero(done).tolist()
+        last = self._observe()
+        final_obs = np.full(self.num_envs, None, dtype=object)
+        for i in ended:
+            final_obs[i] = {key: value[i] for key, value in last.items()}
+        final_info: dict[str, Any] = {}
+        for key, values in (("task", self._tasks), ("progressed", self._formulas), ("events", step_events)):
+            column = np.full(self.num_envs, None, dtype=object)
+            for i in ended:
+                column[i] = values[i]
+            final_info[key], final_info[f"_{key}"] = column, done
+        for key in ("satisfied", "falsified"):
+            final_info[key], final_info[f"_{key}"] = infos[key] & done, done
+        infos["final_obs"], infos["_final_obs"] = final_obs, done
+        infos["final_info"], infos["_final_info"] = final_info, done
+        for i in ended:
+            self._reset_one(i, None)
 
     def _check_actions(self, actions: Any) -> np.ndarray:
         """The actions as an (N,) int array; a clear error for anything outside the action space."""
@@ -220,15 +237,12 @@ class BatchedTaskableEnv(VectorEnv):
                              f"of each sub-env (allowed 0..{n_actions - 1})")
         return acts.astype(np.int64, copy=False)
 
-    def _step_infos(self, done: np.ndarray, events: list[int] | None = None, frozen: bool = False) -> dict:
-        """Per-step infos: tasks, progressed formulas, events, satisfied/falsified (for ended envs)."""
-        formulas = self._formulas
-        ev = (frozenset(),) * self.num_envs if events is None else tuple(self._event_sets[k] for k in events)
-        satisfied = np.fromiter((f is TRUE for f in formulas), bool, self.num_envs) & done
-        falsified = np.fromiter((f is FALSE for f in formulas), bool, self.num_envs) & done
-        return {"task": tuple(self._tasks), "progressed": tuple(formulas), "events": ev,
-                "satisfied": satisfied, "_satisfied": done.copy(),
-                "falsified": falsified, "_falsified": done.copy()}
+    def _reset_infos(self) -> dict:
+        """The infos of a reset: tasks, progressed formulas (the same), no events, nothing ended."""
+        none = np.zeros(self.num_envs, dtype=bool)
+        return {"task": tuple(self._tasks), "progressed": tuple(self._formulas),
+                "events": (frozenset(),) * self.num_envs, "satisfied": none, "_satisfied": none,
+                "falsified": none, "_falsified": none}
 
     def _observe(self) -> dict:
         """The batched Dict observation."""
@@ -246,7 +260,7 @@ class BatchedTaskableEnv(VectorEnv):
             for f in self._formulas:
                 vec = self._myopic.get(f)
                 if vec is None:
-                    vec = self._myopic[f] = myopic_vector(f, self.propositions)
+                    vec = self._myopic[f] = np.array(myopic_vector(f, self.propositions), dtype=np.float32)
                 rows.append(vec)
             out["task"] = np.stack(rows)
         return out
@@ -272,7 +286,11 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         super().__init__(num_envs, letters, tasks, task_observation, timeout, env_space, seed)
         cells = self.size * self.size
         self._maps = np.full((self.num_envs, cells), EMPTY, dtype=np.int64)
-        self._views = np.zeros((self.num_envs, cells, self.size, self.size, n_ch), dtype=np.float32)
+        self._onehot = np.zeros((self.num_envs, cells, n_ch), dtype=np.float32)
+        # Maps that stay (fixed mode) get all their views precomputed, ~3x faster to gather per
+        # step (8 MB for 64 sub-envs); fresh maps per episode are gathered from the one-hot rows.
+        self._views = (np.zeros((self.num_envs, cells, self.size, self.size, n_ch), dtype=np.float32)
+                       if map_mode == "fixed" or map_seed is not None else None)
         self._has_map = np.zeros(self.num_envs, dtype=bool)
         self._pos = np.zeros(self.num_envs, dtype=np.int64)
         self._moves = MOVES
@@ -285,7 +303,9 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
     def _install(self, i: int, grid: np.ndarray) -> None:
         """Give sub-env ``i`` a map."""
         self._maps[i] = grid.reshape(-1)
-        self._views[i] = egocentric_views(grid, len(self.propositions))
+        self._onehot[i] = onehot_squares(grid, len(self.propositions))
+        if self._views is not None:
+            self._views[i] = all_views(self._onehot[i], self.size)
         self._has_map[i] = True
 
     def _reset_world(self, i: int, seeded: bool) -> None:
@@ -302,7 +322,9 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         return np.where(ev < 0, len(self.propositions), ev)
 
     def _world_obs(self) -> np.ndarray:
-        return self._views[self._rows, self._pos]
+        if self._views is not None:
+            return self._views[self._rows, self._pos]
+        return egocentric_batch(self._onehot, self._pos, self.size)
 
     def maps(self) -> np.ndarray:
         """The sub-envs' current maps, ``(N, size, size)`` (letter index or -1)."""

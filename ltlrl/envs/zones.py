@@ -423,8 +423,8 @@ def render_rgb(env: ZoneEnv) -> np.ndarray:
     font = _font(max(10, size // 26))
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
     status = f"t={env.steps}  in: {', '.join(sorted(env.events())) or '-'}"
-    # Without a caption (e.g. under TaskableEnv, which appends its own) only the status line is drawn;
-    # with one, always CAPTION_LINES lines, so that every frame has the same size.
+    # Without a caption only the status line is drawn; with one (TaskableEnv.render sets it to the
+    # task), always CAPTION_LINES lines, so that every frame has the same size.
     lines = _caption_lines(probe, font, f"task: {env.caption}", size - 12) if env.caption else []
     if len(lines) > CAPTION_LINES:
         lines = lines[:CAPTION_LINES]

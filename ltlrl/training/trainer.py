@@ -77,13 +77,44 @@ def model_config(config: TrainConfig):
 
 
 def make_model(config: TrainConfig, envs):
-    """The run's actor-critic via ``build_model`` (+ the pretrained LTL module if given)."""
+    """The run's actor-critic via ``build_model`` (+ the pretrained LTL module if given), on
+    ``config.device``."""
     from ..agents.model import build_model
+    device = resolve_device(config.device)
     model = build_model(envs.single_observation_space, envs.single_action_space,
                         propositions_of(envs), model_config(config))
     if config.pretrained:
         load_pretrained(model, config.pretrained, config.freeze_ltl)
-    return model
+    return model.to(device)
+
+
+def resolve_device(name: str) -> torch.device:
+    """``torch.device(name)``, refusing names torch does not know and unavailable devices."""
+    try:
+        device = torch.device(name)
+    except (RuntimeError, TypeError) as exc:
+        raise ValueError(f"unknown device {name!r} ({exc}); use e.g. 'cpu', 'cuda', 'cuda:0'") from None
+    if device.type == "cuda":
+        if not torch.cuda.is_available():
+            raise ValueError(f"device {name!r} requested but CUDA is not available here; use 'cpu'")
+        if device.index is not None and device.index >= torch.cuda.device_count():
+            raise ValueError(f"device {name!r} requested but only {torch.cuda.device_count()} "
+                             "CUDA device(s) exist")
+    elif device.type == "mps":
+        if not (hasattr(torch.backends, "mps") and torch.backends.mps.is_available()):
+            raise ValueError(f"device {name!r} requested but MPS is not available here; use 'cpu'")
+    elif device.type != "cpu":
+        raise ValueError(f"device {name!r} is not supported; use 'cpu', 'cuda[:N]' or 'mps'")
+    return device
+
+
+def make_optimizer(params, ppo) -> torch.optim.Adam:
+    """Adam with the run's lr/eps; the fused implementation where torch has one (same update
+    rule, one kernel for all parameters instead of a dozen small ops per tensor)."""
+    try:
+        return torch.optim.Adam(params, lr=ppo.lr, eps=ppo.adam_eps, fused=True)
+    except (RuntimeError, TypeError, ValueError):  # fused unsupported for this device/dtype
+        return torch.optim.Adam(params, lr=ppo.lr, eps=ppo.adam_eps)
 
 
 def load_pretrained(model, path: str, freeze: bool) -> None:
@@ -198,15 +229,25 @@ def collect_rollout(model, live: Live, steps: int, cfg, stats: dict[str, list]) 
     values_arr = np.stack(values).astype(np.float64)
     adv, ret = compute_gae(rewards, values_arr, terminated, truncated, _np(last), final_values,
                            cfg.discount, cfg.gae_lambda, cfg.truncation_bootstrap)
+    dev = _device_of(model)
     return Rollout(
         obs=_flatten_obs(obs_steps),
-        actions=torch.as_tensor(np.concatenate(actions)),
-        log_probs=torch.as_tensor(np.concatenate(log_probs), dtype=torch.float32),
-        values=torch.as_tensor(values_arr.reshape(-1), dtype=torch.float32),
-        advantages=torch.as_tensor(adv.reshape(-1)),
-        returns=torch.as_tensor(ret.reshape(-1)),
+        actions=torch.as_tensor(np.concatenate(actions), device=dev),
+        log_probs=torch.as_tensor(np.concatenate(log_probs), dtype=torch.float32, device=dev),
+        values=torch.as_tensor(values_arr.reshape(-1), dtype=torch.float32, device=dev),
+        advantages=torch.as_tensor(adv.reshape(-1), device=dev),
+        returns=torch.as_tensor(ret.reshape(-1), device=dev),
         episode_start=torch.as_tensor(np.concatenate(starts)),
         states=_cat_states(states), num_envs=n, num_steps=steps)
+
+
+def _device_of(model) -> torch.device:
+    """The device of the model's parameters (CPU for parameterless test doubles)."""
+    dev = getattr(model, "device", None)
+    if isinstance(dev, torch.device):
+        return dev
+    first = next(iter(model.parameters()), None) if hasattr(model, "parameters") else None
+    return first.device if first is not None else torch.device("cpu")
 
 
 def _env_actions(model, res) -> np.ndarray:
@@ -312,6 +353,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     ``max_updates`` stops early after that many updates in this call (used to simulate a kill).
     """
     config.validate()
+    resolve_device(config.device)
     out = Path(config.out)
     env_factory = env_factory or make_envs
     model_factory = model_factory or make_model
@@ -321,7 +363,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     envs = env_factory(config, config.seed)
     model = model_factory(config, envs)
     params = [p for p in model.parameters() if p.requires_grad]
-    optimizer = torch.optim.Adam(params, lr=config.ppo.lr, eps=config.ppo.adam_eps)
+    optimizer = make_optimizer(params, config.ppo)
     frames = updates = 0
     if data is None:
         live = fresh_live(envs, model, config.num_envs, config.seed)
