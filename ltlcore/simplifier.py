@@ -54,6 +54,11 @@ _FUSE_OR = ((Op.ALWAYS, Op.UNTIL, 0, Op.WEAK_UNTIL),  # G a | a U b = a W b
 _BINARY_TEMPORAL = frozenset({Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE})
 
 
+_NO_ATOMS: frozenset[str] = frozenset()
+# (eventual, universal, constant-free, needed atoms, the node itself)
+_Flags = tuple[bool, bool, bool, frozenset[str], Formula]
+
+
 def _sort_key(f: Formula) -> tuple[int, int, str, int]:
     return f.sort_key()
 
@@ -65,8 +70,9 @@ class _Simplifier:
         self.finite = finite
         self.normal: dict[Formula, Formula] = {}  # node -> its normal form (normal -> itself)
         self.negated: dict[Formula, Formula] = {}  # normal node -> normal form of its negation
-        self.flags: dict[Formula, tuple[bool, bool]] = {}  # node -> (eventual, universal)
-        self.implied: dict[tuple[Formula, Formula], bool] = {}
+        self.flags: dict[int, _Flags] = {}  # id(node) -> flags (see _flags_one)
+        self.implied: dict[tuple[int, int], bool] = {}  # (id(f), id(g)) -> f implies g
+        self.alive: list[tuple[Formula, Formula]] = []  # the pairs keyed in ``implied``
 
     # ----------------------------------------------------------------- driver
     def clear(self) -> None:
@@ -75,6 +81,7 @@ class _Simplifier:
         self.negated.clear()
         self.flags.clear()
         self.implied.clear()
+        self.alive.clear()
 
     def simplify(self, f: Formula) -> Formula:
         """Normal form of ``f``: iterative post-order, skipping already-normalized subtrees."""
@@ -194,63 +201,106 @@ class _Simplifier:
     # ------------------------------------------------------------------ flags
     def eventual(self, f: Formula) -> bool:
         """Purely eventual: ``F f`` is equivalent to ``f`` (syntactic sufficient test)."""
-        return self._flags(f)[0]
+        hit = self.flags.get(id(f))
+        return (hit if hit is not None else self._flags(f))[0]
 
     def universal(self, f: Formula) -> bool:
         """Purely universal: ``G f`` is equivalent to ``f`` (syntactic sufficient test)."""
-        return self._flags(f)[1]
+        hit = self.flags.get(id(f))
+        return (hit if hit is not None else self._flags(f))[1]
 
-    def _flags(self, f: Formula) -> tuple[bool, bool]:
+    def _flags(self, f: Formula) -> _Flags:
+        """``f``'s flags, computing those of its subformulas bottom-up (iteratively)."""
         memo = self.flags
-        hit = memo.get(f)
+        hit = memo.get(id(f))
         if hit is not None:
             return hit
         stack: list[tuple[Formula, bool]] = [(f, False)]
         while stack:
             node, expanded = stack.pop()
-            if node in memo:
+            if id(node) in memo:
                 continue
             if expanded or not node.children:
-                memo[node] = self._flags_one(node)
+                memo[id(node)] = self._flags_one(node)
             else:
                 stack.append((node, True))
-                stack.extend((c, False) for c in node.children if c not in memo)
-        return memo[f]
+                stack.extend((c, False) for c in node.children if id(c) not in memo)
+        return memo[id(f)]
 
-    def _flags_one(self, node: Formula) -> tuple[bool, bool]:
+    def _flags_one(self, node: Formula) -> _Flags:
+        """(eventual, universal, constant-free, needed atoms, node) from the children's flags.
+
+        *Needed atoms* ``need(g)``: for constant-free ``f`` and ``g``, ``implies(f, g)`` can
+        only succeed if ``need(g) <= f.atoms`` (see ``implies``); the node is kept in the
+        tuple so that its ``id`` (the memo key) stays valid.
+        """
         op, memo = node.op, self.flags
-        kids = [memo[c] for c in node.children]
-        if op in (Op.TRUE, Op.FALSE):
-            return True, True
-        if op is Op.EVENTUALLY:
-            return True, kids[0][1]
-        if op is Op.ALWAYS:
-            return kids[0][0], True
+        kids = [memo[id(c)] for c in node.children]
+        if op is Op.TRUE or op is Op.FALSE:
+            return True, True, False, _NO_ATOMS, node
+        if op is Op.AP:
+            return False, False, True, node.atoms, node
+        free = all(k[2] for k in kids)
         if op is Op.AND or op is Op.OR:
-            return all(k[0] for k in kids), all(k[1] for k in kids)
-        if op is Op.NEXT and not self.finite:
-            return kids[0]
-        if op is Op.UNTIL:
-            return kids[1][0], False
-        if op is Op.RELEASE:
-            return False, kids[1][1]
-        if op is Op.STRONG_RELEASE:
-            return kids[0][0] and kids[1][0], False
-        return False, False
+            if op is Op.AND:
+                need = frozenset().union(*(k[3] for k in kids))
+            else:
+                need = kids[0][3].intersection(*(k[3] for k in kids[1:]))
+            return all(k[0] for k in kids), all(k[1] for k in kids), free, need, node
+        ev = un = False
+        need = _NO_ATOMS
+        if op is Op.EVENTUALLY:
+            ev, un, need = True, kids[0][1], kids[0][3]
+        elif op is Op.ALWAYS:
+            ev, un, need = kids[0][0], True, kids[0][3]
+        elif op is Op.NEXT or op is Op.STRONG_NEXT:
+            if op is Op.NEXT and not self.finite:
+                ev, un = kids[0][0], kids[0][1]
+            need = kids[0][3]
+        elif op is Op.UNTIL:
+            ev, need = kids[1][0], kids[1][3]
+        elif op is Op.RELEASE:
+            un, need = kids[1][1], kids[1][3]
+        elif op is Op.STRONG_RELEASE:
+            ev, need = kids[0][0] and kids[1][0], kids[0][3] | kids[1][3]
+        elif op is Op.WEAK_UNTIL:
+            need = kids[0][3] & kids[1][3]
+        elif op is Op.NOT:
+            need = node.atoms if node.children[0].op is Op.AP else _NO_ATOMS
+        else:  # xor, ->, <->: only reached as themselves
+            need = node.atoms
+        return ev, un, free, need, node
 
     # ------------------------------------------------------ syntactic implication
     def implies(self, f: Formula, g: Formula) -> bool:
-        """Sound, incomplete test that ``f -> g`` is valid (both normal)."""
+        """Sound, incomplete test that ``f -> g`` is valid (both normal).
+
+        Pre-filter (never changes the answer): when ``f`` and ``g`` contain no constant,
+        every rule below reduces to pairs of their subformulas and ends in ``f' is g'``, so
+        a true answer needs a shared atom and ``need(g) <= f.atoms`` (by induction over the
+        rules: ``&`` needs all operands, ``|`` one, ``F``/``G``/``X``/``U``-right/``R``-right
+        pass ``need`` through, ``M`` needs both sides, ``W`` either, ``!p`` needs ``p``).
+        """
         if f is g or g is TRUE or f is FALSE:
             return True
         if f is TRUE or g is FALSE or f.height + g.height > IMPLICATION_HEIGHT:
             return False
-        key = (f, g)
-        hit = self.implied.get(key)
-        if hit is None:
-            self.implied[key] = False  # cycle guard; overwritten below
+        implied = self.implied
+        key = (id(f), id(g))
+        hit = implied.get(key)
+        if hit is not None:
+            return hit
+        flags = self.flags
+        ff = flags.get(id(f)) or self._flags(f)
+        fg = flags.get(id(g)) or self._flags(g)
+        fatoms = f.atoms
+        if ff[2] and fg[2] and (fatoms.isdisjoint(g.atoms) or not fg[3] <= fatoms):
+            hit = False
+        else:
+            implied[key] = False  # cycle guard; overwritten below
             hit = self._implies(f, g)
-            self.implied[key] = hit
+        implied[key] = hit
+        self.alive.append((f, g))  # keeps the ids in the key valid
         return hit
 
     def _implies(self, f: Formula, g: Formula) -> bool:
