@@ -31,6 +31,18 @@ def test_satisfaction_gives_plus_one_and_terminates():
     assert info["task"] is Eventually(And(a, Eventually(b)))
 
 
+def test_observed_formula_is_simplified_from_reset_on_but_info_keeps_the_task():
+    task = And(Eventually(b), Eventually(a), Eventually(Eventually(b)))
+    for mode, expected in (("full", And(Eventually(a), Eventually(b))), ("none", task)):
+        env = bootcamp(task, mode)
+        obs, info = env.reset(seed=0)
+        assert obs["task"] is expected and info["task"] is task
+    vec = ltlrl.envs.make_vec("bootcamp", 2, seed=0, tasks=FixedTasks([task], tuple("abc")),
+                              propositions=tuple("abc"))
+    obs, info = vec.reset(seed=0)
+    assert obs["task"] == (And(Eventually(a), Eventually(b)),) * 2
+
+
 def test_falsification_gives_minus_one():
     env = bootcamp(Until(Not(c), a))
     env.reset(seed=0)

@@ -18,6 +18,7 @@ from gymnasium import spaces
 from ltlcore import ParseError, parse
 from ltlcore.formula import FALSE, TRUE, Formula
 from ltlcore.progression import progress
+from ltlcore.simplifier import simplify
 from ltlcore.tasks import FixedTasks, myopic_vector, preset, preset_names
 
 from .spaces import FormulaSpace
@@ -158,7 +159,8 @@ class TaskableEnv(gym.Wrapper):
         if seed is not None:
             self._task_rng = random.Random(seed)
         self._task = self.check_task(task) if task is not None else self.sampler.sample(self._task_rng)
-        self._formula = self._task
+        # the progressed formula is always in simplified normal form, from the first step on
+        self._formula = simplify(self._task)
         self._steps = 0
         self._was_reset = True
         info = dict(info)

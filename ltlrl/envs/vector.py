@@ -20,6 +20,7 @@ from gymnasium.vector.utils import batch_space
 
 from ltlcore.formula import FALSE, TRUE, Formula
 from ltlcore.progression import progress
+from ltlcore.simplifier import simplify
 
 from ltlcore.tasks import myopic_vector
 
@@ -157,7 +158,7 @@ class BatchedTaskableEnv(VectorEnv):
             self._task_rngs[i] = random.Random(seed)
         self._reset_world(i, seed is not None)
         f = task if task is not None else self.sampler.sample(self._task_rngs[i])
-        self._tasks[i] = self._formulas[i] = f
+        self._tasks[i], self._formulas[i] = f, simplify(f)  # as TaskableEnv.reset
         self._steps[i] = 0
 
     def step(self, actions: Any) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
