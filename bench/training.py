@@ -164,7 +164,10 @@ def main() -> None:
             f"Command: `.venv/bin/python bench/training.py --updates {args.updates} --threads {args.threads}`\n\n"
             + table(rows, before) +
             "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
-            "(its rollout part uses the per-formula embedding cache), env step excludes progression.\n")
+            "(its rollout part uses the per-formula embedding cache), env step excludes progression.\n"
+            + (f"\n\"frames/s before\": rows of `--before {args.before}`, i.e. the same benchmark run "
+               "on an earlier checkout just before this one, in the same session (the machine is "
+               "shared: repeated runs vary by about ±15%).\n" if before else ""))
     print(text)
     if args.write_docs:
         write_docs(text)

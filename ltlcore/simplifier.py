@@ -55,8 +55,9 @@ _BINARY_TEMPORAL = frozenset({Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_REL
 
 
 _NO_ATOMS: frozenset[str] = frozenset()
-# (eventual, universal, constant-free, needed atoms, the node itself)
-_Flags = tuple[bool, bool, bool, frozenset[str], Formula]
+# (eventual, universal, constant-free, needed atoms, the node itself (keeps its id valid),
+#  value on the all-true word, value on the all-false word)
+_Flags = tuple[bool, bool, bool, frozenset[str], Formula, bool, bool]
 
 
 def _sort_key(f: Formula) -> tuple[int, int, str, int]:
@@ -228,54 +229,74 @@ class _Simplifier:
         return memo[id(f)]
 
     def _flags_one(self, node: Formula) -> _Flags:
-        """(eventual, universal, constant-free, needed atoms, node) from the children's flags.
+        """The flags of ``node`` (see ``_Flags``) from its children's.
 
         *Needed atoms* ``need(g)``: for constant-free ``f`` and ``g``, ``implies(f, g)`` can
-        only succeed if ``need(g) <= f.atoms`` (see ``implies``); the node is kept in the
-        tuple so that its ``id`` (the memo key) stays valid.
+        only succeed if ``need(g) <= f.atoms`` (see ``implies``). The two *values* are the
+        truth of the node on the word where every atom is always true / always false
+        (finite traces: the one-letter trace), where every temporal operator collapses.
         """
         op, memo = node.op, self.flags
         kids = [memo[id(c)] for c in node.children]
         if op is Op.TRUE or op is Op.FALSE:
-            return True, True, False, _NO_ATOMS, node
+            v = op is Op.TRUE
+            return True, True, False, _NO_ATOMS, node, v, v
         if op is Op.AP:
-            return False, False, True, node.atoms, node
+            return False, False, True, node.atoms, node, True, False
         free = all(k[2] for k in kids)
         if op is Op.AND or op is Op.OR:
             if op is Op.AND:
                 need = frozenset().union(*(k[3] for k in kids))
+                vt, vf = all(k[5] for k in kids), all(k[6] for k in kids)
             else:
                 need = kids[0][3].intersection(*(k[3] for k in kids[1:]))
-            return all(k[0] for k in kids), all(k[1] for k in kids), free, need, node
+                vt, vf = any(k[5] for k in kids), any(k[6] for k in kids)
+            return all(k[0] for k in kids), all(k[1] for k in kids), free, need, node, vt, vf
         ev = un = False
         need = _NO_ATOMS
+        a = kids[0]
+        b = kids[1] if len(kids) > 1 else a
+        vt, vf = b[5], b[6]  # U, R and their right operand on a one-letter loop
         if op is Op.EVENTUALLY:
-            ev, un, need = True, kids[0][1], kids[0][3]
+            ev, un, need = True, a[1], a[3]
         elif op is Op.ALWAYS:
-            ev, un, need = kids[0][0], True, kids[0][3]
+            ev, un, need = a[0], True, a[3]
         elif op is Op.NEXT or op is Op.STRONG_NEXT:
-            if op is Op.NEXT and not self.finite:
-                ev, un = kids[0][0], kids[0][1]
-            need = kids[0][3]
+            if self.finite:  # the one-letter trace has no next position
+                vt = vf = op is Op.NEXT
+            elif op is Op.NEXT:
+                ev, un = a[0], a[1]
+            need = a[3]
         elif op is Op.UNTIL:
-            ev, need = kids[1][0], kids[1][3]
+            ev, need = b[0], b[3]
         elif op is Op.RELEASE:
-            un, need = kids[1][1], kids[1][3]
+            un, need = b[1], b[3]
         elif op is Op.STRONG_RELEASE:
-            ev, need = kids[0][0] and kids[1][0], kids[0][3] | kids[1][3]
+            ev, need = a[0] and b[0], a[3] | b[3]
+            vt, vf = a[5] and b[5], a[6] and b[6]
         elif op is Op.WEAK_UNTIL:
-            need = kids[0][3] & kids[1][3]
+            need = a[3] & b[3]
+            vt, vf = a[5] or b[5], a[6] or b[6]
         elif op is Op.NOT:
             need = node.atoms if node.children[0].op is Op.AP else _NO_ATOMS
+            vt, vf = not a[5], not a[6]
         else:  # xor, ->, <->: only reached as themselves
             need = node.atoms
-        return ev, un, free, need, node
+            if op is Op.XOR:
+                vt, vf = a[5] != b[5], a[6] != b[6]
+            elif op is Op.IFF:
+                vt, vf = a[5] == b[5], a[6] == b[6]
+            else:
+                vt, vf = not a[5] or b[5], not a[6] or b[6]
+        return ev, un, free, need, node, vt, vf
 
     # ------------------------------------------------------ syntactic implication
     def implies(self, f: Formula, g: Formula) -> bool:
         """Sound, incomplete test that ``f -> g`` is valid (both normal).
 
-        Pre-filter (never changes the answer): when ``f`` and ``g`` contain no constant,
+        Pre-filters (never change the answer): ``f`` true and ``g`` false on the all-true
+        or the all-false word (the test is sound, so it would fail); when ``f`` and ``g``
+        contain no constant,
         every rule below reduces to pairs of their subformulas and ends in ``f' is g'``, so
         a true answer needs a shared atom and ``need(g) <= f.atoms`` (by induction over the
         rules: ``&`` needs all operands, ``|`` one, ``F``/``G``/``X``/``U``-right/``R``-right
@@ -294,7 +315,9 @@ class _Simplifier:
         ff = flags.get(id(f)) or self._flags(f)
         fg = flags.get(id(g)) or self._flags(g)
         fatoms = f.atoms
-        if ff[2] and fg[2] and (fatoms.isdisjoint(g.atoms) or not fg[3] <= fatoms):
+        if (ff[5] and not fg[5]) or (ff[6] and not fg[6]):
+            hit = False  # a word satisfies f but not g
+        elif ff[2] and fg[2] and (fatoms.isdisjoint(g.atoms) or not fg[3] <= fatoms):
             hit = False
         else:
             implied[key] = False  # cycle guard; overwritten below
@@ -482,14 +505,22 @@ class _Simplifier:
         """``&`` is false if one operand implies the negation of another; ``|`` dually.
 
         Only tried on small operands that share an atom (else the test cannot succeed for
-        operands that are not themselves constant, which normal forms mostly fold).
+        operands that are not themselves constant, which normal forms mostly fold), and
+        not on pairs that are both true (``&``) / both false (``|``) on the all-true or the
+        all-false word: the sound test would fail there, so the negations are not built.
         """
         small = [x for x in ordered if x.height <= COMPLEMENT_HEIGHT]
         if len(small) < 2:
             return False
+        flags = [self._flags(x) for x in small]
         for i, x in enumerate(small):
-            for y in small[i + 1:]:
+            fx = flags[i]
+            for j in range(i + 1, len(small)):
+                y, fy = small[j], flags[j]
                 if x.atoms.isdisjoint(y.atoms):
+                    continue
+                if (fx[5] and fy[5]) or (fx[6] and fy[6]) if is_and else (
+                        not (fx[5] or fy[5]) or not (fx[6] or fy[6])):
                     continue
                 if is_and and (self.implies(x, self.negate(y)) or self.implies(y, self.negate(x))):
                     return True
