@@ -12,10 +12,8 @@ import argparse
 import os
 import platform
 import random
-import tempfile
 import time
 from collections import deque
-from pathlib import Path
 from typing import Callable
 
 import gymnasium as gym
@@ -25,9 +23,8 @@ import ltlrl.envs as envs
 from ltlcore.progression import progress
 from ltlcore.tasks import FixedTasks, preset
 from ltlrl.envs.letterworld import generate_map, uniform_map
+from report import PERFORMANCE, replace_section
 
-DOC = Path(__file__).resolve().parent.parent / "docs" / "performance.md"
-BEGIN, END = "<!-- bench:envs -->", "<!-- /bench:envs -->"
 MAP_COUNT = 1000
 
 
@@ -197,7 +194,6 @@ def section(rows: list[tuple[str, str, float]], maps: tuple[list[tuple[str, floa
     """The markdown section for docs/performance.md."""
     times, stats = maps
     lines = [
-        BEGIN,
         "## Environments (bench/envs.py)",
         "",
         f"Random actions, default task distribution (avoidance unless stated). Each figure: env steps "
@@ -226,7 +222,6 @@ def section(rows: list[tuple[str, str, float]], maps: tuple[list[tuple[str, floa
     for key in stats[names[0]]:
         cells = [_fmt(stats[name][key]) for name in names]
         lines.append(f"| {key} | " + " | ".join(cells) + " |")
-    lines += ["", END]
     return "\n".join(lines)
 
 
@@ -235,22 +230,6 @@ def _fmt(value: float | tuple[float, ...]) -> str:
     if isinstance(value, tuple):
         return " / ".join(f"{v:.2f}" for v in value)
     return f"{value:.2f}"
-
-
-def write_section(text: str, path: Path = DOC) -> None:
-    """Replace (or append) our section of the shared performance page, atomically."""
-    old = path.read_text() if path.exists() else "# Performance\n"
-    if BEGIN in old and END in old:
-        head, rest = old.split(BEGIN, 1)
-        new = head + text + rest.split(END, 1)[1]
-    else:
-        new = old.rstrip("\n") + "\n\n" + text + "\n"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".performance.", suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(new)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
 
 
 def main() -> None:
@@ -269,8 +248,8 @@ def main() -> None:
     rows = measure(args.seconds, names)
     complete = maps is not None and set(names) == set(envs.ENV_IDS)
     if not args.no_write and complete:
-        write_section(section(rows, maps, args.seconds), DOC)
-        print(f"wrote {DOC}")
+        replace_section("envs", section(rows, maps, args.seconds))
+        print(f"wrote {PERFORMANCE}")
 
 
 if __name__ == "__main__":

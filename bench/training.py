@@ -15,7 +15,6 @@ import os
 import platform
 import sys
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 import torch
@@ -24,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ltlrl.agents.ppo import ppo_update  # noqa: E402
+from report import replace_section  # noqa: E402
 from ltlrl.training import make_config  # noqa: E402
 from ltlrl.training import trainer as T  # noqa: E402
 
@@ -114,21 +114,6 @@ def table(rows: list[dict], before: dict[str, float] | None = None) -> str:
     return head + body
 
 
-def write_docs(text: str) -> None:
-    """Replace the bench:training section of docs/performance.md atomically."""
-    path = ROOT / "docs" / "performance.md"
-    begin, end = "<!-- bench:training -->", "<!-- /bench:training -->"
-    old = path.read_text() if path.exists() else "# Performance\n"
-    block = f"{begin}\n{text}\n{end}"
-    if begin in old and end in old:
-        new = old[:old.index(begin)] + block + old[old.index(end) + len(end):]
-    else:
-        new = old.rstrip("\n") + "\n\n" + block + "\n"
-    tmp = path.with_suffix(".md.tmp")
-    tmp.write_text(new)
-    os.replace(tmp, path)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--methods", nargs="+", default=["gnn", "gru", "lstm", "myopic", "gru-noprog", "no-ltl"])
@@ -170,7 +155,7 @@ def main() -> None:
                "shared: repeated runs vary by about ±15%).\n" if before else ""))
     print(text)
     if args.write_docs:
-        write_docs(text)
+        replace_section("training", text)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ until half remain. See docs/semantics.md for the rule table and the cache design
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 from . import simplifier as _simplifier
 from .formula import (
@@ -284,53 +284,65 @@ def _progress_normal(f: Formula, letter: frozenset[str],
 
     With ``table`` (a :class:`Progressor`'s cache) the progression of every subformula is
     looked up there first and stored there afterwards, so the unchanged parts of a
-    progressed task cost one lookup on the next step.
+    progressed task cost one lookup on the next step. Iterative (any depth).
     """
     f = _simplifier.simplify(f)
+    if table is None:
+        table = {}
+    op = f.op
+    if op is _AP:
+        return (TRUE if f.name in letter else FALSE), 0
+    if op is _X or op is _XS:  # normal forms on infinite words have no X[!]
+        return f.children[0], 0
+    if op is _TRUE_OP or op is _FALSE_OP:
+        return f, 0
+    # leaves (atoms, X, constants) are resolved when their parent is expanded, never pushed
     done: dict[int, Formula] = {}
     stored = 0
-    stack: list[tuple[Formula, frozenset[str] | None]] = [(f, None)]
+    stack: list[tuple[Formula, frozenset[str] | None, Any]] = [(f, None, None)]
     push, pop = stack.append, stack.pop
-    get = table.get if table is not None else {}.get
+    get = table.get
     while stack:
-        node, key = pop()
+        node, key, results = pop()
         nid = id(node)
-        if key is not None:  # children done
+        if results is not None:  # children done
             r = done[nid] = _step_normal(node, [done[id(c)] for c in node.children])
-            if table is not None:
-                entry = get(nid)
-                if entry is None:
-                    entry = table[nid] = (node.atoms, {}, node)
-                entry[1][key] = r
-                stored += 1
+            results[key] = r
+            stored += 1
             continue
         if nid in done:
             continue
-        op = node.op
-        if op is _AP:
-            done[nid] = TRUE if node.name in letter else FALSE
-        elif op is _X or op is _XS:  # normal forms on infinite words have no X[!]
-            done[nid] = node.children[0]
-        elif op is _TRUE_OP or op is _FALSE_OP:
-            done[nid] = node
+        entry = get(nid)
+        if entry is None:
+            atoms = node.atoms
+            entry = table[nid] = (atoms, {}, node)
         else:
-            entry = get(nid)
-            atoms = node.atoms if entry is None else entry[0]
-            if atoms.isdisjoint(letter):
-                key = _EMPTY
-            elif letter <= atoms:
-                key = letter
+            atoms = entry[0]
+        if atoms.isdisjoint(letter):
+            key = _EMPTY
+        elif letter <= atoms:
+            key = letter
+        else:
+            key = atoms & letter
+        results = entry[1]
+        r = results.get(key)
+        if r is not None:
+            done[nid] = r
+            continue
+        push((node, key, results))
+        for c in node.children:
+            cid = id(c)
+            if cid in done:
+                continue
+            op = c.op
+            if op is _AP:
+                done[cid] = TRUE if c.name in letter else FALSE
+            elif op is _X or op is _XS:
+                done[cid] = c.children[0]
+            elif op is _TRUE_OP or op is _FALSE_OP:
+                done[cid] = c
             else:
-                key = atoms & letter
-            if entry is not None:
-                r = entry[1].get(key)
-                if r is not None:
-                    done[nid] = r
-                    continue
-            push((node, key))
-            for c in node.children:
-                if id(c) not in done:
-                    push((c, None))
+                push((c, None, None))
     return done[id(f)], stored
 
 

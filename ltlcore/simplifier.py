@@ -30,6 +30,8 @@ MERGE_HEIGHT = 48
 IMPLICATION_HEIGHT = 64
 # Complement tests (x & y false because x -> !y) only on operands at most this high.
 COMPLEMENT_HEIGHT = 6
+# Candidate operands checked before a linear absorption walk is skipped as hopeless.
+CONTAIN_CHECKS = 32
 # Node visits per operand in the linear absorption walk.
 WALK_BUDGET = 512
 # Above this many cached entries all caches are dropped (results never depend on them).
@@ -74,6 +76,9 @@ class _Simplifier:
         self.flags: dict[int, _Flags] = {}  # id(node) -> flags (see _flags_one)
         self.implied: dict[tuple[int, int], bool] = {}  # (id(f), id(g)) -> f implies g
         self.alive: list[tuple[Formula, Formula]] = []  # the pairs keyed in ``implied``
+        self.handlers: dict[Op, Callable[..., Formula]] = {
+            op: getattr(self, "rules_" + op.name.lower())
+            for op in _BUILD if op not in (Op.AND, Op.OR, Op.NOT)}
 
     # ----------------------------------------------------------------- driver
     def clear(self) -> None:
@@ -98,8 +103,14 @@ class _Simplifier:
             if node in normal:
                 continue
             if expanded or not node.children:
+                if not node.children:
+                    normal[node] = node
+                    continue
                 kids = tuple(normal[c] for c in node.children)
-                normal[node] = self.norm(node.op, kids) if node.children else node
+                if all(k is c for k, c in zip(kids, node.children)):
+                    normal[node] = self._norm_raw(node)  # children already normal
+                else:
+                    normal[node] = self.norm(node.op, kids)
             else:
                 stack.append((node, True))
                 stack.extend((c, False) for c in node.children if c not in normal)
@@ -107,7 +118,10 @@ class _Simplifier:
 
     def norm(self, op: Op, kids: tuple[Formula, ...]) -> Formula:
         """Smart constructor: normal form of ``op(kids)`` for normal ``kids``."""
-        raw = _BUILD[op](*kids)
+        return self._norm_raw(_BUILD[op](*kids))
+
+    def _norm_raw(self, raw: Formula) -> Formula:
+        """Normal form of ``raw``, whose children are normal."""
         hit = self.normal.get(raw)
         if hit is not None:
             return hit
@@ -142,11 +156,10 @@ class _Simplifier:
         """One rewrite step at the root of ``f`` (children already normal)."""
         op = f.op
         if op is Op.AND or op is Op.OR:
-            return self.rules_nary(op, f.children)
+            return self.rules_nary(op, f.children, f)
         if op is Op.NOT:
             return self.negate(f.children[0])
-        handler = getattr(self, "rules_" + op.name.lower())
-        return handler(*f.children)
+        return self.handlers[op](*f.children)
 
     # --------------------------------------------------------------- negation
     def negate(self, x: Formula) -> Formula:
@@ -401,23 +414,27 @@ class _Simplifier:
         return fo is Op.STRONG_RELEASE and imp(f.children[0], a) and imp(f.children[1], b)
 
     # ------------------------------------------------------------ & and |
-    def rules_nary(self, op: Op, kids: Iterable[Formula]) -> Formula:
-        """Flatten, fold constants, dedupe, absorb, merge and sort an ``&``/``|``."""
+    def rules_nary(self, op: Op, kids: Iterable[Formula], node: Formula | None = None) -> Formula:
+        """Flatten, fold constants, dedupe, absorb, merge and sort an ``&``/``|``.
+
+        ``node``: the formula ``op(kids)`` if known; returned itself when nothing changes.
+        """
         is_and = op is Op.AND
         unit, zero = (TRUE, FALSE) if is_and else (FALSE, TRUE)
-        items: set[Formula] = set()
+        items: dict[int, Formula] = {}  # id -> operand (hash-consed: identity is equality)
         for k in kids:
             if k.op is op:
-                items.update(k.children)
+                for c in k.children:
+                    items[id(c)] = c
             elif k is zero:
                 return zero
             elif k is not unit:
-                items.add(k)
-        for k in items:
-            if k.op is Op.NOT and k.children[0] in items:  # p & !p, p | !p
+                items[id(k)] = k
+        for k in items.values():
+            if k.op is Op.NOT and id(k.children[0]) in items:  # p & !p, p | !p
                 return zero
-        ordered = sorted(items, key=_sort_key)
-        ordered = self._absorb_linear(is_and, ordered)
+        start = sorted(items.values(), key=_sort_key)
+        ordered = self._absorb_linear(is_and, start)
         if len(ordered) <= PAIRWISE_CAP:
             if self._pairwise_complement(is_and, ordered):
                 return zero
@@ -428,7 +445,12 @@ class _Simplifier:
             return unit
         if len(ordered) == 1:
             return ordered[0]
-        return _BUILD[op](*sorted(set(ordered), key=_sort_key))
+        if ordered != start:  # identity comparison of the operands (no __eq__ on Formula)
+            ordered = sorted({id(x): x for x in ordered}.values(), key=_sort_key)
+        elif node is not None and len(start) == len(node.children) and all(
+                x is y for x, y in zip(start, node.children)):
+            return node
+        return _BUILD[op](*ordered)
 
     def _absorb_linear(self, is_and: bool, ordered: list[Formula]) -> list[Formula]:
         """Drop operands implied (``&``) / implying (``|``) another, found by a linear walk.
@@ -440,11 +462,6 @@ class _Simplifier:
         """
         if len(ordered) < 2:
             return ordered
-        operands = set(ordered)
-        drop: set[Formula] = set()
-        smallest = ordered[0].size  # sorted by size first
-        eventual_sizes = [x.size for x in ordered if self.eventual(x)]
-        smallest_eventual = min(eventual_sizes) if eventual_sizes else None
         seen_atoms: set[str] = set()
         shared: set[str] = set()  # a target inside another operand has only shared atoms
         for x in ordered:
@@ -452,35 +469,64 @@ class _Simplifier:
             seen_atoms.update(x.atoms)
         if not shared and all(x.atoms for x in ordered):
             return ordered
+        walkers = [i for i, d in enumerate(ordered) if self._may_contain(ordered, i)]
+        if not walkers:
+            return ordered
+        operands = {id(x) for x in ordered}
+        drop: set[Formula] = set()
+        smallest = ordered[0].size  # sorted by size first
+        eventual_sizes = [x.size for x in ordered if self.eventual(x)]
+        smallest_eventual = min(eventual_sizes) if eventual_sizes else None
         wanted = frozenset(shared)
-        for d in ordered:
+        for i in walkers:
+            d = ordered[i]
             for c in self._weakenings(d, operands, smallest, smallest_eventual, wanted):
                 drop.add(c if is_and else d)
         return [x for x in ordered if x not in drop] if drop else ordered
 
-    def _weakenings(self, d: Formula, targets: set[Formula], smallest: int,
+    @staticmethod
+    def _may_contain(ordered: list[Formula], i: int) -> bool:
+        """Whether an operand before ``ordered[i]`` (size-sorted) may be a proper subformula.
+
+        The walk from ``d`` reaches only proper subformulas of ``d`` (smaller, atoms within
+        ``d``'s), so a ``False`` here means the walk would find nothing. Checks at most
+        ``CONTAIN_CHECKS`` candidates, answering ``True`` beyond (then the walk decides).
+        """
+        d = ordered[i]
+        size, atoms = d.size, d.atoms
+        for j in range(min(i, CONTAIN_CHECKS)):
+            t = ordered[j]
+            if t.size >= size:
+                return False
+            if t.atoms <= atoms:
+                return True
+        return i > CONTAIN_CHECKS
+
+    def _weakenings(self, d: Formula, targets: set[int], smallest: int,
                     smallest_eventual: int | None, wanted: frozenset[str]) -> list[Formula]:
-        """The targets (other than ``d``) that ``d`` implies by the walk of _absorb_linear.
+        """The targets (ids; other than ``d``) that ``d`` implies by the walk of _absorb_linear.
 
         The walk visits at most WALK_BUDGET nodes (in a fixed order, so the result depends
         only on the formulas) and skips nodes too small or lacking the shared atoms.
         """
         found: list[Formula] = []
-        seen: set[tuple[Formula, bool]] = set()
+        seen: set[tuple[int, bool]] = set()  # (id(node), mode); nodes stay alive inside d
         stack = self._walk_children(d, False)
         budget = WALK_BUDGET
+        ev_floor = smallest_eventual if smallest_eventual is not None else 1 << 62
         while stack and budget:
             node, ev_mode = stack.pop()
-            if ev_mode:
-                if smallest_eventual is None or node.size < smallest_eventual:
-                    continue
-            elif node.size < smallest:
+            if node.size < (ev_floor if ev_mode else smallest):
                 continue
-            if (node, ev_mode) in seen or (node.atoms and node.atoms.isdisjoint(wanted)):
+            key = (id(node), ev_mode)
+            if key in seen:
                 continue
-            seen.add((node, ev_mode))
+            atoms = node.atoms
+            if atoms and atoms.isdisjoint(wanted):
+                continue
+            seen.add(key)
             budget -= 1
-            if node in targets and (not ev_mode or self.eventual(node)):
+            if id(node) in targets and (not ev_mode or self.eventual(node)):
                 found.append(node)
             stack.extend(self._walk_children(node, ev_mode))
         return found
@@ -512,7 +558,8 @@ class _Simplifier:
         small = [x for x in ordered if x.height <= COMPLEMENT_HEIGHT]
         if len(small) < 2:
             return False
-        flags = [self._flags(x) for x in small]
+        memo, compute = self.flags.get, self._flags
+        flags = [memo(id(x)) or compute(x) for x in small]
         for i, x in enumerate(small):
             fx = flags[i]
             for j in range(i + 1, len(small)):
@@ -532,22 +579,32 @@ class _Simplifier:
     def _absorb_pairwise(self, is_and: bool, ordered: list[Formula]) -> list[Formula]:
         """Drop an operand implied by (``&``) / implying (``|``) a kept one; ties keep the later."""
         kept = list(ordered)
+        memo, compute = self.flags.get, self._flags
+        flags = {id(x): memo(id(x)) or compute(x) for x in kept}
+        implies = self.implies
         i = 0
         while i < len(kept):
             x = kept[i]
-            redundant = any(
-                y is not x and not x.atoms.isdisjoint(y.atoms)
-                and (self.implies(y, x) if is_and else self.implies(x, y))
-                for y in kept
-            )
-            if redundant:
-                del kept[i]
+            fx, ax = flags[id(x)], x.atoms
+            for y in kept:
+                if y is x or ax.isdisjoint(y.atoms):
+                    continue
+                fy = flags[id(y)]
+                # strong => weak must hold on the all-true and all-false words (as in implies)
+                strong, weak = (fy, fx) if is_and else (fx, fy)
+                if (strong[5] and not weak[5]) or (strong[6] and not weak[6]):
+                    continue
+                if implies(y, x) if is_and else implies(x, y):
+                    del kept[i]
+                    break
             else:
                 i += 1
         return kept
 
     def _merge(self, op: Op, ordered: list[Formula]) -> list[Formula]:
         """Merge operands sharing an operator: ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``..."""
+        if len({x.op for x in ordered}) == len(ordered):
+            return ordered  # every merge key includes the operator
         is_and = op is Op.AND
         groups: dict[tuple, list[Formula]] = {}
         rest: list[Formula] = []
@@ -612,6 +669,14 @@ class _Simplifier:
         ``&``: ``F b & a W b = a U b``, ``F a & a R b = a M b``, ``a & XG a = G a``;
         ``|``: ``G a | a U b = a W b``, ``G b | a M b = a R b``, ``a | XF a = F a``.
         """
+        step = Op.ALWAYS if is_and else Op.EVENTUALLY
+        # a | X F a = F a needs the strong next on finite traces (weak X F a holds at the end)
+        nxt = Op.STRONG_NEXT if self.finite and not is_and else Op.NEXT
+        ops = {x.op for x in ordered}
+        wrap = Op.EVENTUALLY if is_and else Op.ALWAYS
+        pairs = (Op.WEAK_UNTIL, Op.RELEASE) if is_and else (Op.UNTIL, Op.STRONG_RELEASE)
+        if nxt not in ops and (wrap not in ops or ops.isdisjoint(pairs)):
+            return ordered  # no fusion can apply
         present = set(ordered)
         fusions = _FUSE_AND if is_and else _FUSE_OR
         out: list[Formula] = []
@@ -626,9 +691,6 @@ class _Simplifier:
                     if partner is not None and partner not in used:
                         used.update((x, partner))
                         out.append(self.norm(new_op, partner.children))
-        step = Op.ALWAYS if is_and else Op.EVENTUALLY
-        # a | X F a = F a needs the strong next on finite traces (weak X F a holds at the end)
-        nxt = Op.STRONG_NEXT if self.finite and not is_and else Op.NEXT
         for x in ordered:
             if x.op is nxt and x.children[0].op is step and x not in used:
                 base = x.children[0].children[0]

@@ -7,6 +7,7 @@ the larger, unseen ↑depth / ↑conjuncts tasks, prints the table and writes th
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,15 +24,31 @@ class DemoConfig:
     out: str = "runs/demo"
     tasks: str = "avoidance"
     pretrain_frames: int = 150_000
-    train_frames: int = 300_000
+    train_frames: int = 400_000
     episodes: int = 100
     seed: int = 1
     progress_bar: bool = True
 
 
+_MARKER = ".ltlrl-demo"
+
+
+def _fresh_output(out: Path) -> Path:
+    """The demo's folder, emptied if an earlier demo made it; refuse any other existing folder."""
+    if out.exists():
+        if not (out / _MARKER).is_file():
+            raise FileExistsError(f"{out} exists and was not made by `ltlrl demo`; "
+                                  "choose another --out")
+        print(f"replacing the previous demo output in {out}/")
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    (out / _MARKER).touch()
+    return out
+
+
 def run_demo(cfg: DemoConfig) -> dict[str, dict]:
     """Pretrain, train, evaluate and plot; return ``{split: {row label: table}}``."""
-    out = Path(cfg.out)
+    out = _fresh_output(Path(cfg.out))
     common = dict(seed=cfg.seed, progress_bar=cfg.progress_bar)
     print(f"[1/4] pretraining a GNN LTL module on LTLBootcamp ({cfg.pretrain_frames:,} frames)")
     pre_cfg = make_config("bootcamp", cfg.tasks, "gnn", frames=cfg.pretrain_frames,

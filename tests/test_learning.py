@@ -1,6 +1,5 @@
 """Real learning, kept short: trained agents beat a random policy by a clear margin."""
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
