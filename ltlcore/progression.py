@@ -3,7 +3,8 @@
 ``progress(f, sigma)`` rewrites ``f`` into what the rest of the word must satisfy after a
 step labelled ``sigma``: for every infinite word ``sigma·w``, ``sigma·w ⊨ f`` iff
 ``w ⊨ progress(f, sigma)``.
-Results are constant-folded while they are built and then passed to ``ltlcore.simplify``.
+Results are built bottom-up with the simplifier's smart constructor, so they are already in
+``ltlcore.simplify`` normal form; a miss also caches the progressions of the subformulas.
 
 The cache is keyed by the formula and the assignment restricted to the formula's atoms,
 so the common step "nothing relevant happened" is one dict lookup. Memory is bounded:
@@ -368,8 +369,9 @@ def _check_formula(f: object) -> Formula:
 class Progressor:
     """Memoized progression with its own bounded cache.
 
-    ``simplify``: ``True`` runs ``ltlcore.simplify`` on each result, ``False`` keeps the
-    constant-folded result, or pass any ``Formula -> Formula`` function.
+    ``simplify``: ``True`` gives results in ``ltlcore.simplify`` normal form (built
+    bottom-up, see :func:`progress_normal`), ``False`` keeps the constant-folded result,
+    or pass any ``Formula -> Formula`` function to apply to it.
     The bound method-like attribute ``progress`` is the fast entry point.
     """
 
@@ -378,14 +380,10 @@ class Progressor:
     ) -> None:
         if not isinstance(maxsize, int) or isinstance(maxsize, bool) or maxsize < 1:
             raise ValueError(f"maxsize must be a positive int, got {maxsize!r}")
-        fused = simplify is True
-        simp: Callable[[Formula], Formula] | None = None
-        if fused or simplify is False:
-            pass
-        elif callable(simplify):
-            simp = simplify
-        else:
+        if not (isinstance(simplify, bool) or callable(simplify)):
             raise TypeError(f"simplify must be a bool or a callable, got {simplify!r}")
+        fused = simplify is True  # build normal forms bottom-up (progress_normal)
+        simp = simplify if callable(simplify) else None
         self.maxsize = maxsize
         table: _Table = {}
         stats = [0, 0, 0]  # misses, stored results, evictions

@@ -69,8 +69,11 @@ def _sort_key(f: Formula) -> tuple[int, int, str, int]:
 class _Simplifier:
     """One simplifier per semantics (infinite words, or finite traces with ``finite``)."""
 
-    def __init__(self, finite: bool) -> None:
+    def __init__(self, finite: bool, prefilter: bool = True) -> None:
         self.finite = finite
+        # the cheap necessary conditions that skip doomed implication checks and walks;
+        # they never change a result (False only for tests comparing against them)
+        self.prefilter = prefilter
         self.normal: dict[Formula, Formula] = {}  # node -> its normal form (normal -> itself)
         self.negated: dict[Formula, Formula] = {}  # normal node -> normal form of its negation
         self.flags: dict[int, _Flags] = {}  # id(node) -> flags (see _flags_one)
@@ -95,7 +98,7 @@ class _Simplifier:
         hit = normal.get(f)
         if hit is not None:
             return hit
-        if len(normal) + len(self.implied) > CACHE_LIMIT:
+        if len(normal) + len(self.implied) + len(self.flags) > CACHE_LIMIT:
             self.clear()
         stack: list[tuple[Formula, bool]] = [(f, False)]
         while stack:
@@ -307,13 +310,13 @@ class _Simplifier:
     def implies(self, f: Formula, g: Formula) -> bool:
         """Sound, incomplete test that ``f -> g`` is valid (both normal).
 
-        Pre-filters (never change the answer): ``f`` true and ``g`` false on the all-true
-        or the all-false word (the test is sound, so it would fail); when ``f`` and ``g``
-        contain no constant,
-        every rule below reduces to pairs of their subformulas and ends in ``f' is g'``, so
-        a true answer needs a shared atom and ``need(g) <= f.atoms`` (by induction over the
-        rules: ``&`` needs all operands, ``|`` one, ``F``/``G``/``X``/``U``-right/``R``-right
-        pass ``need`` through, ``M`` needs both sides, ``W`` either, ``!p`` needs ``p``).
+        Pre-filters (never change the answer, see docs/simplifier.md): if ``f`` is true and
+        ``g`` false on the all-true or the all-false word, the sound test must fail. If
+        neither contains a constant, every rule reduces to pairs of subformulas and ends in
+        ``f' is g'``, so success needs a shared atom and ``need(g) <= f.atoms`` (induction
+        over the rules: ``&`` needs what all operands need, ``|`` what every operand needs,
+        ``F``/``G``/``X``/``U``-right/``R``-right pass it through, ``M`` needs both sides',
+        ``W`` what both sides need, ``!p`` needs ``p``, xor/->/<-> their own atoms).
         """
         if f is g or g is TRUE or f is FALSE:
             return True
@@ -328,7 +331,10 @@ class _Simplifier:
         ff = flags.get(id(f)) or self._flags(f)
         fg = flags.get(id(g)) or self._flags(g)
         fatoms = f.atoms
-        if (ff[5] and not fg[5]) or (ff[6] and not fg[6]):
+        if not self.prefilter:
+            implied[key] = False  # cycle guard; overwritten below
+            hit = self._implies(f, g)
+        elif (ff[5] and not fg[5]) or (ff[6] and not fg[6]):
             hit = False  # a word satisfies f but not g
         elif ff[2] and fg[2] and (fatoms.isdisjoint(g.atoms) or not fg[3] <= fatoms):
             hit = False
@@ -469,7 +475,8 @@ class _Simplifier:
             seen_atoms.update(x.atoms)
         if not shared and all(x.atoms for x in ordered):
             return ordered
-        walkers = [i for i, d in enumerate(ordered) if self._may_contain(ordered, i)]
+        walkers = [i for i in range(len(ordered))
+                   if not self.prefilter or self._may_contain(ordered, i)]
         if not walkers:
             return ordered
         operands = {id(x) for x in ordered}
@@ -566,8 +573,8 @@ class _Simplifier:
                 y, fy = small[j], flags[j]
                 if x.atoms.isdisjoint(y.atoms):
                     continue
-                if (fx[5] and fy[5]) or (fx[6] and fy[6]) if is_and else (
-                        not (fx[5] or fy[5]) or not (fx[6] or fy[6])):
+                if self.prefilter and ((fx[5] and fy[5]) or (fx[6] and fy[6]) if is_and else (
+                        not (fx[5] or fy[5]) or not (fx[6] or fy[6]))):
                     continue
                 if is_and and (self.implies(x, self.negate(y)) or self.implies(y, self.negate(x))):
                     return True
@@ -592,7 +599,8 @@ class _Simplifier:
                 fy = flags[id(y)]
                 # strong => weak must hold on the all-true and all-false words (as in implies)
                 strong, weak = (fy, fx) if is_and else (fx, fy)
-                if (strong[5] and not weak[5]) or (strong[6] and not weak[6]):
+                if self.prefilter and (
+                        (strong[5] and not weak[5]) or (strong[6] and not weak[6])):
                     continue
                 if implies(y, x) if is_and else implies(x, y):
                     del kept[i]

@@ -252,3 +252,39 @@ def test_errors():
         Progressor(maxsize=0)
     with pytest.raises(TypeError, match="simplify"):
         Progressor(simplify="yes")
+
+
+# --- simplified progression built bottom-up ---------------------------------------------------
+
+
+@given(formulas(), assignments())
+def test_simplified_results_are_normal_forms(f, sigma):
+    """progress() builds its result with the simplifier's smart constructor: a fixpoint."""
+    from ltlcore.progression import progress_normal
+    from ltlcore.simplifier import clear_caches, simplify
+
+    r = progress(f, sigma)
+    assert simplify(r) is r
+    assert progress_normal(f, frozenset(sigma) & f.atoms) is r
+    clear_caches()  # not an artefact of the simplifier's caches
+    assert progress_normal(f, frozenset(sigma) & f.atoms) is r
+
+
+def test_subformula_results_are_cached():
+    """After one step the conjuncts' own progressions are stored (the next step reuses them)."""
+    p = Progressor()
+    s1, s2 = Eventually(And(a, Eventually(b))), Eventually(And(c, Eventually(d)))
+    r = p.progress(And(s1, s2), A)
+    info = p.cache_info()
+    assert info.misses == 1 and info.currsize >= 3 and info.formulas >= 3
+    assert p.progress(s2, A) is s2 and p.progress(s1, A) is Eventually(b)
+    assert p.cache_info().misses == 1  # both answered from the stored subformula results
+    assert r is ltlcore.simplify(And(Eventually(b), s2))
+
+
+def test_deep_simplified_progression_does_not_recurse():
+    f = a
+    for i in range(20_000):
+        f = [Eventually, lambda x: And(b, x), Always, lambda x: Until(c, x)][i % 4](f)
+    r = progress(f, A)
+    assert r is not None and progress(r, NONE) is not None

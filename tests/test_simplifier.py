@@ -10,11 +10,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Next, Not, Or
+from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Next, Not, Op, Or
 from ltlcore.parser import parse
 from ltlcore.progression import progress_raw
 from ltlcore.semantics import evaluate, evaluate_finite
-from ltlcore.simplifier import clear_caches, implies, simplify
+from ltlcore.simplifier import (
+    _FINITE, _INFINITE, _Simplifier, clear_caches, implies, normalizer, simplify,
+)
 from ltlcore.tasks import preset
 from strategies import finite_traces, formulas, lassos
 
@@ -301,3 +303,62 @@ def test_large_conjunction() -> None:
     assert simplify(And(big, Not(atoms[123]))) is FALSE
     assert simplify(Or(*[Eventually(a) for a in atoms])) is Eventually(
         Or(*sorted(atoms, key=lambda f: f.sort_key())))
+
+
+# --------------------------------------------------------------------------- pre-filters
+_REFERENCE = {fin: _Simplifier(fin, prefilter=False) for fin in (False, True)}
+
+
+@given(formulas(), formulas(), st.booleans())
+def test_prefilters_never_change_results(f, g, finite: bool) -> None:
+    """The cheap necessary conditions (all-true/all-false words, needed atoms, walk skips)
+    only skip checks that would fail: same implications, same normal forms."""
+    ref = _REFERENCE[finite]
+    engine = _FINITE if finite else _INFINITE
+    nf, ng = engine.simplify(f), engine.simplify(g)
+    assert ref.simplify(f) is nf and ref.simplify(g) is ng
+    assert ref.implies(nf, ng) == engine.implies(nf, ng), (str(nf), str(ng))
+    both = And(nf, ng)
+    assert ref.simplify(both) is engine.simplify(both)
+    assert ref.simplify(Or(nf, ng)) is engine.simplify(Or(nf, ng))
+
+
+def test_prefilters_on_task_conjunctions() -> None:
+    rng = random.Random(3)
+    for family in ("partially-ordered", "avoidance"):
+        sampler = preset(family)
+        parts = [simplify(sampler.sample(rng)) for _ in range(12)]
+        for x, y in zip(parts, parts[1:]):
+            for build in (And, Or):
+                assert _REFERENCE[False].simplify(build(x, y)) is simplify(build(x, y))
+
+
+def test_normalizer_keeps_normal_forms() -> None:
+    """The smart constructor over normal operands gives what simplify gives."""
+    norm = normalizer()
+    x, y = simplify(parse("F(a & F b)")), simplify(parse("F(c & F(a & F b))"))
+    assert norm(Op.OR, (x, y)) is simplify(Or(x, y)) is x
+    assert norm(Op.AND, (x, y)) is simplify(And(x, y)) is y
+    got = norm(Op.UNTIL, (simplify(parse("!a")), y))
+    assert simplify(got) is got
+
+
+def test_conjunction_of_200_sequences_is_fast() -> None:
+    """No blow-up on large conjunctions (issue: milliseconds); generous bound for CI."""
+    import time
+
+    rng = random.Random(1)
+    letters = "abcdefghijkl"
+    seqs = []
+    for _ in range(200):
+        props = [rng.choice(letters) for _ in range(rng.randint(3, 5))]
+        seq = Eventually(Atom(props[-1]))
+        for p in reversed(props[:-1]):
+            seq = Eventually(And(Atom(p), seq))
+        seqs.append(seq)
+    big = And(*seqs)
+    clear_caches()
+    start = time.process_time()
+    out = simplify(big)
+    assert time.process_time() - start < 0.5
+    assert out.size <= big.size and simplify(out) is out

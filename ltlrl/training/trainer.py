@@ -362,6 +362,8 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     rng = seed_everything(config.seed)
     envs = env_factory(config, config.seed)
     model = model_factory(config, envs)
+    if config.progress_bar:
+        print(describe_parameters(model))
     params = [p for p in model.parameters() if p.requires_grad]
     optimizer = make_optimizer(params, config.ppo)
     frames = updates = 0
@@ -402,6 +404,16 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
         logger.close()
         live.envs.close()
     return Run(config, model, out, frames, updates, read_log(out))
+
+
+def describe_parameters(model) -> str:
+    """One line with the model's trainable parameter counts per module (the paper's ~10^4 LTL)."""
+    counts = getattr(model, "parameter_counts", None)
+    if counts is None:
+        return "model parameters: " + f"{sum(p.numel() for p in model.parameters()):,}"
+    names = {"env": "env module", "ltl": "LTL module", "memory": "memory", "rl": "RL module",
+             "total": "total"}
+    return "model parameters: " + ", ".join(f"{names.get(k, k)} {v:,}" for k, v in counts().items())
 
 
 def _clear_cache(model) -> None:
