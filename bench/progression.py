@@ -29,7 +29,6 @@ import pstats
 import random
 import statistics
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -39,9 +38,8 @@ sys.path.insert(0, str(ROOT))
 
 from ltlcore import progression, simplifier, tasks  # noqa: E402
 from ltlcore.formula import Formula, Op  # noqa: E402
+from report import PERFORMANCE, replace_section  # noqa: E402
 
-DOC = ROOT / "docs" / "performance.md"
-BEGIN, END = "<!-- bench:progression -->", "<!-- /bench:progression -->"
 FAMILIES = ("partially-ordered", "avoidance")
 MAX_STEPS = 75
 TARGET_WARM, TARGET_RATIO, TARGET_COLD = 1_000_000, 5.0, 50_000
@@ -231,26 +229,6 @@ def profile_cold(workload: Workload, top: int = 15) -> str:
 
 
 # --------------------------------------------------------------------------- report
-def write_section(doc: Path, body: str) -> None:
-    """Replace (or append) the marked section of ``doc`` atomically."""
-    text = doc.read_text(encoding="utf-8") if doc.exists() else "# Performance\n"
-    section = f"{BEGIN}\n{body.rstrip()}\n{END}"
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + section + rest.split(END, 1)[1]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section + "\n"
-    doc.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=doc.parent, prefix=".performance.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, doc)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def render(results: dict[str, dict[str, float]], checks: dict[str, tuple[int, float, float]],
            args: argparse.Namespace) -> str:
     """The markdown section: workload, table, ratios, targets."""
@@ -302,7 +280,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="chance a letter step makes progress (0.25)")
     ap.add_argument("--profile", action="store_true", help="print a cProfile of a cold run")
     ap.add_argument("--no-write", action="store_true", help="do not update docs/performance.md")
-    ap.add_argument("--doc", type=Path, default=DOC)
+    ap.add_argument("--doc", type=Path, default=PERFORMANCE)
     args = ap.parse_args(argv)
     if args.tasks < 1 or args.repeats < 1:
         ap.error("--tasks and --repeats must be >= 1")
@@ -319,8 +297,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.profile:
         print("\nProfile of one cold run (all tasks):\n" + profile_cold(workloads["all"]))
     if not args.no_write:
-        write_section(args.doc, body)
-        print(f"\nwrote section {BEGIN} of {args.doc}")
+        replace_section("progression", body, args.doc)
+        print(f"\nwrote the bench:progression section of {args.doc}")
     return 0
 
 

@@ -9,7 +9,7 @@ Results are built bottom-up with the simplifier's smart constructor, so they are
 The cache is keyed by the formula and the assignment restricted to the formula's atoms,
 so the common step "nothing relevant happened" is one dict lookup. Memory is bounded:
 once more than ``maxsize`` results are stored, the oldest formulas' entries are dropped
-until half remain. See docs/semantics.md for the rule table and the cache design.
+until half remain. See docs/ltlcore.md for the rule table and the cache design.
 """
 
 from __future__ import annotations
@@ -19,8 +19,7 @@ from typing import Any, NamedTuple
 
 from . import simplifier as _simplifier
 from .formula import (
-    FALSE, TRUE, And, Formula, Iff, Implies, Not, Op, Or, Release, StrongRelease, Until,
-    WeakUntil, Xor,
+    FALSE, TRUE, And, Formula, Iff, Implies, Not, Op, Or, Xor,
 )
 from .semantics import as_assignment
 

@@ -5,7 +5,7 @@ subformula gets a bit vector over the word's positions, held in a Python int (bi
 set iff the suffix starting at position ``i`` satisfies it), so every operator is a few
 big-integer operations. Until is a least fixpoint computed by pointer doubling on a
 linear word; on a lasso the loop is unrolled once so that every witness is in reach.
-See docs/semantics.md for the conventions.
+See docs/ltlcore.md for the conventions.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@
 subformula is rewritten once by *smart constructors* (``_Simplifier.norm``) that assume
 normal children and return a normal node (a node the rules map to itself), so the result
 is a fixpoint and ``simplify(simplify(f)) is simplify(f)``. The rule list, with proofs
-and the finite-trace (LTLf) marks, is in ``docs/simplifier.md``.
+and the finite-trace (LTLf) marks, is in ``docs/ltlcore.md``.
 
 Rules that would recurse deeply (merging ``X a | X b`` into ``X(a | b)``, implication
 checks, pushing a negation through a large operand list) are gated on the height or
@@ -310,7 +310,7 @@ class _Simplifier:
     def implies(self, f: Formula, g: Formula) -> bool:
         """Sound, incomplete test that ``f -> g`` is valid (both normal).
 
-        Pre-filters (never change the answer, see docs/simplifier.md): if ``f`` is true and
+        Pre-filters (never change the answer, see docs/ltlcore.md): if ``f`` is true and
         ``g`` false on the all-true or the all-false word, the sound test must fail. If
         neither contains a constant, every rule reduces to pairs of subformulas and ends in
         ``f' is g'``, so success needs a shared atom and ``need(g) <= f.atoms`` (induction

@@ -4,7 +4,7 @@ and the myopic baseline's reasoning vector.
 Samplers are frozen dataclasses (picklable) with ``sample(rng) -> Formula``; ``rng`` is an
 int seed, a ``random.Random`` or a numpy ``Generator``/``RandomState`` (duck-typed, numpy
 is never imported here). ``count(convention)`` is computed combinatorially, never by
-sampling; see docs/tasks.md for the conventions.
+sampling; see docs/ltlcore.md for the conventions.
 """
 
 from __future__ import annotations
@@ -195,7 +195,7 @@ class PartiallyOrdered:
         return counts
 
     def count(self, convention: str = "syntax") -> int:
-        """Exact number of distinct formulas this sampler can produce (see docs/tasks.md)."""
+        """Exact number of distinct formulas this sampler can produce (see docs/ltlcore.md)."""
         convention = _convention(convention)
         per_depth = self.sequence_counts(ordered=convention == "syntax")
         s = sum(per_depth[self.min_depth - 1:self.max_depth])
@@ -256,7 +256,7 @@ class Avoidance:
         return task
 
     def count(self, convention: str = "syntax") -> int:
-        """Exact number of distinct formulas this sampler can produce (see docs/tasks.md)."""
+        """Exact number of distinct formulas this sampler can produce (see docs/ltlcore.md)."""
         convention = _convention(convention)
         n = len(self.propositions)
         total = 0
@@ -412,7 +412,7 @@ PROGRESSES, NO_EFFECT, FALSIFIES = 1, 0, -1
 def myopic_vector(f: Formula, propositions: Iterable[str]) -> tuple[int, ...]:
     """For each proposition p, the effect of a step where only p is true, versus a step where
     nothing is: -1 if it progresses ``f`` to FALSE, 0 if the result is the same as with
-    nothing true, +1 otherwise (see docs/tasks.md)."""
+    nothing true, +1 otherwise (see docs/ltlcore.md)."""
     from .progression import progress
 
     idle = progress(f, frozenset())

@@ -281,7 +281,7 @@ def test_bad_propositions_are_rejected():
 
 
 def test_paper_task_space_sizes():
-    """The exact sizes documented in docs/tasks.md (12 propositions)."""
+    """The exact sizes documented in docs/ltlcore.md (12 propositions)."""
     po, av = tasks.preset("partially-ordered"), tasks.preset("avoidance")
     assert po.count() == 61364072466124915012489320559632137741400
     assert po.count() > 5 * 10**39 > po.count("commutative")
