@@ -51,13 +51,15 @@ class EpisodeStats:
         }
 
 
-def task_sampler(family: str, split: str, propositions: Sequence[str]) -> Any:
-    """The sampler for ``split`` (iid / depth / conjuncts) of a training family, or a preset."""
+def task_sampler(config: Any, split: str, propositions: Sequence[str]) -> Any:
+    """The sampler for ``split`` of a run's config: ``iid`` is the training distribution
+    (None: the env's own default), ``depth``/``conjuncts`` the paper's larger tasks of the
+    run's family, anything else a task preset by name."""
     if split == "iid":
-        return ltl_tasks.preset(family, propositions)
+        name = config.env_tasks
+        return None if name is None else ltl_tasks.preset(name, propositions)
     if split in ("depth", "conjuncts"):
-        base = family.removeprefix("zones-")
-        return ltl_tasks.preset(f"{base}-{split}", propositions)
+        return ltl_tasks.preset(f"{config.tasks}-{split}", propositions)
     try:
         return ltl_tasks.preset(split, propositions)
     except ValueError:
@@ -91,10 +93,12 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     if formula is not None:
         sampler, split = ltl_tasks.FixedTasks([formula]), formula
     elif isinstance(tasks, str):
-        sampler, split = task_sampler(config.tasks, tasks, props), tasks
+        sampler, split = task_sampler(config, tasks, props), tasks
     else:
         sampler, split = tasks, getattr(tasks, "name", type(tasks).__name__)
-    env_kwargs = {**config.env_kwargs, "tasks": sampler}
+    env_kwargs = dict(config.env_kwargs)
+    if sampler is not None:
+        env_kwargs["tasks"] = sampler
     envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs), seed)
     try:
         with torch.random.fork_rng():

@@ -36,18 +36,18 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
 
     config = run.config
     kwargs = {**config.env_kwargs, "task_observation": config.spec.task_observation,
-              "tasks": config.tasks}
+              "tasks": config.env_tasks}
     env = gym.make(ENV_IDS[config.env], render_mode="rgb_array", **kwargs)
     props = env.get_wrapper_attr("propositions")
-    sampler = FixedTasks([formula]) if formula else task_sampler(config.tasks, split, props)
+    sampler = FixedTasks([formula]) if formula else task_sampler(config, split, props)
     model = run.model
     frames: list[np.ndarray] = []
     seed = config.seed if seed is None else seed
     rng = random.Random(seed)
     try:
         for episode in range(episodes):
-            obs, _ = env.reset(seed=seed if episode == 0 else None,
-                               options={"task": sampler.sample(rng)})
+            options = {"task": sampler.sample(rng)} if sampler is not None else None
+            obs, _ = env.reset(seed=seed if episode == 0 else None, options=options)
             state, start, done = model.initial_state(1), np.ones(1, dtype=bool), False
             frames.append(env.render())
             while not done:

@@ -59,10 +59,16 @@ def test_summary_and_aggregate():
 
 def test_task_splits_map_to_the_papers_presets():
     props = tuple("abcdefghijkl")
-    assert task_sampler("avoidance", "depth", props).max_depth == 6
-    assert task_sampler("partially-ordered", "conjuncts", props).max_conjuncts == 12
+    avoid = make_config("letterworld", "avoidance", "gnn")
+    assert task_sampler(avoid, "iid", props).max_depth == 3
+    assert task_sampler(avoid, "depth", props).max_depth == 6
+    po = make_config("letterworld", "partially-ordered", "gnn")
+    assert task_sampler(po, "conjuncts", props).max_conjuncts == 12
+    zones = make_config("zones", "avoidance", "gnn")
+    assert task_sampler(zones, "iid", ("blue", "green", "yellow", "magenta")).max_conjuncts == 1
+    assert task_sampler(make_config("doors", "avoidance", "gnn"), "iid", props) is None
     with pytest.raises(ValueError, match="unknown evaluation split 'sideways'"):
-        task_sampler("avoidance", "sideways", props)
+        task_sampler(avoid, "sideways", props)
 
 
 def test_evaluate_plays_exactly_the_requested_episodes_reproducibly(runs):
@@ -106,6 +112,17 @@ def test_video_is_written(runs, tmp_path, capsys):
                  "--video", str(out)]) == 0
     with Image.open(out) as gif:
         assert gif.n_frames > 1
+
+
+def test_doors_and_zones_train_and_evaluate_on_their_own_tasks(tmp_path):
+    for env in ("doors", "zones"):
+        cfg = make_config(env, "avoidance", "gnn", frames=64, num_envs=2, out=str(tmp_path / env),
+                          progress_bar=False, tensorboard=False,
+                          ppo_overrides={"steps_per_update": 64, "minibatch_size": 32,
+                                         "epochs": 1})
+        run = train(cfg)
+        stats = evaluate(run, "iid", episodes=2, num_envs=2)
+        assert len(stats.rewards) == 2
 
 
 def test_smoothing_and_pooling(runs):

@@ -86,6 +86,20 @@ class TrainConfig:
     preset: str = ""                    # which table column the PPO part came from
 
     @property
+    def env_tasks(self) -> str | None:
+        """The task distribution handed to the env (None: the env's own default).
+
+        The paper's families are sized for LetterWorld's 12 letters: on ZoneEnv "avoidance" means
+        its reduced set (1 conjunct, depth 1-2, Section 5.1.2), and the door world has its own
+        two tasks (Section 3.4) whatever family names the preset.
+        """
+        if self.env == "zones" and self.tasks == "avoidance":
+            return "zones-avoidance"
+        if self.env == "doors" and self.tasks in TASK_FAMILIES:
+            return None
+        return self.tasks
+
+    @property
     def spec(self) -> MethodSpec:
         """The method's model/observation settings."""
         return METHOD_SPECS[self.method]

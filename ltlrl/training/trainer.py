@@ -54,7 +54,8 @@ class Run:
 def make_envs(config: TrainConfig, seed: int):
     """The run's vector env from ``ltlrl.envs.make_vec`` (short env names mapped to ids)."""
     from ..envs import ENV_IDS, make_vec
-    kwargs: dict[str, Any] = dict(tasks=config.tasks, task_observation=config.spec.task_observation)
+    kwargs: dict[str, Any] = dict(tasks=config.env_tasks,
+                                  task_observation=config.spec.task_observation)
     kwargs.update(config.env_kwargs)
     return make_vec(ENV_IDS[config.env], config.num_envs, seed=seed, **kwargs)
 
