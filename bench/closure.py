@@ -32,7 +32,19 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Formula, Next, Not, Op, Or, Until
+from ltlcore.formula import (
+    FALSE,
+    TRUE,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Next,
+    Not,
+    Op,
+    Or,
+    Until,
+)
 from ltlcore.progression import progress_raw
 from ltlcore.simplifier import clear_caches, simplify
 from ltlcore.tasks import preset

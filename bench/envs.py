@@ -18,12 +18,12 @@ from typing import Callable
 
 import gymnasium as gym
 import numpy as np
+from report import PERFORMANCE, replace_section
 
 import ltlrl.envs as envs
 from ltlcore.progression import progress
 from ltlcore.tasks import FixedTasks, preset
 from ltlrl.envs.letterworld import generate_map, uniform_map
-from report import PERFORMANCE, replace_section
 
 MAP_COUNT = 1000
 

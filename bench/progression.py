@@ -36,9 +36,10 @@ from typing import Any, Callable
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from report import PERFORMANCE, replace_section  # noqa: E402
+
 from ltlcore import progression, simplifier, tasks  # noqa: E402
 from ltlcore.formula import Formula, Op  # noqa: E402
-from report import PERFORMANCE, replace_section  # noqa: E402
 
 FAMILIES = ("partially-ordered", "avoidance")
 MAX_STEPS = 75

@@ -22,8 +22,9 @@ import torch
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ltlrl.agents.ppo import ppo_update  # noqa: E402
 from report import replace_section  # noqa: E402
+
+from ltlrl.agents.ppo import ppo_update  # noqa: E402
 from ltlrl.training import make_config  # noqa: E402
 from ltlrl.training import trainer as T  # noqa: E402
 

@@ -7,8 +7,25 @@ LTL2Action task samplers. Depends only on lark.
 
 from . import tasks
 from .formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Next, Not, Op, Or,
-    Release, StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Op,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 from .parser import ParseError, parse
 from .printer import to_latex, to_spot, to_unicode

@@ -14,14 +14,35 @@ from pathlib import Path
 from typing import Iterable, Iterator
 
 from lark import Lark, Token, Transformer
-from lark.exceptions import LarkError, UnexpectedCharacters, UnexpectedEOF, UnexpectedToken
-
-from .formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Next, Not, Or, Release,
-    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+from lark.exceptions import (
+    LarkError,
+    UnexpectedCharacters,
+    UnexpectedEOF,
+    UnexpectedToken,
 )
 
-__all__ = ["ParseError", "parse", "parse_uncached", "is_plain_name"]
+from .formula import (
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
+)
+
+__all__ = ["ParseError", "as_formula", "parse", "parse_uncached", "is_plain_name"]
 
 _DIGITS = frozenset("0123456789")
 _PLAIN_NAME = re.compile(r"[a-zA-Z_.][a-zA-Z0-9_.]*\Z")
@@ -384,6 +405,16 @@ def parse(text: str) -> Formula:
     if not isinstance(text, str):
         raise TypeError(f"parse() expects a str, got {type(text).__name__}: {text!r:.80}")
     return _parse_cached(text)
+
+
+def as_formula(value: Formula | str) -> Formula:
+    """A Formula as is, a string parsed; anything else is a TypeError (APIs taking either)."""
+    if isinstance(value, Formula):
+        return value
+    if isinstance(value, str):
+        return parse(value)
+    raise TypeError(f"expected a Formula or a formula string, got {type(value).__name__}: "
+                    f"{value!r:.80}")
 
 
 @lru_cache(maxsize=4096)

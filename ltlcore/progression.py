@@ -19,7 +19,16 @@ from typing import Any, NamedTuple
 
 from . import simplifier as _simplifier
 from .formula import (
-    FALSE, TRUE, And, Formula, Iff, Implies, Not, Op, Or, Xor,
+    FALSE,
+    TRUE,
+    And,
+    Formula,
+    Iff,
+    Implies,
+    Not,
+    Op,
+    Or,
+    Xor,
 )
 from .semantics import as_assignment
 

@@ -17,8 +17,24 @@ from __future__ import annotations
 from typing import Callable, Iterable
 
 from .formula import (
-    FALSE, TRUE, Always, And, Eventually, Formula, Iff, Implies, Next, Not, Op, Or, Release,
-    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Eventually,
+    Formula,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Op,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 
 # Quadratic rules (pairwise implication / contradiction) only on at most this many operands.

@@ -15,6 +15,7 @@ from math import comb, factorial, perm
 from typing import Any, Callable, Iterable, Sequence
 
 from .formula import And, Atom, Eventually, Formula, Not, Op, Or, Until, rebuild
+from .parser import as_formula
 
 __all__ = [
     "LETTERS", "CONVENTIONS", "PRESETS", "PartiallyOrdered", "Avoidance", "FixedTasks",
@@ -293,7 +294,7 @@ class FixedTasks:
         items = tuple(self.formulas)
         if not items:
             raise ValueError("FixedTasks needs at least one formula")
-        parsed = tuple(_as_formula(f) for f in items)
+        parsed = tuple(as_formula(f) for f in items)
         _set_attr(self, "formulas", parsed)
         if not self.propositions:
             atoms = sorted(set().union(*(f.atoms for f in parsed)))
@@ -313,17 +314,6 @@ class FixedTasks:
         if convention == "syntax":
             return len(set(self.formulas))
         return len({canonical(f, dedupe=convention == "set") for f in self.formulas})
-
-
-def _as_formula(f: Formula | str) -> Formula:
-    """A Formula as is; a string through ``ltlcore.parse``."""
-    if isinstance(f, Formula):
-        return f
-    if isinstance(f, str):
-        from .parser import parse
-
-        return parse(f)
-    raise TypeError(f"expected a Formula or a formula string, got {type(f).__name__}: {f!r}")
 
 
 def canonical(f: Formula, dedupe: bool = False) -> Formula:

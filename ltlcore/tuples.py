@@ -17,8 +17,25 @@ from __future__ import annotations
 from typing import Any, Callable, Union
 
 from .formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Next, Not, Op, Or,
-    Release, StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Op,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 
 __all__ = ["from_tuple", "to_tuple", "TUPLE_NAMES"]

@@ -7,8 +7,22 @@ from hypothesis import strategies as st
 
 import ltlcore
 from ltlcore.formula import (
-    Always, And, Atom, Eventually, Formula, Iff, Implies, Next, Not, Or, Release,
-    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 
 ATOMS = ("a", "b", "c")

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from ltlcore.progression import Progressor, progress
 from ltlcore.formula import Atom, Formula
+from ltlcore.progression import Progressor, progress
 from ltlcore.semantics import Lasso, LassoBatch, all_lassos, evaluate
 
 try:

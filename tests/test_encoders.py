@@ -6,14 +6,34 @@ import pytest
 import torch
 from hypothesis import given
 from hypothesis import strategies as st
+from strategies import formulas
 
 from ltlcore.formula import (
-    FALSE, TRUE, And, Atom, Eventually, Next, Not, Or, Until,
+    FALSE,
+    TRUE,
+    And,
+    Atom,
+    Eventually,
+    Next,
+    Not,
+    Or,
+    Until,
 )
-from ltlrl.agents.encoders import RGCNEncoder, SequenceEncoder, build_encoder, count_parameters
-from ltlrl.agents.graph_batch import LEFT, RIGHT, SELF, UNARY, UnionGraphBuilder, tree_graph
+from ltlrl.agents.encoders import (
+    RGCNEncoder,
+    SequenceEncoder,
+    build_encoder,
+    count_parameters,
+)
+from ltlrl.agents.graph_batch import (
+    LEFT,
+    RIGHT,
+    SELF,
+    UNARY,
+    UnionGraphBuilder,
+    tree_graph,
+)
 from ltlrl.agents.vocabulary import OPERATOR_TOKENS, Vocabulary, binary_children
-from strategies import formulas
 
 LETTERS = tuple("abcdefghijkl")
 a, b, c, d, j, k, p, r = (Atom(x) for x in "abcdjkpr")

@@ -9,7 +9,14 @@ from PIL import Image
 
 from ltlrl.cli import main
 from ltlrl.evaluation import (
-    EpisodeStats, _quotas, aggregate, evaluate, format_table, mean_ci, random_run, t_quantile_90,
+    EpisodeStats,
+    _quotas,
+    aggregate,
+    evaluate,
+    format_table,
+    mean_ci,
+    random_run,
+    t_quantile_90,
     task_sampler,
 )
 from ltlrl.plotting import plot_runs, pooled_curves, smooth

@@ -6,7 +6,18 @@ import pickle
 import pytest
 
 from ltlcore.formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Next, Not, Op, Or, Until, interned_count,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Next,
+    Not,
+    Op,
+    Or,
+    Until,
+    interned_count,
 )
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")

@@ -7,8 +7,23 @@ from pathlib import Path
 import pytest
 
 from ltlcore.formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Iff, Implies, Next, Not, Or, Release,
-    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 from ltlcore.parser import ParseError, is_plain_name, parse, parse_uncached
 

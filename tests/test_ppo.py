@@ -6,8 +6,17 @@ import numpy as np
 import pytest
 import torch
 
-from ltlrl.agents.ppo import (PPOSettings, Rollout, clipped_surrogate, compute_gae, ppo_loss,
-                              ppo_update, sequence_starts, value_loss, Minibatch)
+from ltlrl.agents.ppo import (
+    Minibatch,
+    PPOSettings,
+    Rollout,
+    clipped_surrogate,
+    compute_gae,
+    ppo_loss,
+    ppo_update,
+    sequence_starts,
+    value_loss,
+)
 
 V = np.array([[0.5], [0.6], [0.7]])
 NO = np.zeros((3, 1), bool)

@@ -8,12 +8,26 @@ import re
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
 from strategies import formulas
 
 from ltlcore.formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Iff, Implies, Next, Not, Or, Release,
-    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 from ltlcore.parser import ParseError, parse
 from ltlcore.printer import quote_atom, to_latex, to_spot, to_unicode

@@ -10,8 +10,23 @@ from strategies import assignments, formulas, lassos
 
 import ltlcore
 from ltlcore.formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Iff, Implies, Next, Not, Or, Release,
-    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 from ltlcore.progression import Progressor, progress, progress_raw, progress_trace
 from ltlcore.semantics import Lasso, evaluate

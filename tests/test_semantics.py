@@ -9,12 +9,35 @@ from hypothesis import strategies as st
 from strategies import finite_traces, formulas, lassos
 
 from ltlcore.formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Formula, Iff, Implies, Next, Not, Op, Or,
-    Release, StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Op,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 from ltlcore.semantics import (
-    Lasso, all_lassos, evaluate, evaluate_finite, evaluate_many, find_counterexample,
-    truth_vector, truth_vector_finite,
+    Lasso,
+    all_lassos,
+    evaluate,
+    evaluate_finite,
+    evaluate_many,
+    find_counterexample,
+    truth_vector,
+    truth_vector_finite,
 )
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")

@@ -9,16 +9,22 @@ from pathlib import Path
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from strategies import finite_traces, formulas, lassos
 
 from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Next, Not, Op, Or
 from ltlcore.parser import parse
 from ltlcore.progression import progress_raw
 from ltlcore.semantics import evaluate, evaluate_finite
 from ltlcore.simplifier import (
-    _FINITE, _INFINITE, _Simplifier, clear_caches, implies, normalizer, simplify,
+    _FINITE,
+    _INFINITE,
+    _Simplifier,
+    clear_caches,
+    implies,
+    normalizer,
+    simplify,
 )
 from ltlcore.tasks import preset
-from strategies import finite_traces, formulas, lassos
 
 CORPUS = Path("/work/shared/data/ltl-corpus")
 

@@ -10,9 +10,27 @@ import random
 
 import pytest
 
-from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Formula, Next, Not, Op, Or, Until
 from ltlcore import tasks
-from ltlcore.tasks import Avoidance, FixedTasks, PartiallyOrdered, canonical, myopic_vector
+from ltlcore.formula import (
+    FALSE,
+    TRUE,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Next,
+    Not,
+    Op,
+    Or,
+    Until,
+)
+from ltlcore.tasks import (
+    Avoidance,
+    FixedTasks,
+    PartiallyOrdered,
+    canonical,
+    myopic_vector,
+)
 
 a, b, c, d = (Atom(x) for x in "abcd")
 

@@ -10,7 +10,10 @@ import torch
 from ltlcore.formula import And, Atom, Eventually, Not, Until
 from ltlrl.agents.model import ModelConfig, build_model
 from ltlrl.agents.transfer import (
-    TransferError, load_ltl_module, save_ltl_module, save_model,
+    TransferError,
+    load_ltl_module,
+    save_ltl_module,
+    save_model,
 )
 
 LETTERS = tuple("abcdefghijkl")

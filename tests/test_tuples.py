@@ -5,12 +5,26 @@ from __future__ import annotations
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-
 from strategies import formulas
 
 from ltlcore.formula import (
-    FALSE, TRUE, Always, And, Atom, Eventually, Iff, Implies, Next, Not, Or, Release,
-    StrongNext, StrongRelease, Until, WeakUntil, Xor,
+    FALSE,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Iff,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongNext,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
 )
 from ltlcore.parser import parse
 from ltlcore.tuples import from_tuple, to_tuple

@@ -327,6 +327,7 @@ def test_target_colours_by_progression():
 
 def test_render_command_writes_gif_and_png(tmp_path, capsys):
     from PIL import Image
+
     from ltlrl.cli import main
     out = tmp_path / "sub" / "zones.gif"
     assert main(["render", "zones", "--task", "F (blue & F green)", "--out", str(out),
@@ -357,6 +358,7 @@ def test_render_command_rejects_bad_input(tmp_path, capsys, args, message):
 
 def test_render_command_other_world_with_random_policy(tmp_path, capsys):
     from PIL import Image
+
     from ltlrl.cli import main
     out = tmp_path / "lw.gif"
     assert main(["render", "letterworld", "--task", "F a & F b", "--out", str(out), "--steps", "8",

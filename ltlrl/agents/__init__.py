@@ -1,14 +1,27 @@
 """Agents: vocabulary, LTL modules (R-GCN/GRU/LSTM), env modules, the actor-critic, transfer."""
 
 from .encoders import (
-    FormulaEncoder, ProgressVectorEncoder, RGCNEncoder, SequenceEncoder, build_encoder,
+    FormulaEncoder,
+    ProgressVectorEncoder,
+    RGCNEncoder,
+    SequenceEncoder,
+    build_encoder,
     count_parameters,
 )
 from .model import (
-    ActorCritic, ActResult, EvalResult, ModelConfig, build_model,
+    ActorCritic,
+    ActResult,
+    EvalResult,
+    ModelConfig,
+    build_model,
 )
 from .transfer import (
-    TransferError, load_ltl_module, load_model, save_ltl_module, save_model, set_frozen,
+    TransferError,
+    load_ltl_module,
+    load_model,
+    save_ltl_module,
+    save_model,
+    set_frozen,
 )
 from .vocabulary import Vocabulary, binary_children
 

@@ -27,7 +27,12 @@ from torch.nn.utils.rnn import pack_padded_sequence, pad_sequence
 from ltlcore.formula import Formula
 
 from .graph_batch import (
-    EDGE_TYPES, TreeGraph, UnionGraph, UnionGraphBuilder, concat_trees, tree_graph,
+    EDGE_TYPES,
+    TreeGraph,
+    UnionGraph,
+    UnionGraphBuilder,
+    concat_trees,
+    tree_graph,
 )
 from .padded_rnn import bidirectional_final_states
 from .vocabulary import Vocabulary

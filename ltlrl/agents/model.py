@@ -29,7 +29,12 @@ import torch
 from torch import nn
 from torch.distributions import Categorical, Distribution, Independent, Normal
 
-from .encoders import FormulaEncoder, ProgressVectorEncoder, build_encoder, count_parameters
+from .encoders import (
+    FormulaEncoder,
+    ProgressVectorEncoder,
+    build_encoder,
+    count_parameters,
+)
 from .env_modules import build_env_module, resolve_env_module
 from .vocabulary import ENCODINGS, Vocabulary
 

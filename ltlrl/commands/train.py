@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 import json
 
-from ..training.config import ENVS, METHODS, PPOConfig, TASK_FAMILIES
+from ..training.config import ENVS, METHODS, TASK_FAMILIES, PPOConfig
 
 
 def add_common_arguments(parser: argparse.ArgumentParser, default_frames: int) -> None:

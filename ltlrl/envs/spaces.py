@@ -17,7 +17,17 @@ from gymnasium import spaces
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
 from ltlcore.formula import (
-    TRUE, And, Atom, Eventually, Formula, Next, Not, Op, Or, Until, Always,
+    TRUE,
+    Always,
+    And,
+    Atom,
+    Eventually,
+    Formula,
+    Next,
+    Not,
+    Op,
+    Or,
+    Until,
 )
 
 __all__ = [

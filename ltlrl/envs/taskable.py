@@ -17,13 +17,14 @@ from gymnasium import spaces
 
 from ltlcore import ParseError, parse
 from ltlcore.formula import FALSE, TRUE, Formula
+from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
 from ltlcore.tasks import FixedTasks, myopic_vector, preset, preset_names
 
 from .spaces import FormulaSpace
 
-__all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "as_formula", "resolve_sampler",
+__all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "resolve_sampler",
            "task_caption"]
 
 TASK_OBSERVATIONS = ("full", "none", "partial", "drop")
@@ -34,15 +35,6 @@ Labeller = Callable[[gym.Env, Any], frozenset]
 def events_labeller(env: gym.Env, action: Any) -> frozenset:
     """Labelling function of the built-in worlds: the bare world's own ``events()``."""
     return env.unwrapped.events()
-
-
-def as_formula(task: Formula | str) -> Formula:
-    """A task given as a ``Formula`` or as text in ltlcore (Spot) syntax."""
-    if isinstance(task, Formula):
-        return task
-    if isinstance(task, str):
-        return parse(task)
-    raise ValueError(f"a task must be an ltlcore Formula or a string, got {type(task).__name__}: {task!r}")
 
 
 def resolve_sampler(tasks: Any, propositions: tuple[str, ...]) -> Any:

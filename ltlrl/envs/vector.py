@@ -19,16 +19,23 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ltlcore.formula import FALSE, TRUE, Formula
+from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
-
 from ltlcore.tasks import myopic_vector
 
 from .letterworld import (
-    EMPTY, LETTERS, MAP_MODES, MOVES, all_views, egocentric_batch, generate_map, onehot_squares,
+    EMPTY,
+    LETTERS,
+    MAP_MODES,
+    MOVES,
+    all_views,
+    egocentric_batch,
+    generate_map,
+    onehot_squares,
 )
 from .spaces import FormulaSpace
-from .taskable import TASK_OBSERVATIONS, as_formula, resolve_sampler
+from .taskable import TASK_OBSERVATIONS, resolve_sampler
 
 __all__ = ["BatchedTaskableEnv", "LetterWorldVectorEnv", "BootcampVectorEnv", "make_vec"]
 
@@ -389,7 +396,14 @@ _NATIVE_OPTIONS = {
 
 def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool = True, **kwargs: Any):
     """A batched Taskable env: native numpy for LetterWorld/Bootcamp, else ``TaskSyncVectorEnv``."""
-    from . import BOOTCAMP_OPTIONS, DEFAULT_TASKS, ENV_IDS, LETTERWORLD_OPTIONS, TIMEOUTS, _options
+    from . import (
+        BOOTCAMP_OPTIONS,
+        DEFAULT_TASKS,
+        ENV_IDS,
+        LETTERWORLD_OPTIONS,
+        TIMEOUTS,
+        _options,
+    )
 
     env_id = ENV_IDS.get(env_id, env_id)
     if env_id not in gym.registry or not env_id.startswith("ltlrl/"):

@@ -1,6 +1,14 @@
 """Training: PPO presets from the paper, the training loop, checkpoints and logs."""
 
-from .config import METHODS, ENVS, TASK_FAMILIES, PPOConfig, TrainConfig, make_config, preset
+from .config import (
+           ENVS,
+           METHODS,
+           TASK_FAMILIES,
+           PPOConfig,
+           TrainConfig,
+           make_config,
+           preset,
+)
 from .trainer import Run, load_run, pretrain, train
 
 __all__ = ["METHODS", "ENVS", "TASK_FAMILIES", "PPOConfig", "TrainConfig", "make_config",

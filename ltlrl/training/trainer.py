@@ -27,7 +27,14 @@ from typing import Any, Callable
 import numpy as np
 import torch
 
-from ..agents.ppo import PPOSettings, Rollout, compute_gae, ppo_update, select_obs, select_state
+from ..agents.ppo import (
+    PPOSettings,
+    Rollout,
+    compute_gae,
+    ppo_update,
+    select_obs,
+    select_state,
+)
 from . import checkpoint as ckpt
 from .config import TrainConfig
 from .logging import TrainLogger, read_log
