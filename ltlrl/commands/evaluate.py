@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _group_label(run) -> str:
     cfg = run.config
-    return f"{cfg.method} ({cfg.env}, {cfg.tasks})"
+    return f"{cfg.method} ({cfg.env}, {cfg.env_tasks or 'its own tasks'})"
 
 
 def run(args: argparse.Namespace) -> int:
