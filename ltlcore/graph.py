@@ -109,6 +109,9 @@ def draw(f: Formula, path: str | os.PathLike, dpi: int = 120) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, format=fmt, dpi=dpi)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp makes files private
         os.replace(tmp, target)
     except BaseException:
         os.unlink(tmp)

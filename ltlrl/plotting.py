@@ -7,14 +7,13 @@ curve is smoothed, interpolated onto a shared frame grid, and the seeds are pool
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
+from .atomic import atomic_output
 from .evaluation import t_quantile_90
 
 METRICS = ("discounted_return_mean", "return_mean")
@@ -107,15 +106,9 @@ def plot_runs(paths: Sequence[str | Path], out: str | Path, metric: str = METRIC
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=out.suffix)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, out)
+        with atomic_output(out) as tmp:
+            fig.savefig(tmp, dpi=120)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
+    return Path(out)

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+
+from .atomic import atomic_output
 
 
 def _batched(obs: Any) -> Any:
@@ -60,15 +60,7 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
     finally:
         env.close()
     images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".gif")
-    os.close(fd)
-    try:
-        images[0].save(tmp, save_all=True, append_images=images[1:], duration=1000 // fps,
-                       loop=0)
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
+    with atomic_output(out, ".gif") as tmp:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                       duration=1000 // fps, loop=0)
+    return Path(out)

@@ -11,7 +11,6 @@ one-hot position means a token); with random proposition encodings only the enco
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -19,6 +18,7 @@ import gymnasium as gym
 import torch
 from torch import nn
 
+from ..atomic import atomic_output
 from .encoders import FormulaEncoder, count_parameters
 from .model import ActorCritic, ModelConfig
 
@@ -31,17 +31,9 @@ class TransferError(ValueError):
 
 
 def _atomic_save(payload: dict, path: str | os.PathLike) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    with atomic_output(path) as tmp:
         torch.save(payload, tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return path
+    return Path(path)
 
 
 def _load(path: str | os.PathLike, fmt: str) -> dict:

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+
+from ..atomic import atomic_output
 
 ENVS = ("zones", "letterworld", "doors", "bootcamp")
 
@@ -195,13 +195,7 @@ def write_frames(frames: list[np.ndarray], out: Path, fps: int) -> None:
     """Write an animated GIF (holding the last frame) or, for .png, the last frame; atomically."""
     from PIL import Image
     suffix = _check_out(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=suffix)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; give it ordinary permissions
-    try:
+    with atomic_output(out, suffix) as tmp:
         images = [Image.fromarray(f) for f in frames]
         if suffix == ".png":
             images[-1].save(tmp, format="PNG")
@@ -210,10 +204,6 @@ def write_frames(frames: list[np.ndarray], out: Path, fps: int) -> None:
             durations = [frame_ms] * (len(images) - 1) + [1500]
             images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                            duration=durations, loop=0, optimize=False)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def run(args: argparse.Namespace) -> int:

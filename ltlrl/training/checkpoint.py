@@ -9,16 +9,15 @@ a resumed run re-seeds the env from (seed, update) instead (documented in docs/t
 
 from __future__ import annotations
 
-import io
-import os
 import pickle
 import random
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+
+from ..atomic import atomic_output
 
 FORMAT = "ltlrl-checkpoint-1"
 
@@ -51,21 +50,8 @@ def pickle_or_none(obj: Any) -> bytes | None:
 
 def atomic_save(payload: dict[str, Any], path: str | Path) -> None:
     """``torch.save`` to a temp file in the same folder, fsync, then ``os.replace``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    buffer = io.BytesIO()
-    torch.save(payload, buffer)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(buffer.getvalue())
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_output(path) as tmp:
+        torch.save(payload, tmp)
 
 
 def save_checkpoint(path: str | Path, **payload: Any) -> None:
