@@ -39,15 +39,6 @@ LETTERS = tuple("abcdefghijkl")
 a, b, c, d, j, k, p, r = (Atom(x) for x in "abcdjkpr")
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """Small tensors: one intra-op thread is much faster on a shared 2-core machine."""
-    old = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(old)
-
-
 def paper_batch() -> list:
     """Formulas shaped like the paper's tasks, with shared subterms and constants."""
     seq = lambda *xs: Eventually(And(xs[0], seq(*xs[1:]))) if len(xs) > 1 else Eventually(xs[0])  # noqa: E731

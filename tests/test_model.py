@@ -12,6 +12,7 @@ from ltlrl.agents.encoders import ProgressVectorEncoder, RGCNEncoder, SequenceEn
 from ltlrl.agents.env_modules import ConvEnvModule, MLPEnvModule, NoEnvModule
 from ltlrl.agents.model import ActorCritic, ModelConfig, build_model
 from ltlrl.agents.transfer import load_model, save_model
+from ltlrl.envs.spaces import FormulaSpace
 
 LETTERS = tuple("abcdefghijkl")
 a, b, c, d = (Atom(x) for x in "abcd")
@@ -19,23 +20,9 @@ TASKS = (Until(Not(a), And(b, Until(Not(c), d))), Eventually(And(a, Eventually(b
          Eventually(c), Eventually(c))
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """Small tensors: one intra-op thread is much faster on a shared 2-core machine."""
-    old = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(old)
-
-
 def formula_space() -> gym.Space:
-    """The env helper's FormulaSpace when available; any non-Box space stands for it."""
-    try:
-        from ltlrl.envs.spaces import FormulaSpace
-
-        return FormulaSpace(LETTERS)
-    except Exception:  # the envs are written concurrently; the model only needs "not a Box"
-        return gym.spaces.Space()
+    """The task space of a Taskable env over the twelve letters."""
+    return FormulaSpace(LETTERS)
 
 
 def letter_spaces(task: str = "full") -> tuple[gym.spaces.Dict, gym.Space]:

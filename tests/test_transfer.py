@@ -15,28 +15,16 @@ from ltlrl.agents.transfer import (
     save_ltl_module,
     save_model,
 )
+from ltlrl.envs.spaces import FormulaSpace
 
 LETTERS = tuple("abcdefghijkl")
 a, b, c = (Atom(x) for x in "abc")
 TASKS = (Until(Not(a), And(b, Eventually(c))), Eventually(a), Eventually(And(b, Eventually(c))))
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """Small tensors: one intra-op thread is much faster on a shared 2-core machine."""
-    old = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(old)
-
-
 def task_space() -> gym.Space:
-    try:
-        from ltlrl.envs.spaces import FormulaSpace
-
-        return FormulaSpace(LETTERS)
-    except Exception:  # the env helper's module may be mid-edit; any non-Box space will do
-        return gym.spaces.Space()
+    """The task space of a Taskable env over the twelve letters."""
+    return FormulaSpace(LETTERS)
 
 
 def bootcamp(props=LETTERS, **cfg):
