@@ -104,10 +104,6 @@ def test_tree_of_a_deep_formula_does_not_recurse():
 def test_tree_image(capsys, tmp_path):
     pytest.importorskip("networkx")
     pytest.importorskip("matplotlib")
-    try:
-        import ltlcore.graph  # noqa: F401
-    except ImportError:
-        pytest.skip("ltlcore.graph not available yet")
     target = tmp_path / "tree.png"
     code, out, err = run(capsys, "tree", "F(a & F b)", "--out", str(target))
     assert code == 0, err

@@ -10,26 +10,19 @@ from __future__ import annotations
 
 import functools
 import random
-from pathlib import Path
 
-import pytest
+from corpus import CORPUS, needs_corpus
 
 from ltlcore.formula import Atom, Formula
+from ltlcore.parser import parse
 from ltlcore.progression import Progressor, progress
 from ltlcore.semantics import Lasso, LassoBatch, all_lassos, evaluate
 
-try:
-    from ltlcore.parser import parse
-except ImportError:  # the parser is written by another helper
-    parse = None
-
-CORPUS = Path("/work/shared/data/ltl-corpus")
 EXHAUSTIVE_BUDGET = 20_000  # lassos per pair, before the random ones
 RANDOM_LASSOS = 1000
 
 pytestmark = [
-    pytest.mark.skipif(parse is None, reason="ltlcore.parser.parse is not available yet"),
-    pytest.mark.skipif(not CORPUS.is_dir(), reason=f"corpus not found at {CORPUS}"),
+    needs_corpus,
 ]
 
 

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
+from corpus import CORPUS, needs_corpus
 
 from ltlcore.formula import (
     FALSE,
@@ -28,7 +27,6 @@ from ltlcore.formula import (
 from ltlcore.parser import ParseError, is_plain_name, parse, parse_uncached
 
 a, b, c, d = Atom("a"), Atom("b"), Atom("c"), Atom("d")
-CORPUS = Path("/work/shared/data/ltl-corpus")
 
 
 @pytest.mark.parametrize("text, expected", [
@@ -277,7 +275,7 @@ def _corpus_formulas() -> list[str]:
     return texts
 
 
-@pytest.mark.skipif(not CORPUS.exists(), reason="corpus not available")
+@needs_corpus
 def test_corpus_parses_prints_reparses():
     texts = _corpus_formulas()
     assert len(texts) > 1000
@@ -286,7 +284,7 @@ def test_corpus_parses_prints_reparses():
         assert parse(str(f)) is f, text
 
 
-@pytest.mark.skipif(not CORPUS.exists(), reason="corpus not available")
+@needs_corpus
 def test_corpus_spot_examples():
     assert parse('"a < b" U "process[2]@ok"') is Until(Atom("a < b"), Atom("process[2]@ok"))
     assert parse("G(a --> (b R ~c))") is Always(Implies(a, Release(b, Not(c))))

@@ -4,9 +4,9 @@ idempotence, size, the corpus, the paper's task families and deep/large inputs."
 from __future__ import annotations
 
 import random
-from pathlib import Path
 
 import pytest
+from corpus import CORPUS, needs_corpus
 from hypothesis import given
 from hypothesis import strategies as st
 from strategies import finite_traces, formulas, lassos
@@ -25,8 +25,6 @@ from ltlcore.simplifier import (
     simplify,
 )
 from ltlcore.tasks import preset
-
-CORPUS = Path("/work/shared/data/ltl-corpus")
 
 # (input, expected on infinite words, expected on finite traces or None if the same)
 RULES = [
@@ -175,6 +173,7 @@ def _corpus_formulas() -> list[str]:
     return [line.rstrip("\n").split("\t")[1] for line in open(CORPUS / "formulas.tsv")]
 
 
+@needs_corpus
 def test_corpus_formulas_simplify_soundly() -> None:
     rng = random.Random(0)
     for text in _corpus_formulas():
@@ -192,6 +191,7 @@ def test_corpus_formulas_simplify_soundly() -> None:
             assert evaluate_finite(f, trace) == evaluate_finite(gf, trace), (text, str(gf))
 
 
+@needs_corpus
 def test_corpus_equivalences() -> None:
     """Inequivalent pairs never meet; report how many equivalent pairs become one object."""
     same = total = 0
