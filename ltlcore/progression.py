@@ -322,23 +322,29 @@ def _progress_normal(f: Formula, letter: frozenset[str],
         if nid in done:
             continue
         entry = get(nid)
-        if entry is None:
-            atoms = node.atoms
-            entry = table[nid] = (atoms, {}, node)
+        if entry is None and node._atoms is None and node is not f:
+            # deep subformula whose atom set was never built: building one per node would
+            # cost quadratic time and memory on long chains, so it is progressed uncached
+            push((node, None, {}))
+            stored -= 1
         else:
-            atoms = entry[0]
-        if atoms.isdisjoint(letter):
-            key = _EMPTY
-        elif letter <= atoms:
-            key = letter
-        else:
-            key = atoms & letter
-        results = entry[1]
-        r = results.get(key)
-        if r is not None:
-            done[nid] = r
-            continue
-        push((node, key, results))
+            if entry is None:
+                atoms = node.atoms
+                entry = table[nid] = (atoms, {}, node)
+            else:
+                atoms = entry[0]
+            if atoms.isdisjoint(letter):
+                key = _EMPTY
+            elif letter <= atoms:
+                key = letter
+            else:
+                key = atoms & letter
+            results = entry[1]
+            r = results.get(key)
+            if r is not None:
+                done[nid] = r
+                continue
+            push((node, key, results))
         for c in node.children:
             cid = id(c)
             if cid in done:

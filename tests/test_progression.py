@@ -303,3 +303,16 @@ def test_deep_simplified_progression_does_not_recurse():
         f = [Eventually, lambda x: And(b, x), Always, lambda x: Until(c, x)][i % 4](f)
     r = progress(f, A)
     assert r is not None and progress(r, NONE) is not None
+
+
+def test_deep_chains_over_distinct_atoms_progress_in_linear_time_and_soundly():
+    """Above the eager-atoms height, subformulas are progressed uncached (no per-node atom
+    sets); the result must still equal simplify(progress_raw(...))."""
+    from ltlcore.simplifier import simplify
+
+    chain = ltlcore.parse(" U ".join(f"r{i}" for i in range(300)))
+    for letter in (set(), {"r0"}, {"r1"}, {"r299"}, {"r0", "r150", "r299"}):
+        got = Progressor().progress(chain, letter)
+        assert got is simplify(progress_raw(chain, frozenset(letter))), letter
+    big = ltlcore.parse(" U ".join(f"r{i}" for i in range(30_000)))
+    assert progress(big, {"r1"}).size < 2 * big.size
