@@ -115,6 +115,11 @@ class Formula:
         return atoms
 
     @property
+    def atoms_known(self) -> bool:
+        """Whether ``atoms`` is already computed (always below height 64; see ``atoms``)."""
+        return self._atoms is not None
+
+    @property
     def is_constant(self) -> bool:
         return self.op in CONSTANTS
 

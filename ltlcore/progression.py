@@ -277,6 +277,9 @@ def _step_normal(node: Formula, k: list[Formula]) -> Formula:
     return _NORM(op, (x,) if y is None else (x, y))
 
 
+_UNCACHED: dict = {}  # marks a stack entry whose result is not stored (never written to)
+
+
 def progress_normal(f: Formula, letter: frozenset[str]) -> Formula:
     """``simplify(f)`` progressed through ``letter``, simplified while it is built.
 
@@ -316,17 +319,17 @@ def _progress_normal(f: Formula, letter: frozenset[str],
         nid = id(node)
         if results is not None:  # children done
             r = done[nid] = _step_normal(node, [done[id(c)] for c in node.children])
-            results[key] = r
-            stored += 1
+            if results is not _UNCACHED:
+                results[key] = r
+                stored += 1
             continue
         if nid in done:
             continue
         entry = get(nid)
-        if entry is None and node._atoms is None and node is not f:
+        if entry is None and not node.atoms_known and node is not f:
             # deep subformula whose atom set was never built: building one per node would
             # cost quadratic time and memory on long chains, so it is progressed uncached
-            push((node, None, {}))
-            stored -= 1
+            push((node, None, _UNCACHED))
         else:
             if entry is None:
                 atoms = node.atoms
