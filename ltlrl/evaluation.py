@@ -18,6 +18,7 @@ import torch
 from ltlcore import tasks as ltl_tasks
 
 SPLITS = ("iid", "depth", "conjuncts")
+MAP_SPLITS = ("train", "fresh")
 
 # two-sided 90% Student-t quantiles t_{0.95, df}, df = 1..30 (beyond: the normal 1.645)
 _T95 = (6.314, 2.920, 2.353, 2.132, 2.015, 1.943, 1.895, 1.860, 1.833, 1.812, 1.796, 1.782,
@@ -75,10 +76,12 @@ def _quotas(episodes: int, num_envs: int) -> np.ndarray:
 
 def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int | None = None,
              num_envs: int = 16, deterministic: bool = False, formula: str | None = None,
-             recorder: Any = None) -> EpisodeStats:
+             recorder: Any = None, maps: str = "train") -> EpisodeStats:
     """Play ``episodes`` episodes of ``run``'s policy on a task split, a sampler or one formula.
 
-    ``seed`` defaults to the run's own seed, so LetterWorld's fixed maps are the training maps.
+    ``maps`` (LetterWorld): ``"train"`` plays on the run's training map (fixed mode: the map drawn
+    from the run's seed, whatever ``seed`` is), ``"fresh"`` on a new map every episode that is
+    not the training map. ``seed`` defaults to the run's own seed.
     """
     from .training.trainer import make_envs, propositions_of
 
@@ -99,6 +102,7 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     env_kwargs = dict(config.env_kwargs)
     if sampler is not None:
         env_kwargs["tasks"] = sampler
+    env_kwargs.update(map_options(config, maps))
     envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs), seed)
     try:
         with torch.random.fork_rng():
@@ -107,6 +111,35 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
                          recorder)
     finally:
         envs.close()
+
+
+def training_maps(config: Any) -> list[np.ndarray]:
+    """The LetterWorld maps a run trained on, for fixed maps (empty when drawn per episode)."""
+    from .training.trainer import make_envs
+
+    if config.env != "letterworld" or config.env_kwargs.get("map_mode", "fixed") != "fixed":
+        return []
+    probe = make_envs(dataclasses.replace(config, num_envs=1), config.seed)
+    probe.reset()
+    grid = probe.maps()[0]
+    probe.close()
+    return [grid]
+
+
+def map_options(config: Any, maps: str) -> dict[str, Any]:
+    """LetterWorld env options that put evaluation on the training map or on unseen ones."""
+    if maps not in MAP_SPLITS:
+        raise ValueError(f"unknown map split {maps!r}; valid: {', '.join(MAP_SPLITS)}")
+    if config.env != "letterworld":
+        if maps == "fresh":
+            raise ValueError(f"maps='fresh' is for LetterWorld, not {config.env!r}")
+        return {}
+    mode = config.env_kwargs.get("map_mode", "fixed")
+    if maps == "fresh":
+        return {"map_mode": "fresh", "map_seed": None, "exclude_maps": training_maps(config)}
+    if mode == "fixed" and config.env_kwargs.get("map_seed") is None:
+        return {"map_seed": config.seed}  # the map sub-env 0 drew from the run's seed
+    return {}
 
 
 def _play(run: Any, envs: Any, quotas: np.ndarray, split: str, seed: int, deterministic: bool,

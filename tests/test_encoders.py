@@ -135,9 +135,10 @@ def test_union_graph_shares_subformulas() -> None:
 def test_rgcn_parameter_count_and_shape() -> None:
     vocab = Vocabulary(LETTERS)
     enc = RGCNEncoder(vocab)
-    expected = 4 * (32 + 32) * 32 + (28 * 32 + 32)  # W_r for 4 edge types + linear input
+    # W_r for 4 edge types + its bias + linear input + output layer
+    expected = 4 * (32 + 32) * 32 + 32 + (28 * 32 + 32) + (32 * 32 + 32)
     assert count_parameters(enc) == expected
-    padded = RGCNEncoder(vocab, input="pad")
+    padded = RGCNEncoder(vocab, input="pad", bias=False, output=False)
     assert count_parameters(padded) == 4 * 64 * 32
     print(f"\nR-GCN parameters (12 letters): linear input {expected}, padded input "
           f"{count_parameters(padded)}")
@@ -146,10 +147,60 @@ def test_rgcn_parameter_count_and_shape() -> None:
         RGCNEncoder(Vocabulary([f"p{i}" for i in range(20)]), input="pad")
 
 
+def test_rgcn_init_is_dgl_xavier_with_relu_gain() -> None:
+    torch.manual_seed(0)
+    enc = RGCNEncoder(Vocabulary(LETTERS))
+    # torch's fans of a (4, 64, 32) tensor: fan_in = 64 * 32, fan_out = 4 * 32
+    bound = 2 ** 0.5 * (6 / (64 * 32 + 4 * 32)) ** 0.5
+    assert enc.weight.abs().max() <= bound and enc.weight.abs().max() > 0.95 * bound
+    assert torch.equal(enc.bias, torch.zeros(32))
+
+
+def literal_rgcn(enc: RGCNEncoder, formula) -> torch.Tensor:
+    """The authors' R-GCN written out node by node over the expanded syntax tree: x_v^{t+1} =
+    tanh(b + sum over edges (u -> v, r) of [x_u^t; x_u^0] W_r), the edges being v's self-loop
+    and one edge from each child (unary, or left and right); the embedding is Linear(x_root^T)."""
+    nodes, edges = [], []
+
+    def visit(f) -> int:
+        v = len(nodes)
+        nodes.append(f)
+        edges.append((v, v, SELF))
+        kids = binary_children(f)
+        rels = [UNARY] if len(kids) == 1 else [LEFT, RIGHT]
+        for rel, kid in zip(rels, kids):
+            edges.append((visit(kid), v, rel))
+        return v
+
+    visit(formula)
+    x0 = [enc.node_inputs(torch.tensor([enc.vocab.token_id(f)]))[0] for f in nodes]
+    x = list(x0)
+    for _ in range(enc.steps):
+        total = [enc.bias.clone() for _ in nodes]
+        for u, v, rel in edges:
+            total[v] = total[v] + torch.cat([x[u], x0[u]]) @ enc.weight[rel]
+        x = [torch.tanh(t) for t in total]
+    return enc.output_layer(x[0])
+
+
+def test_rgcn_equals_literal_per_tree_computation() -> None:
+    torch.manual_seed(3)
+    enc = RGCNEncoder(Vocabulary(LETTERS))
+    with torch.no_grad():
+        enc.bias.normal_()  # a non-zero bias, so that its place in the sum is tested
+    batch = [Until(Not(a), And(b, Until(Not(c), d))), Eventually(And(a, Eventually(b))), a,
+             And(Until(Not(a), b), Until(Not(c), d)), Or(Next(j), TRUE)]
+    expected = torch.stack([literal_rgcn(enc, f) for f in batch])
+    assert torch.allclose(enc(batch), expected, atol=1e-5)
+    assert torch.allclose(enc.encode_tree_by_tree(batch), expected, atol=1e-5)
+
+
 @pytest.mark.parametrize("mode", ["linear", "pad"])
 def test_rgcn_union_equals_tree_by_tree(mode: str) -> None:
     torch.manual_seed(0)
     enc = RGCNEncoder(Vocabulary(LETTERS), input=mode)
+    with torch.no_grad():
+        enc.bias.normal_()
     batch = paper_batch()
     union, trees = enc(batch), enc.encode_tree_by_tree(batch)
     assert torch.allclose(union, trees, atol=1e-5)
@@ -173,6 +224,8 @@ def _shared_rgcn() -> RGCNEncoder:
         torch.manual_seed(1)
         enc = RGCNEncoder(Vocabulary(("a", "b", "c"))).double()
         enc.features = enc.features.double()
+        with torch.no_grad():
+            enc.bias.normal_()
         _RGCN64.append(enc)
     return _RGCN64[0]
 
@@ -205,25 +258,46 @@ def test_gradients_reach_all_rgcn_weights() -> None:
     enc(paper_batch()).sum().backward()
     assert enc.weight.grad is not None and (enc.weight.grad.abs().sum(dim=(1, 2)) > 0).all()
     assert enc.input_layer.weight.grad.abs().sum() > 0
+    assert enc.bias.grad.abs().sum() > 0 and enc.output_layer.weight.grad.abs().sum() > 0
 
 
 # --- sequence encoders -----------------------------------------------------------------------
 
 @pytest.mark.parametrize("cell,gates", [("gru", 3), ("lstm", 4)])
 def test_sequence_encoder_shape_and_parameters(cell: str, gates: int) -> None:
-    enc = build_encoder(cell, Vocabulary(LETTERS))
-    f_in, h = 28, 16
+    h = 16
     layer = lambda d_in: 2 * gates * (h * d_in + h * h + 2 * h)  # noqa: E731  two directions
-    assert count_parameters(enc) == layer(f_in) + layer(2 * h)
-    print(f"\n{cell.upper()} parameters (12 letters): {count_parameters(enc)}")
-    out = enc(paper_batch())
-    assert out.shape == (len(paper_batch()), 32)
+    exact = build_encoder(cell, Vocabulary(LETTERS), variant="exact")
+    assert count_parameters(exact) == layer(28) + layer(2 * h)
+    paper = build_encoder(cell, Vocabulary(LETTERS))
+    # embedding of 28 tokens + the padding id 0, 32 wide; the RNN; the output Linear(32, 32)
+    assert count_parameters(paper) == 29 * 32 + layer(32) + layer(2 * h) + 32 * 32 + 32
+    print(f"\n{cell.upper()} parameters (12 letters): {count_parameters(paper)}")
+    for enc in (exact, paper):
+        assert enc(paper_batch()).shape == (len(paper_batch()), 32)
+
+
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+def test_padded_last_reads_the_last_padded_position(cell: str) -> None:
+    torch.manual_seed(0)
+    enc = build_encoder(cell, Vocabulary(LETTERS))
+    short, long_ = Until(Not(a), b), And(Until(Not(a), And(b, Until(Not(c), d))), Eventually(j))
+    ids = [enc.token_ids(f) for f in (short, long_)]
+    assert ids[0].tolist() == [i + 1 for i in enc.vocab.prefix_ids(short)] and min(ids[0]) >= 1
+    padded = torch.zeros(2, len(ids[1]), dtype=torch.long)  # id 0 pads at the end
+    padded[0, :len(ids[0])], padded[1] = ids[0], ids[1]
+    out, _ = enc.rnn(enc.embedding(padded))
+    expected = enc.output_layer(out[:, -1, :])
+    assert torch.allclose(enc([short, long_]), expected, atol=1e-6)
+    # the short formula's embedding depends on how far the batch pads it, as in the authors' code
+    assert not torch.allclose(enc([short]), enc([short, long_])[:1])
+    assert torch.allclose(enc.embed_formulas([short, long_]), expected, atol=1e-6)
 
 
 @pytest.mark.parametrize("cell", ["gru", "lstm"])
 def test_sequence_batching_equals_one_by_one(cell: str) -> None:
     torch.manual_seed(0)
-    enc = build_encoder(cell, Vocabulary(LETTERS))
+    enc = build_encoder(cell, Vocabulary(LETTERS), variant="exact")
     batch = paper_batch()
     alone = torch.cat([enc([f]) for f in batch])
     assert torch.allclose(enc(batch), alone, atol=1e-6)
@@ -235,7 +309,8 @@ def test_sequence_batching_equals_one_by_one(cell: str) -> None:
 @pytest.mark.parametrize("kind", ["gnn", "gru", "lstm"])
 def test_embedding_cache_follows_weight_changes(kind: str) -> None:
     torch.manual_seed(0)
-    enc = build_encoder(kind, Vocabulary(LETTERS))
+    extra = {} if kind == "gnn" else {"variant": "exact"}
+    enc = build_encoder(kind, Vocabulary(LETTERS), **extra)
     batch = paper_batch()
     cached = enc.embed_formulas(batch)
     assert not cached.requires_grad
@@ -302,7 +377,7 @@ def test_padded_rnn_equals_packed_rnn_with_gradients(cell: str, layers: int) -> 
 @pytest.mark.parametrize("cell", ["gru", "lstm"])
 def test_sequence_encoder_equals_packed_reference(cell: str) -> None:
     torch.manual_seed(0)
-    enc = build_encoder(cell, Vocabulary(LETTERS))
+    enc = build_encoder(cell, Vocabulary(LETTERS), variant="exact")
     batch = paper_batch()
     assert torch.allclose(enc(batch), enc.encode_packed(batch), atol=1e-6, rtol=0)
 

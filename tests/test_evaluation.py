@@ -151,3 +151,21 @@ def test_plot_command(runs, tmp_path, capsys):
 def test_plot_rejects_unknown_metric(runs, tmp_path):
     with pytest.raises(ValueError, match="unknown metric"):
         plot_runs([runs[0].path], tmp_path / "x.png", metric="loss")
+
+
+def test_evaluation_plays_on_the_training_map_and_fresh_maps_avoid_it(runs):
+    from ltlrl.training.trainer import make_envs
+    run = runs[0]
+    train_envs = make_envs(run.config, run.config.seed)
+    train_envs.reset()
+    train_map = train_envs.maps()[0]
+    seen: dict[str, list[np.ndarray]] = {"train": [], "fresh": []}
+    for maps in seen:
+        def record(envs, infos, maps=maps):
+            seen[maps].extend(envs.maps())
+        evaluate(run, episodes=8, num_envs=4, seed=99, maps=maps, recorder=record)
+    assert seen["train"] and all(np.array_equal(m, train_map) for m in seen["train"])
+    assert seen["fresh"] and not any(np.array_equal(m, train_map) for m in seen["fresh"])
+    assert len({m.tobytes() for m in seen["fresh"]}) > 1
+    with pytest.raises(ValueError, match="unknown map split 'moon'"):
+        evaluate(run, episodes=2, maps="moon")

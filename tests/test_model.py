@@ -74,7 +74,7 @@ def test_zone_model_is_gaussian_with_mlp_env_module() -> None:
                              "task": formula_space()})
     actions = gym.spaces.Box(-1, 1, (2,), np.float32)
     model = build_model(space, actions, LETTERS)
-    assert isinstance(model.env_module, MLPEnvModule) and model.env_module.output_dim == 128
+    assert isinstance(model.env_module, MLPEnvModule) and model.env_module.output_dim == 64
     obs = {"obs": np.random.default_rng(0).normal(size=(4, 40)).astype(np.float32),
            "task": TASKS[:4]}
     res = model.act(obs)
@@ -216,3 +216,29 @@ def test_bad_configuration_is_explained() -> None:
         ActorCritic(gym.spaces.Box(0, 1, (3,)), gym.spaces.Discrete(2), LETTERS)
     with pytest.raises(ValueError, match="unknown ModelConfig fields"):
         ModelConfig.from_dict({"encoder": "gnn", "layers": 3})
+
+
+@pytest.mark.parametrize("encoder", ["gnn", "gru", "myopic"])
+def test_every_linear_layer_gets_unit_norm_rows_and_zero_bias(encoder: str) -> None:
+    torch.manual_seed(0)
+    task = "partial" if encoder == "myopic" else "full"
+    model = build_model(*letter_spaces(task), LETTERS, ModelConfig(encoder=encoder))
+    linears = [m for m in model.modules() if isinstance(m, torch.nn.Linear)]
+    # actor (3 + logits), critic (2 + value head), and the LTL module's own layers
+    assert len(linears) == 7 + {"gnn": 2, "gru": 1, "myopic": 2}[encoder]
+    for layer in linears:
+        assert torch.allclose(layer.weight.norm(dim=1), torch.ones(layer.out_features), atol=1e-6)
+        assert layer.bias is None or torch.equal(layer.bias, torch.zeros_like(layer.bias))
+    conv = model.env_module.net[0]
+    assert not torch.allclose(conv.weight.flatten(1).norm(dim=1), torch.ones(conv.out_channels))
+    plain = build_model(*letter_spaces(task), LETTERS, ModelConfig(encoder=encoder, init="torch"))
+    assert not torch.allclose(plain.logits.weight.norm(dim=1), torch.ones(4))
+
+
+def test_myopic_encoder_is_a_tanh_mlp_over_the_progress_vector() -> None:
+    enc = ProgressVectorEncoder(12)
+    vec = torch.tensor([[1.0] + [0.0] * 10 + [-1.0]])
+    first, second = enc.net[0], enc.net[2]
+    expected = torch.tanh(second(torch.tanh(first(vec))))
+    assert enc.output_dim == 32 and torch.allclose(enc(vec), expected)
+    assert torch.equal(ProgressVectorEncoder(12, hidden=())(vec), vec)

@@ -24,7 +24,7 @@ def tiny(tmp_path, method="gnn", env="letterworld", tasks="avoidance", frames=12
 
 def test_letterworld_presets_match_table_3():
     expect = {"gnn-pre": (4, 256, 3e-4), "gru-pre": (8, 256, 3e-4), "gnn": (4, 256, 3e-4),
-              "gru": (8, 256, 3e-4), "lstm": (8, 256, 3e-4), "myopic": (8, 256, 1e-4),
+              "gru": (8, 256, 3e-4), "lstm": (8, 256, 3e-4), "myopic": (8, 256, 1e-3),  # the authors' Myopic command
               "gru-noprog": (4, 1024, 3e-4), "no-ltl": (4, 1024, 3e-4)}
     assert set(expect) == set(METHODS)
     for tasks in ("avoidance", "partially-ordered"):
@@ -54,7 +54,7 @@ def test_zone_and_bootcamp_presets_match_tables_4_and_5():
 def test_default_cli_config_is_the_paper_preset():
     cfg = make_config("letterworld", "avoidance", "gnn")
     assert cfg.num_envs * cfg.steps_per_env == 2048 and cfg.num_envs == 16
-    assert cfg.ppo.truncation_bootstrap and cfg.frames == 20_000_000
+    assert not cfg.ppo.truncation_bootstrap and cfg.frames == 20_000_000  # time-outs terminal
     assert TrainConfig.from_dict(json.loads(cfg.to_json())) == cfg
 
 

@@ -57,7 +57,9 @@ def test_loading_changes_only_the_ltl_module(tmp_path, kind: str) -> None:
             changed += not torch.equal(value, before[key])
         else:
             assert torch.equal(value, before[key]), f"{key} changed"
-    assert changed == len(src) > 0
+    # zero-initialised biases are equal before and after; every other tensor changes
+    differs = sum(not torch.equal(v, before[f"ltl_module.{k}"]) for k, v in src.items())
+    assert changed == differs >= len([k for k in src if "bias" not in k]) > 0
     assert torch.allclose(target.ltl_module(list(TASKS)), source.ltl_module(list(TASKS)))
     assert [p.name for p in tmp_path.iterdir()] == ["ltl.pt"]
 

@@ -46,6 +46,38 @@ def test_letterworld_native_equals_single_envs():
     assert env.observation_space["obs"].shape == (4, 7, 7, 13)
 
 
+def test_letterworld_fixed_maps_are_one_map_per_run():
+    venv = envs.make_vec("letterworld", 16, seed=5)
+    venv.reset()
+    maps = venv.maps()
+    single = gym.make("ltlrl/LetterWorld-v0")
+    single.reset(seed=5)  # the map sub-env 0 draws from the run's seed is shared by all
+    assert all(np.array_equal(m, single.unwrapped.grid) for m in maps)
+    rng = np.random.default_rng(0)
+    for _ in range(200):  # autoresets keep the map
+        venv.step(rng.integers(0, 4, 16))
+    assert all(np.array_equal(m, maps[0]) for m in venv.maps())
+    venv.reset(seed=6)
+    assert not np.array_equal(venv.maps()[0], maps[0])
+    assert len({m.tobytes() for m in venv.maps()}) == 1
+
+
+def test_letterworld_fresh_maps_avoid_the_excluded_ones():
+    from ltlrl.envs.letterworld import generate_map
+    # a 3x3 torus with two letters has few valid maps, so exclusion is exercised often
+    excluded = [generate_map(np.random.default_rng(k), 3, 2, 1) for k in range(4)]
+    venv = envs.make_vec("letterworld", 4, seed=0, size=3, letters="ab", copies=1,
+                         map_mode="fresh", exclude_maps=excluded, tasks="F a")
+    venv.reset()
+    seen = list(venv.maps())
+    for _ in range(60):
+        venv.step(np.zeros(4, dtype=np.int64))
+        seen.extend(venv.maps())
+    assert not any(np.array_equal(m, e) for m in seen for e in excluded)
+    with pytest.raises(ValueError, match="exclude_maps needs map_mode 'fresh' or 'random'"):
+        envs.make_vec("letterworld", 2, exclude_maps=excluded[:1])
+
+
 def test_letterworld_random_maps_and_partial_tasks():
     run_pair("letterworld", 3, 120, 4, map_mode="random", task_observation="partial")
 

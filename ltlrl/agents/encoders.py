@@ -8,16 +8,19 @@ Every formula encoder maps a sequence of ``ltlcore.Formula`` to a (B, output_dim
   changes (optimizer steps, ``load_state_dict``, moving devices: tracked through the parameters'
   version counters and storage pointers) and explicitly with ``clear_cache()``.
 
-Design decisions (see docs/models.md): n-ary ``&``/``|`` are binarized right-nested; the R-GCN's
-node input x^0 is a linear embedding of the token's feature vector to 32 dims (``input="linear"``,
-default) or the feature vector zero-padded to 32 (``input="pad"``); W_r in R^{64x32} per edge type,
-shared over the T=8 steps, no bias (Eq. 2 has none); the formula embedding is the root's x^T. The
-sequence encoders output the concatenated final hidden states of both directions of the last layer.
+Design decisions (see docs/models.md and docs/fidelity.md): n-ary ``&``/``|`` are binarized
+right-nested. The R-GCN follows the authors' ``RGCN_8x32_ROOT_SHARED``: the node input x^0 is a
+linear embedding (with bias) of the token's feature vector (``input="linear"``, default; ``"pad"``
+zero-pads the features instead); one W_r in R^{64x32} per edge type acting on [x^t; x^0], shared over
+the T=8 steps, plus a bias after the sum over edges (``bias=True``); the root's x^T goes through an
+output ``Linear(32, 32)`` (``output=True``). The sequence encoders come in two variants:
+``"padded-last"`` (the authors' code: token embeddings, a batch padded at the end with id 0, the
+output layer applied at the last padded position) and ``"exact"`` (one-hot token features, the
+final states of both directions at each formula's own length).
 """
 
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import torch
@@ -135,6 +138,8 @@ class RGCNEncoder(FormulaEncoder):
         hidden: int = 32,
         steps: int = 8,
         input: str = "linear",
+        bias: bool = True,
+        output: bool = True,
         cache_size: int = 100_000,
     ) -> None:
         super().__init__(vocab, hidden, cache_size)
@@ -149,16 +154,19 @@ class RGCNEncoder(FormulaEncoder):
             raise ValueError(f"gnn steps and hidden must be >= 1, got steps={steps}, hidden={hidden}")
         self.hidden, self.steps, self.input_mode = hidden, steps, input
         self.input_layer = nn.Linear(vocab.feature_dim, hidden) if input == "linear" else None
-        # W_r for r in EDGE_TYPES, acting on [x^t; x^0] (2*hidden) -> hidden
+        # W_r for r in EDGE_TYPES, acting on [x^t; x^0] (2*hidden) -> hidden; initialised as DGL's
+        # RelGraphConv does: Xavier-uniform, gain sqrt(2), fans as torch computes them in 3-d
         self.weight = nn.Parameter(torch.empty(len(EDGE_TYPES), 2 * hidden, hidden))
-        bound = math.sqrt(6.0 / (3 * hidden))  # Glorot-uniform for fan_in=2h, fan_out=h
-        nn.init.uniform_(self.weight, -bound, bound)
+        nn.init.xavier_uniform_(self.weight, gain=nn.init.calculate_gain("relu"))
+        self.bias = nn.Parameter(torch.zeros(hidden)) if bias else None
+        self.output_layer = nn.Linear(hidden, hidden) if output else None
         self.builder = UnionGraphBuilder(vocab)
         self._trees: dict[Formula, TreeGraph] = {}
 
     def hyperparameters(self) -> dict:
         return {"kind": self.kind, "hidden": self.hidden, "steps": self.steps,
-                "input": self.input_mode}
+                "input": self.input_mode, "bias": self.bias is not None,
+                "output": self.output_layer is not None}
 
     def node_inputs(self, tokens: torch.Tensor) -> torch.Tensor:
         """x^0 for nodes with the given token ids: (n, hidden)."""
@@ -168,7 +176,11 @@ class RGCNEncoder(FormulaEncoder):
         return nn.functional.pad(feats, (0, self.hidden - feats.shape[1]))
 
     def encode_distinct(self, formulas: Sequence[Formula]) -> torch.Tensor:
-        return self.encode_union(self.builder.build(formulas).to(self.device))
+        return self.readout(self.encode_union(self.builder.build(formulas).to(self.device)))
+
+    def readout(self, roots: torch.Tensor) -> torch.Tensor:
+        """The formula embeddings from the roots' x^T: the output layer, if there is one."""
+        return roots if self.output_layer is None else self.output_layer(roots)
 
     def encode_union(self, graph: UnionGraph) -> torch.Tensor:
         """Eq. 2 over the DAG of distinct subformulas, T steps; returns the roots' x^T.
@@ -176,7 +188,8 @@ class RGCNEncoder(FormulaEncoder):
         One matmul per step computes [x^t; x^0] W_r for all four edge types at once (the x^0 half
         is the same at every step, so it is computed once), and one gather picks each node's
         self/unary/left/right messages. Row n is an all-zero "no such child" node: its x^0 is
-        zero and its messages come from itself, so it stays zero at every step.
+        zero, its messages come from itself and it gets no bias, so it stays zero at every step
+        and a missing child sends no message.
         """
         n, h = graph.num_nodes, self.hidden
         x0 = self.node_inputs(graph.tokens)
@@ -188,17 +201,21 @@ class RGCNEncoder(FormulaEncoder):
         kids = [torch.cat([k, sentinel]) for k in (graph.unary, graph.left, graph.right)]
         rows = torch.stack([torch.arange(n + 1, device=x0.device) * 4, kids[0] * 4 + 1,
                             kids[1] * 4 + 2, kids[2] * 4 + 3], dim=1).reshape(-1)
+        bias = None
+        if self.bias is not None:
+            bias = torch.cat([self.bias.expand(n, h), x0.new_zeros(1, h)])
         x = x0
         for _ in range(self.steps):
             m = torch.addmm(const, x, w_state).view(4 * (n + 1), h)
-            x = torch.tanh(m.index_select(0, rows).view(n + 1, 4, h).sum(dim=1))
+            total = m.index_select(0, rows).view(n + 1, 4, h).sum(dim=1)
+            x = torch.tanh(total if bias is None else total + bias)
         return x[graph.roots]
 
     def encode_tree_by_tree(self, formulas: Sequence[Formula]) -> torch.Tensor:
-        """Reference: Eq. 2 literally (normalized sums over typed edges), one expanded tree at a time."""
+        """Reference: Eq. 2 literally (sums over typed edges), one expanded tree at a time."""
         root = torch.zeros(1, dtype=torch.long)
         out = [self.encode_trees(self.tree(f), root) for f in _check_formulas(formulas)]
-        return torch.cat(out) if out else self.features.new_zeros(0, self.hidden)
+        return self.readout(torch.cat(out)) if out else self.features.new_zeros(0, self.hidden)
 
     def encode_forest(self, formulas: Sequence[Formula]) -> torch.Tensor:
         """Eq. 2 over the disjoint union of the expanded trees (batching without sharing)."""
@@ -206,7 +223,7 @@ class RGCNEncoder(FormulaEncoder):
         if not formulas:
             return self.features.new_zeros(0, self.hidden)
         forest, roots = concat_trees([self.tree(f) for f in formulas])
-        return self.encode_trees(forest, roots)
+        return self.readout(self.encode_trees(forest, roots))
 
     def tree(self, formula: Formula) -> TreeGraph:
         """Cached expanded tree of ``formula``."""
@@ -218,25 +235,36 @@ class RGCNEncoder(FormulaEncoder):
         return tree
 
     def encode_trees(self, tree: TreeGraph, roots: torch.Tensor) -> torch.Tensor:
-        """Eq. 2 literally: normalized sums of W_r [x_u; x_u^0] over typed edges; rows ``roots``."""
+        """Eq. 2 literally: sums of W_r [x_u; x_u^0] over typed edges (+ bias); rows ``roots``.
+
+        No 1/|N_r(v)| normalisation: in a syntax tree each node has at most one edge of each type.
+        """
         dev = self.device
         src, dst, etype = tree.edge_src.to(dev), tree.edge_dst.to(dev), tree.edge_type.to(dev)
-        n = int(tree.tokens.shape[0])
         x0 = self.node_inputs(tree.tokens.to(dev))
-        # 1/|N_r(v)|: in-degree of each (receiver, relation) pair
-        degree = torch.zeros(n, len(EDGE_TYPES), device=dev)
-        degree.index_put_((dst, etype), torch.ones_like(dst, dtype=degree.dtype), accumulate=True)
-        norm = 1.0 / degree[dst, etype]
         x = x0
         for _ in range(self.steps):
             inp = torch.cat([x, x0], dim=1)
-            msg = torch.bmm(inp[src].unsqueeze(1), self.weight[etype]).squeeze(1) * norm[:, None]
-            x = torch.tanh(torch.zeros_like(x).index_add_(0, dst, msg))
+            msg = torch.bmm(inp[src].unsqueeze(1), self.weight[etype]).squeeze(1)
+            total = torch.zeros_like(x).index_add_(0, dst, msg)
+            x = torch.tanh(total if self.bias is None else total + self.bias)
         return x[roots.to(dev)]
 
 
+RNN_VARIANTS = ("padded-last", "exact")
+
+
 class SequenceEncoder(FormulaEncoder):
-    """2-layer bidirectional GRU or LSTM over the formula's prefix tokens (feature vectors)."""
+    """2-layer bidirectional GRU or LSTM over the formula's prefix tokens.
+
+    ``variant="padded-last"`` (the authors' ``GRUModel``/``LSTMModel``): token ids start at 1 and
+    go through ``nn.Embedding(len(vocab) + 1, embedding)``; the batch is padded at the end with id
+    0 (a token with its own embedding row) to its longest formula, not packed, and the output
+    ``Linear(2 * hidden, 2 * hidden)`` reads the RNN output at the last padded position. A
+    formula's embedding then depends on the batch it is in, so rollouts are not cached.
+    ``variant="exact"``: one-hot token features, and the embedding is the concatenated final
+    states of both directions at each formula's own length (equal to a packed RNN).
+    """
 
     def __init__(
         self,
@@ -244,42 +272,67 @@ class SequenceEncoder(FormulaEncoder):
         cell: str = "gru",
         hidden: int = 16,
         layers: int = 2,
+        variant: str = "padded-last",
+        embedding: int = 32,
         cache_size: int = 100_000,
     ) -> None:
         super().__init__(vocab, 2 * hidden, cache_size)
         rnn_types = {"gru": nn.GRU, "lstm": nn.LSTM}
         if cell not in rnn_types:
             raise ValueError(f"sequence encoder cell must be 'gru' or 'lstm', got {cell!r}")
-        if hidden < 1 or layers < 1:
-            raise ValueError(f"rnn hidden and layers must be >= 1, got {hidden}, {layers}")
-        self.kind, self.hidden, self.layers = cell, hidden, layers
-        self.rnn = rnn_types[cell](vocab.feature_dim, hidden, num_layers=layers,
+        if variant not in RNN_VARIANTS:
+            raise ValueError(f"sequence encoder variant must be one of {RNN_VARIANTS}, got {variant!r}")
+        if hidden < 1 or layers < 1 or embedding < 1:
+            raise ValueError(f"rnn hidden, layers and embedding must be >= 1, got {hidden}, "
+                             f"{layers}, {embedding}")
+        self.kind, self.hidden, self.layers, self.variant = cell, hidden, layers, variant
+        padded = variant == "padded-last"
+        self.embedding_dim = embedding if padded else vocab.feature_dim
+        self.embedding = nn.Embedding(len(vocab) + 1, embedding) if padded else None
+        self.rnn = rnn_types[cell](self.embedding_dim, hidden, num_layers=layers,
                                    bidirectional=True, batch_first=True)
+        self.output_layer = nn.Linear(2 * hidden, 2 * hidden) if padded else None
         self._ids: dict[Formula, torch.Tensor] = {}
 
     def hyperparameters(self) -> dict:
-        return {"kind": self.kind, "hidden": self.hidden, "layers": self.layers}
+        hp = {"kind": self.kind, "hidden": self.hidden, "layers": self.layers}
+        if self.variant != "exact":
+            hp.update(variant=self.variant, embedding=self.embedding_dim)
+        return hp
 
     def token_ids(self, formula: Formula) -> torch.Tensor:
-        """Cached prefix token ids of ``formula`` (a CPU long tensor)."""
+        """Cached prefix token ids of ``formula`` (a CPU long tensor; from 1 when padded-last)."""
         ids = self._ids.get(formula)
         if ids is None:
             if len(self._ids) >= self.cache_size:
                 self._ids.clear()
-            ids = self._ids[formula] = torch.tensor(self.vocab.prefix_ids(formula),
-                                                    dtype=torch.long)
+            shift = 1 if self.embedding is not None else 0
+            ids = self._ids[formula] = torch.tensor(
+                [i + shift for i in self.vocab.prefix_ids(formula)], dtype=torch.long)
         return ids
 
     def encode_distinct(self, formulas: Sequence[Formula]) -> torch.Tensor:
-        """Final states of the bidirectional RNN over right-padded prefix tokens (exact, fast)."""
+        """The embeddings of ``formulas``, padded together (the batch's longest sets the length)."""
         seqs = [self.token_ids(f) for f in formulas]
-        lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
         padded = pad_sequence(seqs, batch_first=True).to(self.device)
+        if self.embedding is not None:
+            out, _ = self.rnn(self.embedding(padded))
+            return self.output_layer(out[:, -1, :])
+        lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
         return bidirectional_final_states(self.rnn, self.features[padded], lengths)
 
+    def embed_formulas(self, formulas: Sequence[Formula]) -> torch.Tensor:
+        """Without gradients; cached per formula only where the embedding ignores the batch."""
+        if self.embedding is None:
+            return super().embed_formulas(formulas)
+        with torch.no_grad():
+            return self(formulas)
+
     def encode_packed(self, formulas: Sequence[Formula]) -> torch.Tensor:
-        """Reference: the same network run by ``torch.nn`` over packed sequences (slow on CPU)."""
+        """Reference for the exact variant: ``torch.nn`` over packed sequences (slow on CPU)."""
         formulas = _check_formulas(formulas)
+        if self.embedding is not None:
+            raise ValueError("encode_packed is the reference of variant='exact'")
         if not formulas:
             return self.features.new_zeros(0, self.output_dim)
         seqs = [self.token_ids(f) for f in formulas]
@@ -294,22 +347,35 @@ class SequenceEncoder(FormulaEncoder):
 
 
 class ProgressVectorEncoder(nn.Module):
-    """Myopic baseline's task input: the per-proposition {1, 0, -1} vector, used as is."""
+    """Myopic baseline's task input: the per-proposition {1, 0, -1} vector.
+
+    With ``hidden`` (the authors' code: ``(64, 32)``) it goes through Linear + tanh layers of
+    those widths; with ``hidden=()`` it is used as is.
+    """
 
     kind = "myopic"
 
-    def __init__(self, num_propositions: int) -> None:
+    def __init__(self, num_propositions: int, hidden: Sequence[int] = (64, 32)) -> None:
         super().__init__()
-        self.output_dim = num_propositions
+        self.num_propositions = num_propositions
+        self.hidden = tuple(int(h) for h in hidden)
+        layers: list[nn.Module] = []
+        width = num_propositions
+        for out in self.hidden:
+            layers += [nn.Linear(width, out), nn.Tanh()]
+            width = out
+        self.net = nn.Sequential(*layers)
+        self.output_dim = width
 
     def forward(self, vectors: torch.Tensor) -> torch.Tensor:
-        if vectors.dim() != 2 or vectors.shape[1] != self.output_dim:
-            raise ValueError(f"myopic task must have shape (N, {self.output_dim}), "
+        if vectors.dim() != 2 or vectors.shape[1] != self.num_propositions:
+            raise ValueError(f"myopic task must have shape (N, {self.num_propositions}), "
                              f"got {tuple(vectors.shape)}")
-        return vectors.float()
+        return self.net(vectors.float())
 
     def hyperparameters(self) -> dict:
-        return {"kind": self.kind, "num_propositions": self.output_dim}
+        return {"kind": self.kind, "num_propositions": self.num_propositions,
+                "hidden": list(self.hidden)}
 
 
 def build_encoder(kind: str, vocab: Vocabulary, **kwargs) -> FormulaEncoder:

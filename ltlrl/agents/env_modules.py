@@ -2,7 +2,8 @@
 
 * ``"conv"`` (LetterWorld, Doors: HWC ``Box`` images): 3 conv layers with 16/32/64 channels,
   2x2 kernels, stride 1, ReLU, flattened.
-* ``"mlp"`` (ZoneEnv: flat ``Box``): 2 fully-connected layers [128, 128], ReLU.
+* ``"mlp"`` (ZoneEnv: flat ``Box``): 2 fully-connected layers, ReLU; [128, 64] as the authors'
+  code had it (the paper's text says [128, 128]; ``mlp_hidden`` chooses).
 * ``"none"`` (LTLBootcamp: no env observation): output width 0.
 
 With random proposition encodings (Appendix C.1) the conv module first replaces the image's
@@ -100,7 +101,8 @@ def resolve_env_module(kind: str, space: gym.Space | None) -> str:
 
 
 def build_env_module(
-    kind: str, space: gym.Space | None, proposition_matrix: torch.Tensor | None = None
+    kind: str, space: gym.Space | None, proposition_matrix: torch.Tensor | None = None,
+    mlp_hidden: tuple[int, ...] = (128, 64),
 ) -> nn.Module:
     """The env module for an observation space ('auto': HWC Box -> conv, flat Box -> mlp)."""
     kind = resolve_env_module(kind, space)
@@ -111,4 +113,4 @@ def build_env_module(
         if len(shape) != 3:
             raise ValueError(f"conv env module needs an HWC image space, got shape {shape}")
         return ConvEnvModule(shape, proposition_matrix=proposition_matrix)  # type: ignore[arg-type]
-    return MLPEnvModule(int(np.prod(shape)))
+    return MLPEnvModule(int(np.prod(shape)), tuple(mlp_hidden))

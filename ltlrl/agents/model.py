@@ -30,6 +30,7 @@ from torch import nn
 from torch.distributions import Categorical, Distribution, Independent, Normal
 
 from .encoders import (
+    RNN_VARIANTS,
     FormulaEncoder,
     ProgressVectorEncoder,
     build_encoder,
@@ -41,11 +42,12 @@ from .vocabulary import ENCODINGS, Vocabulary
 ENCODERS = ("gnn", "gru", "lstm", "none", "myopic")
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
+INITS = ("unit-rows", "torch")
 
 
 @dataclass
 class ModelConfig:
-    """Architecture choices; the defaults are the paper's (Appendix B.2)."""
+    """Architecture choices; the defaults are the authors' code (Appendix B.2; docs/fidelity.md)."""
 
     encoder: str = "gnn"  # gnn | gru | lstm | none (No LTL) | myopic
     recurrent: bool = False  # memory cell after the env module (GRU and No-LTL baselines)
@@ -59,21 +61,30 @@ class ModelConfig:
     gnn_hidden: int = 32
     gnn_steps: int = 8
     gnn_input: str = "linear"  # linear | pad: how token features become 32-dim x^0
+    gnn_bias: bool = True  # bias after the sum over edges (DGL's RelGraphConv)
+    gnn_output: bool = True  # the root's x^T through an output Linear(32, 32)
     rnn_hidden: int = 16
     rnn_layers: int = 2
+    rnn_variant: str = "padded-last"  # padded-last (authors' code) | exact (packed-equivalent)
+    rnn_embedding: int = 32  # token embedding width of the padded-last variant
+    myopic_hidden: tuple[int, ...] = (64, 32)  # Linear+tanh layers over the progress vector
+    env_mlp_hidden: tuple[int, ...] = (128, 64)  # ZoneEnv's env module (the code's; text: 128, 128)
     actor_hidden: tuple[int, ...] = (64, 64, 64)
     critic_hidden: tuple[int, ...] = (64, 64)
+    init: str = "unit-rows"  # unit-rows: every nn.Linear re-initialised as torch-ac's code | torch
     cache_size: int = 100_000
 
     def __post_init__(self) -> None:
-        self.actor_hidden = tuple(int(h) for h in self.actor_hidden)
-        self.critic_hidden = tuple(int(h) for h in self.critic_hidden)
+        for name in ("actor_hidden", "critic_hidden", "myopic_hidden", "env_mlp_hidden"):
+            setattr(self, name, tuple(int(h) for h in getattr(self, name)))
         _choice("encoder", self.encoder, ENCODERS)
+        _choice("init", self.init, INITS)
+        _choice("rnn_variant", self.rnn_variant, RNN_VARIANTS)
         _choice("memory", self.memory, MEMORIES)
         _choice("heads", self.heads, HEADS)
         _choice("proposition_encoding", self.proposition_encoding, ENCODINGS)
         for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
-                     "rnn_layers", "cache_size"):
+                     "rnn_layers", "rnn_embedding", "cache_size"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
                 raise ValueError(f"ModelConfig.{name} must be a positive int, got {value!r}")
@@ -81,8 +92,8 @@ class ModelConfig:
     def to_dict(self) -> dict:
         """Plain-data form (for checkpoints)."""
         out = asdict(self)
-        out["actor_hidden"] = list(self.actor_hidden)
-        out["critic_hidden"] = list(self.critic_hidden)
+        for name in ("actor_hidden", "critic_hidden", "myopic_hidden", "env_mlp_hidden"):
+            out[name] = list(getattr(self, name))
         return out
 
     @classmethod
@@ -116,6 +127,19 @@ class EvalResult(NamedTuple):
     entropy: torch.Tensor
     values: torch.Tensor
     state: torch.Tensor | None
+
+
+def init_unit_rows(module: nn.Module) -> None:
+    """Re-initialise every ``nn.Linear`` in ``module`` as the authors' code did (torch-ac's
+    ``init_params``): weight rows drawn from N(0, 1) and scaled to unit L2 norm, biases zero.
+    Convolutions, RNN cells, embeddings and the R-GCN's W_r keep their own initialisation."""
+    for m in module.modules():
+        if isinstance(m, nn.Linear):
+            with torch.no_grad():
+                m.weight.normal_(0.0, 1.0)
+                m.weight.div_(m.weight.norm(dim=1, keepdim=True))
+                if m.bias is not None:
+                    m.bias.zero_()
 
 
 def _mlp(d_in: int, hidden: Sequence[int], activation: type[nn.Module]) -> tuple[nn.Module, int]:
@@ -154,7 +178,8 @@ class ActorCritic(nn.Module):
         self.has_env_obs = env_space is not None
         self.env_kind = resolve_env_module(config.env_module, env_space)
         self.env_module = build_env_module(self.env_kind, env_space,
-                                           self._proposition_projection(env_space))
+                                           self._proposition_projection(env_space),
+                                           mlp_hidden=config.env_mlp_hidden)
         self.ltl_module = self._build_ltl_module(observation_space.spaces.get("task"))
         self.memory = self._build_memory()
         features = (config.memory_size if self.memory is not None else self.env_module.output_dim)
@@ -167,6 +192,8 @@ class ActorCritic(nn.Module):
         self.critic, critic_out = _mlp(features, () if linear else config.critic_hidden, nn.Tanh)
         self.value_head = nn.Linear(critic_out, 1)
         self._build_policy_head(action_space, actor_out)
+        if config.init == "unit-rows":
+            init_unit_rows(self)
 
     # --- construction helpers -------------------------------------------------------------
     def _proposition_projection(self, env_space: gym.Space | None) -> torch.Tensor | None:
@@ -195,16 +222,18 @@ class ActorCritic(nn.Module):
             if not isinstance(task_space, gym.spaces.Box) or task_space.shape != want:
                 raise ValueError(f"encoder='myopic' needs task_observation='partial' (a Box of shape "
                                  f"{want}), got {task_space!r}")
-            return ProgressVectorEncoder(len(self.propositions))
+            return ProgressVectorEncoder(len(self.propositions), cfg.myopic_hidden)
         if isinstance(task_space, gym.spaces.Box):
             raise ValueError(f"encoder={cfg.encoder!r} needs formula tasks (task_observation "
                              f"'full' or 'none'), got a vector task space {task_space!r}; "
                              "use encoder='myopic'")
         if cfg.encoder == "gnn":
             return build_encoder("gnn", self.vocab, hidden=cfg.gnn_hidden, steps=cfg.gnn_steps,
-                                 input=cfg.gnn_input, cache_size=cfg.cache_size)
+                                 input=cfg.gnn_input, bias=cfg.gnn_bias, output=cfg.gnn_output,
+                                 cache_size=cfg.cache_size)
         return build_encoder(cfg.encoder, self.vocab, hidden=cfg.rnn_hidden,
-                             layers=cfg.rnn_layers, cache_size=cfg.cache_size)
+                             layers=cfg.rnn_layers, variant=cfg.rnn_variant,
+                             embedding=cfg.rnn_embedding, cache_size=cfg.cache_size)
 
     def _build_memory(self) -> nn.Module | None:
         cfg = self.config

@@ -8,7 +8,7 @@ import math
 from collections import defaultdict
 from pathlib import Path
 
-from ..evaluation import SPLITS, aggregate, evaluate, format_table
+from ..evaluation import MAP_SPLITS, SPLITS, aggregate, evaluate, format_table
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,6 +20,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--formula", help="evaluate on this one task instead of a split")
     p.add_argument("--episodes", type=int, default=100, help="episodes per run (default 100)")
     p.add_argument("--seed", type=int, help="env seed (default: each run's training seed)")
+    p.add_argument("--maps", choices=MAP_SPLITS, default="train",
+                   help="LetterWorld: the run's training map (default) or fresh, unseen maps")
     p.add_argument("--deterministic", action="store_true", help="greedy actions, not sampled")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
     p.add_argument("--video", metavar="OUT.gif", help="also record a few episodes of the first run")
@@ -38,17 +40,19 @@ def run(args: argparse.Namespace) -> int:
     per_run, groups = {}, defaultdict(list)
     for r in runs:
         stats = evaluate(r, tasks=args.tasks, episodes=args.episodes, seed=args.seed,
-                         deterministic=args.deterministic, formula=args.formula)
+                         deterministic=args.deterministic, formula=args.formula, maps=args.maps)
         per_run[str(r.path)] = stats
         groups[_group_label(r)].append(stats)
     split = args.formula or args.tasks
     if args.json:
-        print(json.dumps(_finite(_as_json(split, per_run, groups)), indent=2, allow_nan=False))
+        print(json.dumps(_finite(_as_json(split, args.maps, per_run, groups)), indent=2,
+                         allow_nan=False))
     else:
         rows = {path: aggregate([s]) for path, s in per_run.items()}
         if len(runs) > 1:
             rows.update({f"{label}: {len(v)} runs": aggregate(v) for label, v in groups.items()})
-        print(f"tasks: {split}, {args.episodes} episodes per run (± = 90% CI over runs)")
+        print(f"tasks: {split}, maps: {args.maps}, {args.episodes} episodes per run "
+              "(± = 90% CI over runs)")
         print(format_table(rows))
     if args.video:
         from ..video import record_episodes
@@ -65,10 +69,11 @@ def _flat(table: dict) -> dict:
     return out
 
 
-def _as_json(split: str, per_run: dict, groups: dict) -> dict:
+def _as_json(split: str, maps: str, per_run: dict, groups: dict) -> dict:
     """Pooled metrics at the top level, then per group of seeds and per run."""
     return {
         "tasks": split,
+        "maps": maps,
         **_flat(aggregate(list(per_run.values()))),
         "groups": {label: _flat(aggregate(v)) for label, v in groups.items()},
         "per_run": {path: s.summary() for path, s in per_run.items()},

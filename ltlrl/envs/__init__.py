@@ -39,13 +39,14 @@ BARE_IDS: dict[str, str] = {
     "doors": "ltlrl/Doors-bare-v0",
 }
 DISCOUNTS: dict[str, float] = {"letterworld": 0.94, "zones": 0.998, "bootcamp": 0.9, "doors": 0.94}
-TIMEOUTS: dict[str, int] = {"letterworld": 75, "zones": 1000, "bootcamp": 75, "doors": 50}
+# LetterWorld and LTLBootcamp end when `time > 75` in the authors' code: 76 moves.
+TIMEOUTS: dict[str, int] = {"letterworld": 76, "zones": 1000, "bootcamp": 76, "doors": 50}
 # The paper's default task distribution per world (a preset name of ltlcore.tasks.preset).
 DEFAULT_TASKS: dict[str, str] = {"letterworld": "avoidance", "bootcamp": "avoidance", "zones": "zones-avoidance"}
 
 _TASKABLE = {"tasks": None, "task_observation": "full", "timeout": None, "render_mode": None}
 LETTERWORLD_OPTIONS = {**_TASKABLE, "size": 7, "letters": tuple("abcdefghijkl"), "copies": 2,
-                       "map_mode": "fixed", "map_seed": None}
+                       "map_mode": "fixed", "map_seed": None, "exclude_maps": None}
 BOOTCAMP_OPTIONS = {**_TASKABLE, "propositions": tuple("abcdefghijkl")}
 DOORS_OPTIONS = dict(_TASKABLE)
 
@@ -62,7 +63,7 @@ def make_letterworld(**kwargs: Any) -> TaskableEnv:
     """LetterWorld as a Taskable env (options: see ``LETTERWORLD_OPTIONS``)."""
     o = _options(ENV_IDS["letterworld"], kwargs, LETTERWORLD_OPTIONS)
     world = LetterWorld(size=o["size"], letters=o["letters"], copies=o["copies"], map_mode=o["map_mode"],
-                        map_seed=o["map_seed"], render_mode=o["render_mode"])
+                        map_seed=o["map_seed"], render_mode=o["render_mode"], exclude_maps=o["exclude_maps"])
     return TaskableEnv(world, events_labeller, o["tasks"] or DEFAULT_TASKS["letterworld"],
                        task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["letterworld"])
 
@@ -99,7 +100,8 @@ def make_zones(**kwargs: Any) -> TaskableEnv:
 
 def _bare_letterworld(**kwargs: Any) -> LetterWorld:
     """The bare LetterWorld (no task)."""
-    allowed = {k: LETTERWORLD_OPTIONS[k] for k in ("size", "letters", "copies", "map_mode", "map_seed", "render_mode")}
+    allowed = {k: LETTERWORLD_OPTIONS[k] for k in ("size", "letters", "copies", "map_mode", "map_seed",
+                                                   "render_mode", "exclude_maps")}
     return LetterWorld(**_options(BARE_IDS["letterworld"], kwargs, allowed))
 
 

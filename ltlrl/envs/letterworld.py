@@ -19,7 +19,7 @@ from . import render as draw
 LETTERS = tuple("abcdefghijkl")
 MOVES = np.array([(-1, 0), (0, 1), (1, 0), (0, -1)], dtype=np.int64)  # up, right, down, left
 ACTION_NAMES = ("up", "right", "down", "left")
-MAP_MODES = ("fixed", "random")
+MAP_MODES = ("fixed", "fresh", "random")
 EMPTY = -1
 
 
@@ -216,6 +216,30 @@ def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: in
                      f"stays reachable; use fewer letters or copies")
 
 
+def check_exclusions(map_mode: str, exclude_maps: Sequence[np.ndarray] | None,
+                     size: int) -> tuple[np.ndarray, ...]:
+    """``exclude_maps`` as a tuple of ``(size, size)`` int8 grids; only for maps drawn per episode."""
+    if not exclude_maps:
+        return ()
+    if map_mode == "fixed":
+        raise ValueError("exclude_maps needs map_mode 'fresh' or 'random' (maps drawn per episode), "
+                         "not 'fixed'")
+    grids = tuple(np.asarray(g, dtype=np.int8) for g in exclude_maps)
+    for g in grids:
+        if g.shape != (size, size):
+            raise ValueError(f"exclude_maps holds a map of shape {g.shape}; maps are ({size}, {size})")
+    return grids
+
+
+def draw_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
+             exclude: tuple[np.ndarray, ...] = (), start: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """A random valid map that is none of ``exclude`` (redrawn until it differs from them all)."""
+    while True:
+        grid = generate_map(rng, size, n_letters, copies, start)
+        if not any(np.array_equal(grid, g) for g in exclude):
+            return grid
+
+
 def onehot_squares(grid: np.ndarray, n_letters: int) -> np.ndarray:
     """The map as ``(cells, n_letters + 1)`` float32 rows, one per square (agent channel zero)."""
     flat = grid.reshape(-1)
@@ -266,15 +290,19 @@ class LetterWorld(gym.Env):
     """The bare LetterWorld (no task, no reward): use ``TaskableEnv`` or ``gym.make`` for tasks.
 
     ``map_mode="fixed"``: the map is drawn from the seed of a seeded ``reset`` (or from
-    ``map_seed`` if given, for every episode) and kept across unseeded resets, as in the paper;
-    ``map_mode="random"``: a fresh map every episode.
+    ``map_seed`` if given, for every episode) and kept across unseeded resets, as in the authors'
+    runs (the vector env shares sub-env 0's map with all sub-envs: one map per run);
+    ``map_mode="random"``: a new map every episode (as in DeepLTL's LetterWorld);
+    ``map_mode="fresh"``: a new map every episode that is none of ``exclude_maps`` (the training
+    maps), to measure generalisation to unseen maps.
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
 
     def __init__(self, size: int = 7, letters: Sequence[str] | str = LETTERS, copies: int = 2,
                  map_mode: str = "fixed", map_seed: int | None = None,
-                 render_mode: str | None = None) -> None:
+                 render_mode: str | None = None,
+                 exclude_maps: Sequence[np.ndarray] | None = None) -> None:
         if map_mode not in MAP_MODES:
             raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -287,6 +315,7 @@ class LetterWorld(gym.Env):
         if copies < 1:
             raise ValueError(f"copies must be >= 1, got {copies!r}")
         self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
+        self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
         self.propositions: tuple[str, ...] = letters
         self.render_mode = render_mode
         n = len(letters)
@@ -313,8 +342,9 @@ class LetterWorld(gym.Env):
         self._views = all_views(self._rows, self.size) if keep else None
 
     def new_map(self) -> np.ndarray:
-        """Draw a valid map from the env's generator."""
-        return generate_map(self.np_random, self.size, len(self.propositions), self.copies, self.start)
+        """Draw a valid map from the env's generator (none of ``exclude_maps``)."""
+        return draw_map(self.np_random, self.size, len(self.propositions), self.copies,
+                        self.exclude_maps, self.start)
 
     def set_map(self, grid: np.ndarray) -> None:
         """Use a given map (``int`` letter indices, -1 empty); it must be valid."""

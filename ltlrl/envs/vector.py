@@ -30,6 +30,8 @@ from .letterworld import (
     MAP_MODES,
     MOVES,
     all_views,
+    check_exclusions,
+    draw_map,
     egocentric_batch,
     generate_map,
     onehot_squares,
@@ -275,12 +277,17 @@ class BatchedTaskableEnv(VectorEnv):
 
 
 class LetterWorldVectorEnv(BatchedTaskableEnv):
-    """N LetterWorlds stepped together with numpy (see ``ltlrl.envs.letterworld.LetterWorld``)."""
+    """N LetterWorlds stepped together with numpy (see ``ltlrl.envs.letterworld.LetterWorld``).
+
+    In ``fixed`` mode all sub-envs share one map, as in the authors' runs: the map a single env
+    would draw at ``reset(seed=s)`` for the seed ``s`` of sub-env 0 (or ``map_seed``'s map).
+    """
 
     def __init__(self, num_envs: int, tasks: Any = "avoidance", task_observation: str = "full",
-                 timeout: int | None = 75, size: int = 7, letters: Sequence[str] | str = LETTERS,
+                 timeout: int | None = 76, size: int = 7, letters: Sequence[str] | str = LETTERS,
                  copies: int = 2, map_mode: str = "fixed", map_seed: int | None = None,
-                 seed: int | None = None, render_mode: str | None = None) -> None:
+                 seed: int | None = None, render_mode: str | None = None,
+                 exclude_maps: Sequence[np.ndarray] | None = None) -> None:
         if map_mode not in MAP_MODES:
             raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None:
@@ -288,6 +295,7 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
                              "use gym.make('ltlrl/LetterWorld-v0', render_mode=...)")
         letters = tuple(letters)
         self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
+        self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
         self.single_action_space = spaces.Discrete(4)
         n_ch = len(letters) + 1
         env_space = spaces.Box(0.0, 1.0, (self.size, self.size, n_ch), np.float32)
@@ -317,8 +325,14 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         self._has_map[i] = True
 
     def _reset_world(self, i: int, seeded: bool) -> None:
-        if self.map_seed is None and (self.map_mode == "random" or seeded or not self._has_map[i]):
-            self._install(i, generate_map(self._rng(i), self.size, len(self.propositions), self.copies))
+        if self.map_seed is None:
+            if self.map_mode != "fixed":
+                self._install(i, draw_map(self._rng(i), self.size, len(self.propositions),
+                                          self.copies, self.exclude_maps))
+            elif i == 0 and (seeded or not self._has_map[0]):
+                grid = generate_map(self._rng(0), self.size, len(self.propositions), self.copies)
+                for k in range(self.num_envs):
+                    self._install(k, grid)
         self._pos[i] = 0
 
     def _step_world(self, actions: np.ndarray) -> np.ndarray:
@@ -343,7 +357,7 @@ class BootcampVectorEnv(BatchedTaskableEnv):
     """N LTLBootcamps: action i makes proposition i true; no env observation."""
 
     def __init__(self, num_envs: int, tasks: Any = "avoidance", task_observation: str = "full",
-                 timeout: int | None = 75, propositions: Sequence[str] | str = LETTERS,
+                 timeout: int | None = 76, propositions: Sequence[str] | str = LETTERS,
                  seed: int | None = None, render_mode: str | None = None) -> None:
         if render_mode is not None:
             raise ValueError(f"the batched LTLBootcamp does not render (render_mode={render_mode!r})")
@@ -417,6 +431,9 @@ def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool =
         return cls(num_envs, seed=seed, **opts)
     if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+    if (env_id == ENV_IDS["letterworld"] and kwargs.get("map_mode", "fixed") == "fixed"
+            and kwargs.get("map_seed") is None and seed is not None):
+        kwargs = {**kwargs, "map_seed": seed}  # one map per run, as the native env shares it
     gym.make(env_id, **kwargs).close()  # fail early, with the env's own message, on bad options
     return TaskSyncVectorEnv([_Maker(env_id, kwargs) for _ in range(num_envs)], seed=seed)
 

@@ -58,7 +58,7 @@ class PPOConfig:
     clip_value: bool = True           # torch-ac clips the value loss with the same ε
     normalize_advantages: bool = False  # torch-ac does not
     recurrence: int = 1               # BPTT length: 4 for the recurrent baselines
-    truncation_bootstrap: bool = True  # False = time-outs terminal, as in the paper's code
+    truncation_bootstrap: bool = False  # False = time-outs terminal (value 0), as torch-ac did
 
 
 @dataclass
@@ -173,7 +173,8 @@ def check_name(kind: str, value: str, valid: tuple[str, ...], allow_other: bool 
 _LETTER_COLUMNS = {
     # method: (epochs, minibatch, lr)
     "gnn-pre": (4, 256, 3e-4), "gru-pre": (8, 256, 3e-4), "gnn": (4, 256, 3e-4),
-    "gru": (8, 256, 3e-4), "lstm": (8, 256, 3e-4), "myopic": (8, 256, 1e-4),
+    # Myopic: Table 3 says lr 1e-4, but the authors' command (and so their curves) used 1e-3
+    "gru": (8, 256, 3e-4), "lstm": (8, 256, 3e-4), "myopic": (8, 256, 1e-3),
     "gru-noprog": (4, 1024, 3e-4), "no-ltl": (4, 1024, 3e-4),
 }
 

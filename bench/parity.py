@@ -1,0 +1,410 @@
+"""Learning parity with the original LTL2Action runs (issue 7): run the paper presets over seeds,
+then compare their training curves with the authors' published ones.
+
+    .venv/bin/python bench/parity.py run [--workers 2] [--only SUBSTRING ...]
+    .venv/bin/python bench/parity.py status
+    .venv/bin/python bench/parity.py report          # docs/results.md section + docs/img/parity-*.png
+
+``run`` works through ``JOBS`` in order, ``--workers`` trainings at a time (one torch thread
+each), and is idempotent: a finished job is skipped, an interrupted one resumes from its
+checkpoint under ``runs/parity/``, and a job whose pretrained LTL module is not there yet waits
+for it. It copies each job's small results (``log.csv``, ``config.json``, evaluation JSON) to
+``results/parity/<job>/``, which is committed, so ``report`` can rebuild the comparison anywhere.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RUNS = ROOT / "runs" / "parity"
+RESULTS = ROOT / "results" / "parity"
+REFERENCE = ROOT / "results" / "reference" / "ltl2action-learning-curves.csv"
+LTLRL = str(Path(sys.executable).with_name("ltlrl"))
+SEEDS = (1, 2, 3)
+EVAL_SPLITS = ("iid", "depth", "conjuncts")
+EVAL_EPISODES = 200
+
+
+@dataclass(frozen=True)
+class Job:
+    """One training run of a paper preset."""
+
+    env: str
+    tasks: str
+    method: str
+    seed: int
+    frames: int
+    pretrained_from: str | None = None   # the job whose ltl_module.pt this one starts from
+
+    @property
+    def name(self) -> str:
+        return f"{self.env}-{self.tasks}-{self.method}-s{self.seed}"
+
+    @property
+    def out(self) -> Path:
+        return RUNS / self.name
+
+    def command(self) -> list[str]:
+        """The ``ltlrl`` command line that trains (or resumes) this job."""
+        verb = "pretrain" if self.env == "bootcamp" else "train"
+        cmd = [LTLRL, verb, "--tasks", self.tasks, "--method", self.method,
+               "--frames", str(self.frames), "--seed", str(self.seed), "--out", str(self.out),
+               "--no-progress", "--no-tensorboard"]
+        if verb == "train":
+            cmd[2:2] = ["--env", self.env]
+        if self.pretrained_from:
+            cmd += ["--pretrained", str(RUNS / self.pretrained_from / "ltl_module.pt")]
+        if (self.out / "checkpoint.pt").exists():
+            cmd.append("--resume")
+        return cmd
+
+    def finished(self) -> bool:
+        return (self.out / "model.pt").exists()
+
+    def ready(self) -> bool:
+        return self.pretrained_from is None or (RUNS / self.pretrained_from / "ltl_module.pt").exists()
+
+
+def _jobs() -> list[Job]:
+    """Every parity run, in the order they are worth running."""
+    jobs: list[Job] = []
+    jobs += [Job("letterworld", "avoidance", "gnn", s, 2_000_000) for s in SEEDS]
+    jobs += [Job("bootcamp", "avoidance", "gnn", s, 300_000) for s in SEEDS]
+    jobs += [Job("letterworld", "avoidance", "gnn-pre", s, 600_000,
+                 f"bootcamp-avoidance-gnn-s{s}") for s in SEEDS]
+    jobs += [Job("letterworld", "partially-ordered", "gnn", s, 1_100_000) for s in SEEDS]
+    jobs += [Job("letterworld", "avoidance", "myopic", s, 1_100_000) for s in SEEDS]
+    jobs += [Job("doors", "avoidance", m, s, 2_000_000) for m in ("gnn", "myopic") for s in SEEDS]
+    jobs += [Job("letterworld", "avoidance", "gru", s, 2_100_000) for s in SEEDS]
+    return jobs
+
+
+JOBS = _jobs()
+
+
+@dataclass(frozen=True)
+class Check:
+    """One row of the parity table: a curve's value at some frames and what must hold there."""
+
+    env: str
+    tasks: str
+    method: str
+    at: float            # millions of frames
+    reference: float
+    bound: float
+    higher: bool = True  # the value must be >= bound (else <= bound)
+    metric: str = "discounted_return_mean"
+
+
+CHECKS = (
+    Check("letterworld", "avoidance", "gnn", 1.0, 0.373, 0.30),
+    Check("letterworld", "avoidance", "gnn", 2.0, 0.55, 0.48),
+    Check("letterworld", "avoidance", "gnn-pre", 0.5, 0.52, 0.45),
+    Check("letterworld", "avoidance", "myopic", 1.0, 0.22, 0.18),
+    Check("letterworld", "partially-ordered", "gnn", 1.0, 0.32, 0.27),
+    Check("letterworld", "avoidance", "gru", 2.0, 0.37, 0.30),
+    Check("bootcamp", "avoidance", "gnn", 0.2, 0.78, 0.70),
+    Check("doors", "avoidance", "gnn", 2.0, 1.0, 0.9, metric="return_mean"),
+    Check("doors", "avoidance", "myopic", 2.0, 0.5, 0.6, higher=False, metric="return_mean"),
+)
+
+
+# --------------------------------------------------------------------------- running
+
+
+def sync(job: Job) -> None:
+    """Copy the job's small results to ``results/parity/<job>/`` (atomically per file)."""
+    dest = RESULTS / job.name
+    for name in ("log.csv", "config.json"):
+        src = job.out / name
+        if src.exists():
+            dest.mkdir(parents=True, exist_ok=True)
+            tmp = dest / f".{name}.tmp"
+            shutil.copyfile(src, tmp)
+            tmp.replace(dest / name)
+
+
+def evaluate(job: Job) -> None:
+    """Table-1 evaluations of a finished LetterWorld job: each split, on the training map and
+    on fresh maps; one JSON file each in ``results/parity/<job>/``."""
+    if job.env != "letterworld":
+        return
+    for split in EVAL_SPLITS:
+        for maps in ("train", "fresh"):
+            target = RESULTS / job.name / f"eval-{split}-{maps}.json"
+            if target.exists():
+                continue
+            out = subprocess.run([LTLRL, "evaluate", str(job.out), "--tasks", split, "--maps", maps,
+                                  "--episodes", str(EVAL_EPISODES), "--seed", "2024", "--json"],
+                                 capture_output=True, text=True, check=True).stdout
+            tmp = target.with_name(f".{target.name}.tmp")
+            tmp.write_text(out)
+            tmp.replace(target)
+
+
+def run(workers: int, only: list[str]) -> None:
+    """Train every selected job, ``workers`` at a time; resumable and idempotent."""
+    todo = [j for j in JOBS if not only or any(o in j.name for o in only)]
+    RUNS.mkdir(parents=True, exist_ok=True)
+    active: dict[str, tuple[Job, subprocess.Popen]] = {}
+    failed: set[str] = set()
+    while True:
+        for name, (job, proc) in list(active.items()):
+            if proc.poll() is not None:
+                del active[name]
+                sync(job)
+                if proc.returncode:
+                    failed.add(name)
+                    print(f"FAILED {name} (exit {proc.returncode}); see {job.out}.out", flush=True)
+                else:
+                    print(f"finished {name}", flush=True)
+        for job in todo:
+            if job.finished() and not _evaluated(job) and job.name not in active:
+                evaluate(job)
+                sync(job)
+        pending = [j for j in todo if not j.finished() and j.name not in active and j.name not in failed]
+        for job in [j for j in pending if j.ready()][:max(0, workers - len(active))]:
+            log = open(f"{job.out}.out", "a")
+            active[job.name] = (job, subprocess.Popen(job.command(), stdout=log, stderr=subprocess.STDOUT))
+            print(f"started {job.name}: {' '.join(job.command()[1:])}", flush=True)
+        if not active and not [j for j in pending if j.ready()]:
+            break
+        time.sleep(20)
+        for job, _ in active.values():
+            sync(job)
+    print(f"done; failed: {sorted(failed) or 'none'}")
+
+
+def _evaluated(job: Job) -> bool:
+    return job.env != "letterworld" or all(
+        (RESULTS / job.name / f"eval-{s}-{m}.json").exists() for s in EVAL_SPLITS for m in ("train", "fresh"))
+
+
+def status() -> None:
+    """One line per job: finished, frames so far, or not started."""
+    for job in JOBS:
+        rows = read_log(RESULTS / job.name / "log.csv")
+        frames = int(rows[-1]["frames"]) if rows else 0
+        state = "finished" if frames >= job.frames else (f"{frames:,} frames" if rows else "not started")
+        print(f"{job.name:45s} {state}")
+
+
+# --------------------------------------------------------------------------- report
+
+
+def read_log(path: Path) -> list[dict[str, float]]:
+    """The rows of a ``log.csv`` as floats (empty when absent)."""
+    if not path.exists():
+        return []
+    with path.open() as handle:
+        return [{k: float(v) if v not in ("", "nan") else math.nan for k, v in row.items()}
+                for row in csv.DictReader(handle)]
+
+
+def window_mean(rows: list[dict[str, float]], at: float, metric: str) -> float:
+    """Mean of ``metric`` over the rows logged between 0.9 and 1.1 times ``at`` million frames
+    (NaN when the run has not reached 0.9 times ``at``, or logged nothing there)."""
+    lo, hi = 0.9e6 * at, 1.1e6 * at
+    if not rows or rows[-1]["frames"] < lo:
+        return math.nan
+    vals = [r[metric] for r in rows if lo <= r["frames"] <= hi and not math.isnan(r[metric])]
+    return sum(vals) / len(vals) if vals else math.nan
+
+
+def mean_ci(values: list[float]) -> tuple[float, float]:
+    """Mean and 90% CI half-width (Student t) of ``values``."""
+    from ltlrl.evaluation import mean_ci as _mean_ci
+    return _mean_ci(values)
+
+
+def runs_of(env: str, tasks: str, method: str) -> list[Path]:
+    """Result folders of every seed of (env, tasks, method)."""
+    return sorted(p for p in RESULTS.glob(f"{env}-{tasks}-{method}-s*") if (p / "log.csv").exists())
+
+
+def parity_table() -> str:
+    """The markdown parity table: ours (mean ± 90% CI over seeds), reference, difference."""
+    lines = ["| curve | at | ours (mean ± 90% CI) | seeds | reference | difference | must hold | holds |",
+             "|---|---:|---:|---:|---:|---:|---|---|"]
+    for c in CHECKS:
+        values = [window_mean(read_log(p / "log.csv"), c.at, c.metric) for p in runs_of(c.env, c.tasks, c.method)]
+        values = [v for v in values if not math.isnan(v)]
+        label = f"{c.env} {c.tasks}, `{c.method}`" + (" (total reward)" if c.metric == "return_mean" else "")
+        need = f"{'≥' if c.higher else '≤'} {c.bound:.2f}"
+        if not values:
+            lines.append(f"| {label} | {c.at:g}M | not run yet | 0 | {c.reference:.2f} | – | {need} | – |")
+            continue
+        mean, ci = mean_ci(values)
+        ok = mean >= c.bound if c.higher else mean <= c.bound
+        ci_text = f" ± {ci:.2f}" if not math.isnan(ci) else ""
+        lines.append(f"| {label} | {c.at:g}M | {mean:.2f}{ci_text} | {len(values)} | {c.reference:.2f} | "
+                     f"{mean - c.reference:+.2f} | {need} | {'yes' if ok else 'no'} |")
+    return "\n".join(lines)
+
+
+TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru")
+
+
+def evaluation_table() -> str:
+    """Table 1's format from the committed evaluation JSON: total reward (discounted return),
+    mean over seeds ± 90% CI, per split, on the training map and on fresh maps."""
+    header = ["method", "frames", "seeds", "maps"] + [f"{s} reward (disc.)" for s in EVAL_SPLITS] + \
+        ["success (iid)"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * 3 + "---|" + "---:|" * (len(EVAL_SPLITS) + 1)]
+    for tasks in ("avoidance", "partially-ordered"):
+        for method in TABLE_METHODS:
+            folders = runs_of("letterworld", tasks, method)
+            for maps in ("train", "fresh"):
+                cells, seeds, frames, success = [], 0, set(), math.nan
+                for split in EVAL_SPLITS:
+                    per_seed = [_summary(p / f"eval-{split}-{maps}.json") for p in folders]
+                    per_seed = [x for x in per_seed if x is not None]
+                    seeds = max(seeds, len(per_seed))
+                    if not per_seed:
+                        cells.append("–")
+                        continue
+                    reward, r_ci = mean_ci([x["total_reward"] for x in per_seed])
+                    disc, _ = mean_ci([x["discounted_return"] for x in per_seed])
+                    cells.append(f"{reward:.2f}{_pm(r_ci)} ({disc:.2f})")
+                    if split == "iid":
+                        success = mean_ci([x["success_rate"] for x in per_seed])[0]
+                for p in folders:
+                    rows = read_log(p / "log.csv")
+                    if rows and (p / f"eval-iid-{maps}.json").exists():
+                        frames.add(int(rows[-1]["frames"]))
+                if seeds:
+                    lines.append(f"| {method} ({tasks}) | {'/'.join(f'{f / 1e6:g}M' for f in sorted(frames))} | "
+                                 f"{seeds} | {maps} | " + " | ".join(cells) + f" | {success:.2f} |")
+    return "\n".join(lines)
+
+
+def _summary(path: Path) -> dict | None:
+    """The one run's summary in an ``ltlrl evaluate --json`` file (None when absent)."""
+    if not path.exists():
+        return None
+    return next(iter(json.loads(path.read_text())["per_run"].values()))
+
+
+def _pm(ci: float) -> str:
+    return "" if math.isnan(ci) else f" ± {ci:.2f}"
+
+
+def reference_points(env: str, tasks: str, method: str) -> list[tuple[float, float]]:
+    """The authors' (frames in millions, discounted return) points of one curve."""
+    if not REFERENCE.exists():
+        return []
+    with REFERENCE.open() as handle:
+        return [(float(r["frames_millions"]), float(r["discounted_return"])) for r in csv.DictReader(handle)
+                if r["env"] == env and r["tasks"] == tasks and r["method"] == method
+                and r["figure"] in ("fig3", "fig7")]
+
+
+def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
+    """Our curves (mean and 90% CI over seeds) beside the reference points."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from ltlrl.atomic import atomic_output
+    from ltlrl.plotting import smooth
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k, method in enumerate(methods):
+        color = f"C{k}"
+        curves = []
+        for p in runs_of(env, tasks, method):
+            rows = [r for r in read_log(p / "log.csv") if not math.isnan(r["discounted_return_mean"])]
+            if rows:
+                frames = np.array([r["frames"] for r in rows]) / 1e6
+                curves.append((frames, smooth(np.array([r["discounted_return_mean"] for r in rows]), 10)))
+        if curves:
+            end = min(c[0][-1] for c in curves)
+            grid = np.linspace(0, end, 200)
+            ys = np.stack([np.interp(grid, f, v) for f, v in curves])
+            mean = ys.mean(0)
+            if len(ys) > 1:
+                from ltlrl.evaluation import t_quantile_90
+                half = t_quantile_90(len(ys) - 1) * ys.std(0, ddof=1) / np.sqrt(len(ys))
+                ax.fill_between(grid, mean - half, mean + half, color=color, alpha=0.2)
+            ax.plot(grid, mean, color=color, label=f"{method} (ours, {len(ys)} seeds)")
+        ref = reference_points(env, tasks, method)
+        if ref:
+            ax.plot(*zip(*ref), "o--", color=color, alpha=0.7, label=f"{method} (authors, 30 seeds)")
+    ax.set_xlabel("frames (millions)")
+    ax.set_ylabel("training discounted return")
+    ax.set_title(f"{env}, {tasks}")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    with atomic_output(target) as tmp:
+        fig.savefig(tmp, dpi=100, bbox_inches="tight", format="png")
+    plt.close(fig)
+
+
+def report() -> None:
+    """Write the parity section of docs/results.md and its plots."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    from report import replace_section
+    sys.path.insert(0, str(ROOT))
+    figures = [("letterworld", "avoidance", ("gnn", "gnn-pre", "myopic", "gru")),
+               ("letterworld", "partially-ordered", ("gnn",)),
+               ("bootcamp", "avoidance", ("gnn",))]
+    images = []
+    for env, tasks, methods in figures:
+        if any(runs_of(env, tasks, m) for m in methods):
+            target = ROOT / "docs" / "img" / f"parity-{env}-{tasks}.png"
+            plot(env, tasks, methods, target)
+            images.append(f"![{env} {tasks}](img/{target.name})")
+    body = "\n".join([
+        "### Training curves against the authors' (bench/parity.py)", "",
+        "Training discounted return, `mean over finished episodes of R·γ^(T−1)`, as logged per "
+        "update. \"ours\" at x M frames is each seed's mean over the rows logged between 0.9x and "
+        "1.1x M frames (up to the end of a run that stops at x), then the mean over seeds with a "
+        "90% Student-t CI. The reference is the authors' 30-seed mean read off their figures "
+        "(±0.02 for LetterWorld, ±0.05 for LTLBootcamp and the door world).", "",
+        parity_table(), "",
+        "### Table 1 under the corrected protocol", "",
+        f"Each finished LetterWorld run, evaluated with `ltlrl evaluate --episodes {EVAL_EPISODES} "
+        "--seed 2024` (sampled actions) on i.i.d. tasks and the larger ↑depth / ↑conjuncts "
+        "tasks, on its training map (`--maps train`, the authors' protocol) and on fresh maps "
+        "never seen in training (`--maps fresh`). Each cell: total reward ± 90% CI over seeds, "
+        "then the discounted return. The paper's Table 1a reports GNN_prog^pre at 20M frames: "
+        "0.97 (0.65) i.i.d., 0.99 (0.35) ↑depth, 0.64 (0.18) ↑conjuncts.", "",
+        evaluation_table(), "",
+        "Rebuild with `.venv/bin/python bench/parity.py report` from the committed "
+        "`results/parity/`; rerun with `.venv/bin/python bench/parity.py run`.", "",
+        *images])
+    replace_section("parity", body, ROOT / "docs" / "results.md")
+    print(parity_table())
+    print(evaluation_table())
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="train the parity runs (resumable)")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--only", nargs="*", default=[], help="run only jobs whose name contains one of these")
+    sub.add_parser("status", help="where each job stands")
+    sub.add_parser("report", help="write the parity table and plots")
+    args = parser.parse_args(argv)
+    if args.command == "run":
+        run(args.workers, args.only)
+    elif args.command == "status":
+        status()
+    else:
+        report()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
