@@ -45,10 +45,13 @@ class Job:
     seed: int
     frames: int
     pretrained_from: str | None = None   # the job whose ltl_module.pt this one starts from
+    variant: str = ""                    # an ablation's name (part of the job's name)
+    extra: tuple[str, ...] = ()          # the ablation's extra ``ltlrl`` arguments
 
     @property
     def name(self) -> str:
-        return f"{self.env}-{self.tasks}-{self.method}-s{self.seed}"
+        variant = f"-{self.variant}" if self.variant else ""
+        return f"{self.env}-{self.tasks}-{self.method}{variant}-s{self.seed}"
 
     @property
     def out(self) -> Path:
@@ -64,6 +67,7 @@ class Job:
             cmd[2:2] = ["--env", self.env]
         if self.pretrained_from:
             cmd += ["--pretrained", str(RUNS / self.pretrained_from / "ltl_module.pt")]
+        cmd += list(self.extra)
         if (self.out / "checkpoint.pt").exists():
             cmd.append("--resume")
         return cmd
@@ -75,9 +79,17 @@ class Job:
         return self.pretrained_from is None or (RUNS / self.pretrained_from / "ltl_module.pt").exists()
 
 
+# Section 2 of issue 7, by ablation. "indep-seqmaps": the preset before the last two fixes,
+# independent task streams per env and maps from the sequential-placement generator (these two
+# runs were started with the code of that time and resumed as it; they stop at 1.1M frames).
+INDEPENDENT = ("--task-streams", "independent")
+
+
 def _jobs() -> list[Job]:
     """Every parity run, in the order they are worth running."""
     jobs: list[Job] = []
+    jobs += [Job("letterworld", "avoidance", "gnn", s, 1_100_000, variant="indep-seqmaps",
+                 extra=INDEPENDENT) for s in (1, 2)]
     jobs += [Job("letterworld", "avoidance", "gnn", s, 2_000_000) for s in SEEDS]
     jobs += [Job("bootcamp", "avoidance", "gnn", s, 300_000) for s in SEEDS]
     jobs += [Job("letterworld", "avoidance", "gnn-pre", s, 600_000,

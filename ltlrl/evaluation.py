@@ -103,7 +103,9 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     if sampler is not None:
         env_kwargs["tasks"] = sampler
     env_kwargs.update(map_options(config, maps))
-    envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs), seed)
+    # episodes of independent tasks, whatever stream the run trained with
+    envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs,
+                                         task_streams="independent"), seed)
     try:
         with torch.random.fork_rng():
             torch.manual_seed(seed)

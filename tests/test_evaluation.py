@@ -169,3 +169,10 @@ def test_evaluation_plays_on_the_training_map_and_fresh_maps_avoid_it(runs):
     assert len({m.tobytes() for m in seen["fresh"]}) > 1
     with pytest.raises(ValueError, match="unknown map split 'moon'"):
         evaluate(run, episodes=2, maps="moon")
+
+
+def test_evaluation_draws_independent_tasks_for_a_shared_stream_run(runs):
+    assert runs[0].config.task_streams == "shared"
+    tasks: list = []
+    evaluate(runs[0], episodes=8, num_envs=4, recorder=lambda envs, infos: tasks.append(infos["task"]))
+    assert len(set(tasks[0])) > 1

@@ -51,6 +51,20 @@ def test_zone_and_bootcamp_presets_match_tables_4_and_5():
     assert (g.epochs, g.lr, g.gae_lambda, g.clip) == (2, 1e-3, 0.5, 0.1)
 
 
+def test_task_streams_are_shared_by_default_and_old_configs_read_as_independent(tmp_path):
+    from ltlrl.training.trainer import make_envs
+    shared = tiny(tmp_path)
+    assert shared.task_streams == "shared"
+    assert len(set(make_envs(shared, 5).reset()[0]["task"])) == 1
+    independent = tiny(tmp_path, task_streams="independent")
+    assert len(set(make_envs(independent, 5).reset()[0]["task"])) > 1
+    old = shared.to_dict()
+    del old["task_streams"]  # written before the option existed: the runs had one stream per env
+    assert TrainConfig.from_dict(old).task_streams == "independent"
+    with pytest.raises(ValueError, match="unknown task_streams 'mixed'"):
+        tiny(tmp_path, task_streams="mixed")
+
+
 def test_default_cli_config_is_the_paper_preset():
     cfg = make_config("letterworld", "avoidance", "gnn")
     assert cfg.num_envs * cfg.steps_per_env == 2048 and cfg.num_envs == 16

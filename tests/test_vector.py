@@ -107,3 +107,20 @@ def test_make_vec_bad_input():
         venv.step(np.array([0, 9]))
     with pytest.raises(ValueError, match=r"unknown option\(s\) \['speed'\]"):
         envs.make_vec("letterworld", 2, speed=3)
+
+
+def test_a_task_seed_gives_every_sub_env_the_same_task_sequence():
+    for native in (True, False):
+        venv = envs.make_vec("letterworld", 4, seed=11, task_seed=11, native=native)
+        obs, _ = venv.reset()
+        assert len(set(obs["task"])) == 1
+        rng = np.random.default_rng(0)
+        started: list[list] = [[t] for t in obs["task"]]
+        for _ in range(300):
+            obs, _, term, trunc, infos = venv.step(rng.integers(0, 4, 4))
+            for i in np.flatnonzero(term | trunc):
+                started[i].append(infos["task"][i])
+        k = min(len(s) for s in started)
+        assert k >= 3 and all(s[:k] == started[0][:k] for s in started)
+    independent = envs.make_vec("letterworld", 4, seed=11)
+    assert len(set(independent.reset()[0]["task"])) > 1

@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 import json
 
-from ..training.config import ENVS, METHODS, TASK_FAMILIES, PPOConfig
+from ..training.config import ENVS, METHODS, TASK_FAMILIES, TASK_STREAMS, PPOConfig
 
 
 def add_common_arguments(parser: argparse.ArgumentParser, default_frames: int) -> None:
@@ -33,6 +33,9 @@ def add_common_arguments(parser: argparse.ArgumentParser, default_frames: int) -
                              f"keys: {', '.join(f.name for f in dataclasses.fields(PPOConfig))}")
     parser.add_argument("--env-option", action="append", default=[], metavar="KEY=VALUE",
                         help="extra keyword argument for the env (JSON value), repeatable")
+    parser.add_argument("--task-streams", choices=TASK_STREAMS, default="shared",
+                        help="shared (default, as the authors' runs): every parallel env draws the "
+                             "same task sequence; independent: one task stream per env")
 
 
 def parse_overrides(items: list[str], what: str, types: dict[str, type] | None = None) -> dict:
@@ -70,7 +73,7 @@ def config_from_args(args: argparse.Namespace, env: str):
         out=out, pretrained=getattr(args, "pretrained", None),
         freeze_ltl=getattr(args, "freeze_ltl", False), device=args.device, threads=args.threads,
         checkpoint_every=args.checkpoint_every, progress_bar=not args.no_progress,
-        tensorboard=not args.no_tensorboard,
+        tensorboard=not args.no_tensorboard, task_streams=args.task_streams,
         env_kwargs=parse_overrides(args.env_option, "--env-option"), **extra)
 
 

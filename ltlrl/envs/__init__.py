@@ -44,7 +44,10 @@ TIMEOUTS: dict[str, int] = {"letterworld": 76, "zones": 1000, "bootcamp": 76, "d
 # The paper's default task distribution per world (a preset name of ltlcore.tasks.preset).
 DEFAULT_TASKS: dict[str, str] = {"letterworld": "avoidance", "bootcamp": "avoidance", "zones": "zones-avoidance"}
 
-_TASKABLE = {"tasks": None, "task_observation": "full", "timeout": None, "render_mode": None}
+# task_seed: seed every sub-env's task stream alike (the same task sequence in each), as the
+# authors' forked workers did; None: each env's stream comes from its own reset seed
+_TASKABLE = {"tasks": None, "task_observation": "full", "timeout": None, "render_mode": None,
+             "task_seed": None}
 LETTERWORLD_OPTIONS = {**_TASKABLE, "size": 7, "letters": tuple("abcdefghijkl"), "copies": 2,
                        "map_mode": "fixed", "map_seed": None, "exclude_maps": None}
 BOOTCAMP_OPTIONS = {**_TASKABLE, "propositions": tuple("abcdefghijkl")}
@@ -65,7 +68,8 @@ def make_letterworld(**kwargs: Any) -> TaskableEnv:
     world = LetterWorld(size=o["size"], letters=o["letters"], copies=o["copies"], map_mode=o["map_mode"],
                         map_seed=o["map_seed"], render_mode=o["render_mode"], exclude_maps=o["exclude_maps"])
     return TaskableEnv(world, events_labeller, o["tasks"] or DEFAULT_TASKS["letterworld"],
-                       task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["letterworld"])
+                       task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["letterworld"],
+                       task_seed=o["task_seed"])
 
 
 def make_bootcamp(**kwargs: Any) -> TaskableEnv:
@@ -73,7 +77,8 @@ def make_bootcamp(**kwargs: Any) -> TaskableEnv:
     o = _options(ENV_IDS["bootcamp"], kwargs, BOOTCAMP_OPTIONS)
     world = LTLBootcamp(propositions=o["propositions"], render_mode=o["render_mode"])
     return TaskableEnv(world, events_labeller, o["tasks"] or DEFAULT_TASKS["bootcamp"],
-                       task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["bootcamp"])
+                       task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["bootcamp"],
+                       task_seed=o["task_seed"])
 
 
 def make_doors(**kwargs: Any) -> TaskableEnv:
@@ -82,7 +87,7 @@ def make_doors(**kwargs: Any) -> TaskableEnv:
     world = LockingDoors(render_mode=o["render_mode"])
     tasks = o["tasks"] or FixedTasks(default_door_tasks(), world.propositions)
     return TaskableEnv(world, events_labeller, tasks, task_observation=o["task_observation"],
-                       max_steps=o["timeout"] or TIMEOUTS["doors"])
+                       max_steps=o["timeout"] or TIMEOUTS["doors"], task_seed=o["task_seed"])
 
 
 def make_zones(**kwargs: Any) -> TaskableEnv:
@@ -95,7 +100,8 @@ def make_zones(**kwargs: Any) -> TaskableEnv:
     except TypeError as exc:
         raise ValueError(f"bad option for {ENV_IDS['zones']}: {exc}; Taskable options: {sorted(taskable)}") from exc
     return TaskableEnv(world, events_labeller, o["tasks"] or DEFAULT_TASKS["zones"],
-                       task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["zones"])
+                       task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["zones"],
+                       task_seed=o["task_seed"])
 
 
 def _bare_letterworld(**kwargs: Any) -> LetterWorld:

@@ -289,9 +289,10 @@ def egocentric_batch(rows: np.ndarray, agents: np.ndarray, size: int) -> np.ndar
 class LetterWorld(gym.Env):
     """The bare LetterWorld (no task, no reward): use ``TaskableEnv`` or ``gym.make`` for tasks.
 
-    ``map_mode="fixed"``: the map is drawn from the seed of a seeded ``reset`` (or from
-    ``map_seed`` if given, for every episode) and kept across unseeded resets, as in the authors'
-    runs (the vector env shares sub-env 0's map with all sub-envs: one map per run);
+    ``map_mode="fixed"``: the map is drawn uniformly among valid maps (``uniform_map``) from the
+    seed of a seeded ``reset`` (or from ``map_seed`` if given, for every episode) and kept across
+    unseeded resets, as in the authors' runs (the vector env shares sub-env 0's map with all
+    sub-envs: one map per run);
     ``map_mode="random"``: a new map every episode (as in DeepLTL's LetterWorld);
     ``map_mode="fresh"``: a new map every episode that is none of ``exclude_maps`` (the training
     maps), to measure generalisation to unseen maps.
@@ -329,7 +330,7 @@ class LetterWorld(gym.Env):
         self._flat: np.ndarray | None = None
         self.pos = 0
         if map_seed is not None:
-            self._set_map(generate_map(np.random.default_rng(map_seed), self.size, n, self.copies, self.start))
+            self._set_map(uniform_map(np.random.default_rng(map_seed), self.size, n, self.copies, self.start))
 
     # --- map ---------------------------------------------------------------------------------
     def _set_map(self, grid: np.ndarray) -> None:
@@ -342,7 +343,11 @@ class LetterWorld(gym.Env):
         self._views = all_views(self._rows, self.size) if keep else None
 
     def new_map(self) -> np.ndarray:
-        """Draw a valid map from the env's generator (none of ``exclude_maps``)."""
+        """Draw a valid map from the env's generator: a map that stays (fixed mode) uniformly
+        among valid maps, as the authors did; maps drawn per episode with the fast generator,
+        none of ``exclude_maps``."""
+        if self.map_mode == "fixed":
+            return uniform_map(self.np_random, self.size, len(self.propositions), self.copies, self.start)
         return draw_map(self.np_random, self.size, len(self.propositions), self.copies,
                         self.exclude_maps, self.start)
 

@@ -81,7 +81,11 @@ def task_caption(task: Formula, progressed: Formula) -> str:
 
 
 class TaskableEnv(gym.Wrapper):
-    """The paper's Taskable MDP: observations carry the task, rewards come from progression."""
+    """The paper's Taskable MDP: observations carry the task, rewards come from progression.
+
+    Tasks are drawn from a stream seeded by each seeded ``reset``, or by ``task_seed`` when given
+    (then envs seeded alike draw the same task sequence whatever their reset seeds).
+    """
 
     def __init__(
         self,
@@ -91,6 +95,7 @@ class TaskableEnv(gym.Wrapper):
         task_observation: str = "full",
         propositions: Iterable[str] | None = None,
         max_steps: int | None = None,
+        task_seed: int | None = None,
     ) -> None:
         super().__init__(env)
         if task_observation not in TASK_OBSERVATIONS:
@@ -114,6 +119,7 @@ class TaskableEnv(gym.Wrapper):
         if max_steps is not None and max_steps <= 0:
             raise ValueError(f"max_steps must be positive or None, got {max_steps!r}")
         self.max_steps = max_steps
+        self.task_seed = task_seed
         self.task_observation = task_observation
         self._myopic_cache: dict[Formula, np.ndarray] = {}
         self._has_env_obs = getattr(env.unwrapped, "has_observation", True)
@@ -149,7 +155,7 @@ class TaskableEnv(gym.Wrapper):
         task = options.pop("task", None)
         obs, info = self.env.reset(seed=seed, options=options or None)
         if seed is not None:
-            self._task_rng = random.Random(seed)
+            self._task_rng = random.Random(seed if self.task_seed is None else self.task_seed)
         self._task = self.check_task(task) if task is not None else self.sampler.sample(self._task_rng)
         # the progressed formula is always in simplified normal form, from the first step on
         self._formula = simplify(self._task)

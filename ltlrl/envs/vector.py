@@ -33,8 +33,8 @@ from .letterworld import (
     check_exclusions,
     draw_map,
     egocentric_batch,
-    generate_map,
     onehot_squares,
+    uniform_map,
 )
 from .spaces import FormulaSpace
 from .taskable import TASK_OBSERVATIONS, resolve_sampler
@@ -50,7 +50,8 @@ class BatchedTaskableEnv(VectorEnv):
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int, propositions: Sequence[str], tasks: Any, task_observation: str,
-                 max_steps: int | None, env_space: spaces.Space | None, seed: int | None) -> None:
+                 max_steps: int | None, env_space: spaces.Space | None, seed: int | None,
+                 task_seed: int | None = None) -> None:
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
         if task_observation not in TASK_OBSERVATIONS:
@@ -66,6 +67,7 @@ class BatchedTaskableEnv(VectorEnv):
                              f"produce; allowed: {list(self.propositions)}")
         self.task_observation = task_observation
         self.max_steps = max_steps
+        self.task_seed = task_seed
         # event index k < P: proposition k alone; k == P: nothing true
         self._event_sets = tuple(frozenset((p,)) for p in self.propositions) + (frozenset(),)
         # In front of ltlcore.progress (memoized itself): formula -> successors by event index.
@@ -164,7 +166,7 @@ class BatchedTaskableEnv(VectorEnv):
         """Reset sub-env ``i`` exactly as the single Taskable env resets."""
         if seed is not None:
             self._rngs[i] = seeding.np_random(seed)[0]
-            self._task_rngs[i] = random.Random(seed)
+            self._task_rngs[i] = random.Random(seed if self.task_seed is None else self.task_seed)
         self._reset_world(i, seed is not None)
         f = task if task is not None else self.sampler.sample(self._task_rngs[i])
         self._tasks[i], self._formulas[i] = f, simplify(f)  # as TaskableEnv.reset
@@ -287,7 +289,7 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
                  timeout: int | None = 76, size: int = 7, letters: Sequence[str] | str = LETTERS,
                  copies: int = 2, map_mode: str = "fixed", map_seed: int | None = None,
                  seed: int | None = None, render_mode: str | None = None,
-                 exclude_maps: Sequence[np.ndarray] | None = None) -> None:
+                 exclude_maps: Sequence[np.ndarray] | None = None, task_seed: int | None = None) -> None:
         if map_mode not in MAP_MODES:
             raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None:
@@ -299,7 +301,7 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         self.single_action_space = spaces.Discrete(4)
         n_ch = len(letters) + 1
         env_space = spaces.Box(0.0, 1.0, (self.size, self.size, n_ch), np.float32)
-        super().__init__(num_envs, letters, tasks, task_observation, timeout, env_space, seed)
+        super().__init__(num_envs, letters, tasks, task_observation, timeout, env_space, seed, task_seed)
         cells = self.size * self.size
         self._maps = np.full((self.num_envs, cells), EMPTY, dtype=np.int64)
         self._onehot = np.zeros((self.num_envs, cells, n_ch), dtype=np.float32)
@@ -312,7 +314,7 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         self._moves = MOVES
         self._rows = np.arange(self.num_envs)
         if map_seed is not None:
-            grid = generate_map(np.random.default_rng(map_seed), self.size, len(letters), self.copies)
+            grid = uniform_map(np.random.default_rng(map_seed), self.size, len(letters), self.copies)
             for i in range(self.num_envs):
                 self._install(i, grid)
 
@@ -330,7 +332,7 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
                 self._install(i, draw_map(self._rng(i), self.size, len(self.propositions),
                                           self.copies, self.exclude_maps))
             elif i == 0 and (seeded or not self._has_map[0]):
-                grid = generate_map(self._rng(0), self.size, len(self.propositions), self.copies)
+                grid = uniform_map(self._rng(0), self.size, len(self.propositions), self.copies)
                 for k in range(self.num_envs):
                     self._install(k, grid)
         self._pos[i] = 0
@@ -358,12 +360,13 @@ class BootcampVectorEnv(BatchedTaskableEnv):
 
     def __init__(self, num_envs: int, tasks: Any = "avoidance", task_observation: str = "full",
                  timeout: int | None = 76, propositions: Sequence[str] | str = LETTERS,
-                 seed: int | None = None, render_mode: str | None = None) -> None:
+                 seed: int | None = None, render_mode: str | None = None,
+                 task_seed: int | None = None) -> None:
         if render_mode is not None:
             raise ValueError(f"the batched LTLBootcamp does not render (render_mode={render_mode!r})")
         props = tuple(propositions)
         self.single_action_space = spaces.Discrete(len(props))
-        super().__init__(num_envs, props, tasks, task_observation, timeout, None, seed)
+        super().__init__(num_envs, props, tasks, task_observation, timeout, None, seed, task_seed)
 
     def _reset_world(self, i: int, seeded: bool) -> None:
         if seeded:

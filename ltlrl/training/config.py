@@ -15,6 +15,7 @@ from typing import Any
 ENVS = ("letterworld", "zones", "doors", "bootcamp")
 TASK_FAMILIES = ("avoidance", "partially-ordered")
 METHODS = ("gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic")
+TASK_STREAMS = ("shared", "independent")
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,9 @@ class TrainConfig:
     log_every: int = 1                  # updates between log rows
     progress_bar: bool = True
     tensorboard: bool = True
+    # "shared": every sub-env draws the same task sequence, as the authors' forked workers did
+    # (their copies of Python's `random` were identical); "independent": one stream per sub-env
+    task_streams: str = "shared"
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     model: dict[str, Any] = field(default_factory=dict)   # extra ModelConfig fields
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -114,6 +118,7 @@ class TrainConfig:
         check_name("env", self.env, ENVS)
         check_name("tasks", self.tasks, TASK_FAMILIES, allow_other=True)
         check_name("method", self.method, METHODS)
+        check_name("task_streams", self.task_streams, TASK_STREAMS)
         if self.spec.pretrained and not self.pretrained:
             raise ValueError(f"method {self.method!r} needs --pretrained PATH (an LTL module "
                              "saved by `ltlrl pretrain`)")
@@ -147,6 +152,7 @@ class TrainConfig:
     def from_dict(cls, data: dict[str, Any]) -> "TrainConfig":
         """Rebuild from :meth:`to_dict` output; unknown keys are an error."""
         data = dict(data)
+        data.setdefault("task_streams", "independent")  # runs from before the option had these
         ppo = PPOConfig(**_known(PPOConfig, data.pop("ppo", {}), "ppo"))
         return cls(ppo=ppo, **_known(cls, data, "config"))
 

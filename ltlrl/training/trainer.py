@@ -63,6 +63,8 @@ def make_envs(config: TrainConfig, seed: int):
     from ..envs import ENV_IDS, make_vec
     kwargs: dict[str, Any] = dict(tasks=config.env_tasks,
                                   task_observation=config.spec.task_observation)
+    if config.task_streams == "shared":
+        kwargs["task_seed"] = seed
     kwargs.update(config.env_kwargs)
     return make_vec(ENV_IDS[config.env], config.num_envs, seed=seed, **kwargs)
 
