@@ -165,7 +165,8 @@ def evaluate(job: Job) -> None:
 
 
 def run(workers: int, only: list[str]) -> None:
-    """Train every selected job, ``workers`` at a time; resumable and idempotent."""
+    """Train (then evaluate) every selected job, ``workers`` processes at a time; resumable and
+    idempotent, and safe to restart while trainings it started are still running."""
     todo = [j for j in JOBS if not only or any(o in j.name for o in only)]
     RUNS.mkdir(parents=True, exist_ok=True)
     active: dict[str, tuple[Job, subprocess.Popen]] = {}
@@ -179,22 +180,35 @@ def run(workers: int, only: list[str]) -> None:
                     failed.add(name)
                     print(f"FAILED {name} (exit {proc.returncode}); see {job.out}.out", flush=True)
                 else:
-                    print(f"finished {name}", flush=True)
-        for job in todo:
-            if job.finished() and not _evaluated(job) and job.name not in active:
-                evaluate(job)
-                sync(job)
-        pending = [j for j in todo if not j.finished() and j.name not in active and j.name not in failed]
-        for job in [j for j in pending if j.ready()][:max(0, workers - len(active))]:
+                    print(f"finished a step of {name}", flush=True)
+        elsewhere = [j for j in todo if j.name not in active and _running_elsewhere(j)]
+        pending = [j for j in todo if j.name not in active and j not in elsewhere
+                   and j.name not in failed and not (j.finished() and _evaluated(j))]
+        ready = [j for j in pending if j.finished() or j.ready()]
+        for job in ready[:max(0, workers - len(active) - len(elsewhere))]:
+            cmd = job.command() if not job.finished() else \
+                [sys.executable, __file__, "evaluate", job.name]
             log = open(f"{job.out}.out", "a")
-            active[job.name] = (job, subprocess.Popen(job.command(), stdout=log, stderr=subprocess.STDOUT))
-            print(f"started {job.name}: {' '.join(job.command()[1:])}", flush=True)
-        if not active and not [j for j in pending if j.ready()]:
+            active[job.name] = (job, subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT))
+            print(f"started {job.name}: {' '.join(cmd[1:])}", flush=True)
+        if not active and not elsewhere and not ready:
             break
         time.sleep(20)
-        for job, _ in active.values():
+        for job in [*(j for j, _ in active.values()), *elsewhere]:
             sync(job)
     print(f"done; failed: {sorted(failed) or 'none'}")
+
+
+def _running_elsewhere(job: Job) -> bool:
+    """Whether another process is training this job (its ``--out`` on a command line)."""
+    needle = f"--out\0{job.out}\0".encode()
+    for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            if needle in cmdline.read_bytes():
+                return True
+        except OSError:
+            continue
+    return False
 
 
 def _evaluated(job: Job) -> bool:
@@ -264,7 +278,35 @@ def parity_table() -> str:
     return "\n".join(lines)
 
 
-TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru")
+ABLATIONS = (
+    # (label, method folder part, what the runs changed against the preset)
+    ("preset (shared task streams, uniform one-per-run map)", "gnn", ""),
+    ("independent task streams, sequential-placement map", "gnn-indep-seqmaps",
+     "the preset before section 2: one task stream per env and `generate_map`'s map"),
+)
+ABLATION_POINTS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0)
+
+
+def ablation_table() -> str:
+    """LetterWorld Avoidance GNN_prog at several frame counts, per protocol variant (issue 7
+    section 2), beside the authors' curve."""
+    cols = " | ".join(f"@{x:g}M" for x in ABLATION_POINTS)
+    lines = [f"| variant | seeds | {cols} |", "|---|---:|" + "---:|" * len(ABLATION_POINTS)]
+    ref = dict(reference_points("letterworld", "avoidance", "gnn"))
+    lines.append("| the authors (Figure 3, 30 seeds) | 30 | " +
+                 " | ".join(f"{ref[x]:.2f}" if x in ref else "–" for x in ABLATION_POINTS) + " |")
+    for label, method, _ in ABLATIONS:
+        folders = runs_of("letterworld", "avoidance", method)
+        cells = []
+        for x in ABLATION_POINTS:
+            vals = [window_mean(read_log(p / "log.csv"), x, "discounted_return_mean") for p in folders]
+            vals = [v for v in vals if not math.isnan(v)]
+            cells.append(f"{mean_ci(vals)[0]:.2f} ({len(vals)})" if vals else "–")
+        lines.append(f"| {label} | {len(folders)} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps")
 
 
 def evaluation_table() -> str:
@@ -384,6 +426,10 @@ def report() -> None:
         "90% Student-t CI. The reference is the authors' 30-seed mean read off their figures "
         "(±0.02 for LetterWorld, ±0.05 for LTLBootcamp and the door world).", "",
         parity_table(), "",
+        "### What moved the curve (section 2 of issue 7)", "",
+        "LetterWorld Avoidance, GNN_prog: the training discounted return (window means as above; "
+        "in parentheses the number of seeds that reached that point) for each protocol variant.",
+        "", ablation_table(), "",
         "### Table 1 under the corrected protocol", "",
         f"Each finished LetterWorld run, evaluated with `ltlrl evaluate --episodes {EVAL_EPISODES} "
         "--seed 2024` (sampled actions) on i.i.d. tasks and the larger ↑depth / ↑conjuncts "
@@ -397,6 +443,7 @@ def report() -> None:
         *images])
     replace_section("parity", body, ROOT / "docs" / "results.md")
     print(parity_table())
+    print(ablation_table())
     print(evaluation_table())
 
 
@@ -407,12 +454,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--only", nargs="*", default=[], help="run only jobs whose name contains one of these")
     sub.add_parser("status", help="where each job stands")
+    e = sub.add_parser("evaluate", help="evaluate one finished job (the run command does this)")
+    e.add_argument("job")
     sub.add_parser("report", help="write the parity table and plots")
     args = parser.parse_args(argv)
     if args.command == "run":
         run(args.workers, args.only)
     elif args.command == "status":
         status()
+    elif args.command == "evaluate":
+        job = next(j for j in JOBS if j.name == args.job)
+        evaluate(job)
+        sync(job)
     else:
         report()
     return 0

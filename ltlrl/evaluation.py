@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import pickle
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
@@ -102,7 +104,7 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     env_kwargs = dict(config.env_kwargs)
     if sampler is not None:
         env_kwargs["tasks"] = sampler
-    env_kwargs.update(map_options(config, maps))
+    env_kwargs.update(map_options(run, maps))
     # episodes of independent tasks, whatever stream the run trained with
     envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs,
                                          task_streams="independent"), seed)
@@ -115,12 +117,20 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
         envs.close()
 
 
-def training_maps(config: Any) -> list[np.ndarray]:
-    """The LetterWorld maps a run trained on, for fixed maps (empty when drawn per episode)."""
+def training_maps(run: Any) -> list[np.ndarray]:
+    """The LetterWorld map a fixed-map run trained on (empty when maps were drawn per episode):
+    read from the environments saved in its checkpoint, else drawn again from its seed."""
+    from .training import checkpoint as ckpt
     from .training.trainer import make_envs
 
+    config = run.config
     if config.env != "letterworld" or config.env_kwargs.get("map_mode", "fixed") != "fixed":
         return []
+    saved = Path(getattr(run, "path", "")) / "checkpoint.pt"
+    if saved.is_file():
+        envs = ckpt.load_checkpoint(saved).get("envs")
+        if envs is not None:
+            return [pickle.loads(envs).maps()[0]]
     probe = make_envs(dataclasses.replace(config, num_envs=1), config.seed)
     probe.reset()
     grid = probe.maps()[0]
@@ -128,19 +138,21 @@ def training_maps(config: Any) -> list[np.ndarray]:
     return [grid]
 
 
-def map_options(config: Any, maps: str) -> dict[str, Any]:
+def map_options(run: Any, maps: str) -> dict[str, Any]:
     """LetterWorld env options that put evaluation on the training map or on unseen ones."""
+    config = run.config
     if maps not in MAP_SPLITS:
         raise ValueError(f"unknown map split {maps!r}; valid: {', '.join(MAP_SPLITS)}")
     if config.env != "letterworld":
         if maps == "fresh":
             raise ValueError(f"maps='fresh' is for LetterWorld, not {config.env!r}")
         return {}
-    mode = config.env_kwargs.get("map_mode", "fixed")
     if maps == "fresh":
-        return {"map_mode": "fresh", "map_seed": None, "exclude_maps": training_maps(config)}
-    if mode == "fixed" and config.env_kwargs.get("map_seed") is None:
-        return {"map_seed": config.seed}  # the map sub-env 0 drew from the run's seed
+        return {"map_mode": "fresh", "map_seed": None, "pinned_map": None,
+                "exclude_maps": training_maps(run)}
+    pinned = config.env_kwargs.get("map_seed") is not None or config.env_kwargs.get("pinned_map") is not None
+    if config.env_kwargs.get("map_mode", "fixed") == "fixed" and not pinned:
+        return {"pinned_map": training_maps(run)[0]}
     return {}
 
 

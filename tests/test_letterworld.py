@@ -137,3 +137,24 @@ def test_render_modes():
     assert "[.]" in out and "task:" in out
     with pytest.raises(ValueError, match="unknown map_mode 'maze'"):
         gym.make("ltlrl/LetterWorld-v0", map_mode="maze")
+
+
+def test_hand_played_episode_observations_actions_and_reward_timing():
+    """As in the authors' LetterEnv: the agent starts at (0, 0); the event of a step is the letter
+    under the agent after the move; the reward comes on the step the task is decided."""
+    env = gym.make("ltlrl/LetterWorld-v0")
+    env.reset(seed=0)
+    grid = np.full((7, 7), -1, dtype=np.int8)
+    grid[0, 1], grid[1, 0], grid[6, 0] = 0, 1, 2  # a right of the start, b below it, c above it
+    env.unwrapped.set_map(grid)
+    obs, _ = env.reset(options={"task": "!b U a"})
+    assert obs["obs"][3, 3, 12] == 1 and obs["obs"][3, 4, 0] == 1 and obs["obs"][4, 3, 1] == 1
+    assert obs["obs"][2, 3, 2] == 1  # c wraps around from the bottom row
+    obs, reward, term, trunc, info = env.step(2)  # down: onto b, the task is violated
+    assert (reward, term, trunc, info["events"]) == (-1.0, True, False, frozenset({"b"}))
+    env.reset(options={"task": "!b U a"})
+    obs, reward, term, trunc, info = env.step(1)  # right: onto a
+    assert (reward, term, info["events"]) == (1.0, True, frozenset({"a"}))
+    env.reset(options={"task": "F d"})  # no d on this map: the episode times out
+    ends = [env.step(0 if t % 2 else 2)[2:4] for t in range(76)]
+    assert ends[:75] == [(False, False)] * 75 and ends[75] == (False, True)  # 76 moves

@@ -49,7 +49,8 @@ DEFAULT_TASKS: dict[str, str] = {"letterworld": "avoidance", "bootcamp": "avoida
 _TASKABLE = {"tasks": None, "task_observation": "full", "timeout": None, "render_mode": None,
              "task_seed": None}
 LETTERWORLD_OPTIONS = {**_TASKABLE, "size": 7, "letters": tuple("abcdefghijkl"), "copies": 2,
-                       "map_mode": "fixed", "map_seed": None, "exclude_maps": None}
+                       "map_mode": "fixed", "map_seed": None, "exclude_maps": None,
+                       "pinned_map": None}
 BOOTCAMP_OPTIONS = {**_TASKABLE, "propositions": tuple("abcdefghijkl")}
 DOORS_OPTIONS = dict(_TASKABLE)
 
@@ -66,7 +67,8 @@ def make_letterworld(**kwargs: Any) -> TaskableEnv:
     """LetterWorld as a Taskable env (options: see ``LETTERWORLD_OPTIONS``)."""
     o = _options(ENV_IDS["letterworld"], kwargs, LETTERWORLD_OPTIONS)
     world = LetterWorld(size=o["size"], letters=o["letters"], copies=o["copies"], map_mode=o["map_mode"],
-                        map_seed=o["map_seed"], render_mode=o["render_mode"], exclude_maps=o["exclude_maps"])
+                        map_seed=o["map_seed"], render_mode=o["render_mode"], exclude_maps=o["exclude_maps"],
+                        pinned_map=o["pinned_map"])
     return TaskableEnv(world, events_labeller, o["tasks"] or DEFAULT_TASKS["letterworld"],
                        task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["letterworld"],
                        task_seed=o["task_seed"])
@@ -107,7 +109,7 @@ def make_zones(**kwargs: Any) -> TaskableEnv:
 def _bare_letterworld(**kwargs: Any) -> LetterWorld:
     """The bare LetterWorld (no task)."""
     allowed = {k: LETTERWORLD_OPTIONS[k] for k in ("size", "letters", "copies", "map_mode", "map_seed",
-                                                   "render_mode", "exclude_maps")}
+                                                   "render_mode", "exclude_maps", "pinned_map")}
     return LetterWorld(**_options(BARE_IDS["letterworld"], kwargs, allowed))
 
 

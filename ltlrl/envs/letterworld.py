@@ -231,6 +231,26 @@ def check_exclusions(map_mode: str, exclude_maps: Sequence[np.ndarray] | None,
     return grids
 
 
+def pinned_grid(map_seed: int | None, pinned_map: np.ndarray | None, size: int, n_letters: int,
+                copies: int, start: tuple[int, int] = (0, 0)) -> np.ndarray | None:
+    """The map every episode plays on: ``pinned_map`` (checked), else ``map_seed``'s uniform
+    draw, else None (maps come from the map mode)."""
+    if pinned_map is not None:
+        if map_seed is not None:
+            raise ValueError("give map_seed or pinned_map, not both")
+        grid = np.asarray(pinned_map, dtype=np.int8)
+        if grid.shape != (size, size) or grid.max() >= n_letters or grid.min() < EMPTY:
+            raise ValueError(f"pinned_map must be a {size}x{size} array of letter indices "
+                             f"0..{n_letters - 1} or -1, got shape {grid.shape}")
+        if not valid_maps(grid[None], start)[0] or grid[start] != EMPTY:
+            raise ValueError("pinned_map is invalid: some square cannot be reached from the start "
+                             "without stepping on a letter")
+        return grid.copy()
+    if map_seed is not None:
+        return uniform_map(np.random.default_rng(map_seed), size, n_letters, copies, start)
+    return None
+
+
 def draw_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
              exclude: tuple[np.ndarray, ...] = (), start: tuple[int, int] = (0, 0)) -> np.ndarray:
     """A random valid map that is none of ``exclude`` (redrawn until it differs from them all)."""
@@ -290,7 +310,8 @@ class LetterWorld(gym.Env):
     """The bare LetterWorld (no task, no reward): use ``TaskableEnv`` or ``gym.make`` for tasks.
 
     ``map_mode="fixed"``: the map is drawn uniformly among valid maps (``uniform_map``) from the
-    seed of a seeded ``reset`` (or from ``map_seed`` if given, for every episode) and kept across
+    seed of a seeded ``reset`` (or from ``map_seed``, or ``pinned_map`` itself, for every episode)
+    and kept across
     unseeded resets, as in the authors' runs (the vector env shares sub-env 0's map with all
     sub-envs: one map per run);
     ``map_mode="random"``: a new map every episode (as in DeepLTL's LetterWorld);
@@ -303,7 +324,8 @@ class LetterWorld(gym.Env):
     def __init__(self, size: int = 7, letters: Sequence[str] | str = LETTERS, copies: int = 2,
                  map_mode: str = "fixed", map_seed: int | None = None,
                  render_mode: str | None = None,
-                 exclude_maps: Sequence[np.ndarray] | None = None) -> None:
+                 exclude_maps: Sequence[np.ndarray] | None = None,
+                 pinned_map: np.ndarray | None = None) -> None:
         if map_mode not in MAP_MODES:
             raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -329,8 +351,10 @@ class LetterWorld(gym.Env):
         self._views: np.ndarray | None = None
         self._flat: np.ndarray | None = None
         self.pos = 0
-        if map_seed is not None:
-            self._set_map(uniform_map(np.random.default_rng(map_seed), self.size, n, self.copies, self.start))
+        pinned = pinned_grid(map_seed, pinned_map, self.size, n, self.copies, self.start)
+        self._pinned = pinned is not None
+        if pinned is not None:
+            self._set_map(pinned)
 
     # --- map ---------------------------------------------------------------------------------
     def _set_map(self, grid: np.ndarray) -> None:
@@ -339,7 +363,7 @@ class LetterWorld(gym.Env):
         self.grid = grid
         self._flat = grid.reshape(-1).astype(np.int64)
         self._rows = onehot_squares(grid, len(self.propositions))
-        keep = self.map_mode == "fixed" or self.map_seed is not None
+        keep = self.map_mode == "fixed" or self._pinned
         self._views = all_views(self._rows, self.size) if keep else None
 
     def new_map(self) -> np.ndarray:
@@ -369,7 +393,7 @@ class LetterWorld(gym.Env):
                              "(the Taskable wrapper takes 'task')")
         super().reset(seed=seed)
         fixed_map = self.map_mode == "fixed"
-        if self.map_seed is None and (not fixed_map or seed is not None or self.grid is None):
+        if not self._pinned and (not fixed_map or seed is not None or self.grid is None):
             self._set_map(self.new_map())
         self.pos = self.start[0] * self.size + self.start[1]
         return self._observe(), {}

@@ -34,6 +34,7 @@ from .letterworld import (
     draw_map,
     egocentric_batch,
     onehot_squares,
+    pinned_grid,
     uniform_map,
 )
 from .spaces import FormulaSpace
@@ -289,7 +290,8 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
                  timeout: int | None = 76, size: int = 7, letters: Sequence[str] | str = LETTERS,
                  copies: int = 2, map_mode: str = "fixed", map_seed: int | None = None,
                  seed: int | None = None, render_mode: str | None = None,
-                 exclude_maps: Sequence[np.ndarray] | None = None, task_seed: int | None = None) -> None:
+                 exclude_maps: Sequence[np.ndarray] | None = None, task_seed: int | None = None,
+                 pinned_map: np.ndarray | None = None) -> None:
         if map_mode not in MAP_MODES:
             raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None:
@@ -298,6 +300,8 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         letters = tuple(letters)
         self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
         self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
+        pinned = pinned_grid(map_seed, pinned_map, self.size, len(letters), self.copies)
+        self._pinned = pinned is not None
         self.single_action_space = spaces.Discrete(4)
         n_ch = len(letters) + 1
         env_space = spaces.Box(0.0, 1.0, (self.size, self.size, n_ch), np.float32)
@@ -308,15 +312,14 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         # Maps that stay (fixed mode) get all their views precomputed, ~3x faster to gather per
         # step (8 MB for 64 sub-envs); fresh maps per episode are gathered from the one-hot rows.
         self._views = (np.zeros((self.num_envs, cells, self.size, self.size, n_ch), dtype=np.float32)
-                       if map_mode == "fixed" or map_seed is not None else None)
+                       if map_mode == "fixed" or self._pinned else None)
         self._has_map = np.zeros(self.num_envs, dtype=bool)
         self._pos = np.zeros(self.num_envs, dtype=np.int64)
         self._moves = MOVES
         self._rows = np.arange(self.num_envs)
-        if map_seed is not None:
-            grid = uniform_map(np.random.default_rng(map_seed), self.size, len(letters), self.copies)
+        if pinned is not None:
             for i in range(self.num_envs):
-                self._install(i, grid)
+                self._install(i, pinned)
 
     def _install(self, i: int, grid: np.ndarray) -> None:
         """Give sub-env ``i`` a map."""
@@ -327,7 +330,7 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         self._has_map[i] = True
 
     def _reset_world(self, i: int, seeded: bool) -> None:
-        if self.map_seed is None:
+        if not self._pinned:
             if self.map_mode != "fixed":
                 self._install(i, draw_map(self._rng(i), self.size, len(self.propositions),
                                           self.copies, self.exclude_maps))
@@ -435,7 +438,8 @@ def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool =
     if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
     if (env_id == ENV_IDS["letterworld"] and kwargs.get("map_mode", "fixed") == "fixed"
-            and kwargs.get("map_seed") is None and seed is not None):
+            and kwargs.get("map_seed") is None and kwargs.get("pinned_map") is None
+            and seed is not None):
         kwargs = {**kwargs, "map_seed": seed}  # one map per run, as the native env shares it
     gym.make(env_id, **kwargs).close()  # fail early, with the env's own message, on bad options
     return TaskSyncVectorEnv([_Maker(env_id, kwargs) for _ in range(num_envs)], seed=seed)
