@@ -124,3 +124,20 @@ def test_a_task_seed_gives_every_sub_env_the_same_task_sequence():
         assert k >= 3 and all(s[:k] == started[0][:k] for s in started)
     independent = envs.make_vec("letterworld", 4, seed=11)
     assert len(set(independent.reset()[0]["task"])) > 1
+
+
+def test_pinned_map_plays_every_episode_on_that_map_and_is_checked():
+    venv = envs.make_vec("letterworld", 3, seed=4)
+    venv.reset()
+    grid = venv.maps()[0]
+    pinned = envs.make_vec("letterworld", 3, seed=99, pinned_map=grid, map_mode="fixed")
+    pinned.reset()
+    assert all(np.array_equal(m, grid) for m in pinned.maps())
+    pinned.reset(seed=5)
+    assert all(np.array_equal(m, grid) for m in pinned.maps())
+    with pytest.raises(ValueError, match="map_seed or pinned_map, not both"):
+        envs.make_vec("letterworld", 2, pinned_map=grid, map_seed=3)
+    walled = np.full((7, 7), -1, dtype=np.int8)
+    walled[0, 1] = walled[1, 0] = walled[0, 6] = walled[6, 0] = 0  # the start is walled in
+    with pytest.raises(ValueError, match="invalid map"):
+        envs.make_vec("letterworld", 2, pinned_map=walled)

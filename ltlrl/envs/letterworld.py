@@ -231,6 +231,19 @@ def check_exclusions(map_mode: str, exclude_maps: Sequence[np.ndarray] | None,
     return grids
 
 
+def checked_map(grid: np.ndarray, size: int, n_letters: int,
+                start: tuple[int, int] = (0, 0)) -> np.ndarray:
+    """A copy of ``grid`` as int8, or a ValueError saying why it is not a valid map."""
+    grid = np.asarray(grid, dtype=np.int8)
+    if grid.shape != (size, size) or grid.max() >= n_letters or grid.min() < EMPTY:
+        raise ValueError(f"a map must be a {size}x{size} array of letter indices "
+                         f"0..{n_letters - 1} or -1, got shape {grid.shape}")
+    if not valid_maps(grid[None], start)[0] or grid[start] != EMPTY:
+        raise ValueError("invalid map: some square cannot be reached from the start without "
+                         "stepping on a letter")
+    return grid.copy()
+
+
 def pinned_grid(map_seed: int | None, pinned_map: np.ndarray | None, size: int, n_letters: int,
                 copies: int, start: tuple[int, int] = (0, 0)) -> np.ndarray | None:
     """The map every episode plays on: ``pinned_map`` (checked), else ``map_seed``'s uniform
@@ -238,14 +251,7 @@ def pinned_grid(map_seed: int | None, pinned_map: np.ndarray | None, size: int, 
     if pinned_map is not None:
         if map_seed is not None:
             raise ValueError("give map_seed or pinned_map, not both")
-        grid = np.asarray(pinned_map, dtype=np.int8)
-        if grid.shape != (size, size) or grid.max() >= n_letters or grid.min() < EMPTY:
-            raise ValueError(f"pinned_map must be a {size}x{size} array of letter indices "
-                             f"0..{n_letters - 1} or -1, got shape {grid.shape}")
-        if not valid_maps(grid[None], start)[0] or grid[start] != EMPTY:
-            raise ValueError("pinned_map is invalid: some square cannot be reached from the start "
-                             "without stepping on a letter")
-        return grid.copy()
+        return checked_map(pinned_map, size, n_letters, start)
     if map_seed is not None:
         return uniform_map(np.random.default_rng(map_seed), size, n_letters, copies, start)
     return None
@@ -310,10 +316,9 @@ class LetterWorld(gym.Env):
     """The bare LetterWorld (no task, no reward): use ``TaskableEnv`` or ``gym.make`` for tasks.
 
     ``map_mode="fixed"``: the map is drawn uniformly among valid maps (``uniform_map``) from the
-    seed of a seeded ``reset`` (or from ``map_seed``, or ``pinned_map`` itself, for every episode)
-    and kept across
-    unseeded resets, as in the authors' runs (the vector env shares sub-env 0's map with all
-    sub-envs: one map per run);
+    seed of a seeded ``reset`` and kept across unseeded resets, as in the authors' runs (the
+    vector env shares sub-env 0's map with all sub-envs: one map per run); ``map_seed`` or
+    ``pinned_map`` (the map itself) fix it for every episode and seed;
     ``map_mode="random"``: a new map every episode (as in DeepLTL's LetterWorld);
     ``map_mode="fresh"``: a new map every episode that is none of ``exclude_maps`` (the training
     maps), to measure generalisation to unseen maps.
@@ -377,13 +382,7 @@ class LetterWorld(gym.Env):
 
     def set_map(self, grid: np.ndarray) -> None:
         """Use a given map (``int`` letter indices, -1 empty); it must be valid."""
-        grid = np.asarray(grid, dtype=np.int8)
-        if grid.shape != (self.size, self.size) or grid.max() >= len(self.propositions) or grid.min() < EMPTY:
-            raise ValueError(f"a map must be a {self.size}x{self.size} array of letter indices "
-                             f"0..{len(self.propositions) - 1} or -1, got shape {grid.shape}")
-        if not valid_maps(grid[None], self.start)[0] or grid[self.start] != EMPTY:
-            raise ValueError("invalid map: some square cannot be reached from the start without stepping on a letter")
-        self._set_map(grid.copy())
+        self._set_map(checked_map(grid, self.size, len(self.propositions), self.start))
 
     # --- gymnasium API -----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
