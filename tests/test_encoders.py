@@ -391,3 +391,24 @@ def test_union_graph_does_not_depend_on_what_the_builder_saw_before() -> None:
     again = used.build(batch)
     for field in ("tokens", "unary", "left", "right", "roots"):
         assert torch.equal(getattr(fresh, field), getattr(again, field)), field
+
+
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+def test_bidirectional_outputs_equal_torch_nn_with_gradients(cell: str) -> None:
+    from ltlrl.agents.padded_rnn import bidirectional_outputs
+    torch.manual_seed(2)
+    rnn = (torch.nn.GRU if cell == "gru" else torch.nn.LSTM)(6, 4, num_layers=2, bidirectional=True,
+                                                             batch_first=True)
+    x = torch.randn(5, 7, 6, requires_grad=True)
+    weights = torch.randn(5, 7, 8)
+    grads = []
+    for fn in (lambda: rnn(x)[0], lambda: bidirectional_outputs(rnn, x)):
+        rnn.zero_grad()
+        x.grad = None
+        out = fn()
+        (out * weights).sum().backward()
+        grads.append((out.detach(), [p.grad.clone() for p in rnn.parameters()] + [x.grad.clone()]))
+    (ref, ref_grads), (out, out_grads) = grads
+    assert torch.allclose(out, ref, atol=1e-6, rtol=0)
+    for g, r in zip(out_grads, ref_grads):
+        assert torch.allclose(g, r, atol=1e-5, rtol=0)

@@ -37,7 +37,7 @@ from .graph_batch import (
     concat_trees,
     tree_graph,
 )
-from .padded_rnn import bidirectional_final_states
+from .padded_rnn import bidirectional_final_states, bidirectional_outputs
 from .vocabulary import Vocabulary
 
 
@@ -316,7 +316,7 @@ class SequenceEncoder(FormulaEncoder):
         seqs = [self.token_ids(f) for f in formulas]
         padded = pad_sequence(seqs, batch_first=True).to(self.device)
         if self.embedding is not None:
-            out, _ = self.rnn(self.embedding(padded))
+            out = bidirectional_outputs(self.rnn, self.embedding(padded))
             return self.output_layer(out[:, -1, :])
         lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
         return bidirectional_final_states(self.rnn, self.features[padded], lengths)

@@ -138,3 +138,14 @@ def bidirectional_final_states(rnn: nn.RNNBase, x: torch.Tensor,
     last_rows = (lengths - 1) * batch + torch.arange(batch, device=x.device)
     final = out.index_select(1, last_rows)  # (2, B, H)
     return torch.cat([final[0], final[1]], dim=1)
+
+
+def bidirectional_outputs(rnn: nn.RNNBase, x: torch.Tensor) -> torch.Tensor:
+    """The last layer's outputs (B, L, 2H) of ``rnn`` over full-length sequences: equal to
+    ``rnn(x)[0]`` for a ``batch_first`` bidirectional GRU/LSTM, computed with the same layer
+    kernels as above (no per-sequence lengths: padding is read like any token)."""
+    seq = x.transpose(0, 1)  # (L, B, F)
+    for layer in range(rnn.num_layers):
+        out = _run_layer(rnn, layer, torch.stack([seq, seq.flip(0)]))  # (2, L, B, H)
+        seq = torch.cat([out[0], out[1].flip(0)], dim=2)
+    return seq.transpose(0, 1)
