@@ -358,9 +358,12 @@ def reference_points(env: str, tasks: str, method: str) -> list[tuple[float, flo
     if not REFERENCE.exists():
         return []
     with REFERENCE.open() as handle:
-        return [(float(r["frames_millions"]), float(r["discounted_return"])) for r in csv.DictReader(handle)
-                if r["env"] == env and r["tasks"] == tasks and r["method"] == method
-                and r["figure"] in ("fig3", "fig7")]
+        rows = [r for r in csv.DictReader(handle)
+                if r["env"] == env and r["tasks"] == tasks and r["method"] == method]
+    # Figure 3 (LetterWorld) and 7 (LTLBootcamp) first; the pretrained curves are only in Figure 4
+    figure = next((f for f in ("fig3", "fig7", "fig4") if any(r["figure"] == f for r in rows)), None)
+    return [(float(r["frames_millions"]), float(r["discounted_return"])) for r in rows
+            if r["figure"] == figure]
 
 
 def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
@@ -373,6 +376,9 @@ def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
     from ltlrl.atomic import atomic_output
     from ltlrl.plotting import smooth
     fig, ax = plt.subplots(figsize=(6, 4))
+    ends = [read_log(p / "log.csv")[-1]["frames"] / 1e6 for m in methods for p in runs_of(env, tasks, m)
+            if read_log(p / "log.csv")]
+    right = 1.05 * max(ends, default=1.0)
     for k, method in enumerate(methods):
         color = f"C{k}"
         curves = []
@@ -391,9 +397,10 @@ def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
                 half = t_quantile_90(len(ys) - 1) * ys.std(0, ddof=1) / np.sqrt(len(ys))
                 ax.fill_between(grid, mean - half, mean + half, color=color, alpha=0.2)
             ax.plot(grid, mean, color=color, label=f"{method} (ours, {len(ys)} seeds)")
-        ref = reference_points(env, tasks, method)
+        ref = [(x, y) for x, y in reference_points(env, tasks, method) if x <= right]
         if ref:
             ax.plot(*zip(*ref), "o--", color=color, alpha=0.7, label=f"{method} (authors, 30 seeds)")
+    ax.set_xlim(0, right)
     ax.set_xlabel("frames (millions)")
     ax.set_ylabel("training discounted return")
     ax.set_title(f"{env}, {tasks}")
@@ -409,7 +416,7 @@ def report() -> None:
     sys.path.insert(0, str(ROOT / "bench"))
     from report import replace_section
     sys.path.insert(0, str(ROOT))
-    figures = [("letterworld", "avoidance", ("gnn", "gnn-pre", "myopic", "gru")),
+    figures = [("letterworld", "avoidance", ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps")),
                ("letterworld", "partially-ordered", ("gnn",)),
                ("bootcamp", "avoidance", ("gnn",))]
     images = []
