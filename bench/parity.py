@@ -94,6 +94,10 @@ def _jobs() -> list[Job]:
     jobs += [Job("bootcamp", "avoidance", "gnn", s, 300_000) for s in SEEDS]
     jobs += [Job("letterworld", "avoidance", "gnn-pre", s, 600_000,
                  f"bootcamp-avoidance-gnn-s{s}") for s in SEEDS]
+    # ablation: does a longer pretraining (the authors ran 10M frames) give a better LTL module?
+    jobs += [Job("bootcamp", "avoidance", "gnn", 1, 2_000_000, variant="2m"),
+             Job("letterworld", "avoidance", "gnn-pre", 1, 600_000, "bootcamp-avoidance-gnn-2m-s1",
+                 variant="2m-pretraining")]
     jobs += [Job("letterworld", "partially-ordered", "gnn", s, 1_100_000) for s in SEEDS]
     jobs += [Job("letterworld", "avoidance", "myopic", s, 1_100_000) for s in SEEDS]
     jobs += [Job("doors", "avoidance", m, s, 2_000_000) for m in ("gnn", "myopic") for s in SEEDS]
@@ -278,27 +282,30 @@ def parity_table() -> str:
     return "\n".join(lines)
 
 
-ABLATIONS = (
-    # (label, method folder part, what the runs changed against the preset)
-    ("preset (shared task streams, uniform one-per-run map)", "gnn", ""),
-    ("independent task streams, sequential-placement map", "gnn-indep-seqmaps",
-     "the preset before section 2: one task stream per env and `generate_map`'s map"),
-)
-ABLATION_POINTS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0)
+ABLATIONS = {
+    # reference method: [(label, method folder part)], the preset first
+    "gnn": [("preset (shared task streams, uniform one-per-run map)", "gnn"),
+            ("independent task streams, sequential-placement map (before section 2)",
+             "gnn-indep-seqmaps")],
+    "gnn-pre": [("preset (LTL module pretrained 0.3M frames)", "gnn-pre"),
+                ("LTL module pretrained 2M frames", "gnn-pre-2m-pretraining")],
+}
+ABLATION_POINTS = {"gnn": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0), "gnn-pre": (0.25, 0.5)}
 
 
-def ablation_table() -> str:
-    """LetterWorld Avoidance GNN_prog at several frame counts, per protocol variant (issue 7
-    section 2), beside the authors' curve."""
-    cols = " | ".join(f"@{x:g}M" for x in ABLATION_POINTS)
-    lines = [f"| variant | seeds | {cols} |", "|---|---:|" + "---:|" * len(ABLATION_POINTS)]
-    ref = dict(reference_points("letterworld", "avoidance", "gnn"))
-    lines.append("| the authors (Figure 3, 30 seeds) | 30 | " +
-                 " | ".join(f"{ref[x]:.2f}" if x in ref else "–" for x in ABLATION_POINTS) + " |")
-    for label, method, _ in ABLATIONS:
+def ablation_table(reference: str) -> str:
+    """LetterWorld Avoidance curves at several frame counts, per protocol variant (issue 7
+    section 2), beside the authors' curve of ``reference``."""
+    points = ABLATION_POINTS[reference]
+    cols = " | ".join(f"@{x:g}M" for x in points)
+    lines = [f"| variant | seeds | {cols} |", "|---|---:|" + "---:|" * len(points)]
+    ref = dict(reference_points("letterworld", "avoidance", reference))
+    lines.append("| the authors (30 seeds) | 30 | " +
+                 " | ".join(f"{ref[x]:.2f}" if x in ref else "–" for x in points) + " |")
+    for label, method in ABLATIONS[reference]:
         folders = runs_of("letterworld", "avoidance", method)
         cells = []
-        for x in ABLATION_POINTS:
+        for x in points:
             vals = [window_mean(read_log(p / "log.csv"), x, "discounted_return_mean") for p in folders]
             vals = [v for v in vals if not math.isnan(v)]
             cells.append(f"{mean_ci(vals)[0]:.2f} ({len(vals)})" if vals else "–")
@@ -306,7 +313,7 @@ def ablation_table() -> str:
     return "\n".join(lines)
 
 
-TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps")
+TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps", "gnn-pre-2m-pretraining")
 
 
 def evaluation_table() -> str:
@@ -416,7 +423,8 @@ def report() -> None:
     sys.path.insert(0, str(ROOT / "bench"))
     from report import replace_section
     sys.path.insert(0, str(ROOT))
-    figures = [("letterworld", "avoidance", ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps")),
+    figures = [("letterworld", "avoidance", ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps",
+                                              "gnn-pre-2m-pretraining")),
                ("letterworld", "partially-ordered", ("gnn",)),
                ("bootcamp", "avoidance", ("gnn",))]
     images = []
@@ -434,9 +442,9 @@ def report() -> None:
         "(±0.02 for LetterWorld, ±0.05 for LTLBootcamp and the door world).", "",
         parity_table(), "",
         "### What moved the curve (section 2 of issue 7)", "",
-        "LetterWorld Avoidance, GNN_prog: the training discounted return (window means as above; "
-        "in parentheses the number of seeds that reached that point) for each protocol variant.",
-        "", ablation_table(), "",
+        "LetterWorld Avoidance: the training discounted return (window means as above; in "
+        "parentheses the number of seeds that reached that point) for each protocol variant, "
+        "GNN_prog, then GNN_prog^pre.", "", ablation_table("gnn"), "", ablation_table("gnn-pre"), "",
         "### Table 1 under the corrected protocol", "",
         f"Each finished LetterWorld run, evaluated with `ltlrl evaluate --episodes {EVAL_EPISODES} "
         "--seed 2024` (sampled actions) on i.i.d. tasks and the larger ↑depth / ↑conjuncts "
@@ -450,7 +458,8 @@ def report() -> None:
         *images])
     replace_section("parity", body, ROOT / "docs" / "results.md")
     print(parity_table())
-    print(ablation_table())
+    print(ablation_table("gnn"))
+    print(ablation_table("gnn-pre"))
     print(evaluation_table())
 
 
