@@ -73,7 +73,13 @@ class Job:
         return cmd
 
     def finished(self) -> bool:
+        """Whether this machine holds the trained model (under ``runs/``)."""
         return (self.out / "model.pt").exists()
+
+    def recorded(self) -> bool:
+        """Whether the committed results hold the job's whole training log."""
+        rows = read_log(RESULTS / self.name / "log.csv")
+        return bool(rows) and rows[-1]["frames"] >= self.frames
 
     def ready(self) -> bool:
         return self.pretrained_from is None or (RUNS / self.pretrained_from / "ltl_module.pt").exists()
@@ -187,7 +193,7 @@ def run(workers: int, only: list[str]) -> None:
                     print(f"finished a step of {name}", flush=True)
         elsewhere = [j for j in todo if j.name not in active and _running_elsewhere(j)]
         pending = [j for j in todo if j.name not in active and j not in elsewhere
-                   and j.name not in failed and not (j.finished() and _evaluated(j))]
+                   and j.name not in failed and not _done(j, todo)]
         ready = [j for j in pending if j.finished() or j.ready()]
         for job in ready[:max(0, workers - len(active) - len(elsewhere))]:
             cmd = job.command() if not job.finished() else \
@@ -215,6 +221,16 @@ def _running_elsewhere(job: Job) -> bool:
     return False
 
 
+def _done(job: Job, todo: list[Job]) -> bool:
+    """Nothing left to do for ``job``: its results are committed (log and evaluations) and, if
+    an unfinished job starts from its LTL module, that module is on this machine (a fresh
+    checkout has results but no ``runs/``: such a pretraining is run again, same seed)."""
+    if not (job.recorded() and _evaluated(job)):
+        return False
+    needed = any(j.pretrained_from == job.name and not (j.recorded() and _evaluated(j)) for j in todo)
+    return not needed or (job.out / "ltl_module.pt").exists()
+
+
 def _evaluated(job: Job) -> bool:
     return job.env != "letterworld" or all(
         (RESULTS / job.name / f"eval-{s}-{m}.json").exists() for s in EVAL_SPLITS for m in ("train", "fresh"))
@@ -225,7 +241,7 @@ def status() -> None:
     for job in JOBS:
         rows = read_log(RESULTS / job.name / "log.csv")
         frames = int(rows[-1]["frames"]) if rows else 0
-        state = "finished" if frames >= job.frames else (f"{frames:,} frames" if rows else "not started")
+        state = "finished" if job.recorded() else (f"{frames:,} frames" if rows else "not started")
         print(f"{job.name:45s} {state}")
 
 

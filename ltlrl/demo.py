@@ -23,8 +23,8 @@ class DemoConfig:
 
     out: str = "runs/demo"
     tasks: str = "avoidance"
-    pretrain_frames: int = 150_000
-    train_frames: int = 400_000
+    pretrain_frames: int = 250_000   # LTLBootcamp GNN reaches its plateau (~0.8) by about 0.25M
+    train_frames: int = 300_000
     episodes: int = 100
     seed: int = 1
     progress_bar: bool = True
