@@ -169,9 +169,32 @@ def evaluate(job: Job) -> None:
             out = subprocess.run([LTLRL, "evaluate", str(job.out), "--tasks", split, "--maps", maps,
                                   "--episodes", str(EVAL_EPISODES), "--seed", "2024", "--json"],
                                  capture_output=True, text=True, check=True).stdout
-            tmp = target.with_name(f".{target.name}.tmp")
-            tmp.write_text(out)
-            tmp.replace(target)
+            _write(target, out)
+    evaluate_random(job)
+
+
+def evaluate_random(job: Job) -> None:
+    """The random policy on the job's maps and splits (``eval-random-*.json``), for reference."""
+    from ltlrl.evaluation import evaluate as play
+    from ltlrl.evaluation import random_run
+    from ltlrl.training import load_run
+    run = None
+    for split in EVAL_SPLITS:
+        for maps in ("train", "fresh"):
+            target = RESULTS / job.name / f"eval-random-{split}-{maps}.json"
+            if target.exists():
+                continue
+            run = run or random_run(load_run(job.out))
+            stats = play(run, split, episodes=EVAL_EPISODES, seed=2024, maps=maps)
+            _write(target, json.dumps({"tasks": split, "maps": maps,
+                                       "per_run": {"random policy": stats.summary()}}, indent=2))
+
+
+def _write(target: Path, text: str) -> None:
+    """Write ``text`` to ``target`` atomically."""
+    tmp = target.with_name(f".{target.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(target)
 
 
 def run(workers: int, only: list[str]) -> None:
@@ -339,30 +362,41 @@ def evaluation_table() -> str:
         ["success (iid)"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * 3 + "---|" + "---:|" * (len(EVAL_SPLITS) + 1)]
     for tasks in ("avoidance", "partially-ordered"):
-        for method in TABLE_METHODS:
+        rows = [(f"{m} ({tasks})", m, "eval") for m in TABLE_METHODS]
+        rows.append((f"random policy ({tasks}, on the `gnn` runs' maps)", "gnn", "eval-random"))
+        for label, method, prefix in rows:
             folders = runs_of("letterworld", tasks, method)
             for maps in ("train", "fresh"):
-                cells, seeds, frames, success = [], 0, set(), math.nan
-                for split in EVAL_SPLITS:
-                    per_seed = [_summary(p / f"eval-{split}-{maps}.json") for p in folders]
-                    per_seed = [x for x in per_seed if x is not None]
-                    seeds = max(seeds, len(per_seed))
-                    if not per_seed:
-                        cells.append("–")
-                        continue
-                    reward, r_ci = mean_ci([x["total_reward"] for x in per_seed])
-                    disc, _ = mean_ci([x["discounted_return"] for x in per_seed])
-                    cells.append(f"{reward:.2f}{_pm(r_ci)} ({disc:.2f})")
-                    if split == "iid":
-                        success = mean_ci([x["success_rate"] for x in per_seed])[0]
-                for p in folders:
-                    rows = read_log(p / "log.csv")
-                    if rows and (p / f"eval-iid-{maps}.json").exists():
-                        frames.add(int(rows[-1]["frames"]))
-                if seeds:
-                    lines.append(f"| {method} ({tasks}) | {'/'.join(f'{f / 1e6:g}M' for f in sorted(frames))} | "
-                                 f"{seeds} | {maps} | " + " | ".join(cells) + f" | {success:.2f} |")
+                line = _evaluation_row(label, folders, prefix, maps)
+                if line:
+                    lines.append(line)
     return "\n".join(lines)
+
+
+def _evaluation_row(label: str, folders: list[Path], prefix: str, maps: str) -> str | None:
+    """One row of the Table-1 format table (None when no seed has these evaluations)."""
+    cells, seeds, frames, success = [], 0, set(), math.nan
+    for split in EVAL_SPLITS:
+        per_seed = [_summary(p / f"{prefix}-{split}-{maps}.json") for p in folders]
+        per_seed = [x for x in per_seed if x is not None]
+        seeds = max(seeds, len(per_seed))
+        if not per_seed:
+            cells.append("–")
+            continue
+        reward, r_ci = mean_ci([x["total_reward"] for x in per_seed])
+        disc, _ = mean_ci([x["discounted_return"] for x in per_seed])
+        cells.append(f"{reward:.2f}{_pm(r_ci)} ({disc:.2f})")
+        if split == "iid":
+            success = mean_ci([x["success_rate"] for x in per_seed])[0]
+    for p in folders:
+        log = read_log(p / "log.csv")
+        if log and (p / f"{prefix}-iid-{maps}.json").exists():
+            frames.add(int(log[-1]["frames"]))
+    if not seeds:
+        return None
+    trained = "–" if prefix == "eval-random" else "/".join(f"{f / 1e6:.2g}M" for f in sorted(frames))
+    return (f"| {label} | {trained} | {seeds} | {maps} | " + " | ".join(cells) +
+            f" | {success:.2f} |")
 
 
 def _summary(path: Path) -> dict | None:

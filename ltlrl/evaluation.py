@@ -161,7 +161,8 @@ def _play(run: Any, envs: Any, quotas: np.ndarray, split: str, seed: int, determ
     """Step ``envs`` until every env has finished its quota of episodes."""
     model, gamma = run.model, run.config.ppo.discount
     n = len(quotas)
-    stats = EpisodeStats(str(getattr(run, "path", "")), split, [], [], [], [], [])
+    label = "random policy" if isinstance(run.model, RandomPolicy) else str(getattr(run, "path", ""))
+    stats = EpisodeStats(label, split, [], [], [], [], [])
     obs, _ = envs.reset(seed=seed)
     state, start = model.initial_state(n), np.ones(n, dtype=bool)
     ret, disc, length = np.zeros(n), np.zeros(n), np.zeros(n, dtype=np.int64)
@@ -218,13 +219,14 @@ class _Act:
 
 
 def random_run(run: Any) -> Any:
-    """A copy of ``run`` whose policy acts uniformly at random (same env, tasks and discount)."""
+    """A copy of ``run`` whose policy acts uniformly at random (same env, map, tasks and
+    discount: the run's path is kept so that evaluation finds its training map)."""
     from .training.trainer import make_envs
 
     probe = make_envs(dataclasses.replace(run.config, num_envs=1), run.config.seed)
     policy = RandomPolicy(probe.single_action_space, run.config.seed)
     probe.close()
-    return dataclasses.replace(run, model=policy, path="random policy")
+    return dataclasses.replace(run, model=policy)
 
 
 def _outcome(infos: dict, i: int) -> tuple[bool, bool]:
