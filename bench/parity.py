@@ -513,6 +513,48 @@ def report() -> None:
     print(evaluation_table())
 
 
+def letter_paths(grid) -> float:
+    """Mean shortest path (moves through empty squares, ending on the letter) from each letter
+    square to every other letter square of a LetterWorld map: how far apart the goals are."""
+    from collections import deque
+    n = grid.shape[0]
+    letters = [(r, c) for r in range(n) for c in range(n) if grid[r, c] >= 0]
+    lengths = []
+    for src in letters:
+        dist, queue = {src: 0}, deque([src])
+        while queue:
+            r, c = queue.popleft()
+            if grid[r, c] >= 0 and (r, c) != src:
+                lengths.append(dist[(r, c)])
+                continue
+            for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+                nxt = ((r + dr) % n, (c + dc) % n)
+                if nxt not in dist:
+                    dist[nxt] = dist[(r, c)] + 1
+                    queue.append(nxt)
+    return sum(lengths) / len(lengths)
+
+
+def map_report() -> None:
+    """Each LetterWorld job's training map (from its checkpoint): mean letter-to-letter path,
+    beside the mean and spread over 300 uniform maps."""
+    import pickle
+    import statistics
+
+    import numpy as np
+
+    from ltlrl.envs.letterworld import uniform_map
+    from ltlrl.training import checkpoint as ckpt
+    rng = np.random.default_rng(0)
+    ref = [letter_paths(uniform_map(rng, 7, 12, 2)) for _ in range(300)]
+    print(f"uniform maps: {statistics.mean(ref):.2f} ± {statistics.stdev(ref):.2f}")
+    for job in JOBS:
+        saved = job.out / "checkpoint.pt"
+        if job.env == "letterworld" and saved.exists():
+            grid = pickle.loads(ckpt.load_checkpoint(saved)["envs"]).maps()[0]
+            print(f"{job.name:48s} {letter_paths(grid):.2f}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -520,6 +562,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--only", nargs="*", default=[], help="run only jobs whose name contains one of these")
     sub.add_parser("status", help="where each job stands")
+    sub.add_parser("maps", help="how far apart the letters of each run's map are")
     e = sub.add_parser("evaluate", help="evaluate one finished job (the run command does this)")
     e.add_argument("job")
     sub.add_parser("report", help="write the parity table and plots")
@@ -528,6 +571,8 @@ def main(argv: list[str] | None = None) -> int:
         run(args.workers, args.only)
     elif args.command == "status":
         status()
+    elif args.command == "maps":
+        map_report()
     elif args.command == "evaluate":
         job = next(j for j in JOBS if j.name == args.job)
         evaluate(job)
