@@ -26,6 +26,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ltlrl.evaluation import mean_ci  # noqa: E402
 RUNS = ROOT / "runs" / "parity"
 RESULTS = ROOT / "results" / "parity"
 REFERENCE = ROOT / "results" / "reference" / "ltl2action-learning-curves.csv"
@@ -290,11 +293,6 @@ def window_mean(rows: list[dict[str, float]], at: float, metric: str) -> float:
     return sum(vals) / len(vals) if vals else math.nan
 
 
-def mean_ci(values: list[float]) -> tuple[float, float]:
-    """Mean and 90% CI half-width (Student t) of ``values``."""
-    from ltlrl.evaluation import mean_ci as _mean_ci
-    return _mean_ci(values)
-
 
 def runs_of(env: str, tasks: str, method: str) -> list[Path]:
     """Result folders of every seed of (env, tasks, method)."""
@@ -410,6 +408,27 @@ def _pm(ci: float) -> str:
     return "" if math.isnan(ci) else f" ± {ci:.2f}"
 
 
+def pretraining_table(threshold: float = 0.70) -> str:
+    """Per LTLBootcamp seed: the frames and training seconds (the logged update times) until the
+    discounted return first reaches ``threshold``, and its value at the end of the run."""
+    lines = [f"| run | frames to ≥ {threshold:.2f} | seconds to ≥ {threshold:.2f} | frames run | "
+             "final (last 0.05M frames) |", "|---|---:|---:|---:|---:|"]
+    for p in sorted(RESULTS.glob("bootcamp-avoidance-gnn*-s*")):
+        rows = read_log(p / "log.csv")
+        if not rows:
+            continue
+        seconds, reached = 0.0, None
+        for r in rows:
+            seconds += r["time"]
+            if reached is None and r["discounted_return_mean"] >= threshold:
+                reached = (r["frames"], seconds)
+        end = rows[-1]["frames"]
+        final = [r["discounted_return_mean"] for r in rows if r["frames"] > end - 50_000]
+        cells = (f"{reached[0] / 1e3:.0f}k | {reached[1]:.0f}" if reached else "– | –")
+        lines.append(f"| {p.name} | {cells} | {end / 1e6:.2g}M | {sum(final) / len(final):.2f} |")
+    return "\n".join(lines)
+
+
 def reference_points(env: str, tasks: str, method: str) -> list[tuple[float, float]]:
     """The authors' (frames in millions, discounted return) points of one curve."""
     if not REFERENCE.exists():
@@ -433,8 +452,8 @@ def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
     from ltlrl.atomic import atomic_output
     from ltlrl.plotting import smooth
     fig, ax = plt.subplots(figsize=(6, 4))
-    ends = [read_log(p / "log.csv")[-1]["frames"] / 1e6 for m in methods for p in runs_of(env, tasks, m)
-            if read_log(p / "log.csv")]
+    logs = [read_log(p / "log.csv") for m in methods for p in runs_of(env, tasks, m)]
+    ends = [log[-1]["frames"] / 1e6 for log in logs if log]
     right = 1.05 * max(ends, default=1.0)
     for k, method in enumerate(methods):
         color = f"C{k}"
@@ -491,6 +510,8 @@ def report() -> None:
         "90% Student-t CI. The reference is the authors' 30-seed mean read off their figures "
         "(±0.02 for LetterWorld, ±0.05 for LTLBootcamp and the door world).", "",
         parity_table(), "",
+        "### LTLBootcamp pretraining: how long until the return stops rising", "",
+        pretraining_table(), "",
         "### What moved the curve (section 2 of issue 7)", "",
         "LetterWorld Avoidance: the training discounted return (window means as above; in "
         "parentheses the number of seeds that reached that point) for each protocol variant, "
