@@ -92,24 +92,45 @@ class Job:
 # independent task streams per env and maps from the sequential-placement generator (these two
 # runs were started with the code of that time and resumed as it; they stop at 1.1M frames).
 INDEPENDENT = ("--task-streams", "independent")
+# Until 2026-12-15 the encoders nested n-ary &/| to the right; the authors' code nests them to
+# the left (docs/fidelity.md). The runs of that time are kept as the "right-nesting" ablation;
+# every ablation before it (indep-seqmaps, 2m-pretraining) is right-nested too.
+RIGHT = ("--model", "nesting=right")
+
+
+def _right_nested() -> list[Job]:
+    """The runs of the presets as they were before n-ary operators nested to the left."""
+    v = "right-nesting"
+    jobs = [Job("letterworld", "avoidance", "gnn", s, 1_100_000, variant="indep-seqmaps",
+                extra=INDEPENDENT + RIGHT) for s in (1, 2)]
+    jobs += [Job("letterworld", "avoidance", "gnn", s, 2_000_000, variant=v, extra=RIGHT)
+             for s in SEEDS]
+    jobs += [Job("bootcamp", "avoidance", "gnn", s, 300_000, variant=v, extra=RIGHT) for s in SEEDS]
+    jobs += [Job("letterworld", "avoidance", "gnn-pre", s, 600_000,
+                 f"bootcamp-avoidance-gnn-{v}-s{s}", variant=v, extra=RIGHT) for s in SEEDS]
+    # does a longer pretraining (the authors ran 10M frames) give a better LTL module?
+    jobs += [Job("bootcamp", "avoidance", "gnn", 1, 2_000_000, variant="2m", extra=RIGHT),
+             Job("letterworld", "avoidance", "gnn-pre", 1, 600_000, "bootcamp-avoidance-gnn-2m-s1",
+                 variant="2m-pretraining", extra=RIGHT)]
+    jobs += [Job("letterworld", "partially-ordered", "gnn", s, 1_100_000, variant=v, extra=RIGHT)
+             for s in SEEDS]
+    return jobs
 
 
 def _jobs() -> list[Job]:
     """Every parity run, in the order they are worth running."""
-    jobs: list[Job] = []
-    jobs += [Job("letterworld", "avoidance", "gnn", s, 1_100_000, variant="indep-seqmaps",
-                 extra=INDEPENDENT) for s in (1, 2)]
-    jobs += [Job("letterworld", "avoidance", "gnn", s, 2_000_000) for s in SEEDS]
-    jobs += [Job("bootcamp", "avoidance", "gnn", s, 300_000) for s in SEEDS]
-    jobs += [Job("letterworld", "avoidance", "gnn-pre", s, 600_000,
-                 f"bootcamp-avoidance-gnn-s{s}") for s in SEEDS]
-    # ablation: does a longer pretraining (the authors ran 10M frames) give a better LTL module?
-    jobs += [Job("bootcamp", "avoidance", "gnn", 1, 2_000_000, variant="2m"),
-             Job("letterworld", "avoidance", "gnn-pre", 1, 600_000, "bootcamp-avoidance-gnn-2m-s1",
-                 variant="2m-pretraining")]
-    jobs += [Job("letterworld", "partially-ordered", "gnn", s, 1_100_000) for s in SEEDS]
+    jobs = _right_nested()
+    gnn = [Job("letterworld", "avoidance", "gnn", s, 2_000_000) for s in (*SEEDS, 4, 5, 6)]
+    jobs.append(gnn[0])
+    for s in SEEDS:
+        jobs += [Job("bootcamp", "avoidance", "gnn", s, 300_000),
+                 Job("letterworld", "avoidance", "gnn-pre", s, 600_000,
+                     f"bootcamp-avoidance-gnn-s{s}")]
+    jobs += gnn[1:3]
     jobs += [Job("letterworld", "avoidance", "myopic", s, 1_100_000) for s in SEEDS]
-    jobs += [Job("doors", "avoidance", m, s, 2_000_000) for m in ("gnn", "myopic") for s in SEEDS]
+    jobs += [Job("letterworld", "partially-ordered", "gnn", s, 1_100_000) for s in SEEDS]
+    jobs += [Job("doors", "avoidance", m, s, 2_000_000) for s in SEEDS for m in ("gnn", "myopic")]
+    jobs += gnn[3:]  # more seeds for the GNN_prog curve, whose spread over maps is wide
     jobs += [Job("letterworld", "avoidance", "gru", s, 2_100_000) for s in SEEDS]
     return jobs
 
@@ -236,11 +257,13 @@ def run(workers: int, only: list[str]) -> None:
 
 
 def _running_elsewhere(job: Job) -> bool:
-    """Whether another process is training this job (its ``--out`` on a command line)."""
-    needle = f"--out\0{job.out}\0".encode()
+    """Whether another process is training or evaluating this job (its ``--out``, or this
+    script's ``evaluate`` of it, on a command line)."""
+    needles = (f"--out\0{job.out}\0".encode(), f"parity.py\0evaluate\0{job.name}\0".encode())
     for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
         try:
-            if needle in cmdline.read_bytes():
+            text = cmdline.read_bytes()
+            if any(needle in text for needle in needles):
                 return True
         except OSError:
             continue

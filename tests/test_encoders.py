@@ -85,14 +85,30 @@ def test_random_encoding_unit_vectors_depend_on_name_only() -> None:
     assert not torch.equal(other_seed[0], m1[0])
 
 
-def test_binarization_is_right_nested() -> None:
-    assert binary_children(And(a, b, c)) == (a, And(b, c))
+def test_binarization_nests_to_the_left_by_default_as_the_authors_spot_output() -> None:
+    # Spot prints a | b | !c in prefix form as "| | a b ! c", which their parser read back as
+    # ((a | b) | !c): the first n-1 operands form the left child
+    assert binary_children(And(a, b, c)) == (And(a, b), c)
     assert binary_children(And(b, c)) == (b, c)
     vocab = Vocabulary(LETTERS)
     names = [vocab.tokens[i] for i in vocab.prefix_ids(Or(a, b, Not(c)))]
-    assert names == ["or", "a", "or", "b", "not", "c"]
+    assert names == ["or", "or", "a", "b", "not", "c"]
     names = [vocab.tokens[i] for i in vocab.prefix_ids(Until(Not(a), And(b, c, d)))]
-    assert names == ["until", "not", "a", "and", "b", "and", "c", "d"]
+    assert names == ["until", "not", "a", "and", "and", "b", "c", "d"]
+
+
+def test_right_nesting_is_an_option() -> None:
+    assert binary_children(And(a, b, c), "right") == (a, And(b, c))
+    vocab = Vocabulary(LETTERS, nesting="right")
+    names = [vocab.tokens[i] for i in vocab.prefix_ids(Or(a, b, Not(c)))]
+    assert names == ["or", "a", "or", "b", "not", "c"]
+    right = tree_graph(Or(a, b, c), vocab)
+    left = tree_graph(Or(a, b, c), Vocabulary(LETTERS))
+    # the same five nodes; the inner "or" hangs off the root's left (1) or right (2) slot
+    assert right.tokens.tolist() == [vocab.index[t] for t in ("or", "a", "or", "b", "c")]
+    assert left.tokens.tolist() == [vocab.index[t] for t in ("or", "or", "a", "b", "c")]
+    with pytest.raises(ValueError, match="nesting must be one of"):
+        Vocabulary(LETTERS, nesting="middle")
 
 
 # --- graphs -----------------------------------------------------------------------------------

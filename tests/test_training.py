@@ -1,5 +1,6 @@
 """Presets, config, run directory layout, load_run, recurrent state handling, pretrain → train."""
 
+import argparse
 import json
 
 import numpy as np
@@ -7,6 +8,7 @@ import pytest
 import torch
 
 from ltlrl.cli import main as cli_main
+from ltlrl.commands.train import add_common_arguments
 from ltlrl.training import METHODS, TrainConfig, load_run, make_config, preset, train
 from ltlrl.training import trainer as T
 from ltlrl.training.logging import COLUMNS, read_log
@@ -63,6 +65,25 @@ def test_task_streams_are_shared_by_default_and_old_configs_read_as_independent(
     assert TrainConfig.from_dict(old).task_streams == "independent"
     with pytest.raises(ValueError, match="unknown task_streams 'mixed'"):
         tiny(tmp_path, task_streams="mixed")
+
+
+def test_old_configs_read_with_right_nesting_and_model_overrides_come_from_the_cli(capsys):
+    cfg = make_config("letterworld", "avoidance", "gnn")
+    assert cfg.config_version == 2 and cfg.model == {}  # the ModelConfig default: left nesting
+    old = cfg.to_dict()
+    del old["config_version"]  # a run from before n-ary nesting was recorded
+    assert TrainConfig.from_dict(old).model == {"nesting": "right"}
+    from ltlrl.commands.train import config_from_args
+    parser = argparse.ArgumentParser()
+    add_common_arguments(parser, 1000)
+    args = parser.parse_args(["--model", "nesting=right", "--model", "gnn_steps=4"])
+    assert config_from_args(args, "letterworld").model == {"nesting": "right", "gnn_steps": 4}
+    assert cli_main(["train", "--model", "nesting=middle"]) == 2
+    assert "nesting must be one of ('left', 'right')" in capsys.readouterr().err
+    assert cli_main(["train", "--model", "wings=2"]) == 2
+    assert "unknown ModelConfig fields ['wings']" in capsys.readouterr().err
+    assert cli_main(["train", "--model", "encoder=gru"]) == 2
+    assert "follow the method" in capsys.readouterr().err
 
 
 def test_default_cli_config_is_the_paper_preset():

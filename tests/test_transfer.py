@@ -12,6 +12,7 @@ from ltlrl.agents.model import ModelConfig, build_model
 from ltlrl.agents.transfer import (
     TransferError,
     load_ltl_module,
+    load_model,
     save_ltl_module,
     save_model,
 )
@@ -87,6 +88,22 @@ def test_mismatched_vocabulary_is_refused_with_differences(tmp_path) -> None:
         load_ltl_module(letterworld(other), path)
     with pytest.raises(TransferError, match="proposition encoding: saved 'onehot', target 'random'"):
         load_ltl_module(letterworld(proposition_encoding="random"), path)
+
+
+def test_modules_and_models_saved_before_nesting_was_recorded_load_right_nested(tmp_path):
+    path = save_ltl_module(bootcamp(nesting="right"), tmp_path / "ltl.pt")
+    payload = torch.load(path, weights_only=True)
+    del payload["vocabulary"]["nesting"]  # as written before 2026-12-15
+    torch.save(payload, path)
+    with pytest.raises(TransferError, match="nesting: saved 'right', target 'left'.*--model nesting=right"):
+        load_ltl_module(letterworld(), path)
+    assert load_ltl_module(letterworld(nesting="right"), path).vocab.nesting == "right"
+    whole = save_model(letterworld(nesting="right"), tmp_path / "model.pt")
+    payload = torch.load(whole, weights_only=True)
+    del payload["config"]["nesting"]
+    torch.save(payload, whole)
+    space = letterworld().observation_space
+    assert load_model(whole, space, gym.spaces.Discrete(4)).vocab.nesting == "right"
 
 
 def test_mismatched_sizes_are_refused_with_differences(tmp_path) -> None:

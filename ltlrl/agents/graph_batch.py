@@ -52,7 +52,7 @@ def tree_graph(formula: Formula, vocab: Vocabulary) -> TreeGraph:
         src.append(me), dst.append(me), etype.append(SELF)
         if parent >= 0:
             src.append(me), dst.append(parent), etype.append(rel)
-        kids = binary_children(node)
+        kids = binary_children(node, vocab.nesting)
         if len(kids) == 1:
             stack.append((kids[0], me, UNARY))
         elif len(kids) == 2:
@@ -168,7 +168,7 @@ class UnionGraphBuilder:
             node, expanded = stack.pop()
             if node in ids:
                 continue
-            kids = binary_children(node)
+            kids = binary_children(node, self.vocab.nesting)
             if expanded or not kids:
                 ids[node] = self._append(node, tuple(ids[k] for k in kids))
             else:

@@ -37,7 +37,7 @@ from .encoders import (
     count_parameters,
 )
 from .env_modules import build_env_module, resolve_env_module
-from .vocabulary import ENCODINGS, Vocabulary
+from .vocabulary import ENCODINGS, NESTINGS, Vocabulary
 
 ENCODERS = ("gnn", "gru", "lstm", "none", "myopic")
 MEMORIES = ("lstm", "gru")
@@ -58,6 +58,7 @@ class ModelConfig:
     proposition_encoding: str = "onehot"  # onehot | random (Appendix C.1)
     random_dim: int = 3
     random_seed: int = 0
+    nesting: str = "left"  # n-ary &/| binarized to the left (authors' code, via Spot) | right
     gnn_hidden: int = 32
     gnn_steps: int = 8
     gnn_input: str = "linear"  # linear | pad: how token features become 32-dim x^0
@@ -83,6 +84,7 @@ class ModelConfig:
         _choice("memory", self.memory, MEMORIES)
         _choice("heads", self.heads, HEADS)
         _choice("proposition_encoding", self.proposition_encoding, ENCODINGS)
+        _choice("nesting", self.nesting, NESTINGS)
         for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
                      "rnn_layers", "rnn_embedding", "cache_size"):
             value = getattr(self, name)
@@ -171,7 +173,7 @@ class ActorCritic(nn.Module):
         self.observation_space, self.action_space = observation_space, action_space
         self.propositions = tuple(propositions)
         self.vocab = Vocabulary(self.propositions, config.proposition_encoding,
-                                config.random_dim, config.random_seed)
+                                config.random_dim, config.random_seed, config.nesting)
         env_space = observation_space.spaces.get("obs")
         if env_space is not None and env_space.shape is not None and not np.prod(env_space.shape):
             env_space = None  # a zero-size observation (bare LTLBootcamp) is no observation

@@ -73,8 +73,16 @@ def save_ltl_module(target: ActorCritic | FormulaEncoder, path: str | os.PathLik
     return _atomic_save(payload, path)
 
 
+# What files written before a field existed meant by its absence.
+LEGACY_MODEL_FIELDS = {"nesting": "right"}
+
+
 def _vocabulary_differences(saved: dict, target: dict) -> list[str]:
     diffs = []
+    saved_nesting = saved.get("nesting", LEGACY_MODEL_FIELDS["nesting"])
+    if saved_nesting != target["nesting"]:
+        diffs.append(f"n-ary nesting: saved {saved_nesting!r}, target {target['nesting']!r} "
+                     f"(train with --model nesting={saved_nesting} to use this module)")
     if saved["encoding"] != target["encoding"]:
         return [f"proposition encoding: saved {saved['encoding']!r}, target {target['encoding']!r}"]
     if saved["encoding"] == "onehot":
@@ -157,7 +165,7 @@ def load_model(
     payload = _load(path, MODEL_FORMAT)
     props = payload["propositions"] if propositions is None else list(propositions)
     model = ActorCritic(observation_space, action_space, props,
-                        ModelConfig.from_dict(payload["config"]))
+                        ModelConfig.from_dict({**LEGACY_MODEL_FIELDS, **payload["config"]}))
     try:
         model.load_state_dict(payload["state_dict"])
     except RuntimeError as exc:

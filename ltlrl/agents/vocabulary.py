@@ -9,8 +9,10 @@ environment's ``propositions`` order). Each token has a fixed input feature vect
   seed, so an unseen letter gets its own vector and the env observation (whose letter channels
   are projected with the same vectors) and the formula agree.
 
-n-ary ``&``/``|`` are binarized right-nested (``a & b & c`` -> ``and(a, and(b, c))``), the same
-way for the graph encoder and for the prefix tokens of the sequence encoders.
+n-ary ``&``/``|`` are binarized the same way for the graph encoder and for the prefix tokens of
+the sequence encoders: nested to the left by default (``a & b & c`` -> ``and(and(a, b), c)``), as
+the authors' code read back Spot's prefix output ``& & a b c``; ``nesting="right"`` gives
+``and(a, and(b, c))`` (this project's encoding before 2026-12-15).
 """
 
 from __future__ import annotations
@@ -38,13 +40,17 @@ OP_TOKEN: dict[Op, str] = {
 }
 
 ENCODINGS = ("onehot", "random")
+NESTINGS = ("left", "right")
 
 
-def binary_children(node: Formula) -> tuple[Formula, ...]:
-    """The node's children in the binarized syntax tree (n-ary ``&``/``|`` nested to the right)."""
+def binary_children(node: Formula, nesting: str = "left") -> tuple[Formula, ...]:
+    """The node's children in the binarized syntax tree: n-ary ``&``/``|`` nested to the left
+    (``(c1 & ... & cn-1) & cn``) or to the right (``c1 & (c2 & ... & cn)``)."""
     kids = node.children
     if node.op in NARY and len(kids) > 2:
-        # And(c2, ..., cn) is itself an interned formula, so the tails are shared like any subterm
+        # the n-1 operands form an interned formula, so they are shared like any subterm
+        if nesting == "left":
+            return (rebuild_op(node.op, None, kids[:-1]), kids[-1])
         return (kids[0], rebuild_op(node.op, None, kids[1:]))
     return kids
 
@@ -66,10 +72,13 @@ class Vocabulary:
         encoding: str = "onehot",
         random_dim: int = 3,
         seed: int = 0,
+        nesting: str = "left",
     ) -> None:
         props = tuple(propositions)
         if encoding not in ENCODINGS:
             raise ValueError(f"proposition_encoding must be one of {ENCODINGS}, got {encoding!r}")
+        if nesting not in NESTINGS:
+            raise ValueError(f"nesting must be one of {NESTINGS}, got {nesting!r}")
         if not all(isinstance(p, str) and p for p in props):
             raise ValueError(f"propositions must be non-empty strings, got {props!r}")
         if len(set(props)) != len(props):
@@ -83,6 +92,7 @@ class Vocabulary:
         self.encoding = encoding
         self.random_dim = int(random_dim)
         self.seed = int(seed)
+        self.nesting = nesting
         self.tokens: tuple[str, ...] = OPERATOR_TOKENS + props
         self.index: dict[str, int] = {t: i for i, t in enumerate(self.tokens)}
         self._op_index = {op: self.index[tok] for op, tok in OP_TOKEN.items()}
@@ -136,7 +146,7 @@ class Vocabulary:
         while stack:  # iterative: deeply nested formulas must not hit the recursion limit
             node = stack.pop()
             out.append(self.token_id(node))
-            stack.extend(reversed(binary_children(node)))
+            stack.extend(reversed(binary_children(node, self.nesting)))
         return out
 
     # --- identity for transfer checks ---------------------------------------------------------
@@ -149,8 +159,9 @@ class Vocabulary:
             "random_dim": self.random_dim if self.encoding == "random" else None,
             "seed": self.seed if self.encoding == "random" else None,
             "feature_dim": self.feature_dim,
+            "nesting": self.nesting,
         }
 
     def __repr__(self) -> str:
         return (f"Vocabulary({list(self.propositions)!r}, encoding={self.encoding!r}, "
-                f"feature_dim={self.feature_dim})")
+                f"feature_dim={self.feature_dim}, nesting={self.nesting!r})")

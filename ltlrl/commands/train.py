@@ -33,6 +33,9 @@ def add_common_arguments(parser: argparse.ArgumentParser, default_frames: int) -
                              f"keys: {', '.join(f.name for f in dataclasses.fields(PPOConfig))}")
     parser.add_argument("--env-option", action="append", default=[], metavar="KEY=VALUE",
                         help="extra keyword argument for the env (JSON value), repeatable")
+    parser.add_argument("--model", action="append", default=[], metavar="KEY=VALUE",
+                        help="override a ModelConfig field (JSON value), e.g. --model "
+                             "nesting=right (repeatable; docs/models.md lists the fields)")
     parser.add_argument("--task-streams", choices=TASK_STREAMS, default="shared",
                         help="shared (default, as the authors' runs): every parallel env draws the "
                              "same task sequence; independent: one task stream per env")
@@ -67,6 +70,11 @@ def config_from_args(args: argparse.Namespace, env: str):
     types = {f.name: type(f.default) for f in dataclasses.fields(PPOConfig)}
     ppo = parse_overrides(args.ppo, "--ppo", types)
     extra = {"num_envs": args.num_envs} if args.num_envs else {}
+    model = parse_overrides(args.model, "--model")
+    if model:
+        from ..agents.model import ModelConfig
+        ModelConfig.from_dict(model)  # names and values checked now, with ModelConfig's message
+        extra["model"] = model
     out = args.out or f"runs/{env}-{args.tasks}-{args.method}-s{args.seed}"
     return make_config(
         env, args.tasks, args.method, ppo_overrides=ppo, frames=args.frames, seed=args.seed,

@@ -88,6 +88,9 @@ class TrainConfig:
     model: dict[str, Any] = field(default_factory=dict)   # extra ModelConfig fields
     ppo: PPOConfig = field(default_factory=PPOConfig)
     preset: str = ""                    # which table column the PPO part came from
+    # 2: ModelConfig defaults as of 2026-12-15 (n-ary operators nested to the left); a
+    # config.json without this field (1) is read with the defaults of its time
+    config_version: int = 2
 
     @property
     def env_tasks(self) -> str | None:
@@ -122,6 +125,9 @@ class TrainConfig:
         if self.spec.pretrained and not self.pretrained:
             raise ValueError(f"method {self.method!r} needs --pretrained PATH (an LTL module "
                              "saved by `ltlrl pretrain`)")
+        fixed = sorted(set(self.model) & {"encoder", "recurrent"})
+        if fixed:
+            raise ValueError(f"model fields {fixed} follow the method; choose another --method")
         if self.freeze_ltl and not self.pretrained:
             raise ValueError("--freeze-ltl needs --pretrained PATH")
         for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every"):
@@ -153,6 +159,8 @@ class TrainConfig:
         """Rebuild from :meth:`to_dict` output; unknown keys are an error."""
         data = dict(data)
         data.setdefault("task_streams", "independent")  # runs from before the option had these
+        if data.setdefault("config_version", 1) < 2:
+            data["model"] = {"nesting": "right", **data.get("model", {})}
         ppo = PPOConfig(**_known(PPOConfig, data.pop("ppo", {}), "ppo"))
         return cls(ppo=ppo, **_known(cls, data, "config"))
 

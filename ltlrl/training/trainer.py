@@ -452,7 +452,7 @@ def _checked_resume(config: TrainConfig, out: Path) -> dict[str, Any]:
     data = ckpt.load_checkpoint(out / "checkpoint.pt")
     saved = TrainConfig.from_dict(data["config"])
     mine, theirs = config.to_dict(), saved.to_dict()
-    ignored = {"frames", "progress_bar", "tensorboard", "out"}
+    ignored = {"frames", "progress_bar", "tensorboard", "out", "config_version"}
     diff = sorted(k for k in mine if k not in ignored and mine[k] != theirs.get(k))
     if diff:
         raise ValueError(f"cannot resume {out}: the config differs from the checkpoint's in {diff}")
