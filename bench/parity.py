@@ -343,27 +343,35 @@ def parity_table() -> str:
 
 
 ABLATIONS = {
-    # reference method: [(label, method folder part)], the preset first
-    "gnn": [("preset (shared task streams, uniform one-per-run map)", "gnn"),
-            ("independent task streams, sequential-placement map (before section 2)",
-             "gnn-indep-seqmaps")],
-    "gnn-pre": [("preset (LTL module pretrained 0.3M frames)", "gnn-pre"),
-                ("LTL module pretrained 2M frames", "gnn-pre-2m-pretraining")],
+    # (task family, reference method): [(label, method folder part)], the preset first
+    ("avoidance", "gnn"): [
+        ("preset (left-nested n-ary operators, shared task streams, one uniform map per run)",
+         "gnn"),
+        ("right-nested n-ary operators (the preset until 2026-12-15)", "gnn-right-nesting"),
+        ("right-nested, independent task streams, sequential-placement map (before section 2)",
+         "gnn-indep-seqmaps")],
+    ("avoidance", "gnn-pre"): [
+        ("preset (left-nested; LTL module pretrained 0.3M frames)", "gnn-pre"),
+        ("right-nested, pretrained 0.3M frames", "gnn-pre-right-nesting"),
+        ("right-nested, pretrained 2M frames", "gnn-pre-2m-pretraining")],
+    ("partially-ordered", "gnn"): [
+        ("preset (left-nested)", "gnn"),
+        ("right-nested n-ary operators (the preset until 2026-12-15)", "gnn-right-nesting")],
 }
 ABLATION_POINTS = {"gnn": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0), "gnn-pre": (0.25, 0.5)}
 
 
-def ablation_table(reference: str) -> str:
-    """LetterWorld Avoidance curves at several frame counts, per protocol variant (issue 7
-    section 2), beside the authors' curve of ``reference``."""
+def ablation_table(tasks: str, reference: str) -> str:
+    """LetterWorld curves at several frame counts, per protocol variant (issue 7 section 2),
+    beside the authors' curve of ``reference``."""
     points = ABLATION_POINTS[reference]
     cols = " | ".join(f"@{x:g}M" for x in points)
     lines = [f"| variant | seeds | {cols} |", "|---|---:|" + "---:|" * len(points)]
-    ref = dict(reference_points("letterworld", "avoidance", reference))
+    ref = dict(reference_points("letterworld", tasks, reference))
     lines.append("| the authors (30 seeds) | 30 | " +
                  " | ".join(f"{ref[x]:.2f}" if x in ref else "–" for x in points) + " |")
-    for label, method in ABLATIONS[reference]:
-        folders = runs_of("letterworld", "avoidance", method)
+    for label, method in ABLATIONS[(tasks, reference)]:
+        folders = runs_of("letterworld", tasks, method)
         cells = []
         for x in points:
             vals = [window_mean(read_log(p / "log.csv"), x, "discounted_return_mean") for p in folders]
@@ -373,7 +381,8 @@ def ablation_table(reference: str) -> str:
     return "\n".join(lines)
 
 
-TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps", "gnn-pre-2m-pretraining")
+TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru", "gnn-right-nesting", "gnn-pre-right-nesting",
+                 "gnn-indep-seqmaps", "gnn-pre-2m-pretraining")
 
 
 def evaluation_table() -> str:
@@ -384,7 +393,8 @@ def evaluation_table() -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * 3 + "---|" + "---:|" * (len(EVAL_SPLITS) + 1)]
     for tasks in ("avoidance", "partially-ordered"):
         rows = [(f"{m} ({tasks})", m, "eval") for m in TABLE_METHODS]
-        rows.append((f"random policy ({tasks}, on the `gnn` runs' maps)", "gnn", "eval-random"))
+        rows += [(f"random policy ({tasks}, on the `{m}` runs' maps)", m, "eval-random")
+                 for m in ("gnn", "gnn-right-nesting")]
         for label, method, prefix in rows:
             folders = runs_of("letterworld", tasks, method)
             for maps in ("train", "fresh"):
@@ -515,10 +525,10 @@ def report() -> None:
     sys.path.insert(0, str(ROOT / "bench"))
     from report import replace_section
     sys.path.insert(0, str(ROOT))
-    figures = [("letterworld", "avoidance", ("gnn", "gnn-pre", "myopic", "gru", "gnn-indep-seqmaps",
-                                              "gnn-pre-2m-pretraining")),
-               ("letterworld", "partially-ordered", ("gnn",)),
-               ("bootcamp", "avoidance", ("gnn",))]
+    figures = [("letterworld", "avoidance", ("gnn", "gnn-pre", "myopic", "gru",
+                                              "gnn-right-nesting", "gnn-pre-right-nesting")),
+               ("letterworld", "partially-ordered", ("gnn", "gnn-right-nesting")),
+               ("bootcamp", "avoidance", ("gnn", "gnn-right-nesting"))]
     images = []
     for env, tasks, methods in figures:
         if any(runs_of(env, tasks, m) for m in methods):
@@ -536,9 +546,10 @@ def report() -> None:
         "### LTLBootcamp pretraining: how long until the return stops rising", "",
         pretraining_table(), "",
         "### What moved the curve (section 2 of issue 7)", "",
-        "LetterWorld Avoidance: the training discounted return (window means as above; in "
-        "parentheses the number of seeds that reached that point) for each protocol variant, "
-        "GNN_prog, then GNN_prog^pre.", "", ablation_table("gnn"), "", ablation_table("gnn-pre"), "",
+        "LetterWorld: the training discounted return (window means as above; in parentheses "
+        "the number of seeds that reached that point) for each protocol variant: GNN_prog and "
+        "GNN_prog^pre on Avoidance tasks, then GNN_prog on Partially-Ordered tasks.", "",
+        *(x for key in ABLATIONS for x in (ablation_table(*key), "")),
         "### Table 1 under the corrected protocol", "",
         f"Each finished LetterWorld run, evaluated with `ltlrl evaluate --episodes {EVAL_EPISODES} "
         "--seed 2024` (sampled actions) on i.i.d. tasks and the larger ↑depth / ↑conjuncts "
@@ -552,8 +563,8 @@ def report() -> None:
         *images])
     replace_section("parity", body, ROOT / "docs" / "results.md")
     print(parity_table())
-    print(ablation_table("gnn"))
-    print(ablation_table("gnn-pre"))
+    for key in ABLATIONS:
+        print(ablation_table(*key))
     print(evaluation_table())
 
 
