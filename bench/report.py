@@ -2,29 +2,20 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
+import sys
 from pathlib import Path
 
-PERFORMANCE = Path(__file__).resolve().parent.parent / "docs" / "performance.md"
+ROOT = Path(__file__).resolve().parent.parent
+PERFORMANCE = ROOT / "docs" / "performance.md"
 
 
 def replace_section(name: str, body: str, doc: Path = PERFORMANCE) -> None:
     """Put ``body`` between ``<!-- bench:NAME -->`` markers (appending them if absent), atomically."""
-    begin, end = f"<!-- bench:{name} -->", f"<!-- /bench:{name} -->"
-    block = f"{begin}\n{body.strip()}\n{end}"
-    old = doc.read_text() if doc.exists() else "# Performance\n"
-    if begin in old and end in old:
-        new = old[:old.index(begin)] + block + old[old.index(end) + len(end):]
-    else:
-        new = old.rstrip("\n") + "\n\n" + block + "\n"
-    doc.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=doc.parent, prefix=f".{doc.stem}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(new)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, doc)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from ltlrl.report import replace_section as replace_marked
+
+    if not doc.exists():
+        doc.parent.mkdir(parents=True, exist_ok=True)
+        doc.write_text("# Performance\n")
+    replace_marked(doc, f"bench:{name}", body)

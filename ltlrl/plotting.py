@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 from collections import defaultdict
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -80,8 +80,13 @@ def pooled_curves(paths: Sequence[Path], metric: str, smoothing: int, points: in
 
 def plot_runs(paths: Sequence[str | Path], out: str | Path, metric: str = METRICS[0],
               smoothing: int = 5, title: str | None = None,
-              labels: Sequence[str] | None = None) -> Path:
-    """Draw the pooled learning curves of ``paths`` into ``out`` (PNG/PDF/SVG), atomically."""
+              labels: Sequence[str] | None = None,
+              reference: Mapping[str, Sequence[tuple[float, float]]] | None = None,
+              reference_label: str = "reference") -> Path:
+    """Draw the pooled learning curves of ``paths`` into ``out`` (PNG/PDF/SVG), atomically.
+
+    ``reference`` maps a label to (millions of frames, value) points, drawn dashed in the
+    colour of that label's curve (e.g. the paper's published curves)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -97,9 +102,17 @@ def plot_runs(paths: Sequence[str | Path], out: str | Path, metric: str = METRIC
     if not pooled:
         raise ValueError("none of the runs has logged any episode yet")
     fig, ax = plt.subplots(figsize=(6, 4))
+    colours = {}
     for label, (grid, mean, half, n) in pooled.items():
         line, = ax.plot(grid / 1e6, mean, label=f"{label}, {int(n)} seed{'s' * (int(n) > 1)}")
         ax.fill_between(grid / 1e6, mean - half, mean + half, color=line.get_color(), alpha=0.2)
+        colours[label] = line.get_color()
+    right = max((grid[-1] / 1e6 for grid, *_ in pooled.values()), default=0.0)
+    for label, points in (reference or {}).items():
+        shown = [(x, y) for x, y in points if x <= 1.05 * right]
+        if shown and label in colours:
+            ax.plot(*zip(*shown), "o--", color=colours[label], alpha=0.7, markersize=3,
+                    label=f"{label}, {reference_label}")
     ax.set_xlabel("Frames (millions)")
     ax.set_ylabel(_TITLES[metric])
     ax.set_title(title or "Learning curves (mean and 90% CI over seeds)")

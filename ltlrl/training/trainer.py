@@ -357,10 +357,12 @@ def save_model(model, config: TrainConfig, path: Path, frames: int, updates: int
 
 
 def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | None = None,
-          model_factory: ModelFactory | None = None, max_updates: int | None = None) -> Run:
+          model_factory: ModelFactory | None = None, max_updates: int | None = None,
+          on_update: Callable[[dict[str, Any]], None] | None = None) -> Run:
     """Train with PPO as ``config`` says; with ``resume`` continue from ``out/checkpoint.pt``.
 
-    ``max_updates`` stops early after that many updates in this call (used to simulate a kill).
+    ``max_updates`` stops early after that many updates in this call (used to simulate a kill);
+    ``on_update(row)`` is called after each update with its log row (a sweep's progress bar).
     """
     config.validate()
     resolve_device(config.device)
@@ -408,6 +410,8 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
             logger.progress(frames, row["fps"], row["return_mean"], row["discounted_return_mean"])
             if updates % config.checkpoint_every == 0 or frames >= config.frames:
                 _checkpoint(out, config, model, optimizer, rng, live, frames, updates)
+            if on_update is not None:
+                on_update(row)
         if frames >= config.frames:
             save_model(model, config, out / "model.pt", frames, updates)
     finally:

@@ -1,0 +1,28 @@
+"""``ltlrl report results/EXPERIMENT``: curves beside the paper's, and Table 1, from results."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("report", help="figures and tables of a sweep's committed results",
+                       description=__doc__)
+    p.add_argument("results", help="a sweep's results folder, e.g. results/fig3")
+    p.add_argument("--doc", help="also write the section <!-- report:NAME --> of this markdown "
+                                 "file (e.g. docs/results.md)")
+    p.add_argument("--reference", metavar="DIR",
+                   help="folder of the reference CSVs (default: results/reference beside RESULTS)")
+    p.add_argument("--quiet", action="store_true", help="do not print the markdown")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..report import write_report
+
+    report = write_report(args.results, doc=args.doc, reference_dir=args.reference)
+    if not args.quiet:
+        print(report.markdown)
+    print(f"wrote {args.results}/report.md and {len(report.images)} figure(s)"
+          + (f"; section report:{report.name} of {args.doc}" if args.doc else ""))
+    return 0

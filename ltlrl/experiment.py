@@ -1,0 +1,288 @@
+"""Experiment files: a small TOML file that names the runs behind one paper figure or table.
+
+``load_experiment("experiments/fig3.toml", scale="local")`` reads and checks the file (an unknown
+key, a bad method or a TOML syntax error is a ``ValueError`` naming the file and, for syntax,
+the line with a caret); ``expand(experiment)`` turns it into :class:`Trial` objects, the
+LTLBootcamp pretraining trials first. The format is described in docs/sweeps.md.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .training.config import METHOD_SPECS, TrainConfig, check_name, make_config
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10 only
+    import tomli as tomllib
+
+_TOP_KEYS = {"name", "description", "env", "tasks", "methods", "seeds", "frames", "ppo", "env_options",
+             "train", "overrides", "evaluation", "pretraining", "report", "scales"}
+_TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "threads", "model",
+               "tensorboard", "device", "freeze_ltl"}
+_OVERRIDE_KEYS = {"frames", "ppo", "env_options", "train"}
+_EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic"}
+_PRETRAIN_KEYS = {"frames", "tasks", "ppo", "env_options", "train", "per_seed"}
+_REPORT_KEYS = {"metric", "smoothing", "reference", "points", "points_source", "at", "table"}
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Table-1 style evaluation of each trained trial: splits × map splits, episodes each."""
+
+    splits: tuple[str, ...] = ("iid",)
+    episodes: int = 100
+    maps: tuple[str, ...] = ("train",)
+    seed: int = 2024
+    deterministic: bool = False
+
+    def files(self) -> list[str]:
+        """The result file of each (split, maps) pair."""
+        return [f"eval-{s}-{m}.json" for s in self.splits for m in self.maps]
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One training run of a sweep: a TrainConfig's worth of settings and its evaluation."""
+
+    name: str
+    env: str
+    tasks: str
+    method: str
+    seed: int
+    frames: int
+    ppo: dict[str, Any] = field(default_factory=dict)
+    env_options: dict[str, Any] = field(default_factory=dict)
+    train: dict[str, Any] = field(default_factory=dict)
+    pretrained_from: str | None = None    # the pretraining trial whose LTL module this one loads
+    evaluation: Evaluation | None = None
+
+    @property
+    def is_pretraining(self) -> bool:
+        return self.env == "bootcamp"
+
+    def config(self, out: str | Path, pretrained: str | Path | None = None) -> TrainConfig:
+        """The validated TrainConfig of this trial, writing into ``out``."""
+        options = {"checkpoint_every": 10, "tensorboard": False, "threads": 1, **self.train}
+        return make_config(self.env, self.tasks, self.method, ppo_overrides=dict(self.ppo),
+                           frames=self.frames, seed=self.seed, out=str(out),
+                           pretrained=None if pretrained is None else str(pretrained),
+                           progress_bar=False, env_kwargs=dict(self.env_options), **options)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A parsed experiment file (after its scale was applied)."""
+
+    name: str
+    description: str
+    env: str
+    tasks: tuple[str, ...]
+    methods: tuple[str, ...]
+    seeds: tuple[int, ...]
+    frames: int
+    ppo: dict[str, Any]
+    env_options: dict[str, Any]
+    train: dict[str, Any]
+    overrides: dict[str, dict[str, Any]]
+    evaluation: Evaluation | None
+    pretraining: dict[str, Any] | None
+    report: dict[str, Any]
+    source: str = ""
+    scale: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def load_experiment(path: str | Path, scale: str | None = None,
+                    overrides: dict[str, Any] | None = None) -> Experiment:
+    """Read ``path``, apply ``[scales.<scale>]`` and then ``overrides`` (both merged key by key
+    into the file's tables), and check everything; errors are ValueErrors naming the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no experiment file {path}")
+    text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(_syntax_error(path, text, exc)) from None
+    try:
+        return _build(data, path, scale, overrides or {})
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
+
+
+def _syntax_error(path: Path, text: str, exc: Exception) -> str:
+    """tomllib's message with the offending line and a caret under the column."""
+    found = re.search(r"line (\d+), column (\d+)", str(exc))
+    if not found:
+        return f"{path}: {exc}"
+    line, col = int(found[1]), int(found[2])
+    source = text.splitlines()[line - 1] if 0 < line <= len(text.splitlines()) else ""
+    return f"{path}:{line}:{col}: {exc}\n  {source}\n  {' ' * (col - 1)}^"
+
+
+def merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``extra`` merged in, tables key by key, other values replaced."""
+    out = copy.deepcopy(base)
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _known(table: dict[str, Any], valid: set[str], where: str) -> dict[str, Any]:
+    stray = sorted(set(table) - valid)
+    if stray:
+        raise ValueError(f"unknown key(s) {stray} in {where}; valid: {sorted(valid)}")
+    return table
+
+
+def _table(data: dict[str, Any], key: str, where: str) -> dict[str, Any]:
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise ValueError(f"{where}{key} must be a table, got {value!r}")
+    return value
+
+
+def _names(value: Any, key: str) -> tuple[str, ...]:
+    items = (value,) if isinstance(value, str) else value
+    if not isinstance(items, (list, tuple)) or not items or \
+            not all(isinstance(x, str) for x in items):
+        raise ValueError(f"{key} must be a name or a non-empty list of names, got {value!r}")
+    return tuple(items)
+
+
+def _seeds(value: Any) -> tuple[int, ...]:
+    """``seeds = 3`` means seeds 1, 2, 3; a list names them."""
+    if isinstance(value, int) and not isinstance(value, bool) and value > 0:
+        return tuple(range(1, value + 1))
+    if isinstance(value, list) and value and all(isinstance(s, int) for s in value) \
+            and len(set(value)) == len(value):
+        return tuple(value)
+    raise ValueError(f"seeds must be a positive count or a list of distinct integers, got {value!r}")
+
+
+def _positive(value: Any, key: str) -> int:
+    if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
+        raise ValueError(f"{key} must be a positive integer, got {value!r}")
+    return value
+
+
+def _build(data: dict[str, Any], path: Path, scale: str | None,
+           overrides: dict[str, Any]) -> Experiment:
+    scales = _table(data, "scales", "")
+    if scale is not None:
+        if scale not in scales:
+            raise ValueError(f"no scale {scale!r}; the file defines: "
+                             f"{', '.join(sorted(scales)) or 'none'}")
+        data = merge(data, scales[scale])
+    data = merge(data, overrides)
+    _known(data, _TOP_KEYS, "the file")
+    for missing in ("env", "methods", "frames"):
+        if missing not in data:
+            raise ValueError(f"missing key {missing!r}")
+    methods = _names(data["methods"], "methods")
+    for method in methods:
+        check_name("method", method, tuple(METHOD_SPECS))
+    train = _known(_table(data, "train", ""), _TRAIN_KEYS, "[train]")
+    per_method = _table(data, "overrides", "")
+    for method, table in per_method.items():
+        check_name("method in [overrides]", method, methods)
+        _known(table, _OVERRIDE_KEYS, f"[overrides.{method}]")
+    evaluation = None
+    if "evaluation" in data:
+        ev = _known(_table(data, "evaluation", ""), _EVAL_KEYS, "[evaluation]")
+        evaluation = Evaluation(
+            splits=_names(ev.get("splits", ["iid"]), "evaluation.splits"),
+            episodes=_positive(ev.get("episodes", 100), "evaluation.episodes"),
+            maps=_names(ev.get("maps", ["train"]), "evaluation.maps"),
+            seed=int(ev.get("seed", 2024)), deterministic=bool(ev.get("deterministic", False)))
+        _check_evaluation(evaluation, str(data["env"]))
+    pretraining = None
+    if "pretraining" in data:
+        pretraining = _known(_table(data, "pretraining", ""), _PRETRAIN_KEYS, "[pretraining]")
+        _positive(pretraining.get("frames"), "pretraining.frames")
+    elif any(METHOD_SPECS[m].pretrained for m in methods):
+        raise ValueError("a *-pre method needs a [pretraining] table (its frames at least)")
+    name = data.get("name", path.stem)
+    if scale is not None:
+        name = f"{name}-{scale}"
+    experiment = Experiment(
+        name=name, description=str(data.get("description", "")), env=str(data["env"]),
+        tasks=_names(data.get("tasks", "avoidance"), "tasks"), methods=methods,
+        seeds=_seeds(data.get("seeds", 1)), frames=_positive(data["frames"], "frames"),
+        ppo=_table(data, "ppo", ""), env_options=_table(data, "env_options", ""), train=train,
+        overrides=per_method, evaluation=evaluation, pretraining=pretraining,
+        report=_known(_table(data, "report", ""), _REPORT_KEYS, "[report]"),
+        source=str(path), scale=scale)
+    for trial in expand(experiment):   # every trial's config must build
+        trial.config(Path("runs") / experiment.name / trial.name,
+                     "pretrained.pt" if trial.pretrained_from else None)
+    return experiment
+
+
+def _check_evaluation(evaluation: Evaluation, env: str) -> None:
+    """Refuse split and map names that evaluation would only reject after training."""
+    from ltlcore.tasks import preset_names
+
+    from .evaluation import MAP_SPLITS, SPLITS
+    for split in evaluation.splits:
+        check_name("evaluation split", split, (*SPLITS, *preset_names()))
+    for maps in evaluation.maps:
+        check_name("evaluation maps", maps, MAP_SPLITS)
+        if maps == "fresh" and env != "letterworld":
+            raise ValueError(f"evaluation maps 'fresh' is for LetterWorld, not {env!r}")
+
+
+def _trial_name(env: str, tasks: str, method: str, seed: int) -> str:
+    return f"{env}-{tasks}-{method}-s{seed}"
+
+
+def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: int) -> Trial:
+    """The LTLBootcamp run whose LTL module the ``<encoder>-pre`` trials of ``tasks`` load."""
+    spec = experiment.pretraining or {}
+    family = spec.get("tasks", tasks)
+    seed = seed if spec.get("per_seed", True) else 1
+    return Trial(name=_trial_name("bootcamp", family, encoder, seed), env="bootcamp",
+                 tasks=family, method=encoder, seed=seed, frames=spec["frames"],
+                 ppo=dict(spec.get("ppo", {})), env_options=dict(spec.get("env_options", {})),
+                 train=dict(spec.get("train", {})))
+
+
+def expand(experiment: Experiment) -> list[Trial]:
+    """Every trial of the experiment: pretraining trials first (each once), then tasks ×
+    methods × seeds in the file's order."""
+    pretrain: dict[str, Trial] = {}
+    trials: list[Trial] = []
+    for tasks in experiment.tasks:
+        for method in experiment.methods:
+            extra = experiment.overrides.get(method, {})
+            for seed in experiment.seeds:
+                source = None
+                if METHOD_SPECS[method].pretrained:
+                    pre = pretraining_trial(experiment, tasks, METHOD_SPECS[method].encoder, seed)
+                    pretrain.setdefault(pre.name, pre)
+                    source = pre.name
+                trials.append(Trial(
+                    name=_trial_name(experiment.env, tasks, method, seed), env=experiment.env,
+                    tasks=tasks, method=method, seed=seed,
+                    frames=_positive(extra.get("frames", experiment.frames), "frames"),
+                    ppo={**experiment.ppo, **extra.get("ppo", {})},
+                    env_options={**experiment.env_options, **extra.get("env_options", {})},
+                    train={**experiment.train, **extra.get("train", {})},
+                    pretrained_from=source, evaluation=experiment.evaluation))
+    return [*pretrain.values(), *trials]

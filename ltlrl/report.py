@@ -1,0 +1,329 @@
+"""Reports built from committed results: learning curves beside the paper's, and Table 1.
+
+``build_report("results/fig3")`` reads every trial folder (``config.json``, ``log.csv``,
+``eval-*.json``) and the sweep's ``experiment.json``, draws one figure per (env, task family)
+with each method's mean and 90% CI over seeds beside the authors' reference points, and
+returns the markdown: a curve table at chosen frame counts and, where evaluations exist, Table 1
+in the paper's format. ``write_report`` puts it in ``report.md`` and, optionally, in a marked
+section of another document (``docs/results.md``). Reference data: ``results/reference/``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+from .atomic import atomic_output
+from .evaluation import mean_ci
+from .training.config import METHOD_SPECS
+from .training.logging import read_log
+
+CURVES_FILE = "ltl2action-learning-curves.csv"
+TABLE1_FILE = "ltl2action-table1.csv"
+# the figures whose curves a panel is compared with, first match per method
+DEFAULT_FIGURES = {"letterworld": ("fig3", "fig4"), "bootcamp": ("fig7",), "zones": ("fig5",)}
+# the reference CSV's name for a family where the env uses a reduced version of it
+REFERENCE_TASKS = {("zones", "avoidance"): "avoidance-reduced"}
+TABLE1_SPLITS = (("iid", "I.I.D."), ("depth", "↑Depth"), ("conjuncts", "↑Conjuncts"))
+FAMILIES = {"avoidance": "(a) Avoidance Tasks", "partially-ordered": "(b) Partially-Ordered Tasks"}
+
+
+@dataclass
+class TrialResults:
+    """One trial folder: its config, training log and evaluation summaries by file stem."""
+
+    path: Path
+    config: dict[str, Any]
+    log: list[dict[str, float]]
+    evaluations: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def panel(self) -> tuple[str, str]:
+        return self.config["env"], self.config["tasks"]
+
+    @property
+    def label(self) -> str:
+        """The folder name without ``<env>-<tasks>-`` and ``-s<seed>``: the method (and variant)."""
+        env, tasks = self.panel
+        name = re.sub(r"-s\d+$", "", self.path.name)
+        prefix = f"{env}-{tasks}-"
+        return name[len(prefix):] if name.startswith(prefix) else name
+
+
+def load_results(folder: str | Path) -> list[TrialResults]:
+    """Every trial folder under ``folder`` that holds a config.json and a log.csv."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"no results folder {folder}")
+    trials = []
+    for path in sorted(p for p in folder.iterdir() if p.is_dir()):
+        if not ((path / "config.json").is_file() and (path / "log.csv").is_file()):
+            continue
+        evaluations = {p.stem[len("eval-"):]: json.loads(p.read_text())
+                       for p in sorted(path.glob("eval-*.json"))}
+        trials.append(TrialResults(path, json.loads((path / "config.json").read_text()),
+                                   read_log(path), evaluations))
+    if not trials:
+        raise ValueError(f"{folder} holds no trial results (folders with config.json and log.csv)")
+    return trials
+
+
+# --------------------------------------------------------------------------- reference data
+
+
+def reference_points(csv_path: Path, figure: str, env: str, tasks: str,
+                     method: str) -> list[tuple[float, float]]:
+    """The authors' (millions of frames, discounted return) points of one curve of ``figure``."""
+    if not csv_path.is_file():
+        return []
+    tasks = REFERENCE_TASKS.get((env, tasks), tasks)
+    with csv_path.open(newline="") as handle:
+        return [(float(r["frames_millions"]), float(r["discounted_return"]))
+                for r in csv.DictReader(handle) if r["figure"] == figure and r["env"] == env
+                and r["tasks"] == tasks and r["method"] == method]
+
+
+def table1_reference(csv_path: Path) -> dict[tuple[str, str, str], tuple[str, str]]:
+    """The paper's Table 1: (family, method, split) -> (total reward, discounted return), as
+    printed there."""
+    if not csv_path.is_file():
+        return {}
+    with csv_path.open(newline="") as handle:
+        return {(r["tasks"], r["method"], r["split"]): (r["total_reward"], r["discounted_return"])
+                for r in csv.DictReader(handle)}
+
+
+def interpolate(points: Sequence[tuple[float, float]], x: float) -> float:
+    """The piecewise-linear value of ``points`` at ``x`` (NaN outside their range)."""
+    pts = sorted(points)
+    for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+        if x0 <= x <= x1:
+            return y0 if x1 == x0 else y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+    return pts[0][1] if len(pts) == 1 and pts[0][0] == x else math.nan
+
+
+def window_mean(rows: list[dict[str, float]], at: float, metric: str) -> float:
+    """Mean of ``metric`` over the rows logged between 0.9 and 1.1 times ``at`` million frames
+    (NaN when the run has not reached 0.9 times ``at``, or logged nothing there)."""
+    lo, hi = 0.9e6 * at, 1.1e6 * at
+    if not rows or rows[-1]["frames"] < lo:
+        return math.nan
+    vals = [r[metric] for r in rows if lo <= r["frames"] <= hi and not math.isnan(r[metric])]
+    return sum(vals) / len(vals) if vals else math.nan
+
+
+# --------------------------------------------------------------------------- the report
+
+
+@dataclass
+class Report:
+    """The markdown of a report and the images it links to."""
+
+    name: str
+    markdown: str
+    images: list[Path]
+
+
+def _cell(mean: float, half: float, digits: int = 2) -> str:
+    if math.isnan(mean):
+        return "–"
+    return f"{mean:.{digits}f}" + ("" if math.isnan(half) else f" ± {half:.{digits}f}")
+
+
+def display_name(label: str) -> str:
+    """The paper's column name of a method label (``gnn-pre`` -> ``GNN_prog^pre``)."""
+    spec = METHOD_SPECS.get(label)
+    return f"{spec.preset_column} (`{label}`)" if spec else f"`{label}`"
+
+
+class ReportBuilder:
+    """Builds the report of one results folder (see the module docstring)."""
+
+    def __init__(self, folder: str | Path, reference_dir: str | Path | None = None) -> None:
+        self.folder = Path(folder)
+        self.trials = load_results(self.folder)
+        meta = self.folder / "experiment.json"
+        self.experiment = json.loads(meta.read_text()) if meta.is_file() else {}
+        self.spec = self.experiment.get("report", {})
+        self.name = self.experiment.get("name", self.folder.name)
+        ref = Path(reference_dir) if reference_dir else self.folder.parent / "reference"
+        self.curves_csv, self.table1_csv = ref / CURVES_FILE, ref / TABLE1_FILE
+        self.metric = self.spec.get("metric", "discounted_return_mean")
+        self.smoothing = int(self.spec.get("smoothing", 10))
+
+    def panels(self) -> dict[tuple[str, str], dict[str, list[TrialResults]]]:
+        """(env, tasks) -> method label -> trials, in the experiment's method order."""
+        order = {m: i for i, m in enumerate(self.experiment.get("methods", []))}
+        out: dict[tuple[str, str], dict[str, list[TrialResults]]] = {}
+        for trial in self.trials:
+            out.setdefault(trial.panel, {}).setdefault(trial.label, []).append(trial)
+        return {panel: dict(sorted(groups.items(), key=lambda kv: (order.get(kv[0], 99), kv[0])))
+                for panel, groups in sorted(out.items(), key=lambda kv: kv[0][0] == "bootcamp")}
+
+    def reference(self, env: str, tasks: str, label: str) -> list[tuple[float, float]]:
+        """The points our curve is compared with: the file's own, else the reference CSV's."""
+        points = self.spec.get("points", {})
+        if env == self.experiment.get("env") and label in points:
+            return [(float(x), float(y)) for x, y in points[label]]
+        for figure in self.figures(env):
+            points = reference_points(self.curves_csv, figure, env, tasks, label)
+            if points:
+                return points
+        return []
+
+    def figures(self, env: str) -> tuple[str, ...]:
+        """The experiment's reference figure for ``env`` first, then the defaults."""
+        chosen = self.spec.get("reference", {}).get(env)
+        return tuple(dict.fromkeys(((chosen,) if chosen else ()) + DEFAULT_FIGURES.get(env, ())))
+
+    def reference_source(self, env: str) -> str:
+        if env == self.experiment.get("env") and self.spec.get("points"):
+            return self.spec.get("points_source", "the experiment file's points")
+        figures = " (else ".join(self.figures(env)) + ")" * (len(self.figures(env)) - 1)
+        return f"{CURVES_FILE}, {figures or 'none'}: the authors' 30-seed mean read off their figure"
+
+    def curve_table(self, env: str, tasks: str, groups: dict[str, list[TrialResults]]) -> str:
+        """Ours (mean ± 90% CI over seeds of the window means) beside the reference, per point."""
+        ends = [t.log[-1]["frames"] / 1e6 for ts in groups.values() for t in ts if t.log]
+        at = [float(x) for x in self.spec.get("at", [])] or \
+            sorted({x for label in groups for x, _ in self.reference(env, tasks, label)})
+        at = [x for x in at if x <= 1.1 * max(ends, default=0)] or at[:1]
+        head = "| method | seeds | " + " | ".join(f"@{x:g}M" for x in at) + " |"
+        lines = [head, "|---|---:|" + "---:|" * len(at)]
+        for label, trials in groups.items():
+            cells = []
+            for x in at:
+                values = [window_mean(t.log, x, self.metric) for t in trials]
+                cells.append(_cell(*mean_ci(v for v in values if not math.isnan(v))))
+            lines.append(f"| {display_name(label)}, ours | {len(trials)} | " + " | ".join(cells) + " |")
+            ref = self.reference(env, tasks, label)
+            if ref:
+                cells = [_cell(interpolate(ref, x), math.nan) for x in at]
+                lines.append(f"| {display_name(label)}, paper | 30 | " + " | ".join(cells) + " |")
+        return "\n".join(lines)
+
+    def figure(self, env: str, tasks: str, groups: dict[str, list[TrialResults]],
+               out: Path) -> Path:
+        from .plotting import plot_runs
+        paths = [t.path for ts in groups.values() for t in ts]
+        labels = [label for label, ts in groups.items() for _ in ts]
+        reference = {label: self.reference(env, tasks, label) for label in groups}
+        return plot_runs(paths, out, metric=self.metric, smoothing=self.smoothing, labels=labels,
+                         title=f"{env}, {tasks} (mean and 90% CI over seeds)",
+                         reference=reference, reference_label="paper")
+
+    def table1(self) -> str:
+        """Table 1's format: per family and map split, total reward ± CI (discounted ± CI)."""
+        paper = table1_reference(self.table1_csv)
+        maps = sorted({key.rsplit("-", 1)[1] for t in self.trials for key in t.evaluations},
+                      key=lambda m: (m != "train", m))
+        blocks = []
+        for m in maps:
+            lines = ["| method | seeds | " + " | ".join(name for _, name in TABLE1_SPLITS) + " |",
+                     "|---|---:|" + "---:|" * len(TABLE1_SPLITS)]
+            for (env, tasks), groups in self.panels().items():
+                rows = []
+                for label, trials in groups.items():
+                    rows += self._table1_rows(tasks, label, trials, m, paper)
+                if rows:
+                    lines.append(f"| **{FAMILIES.get(tasks, tasks)}** | | | | |")
+                    lines += rows
+            if len(lines) > 2:
+                blocks.append(f"Evaluated on the {'training map' if m == 'train' else f'{m} maps'}"
+                              f":\n\n" + "\n".join(lines))
+        return "\n\n".join(blocks)
+
+    def _table1_rows(self, tasks: str, label: str, trials: list[TrialResults], maps: str,
+                     paper: dict) -> list[str]:
+        cells, seeds = [], 0
+        for split, _ in TABLE1_SPLITS:
+            found = [t.evaluations[f"{split}-{maps}"] for t in trials
+                     if f"{split}-{maps}" in t.evaluations]
+            seeds = max(seeds, len(found))
+            reward = mean_ci(float(e["total_reward"]) for e in found)
+            disc = mean_ci(float(e["discounted_return"]) for e in found)
+            cells.append(f"{_cell(*reward)} ({_cell(*disc)})" if found else "–")
+        if not seeds:
+            return []
+        rows = [f"| {display_name(label)}, ours | {seeds} | " + " | ".join(cells) + " |"]
+        ref = [paper.get((tasks, label, split)) for split, _ in TABLE1_SPLITS]
+        if maps == "train" and any(ref):
+            cells = [f"{r[0]} ({r[1]})" if r else "–" for r in ref]
+            rows.append(f"| {display_name(label)}, paper | 30 | " + " | ".join(cells) + " |")
+        return rows
+
+    def build(self, image_dir: Path, link_from: Path, draw: bool = True) -> Report:
+        """The markdown (image links relative to ``link_from``) and, with ``draw``, its images
+        in ``image_dir``."""
+        what = "the metric" if self.metric == "discounted_return_mean" else "the total reward"
+        scale = self.experiment.get("scale")
+        source = self.experiment.get("source", "")
+        command = (f"`ltlrl sweep {source}" + (f" --scale {scale}" if scale else "") +
+                   f"`, then `ltlrl report {self.folder}`") if source else \
+            f"`ltlrl report {self.folder}`"
+        parts = [f"### {self.name}" + (f": {self.experiment['description']}"
+                                       if self.experiment.get("description") else ""), "",
+                 f"Reproduce with {command}. Each curve: training "
+                 f"{'discounted return' if what == 'the metric' else 'total reward'} per update, "
+                 f"smoothed over {self.smoothing} updates, mean and 90% CI over seeds. A table cell "
+                 "at x M frames is each seed's mean over the updates logged between 0.9x and 1.1x "
+                 "M frames, then the mean ± 90% Student-t CI over seeds; the paper's rows are its "
+                 "points interpolated at x.", ""]
+        images = []
+        for (env, tasks), groups in self.panels().items():
+            frames = sorted({int(t.log[-1]["frames"]) for ts in groups.values() for t in ts
+                             if t.log})
+            image = image_dir / f"{self.name}-{env}-{tasks}.png"
+            if draw:
+                self.figure(env, tasks, groups, image)
+            images.append(image)
+            link = os.path.relpath(image, link_from)
+            parts += [f"#### {env}, {tasks}", "",
+                      f"Trained to {'/'.join(f'{f / 1e6:.3g}M' for f in frames)} frames; "
+                      f"reference: {self.reference_source(env)}.", "",
+                      self.curve_table(env, tasks, groups), "", f"![{env} {tasks}]({link})", ""]
+        table = self.table1() if self.spec.get("table", True) else ""
+        if table:
+            ev = self.experiment.get("evaluation") or {}
+            episodes = ev.get("episodes", "?")
+            parts += ["#### Table 1 format", "",
+                      f"Total reward ± 90% CI over seeds, then the discounted return ± CI in "
+                      f"parentheses; {episodes} episodes per split per seed (sampled actions). "
+                      "The paper's rows: 30 seeds, 100 episodes, 20M frames.", "", table, ""]
+        return Report(self.name, "\n".join(parts).rstrip() + "\n", images)
+
+
+def replace_section(doc: Path, marker: str, body: str) -> None:
+    """Put ``body`` between ``<!-- MARKER -->`` and ``<!-- /MARKER -->`` in ``doc`` (appending
+    the markers if absent), atomically."""
+    begin, end = f"<!-- {marker} -->", f"<!-- /{marker} -->"
+    block = f"{begin}\n{body.strip()}\n{end}"
+    old = doc.read_text() if doc.exists() else ""
+    if begin in old and end in old:
+        new = old[:old.index(begin)] + block + old[old.index(end) + len(end):]
+    else:
+        new = (old.rstrip("\n") + "\n\n" if old.strip() else "") + block + "\n"
+    with atomic_output(doc) as tmp:
+        tmp.write_text(new)
+
+
+def write_report(folder: str | Path, doc: str | Path | None = None,
+                 reference_dir: str | Path | None = None) -> Report:
+    """Write ``<folder>/report.md`` and its figures; with ``doc``, also the section
+    ``<!-- report:NAME -->`` of that document (links relative to it)."""
+    folder = Path(folder)
+    builder = ReportBuilder(folder, reference_dir)
+    report = builder.build(folder, folder)
+    with atomic_output(folder / "report.md") as tmp:
+        tmp.write_text(report.markdown)
+    if doc is not None:
+        doc = Path(doc)
+        linked = builder.build(folder, doc.parent, draw=False)
+        replace_section(doc, f"report:{report.name}", linked.markdown)
+    return report

@@ -1,0 +1,571 @@
+"""Sweeps: run every trial of an experiment file, on Ray or in this process, resumably.
+
+``run_sweep(experiment)`` trains the experiment's trials (pretraining first; a ``*-pre`` trial
+receives its LTL module through a Ray task dependency), evaluates them, and copies each trial's
+small results (``log.csv``, ``config.json``, ``eval-*.json``, ``trial.json``) to
+``results/<experiment>/<trial>/``; checkpoints and models stay in ``runs/<experiment>/<trial>/``.
+A trial whose results are recorded is skipped, an interrupted one resumes from its checkpoint,
+and a failing one is reported without stopping the others. ``sweep_status`` lists every
+trial's state. docs/sweeps.md explains the choices (Ray core tasks rather than Tune).
+"""
+
+from __future__ import annotations
+
+import datetime
+import fcntl
+import json
+import os
+import time
+import traceback
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator, Protocol
+
+from .atomic import atomic_output
+from .experiment import Experiment, Trial, expand
+
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+MODULE_FILE = "ltl_module.pt"
+PRETRAINED_FILE = "pretrained_ltl_module.pt"   # a *-pre trial's copy of its pretraining's module
+ERROR_FILE = "error.txt"
+RECORD_FILE = "trial.json"
+Event = tuple[str, str, int]                   # (kind, trial name, frames so far)
+
+
+class SweepLocked(ValueError):
+    """Another sweep holds this experiment's lock."""
+
+
+@dataclass
+class TrialResult:
+    """What a trial sends back: its small result files, the LTL module of a pretraining, or
+    the error that stopped it."""
+
+    name: str
+    ok: bool
+    frames: int = 0
+    resumed_from: int = 0
+    trained: bool = False
+    seconds: float = 0.0
+    files: dict[str, str] = field(default_factory=dict)
+    module: bytes | None = None
+    error: str | None = None
+
+
+@dataclass(frozen=True)
+class SweepPaths:
+    """Where an experiment's runs (ignored) and results (committed) live."""
+
+    runs: Path
+    results: Path
+
+    @classmethod
+    def of(cls, experiment: Experiment, root: str | Path = ".") -> "SweepPaths":
+        root = Path(root)
+        return cls(root / "runs" / experiment.name, root / "results" / experiment.name)
+
+    def run_dir(self, trial: Trial) -> Path:
+        return self.runs / trial.name
+
+    def result_dir(self, trial: Trial) -> Path:
+        return self.results / trial.name
+
+
+# --------------------------------------------------------------------------- one trial (worker)
+
+
+class Board:
+    """Collects the trials' progress events; a Ray actor under :class:`RayExecutor`."""
+
+    def __init__(self, listener: Callable[[Event], None] | None = None) -> None:
+        self._events: list[Event] = []
+        self._listener = listener
+
+    def post(self, event: Event) -> None:
+        if self._listener is not None:
+            self._listener(event)
+        else:
+            self._events.append(event)
+
+    def drain(self) -> list[Event]:
+        events, self._events = self._events, []
+        return events
+
+
+def cap_threads(threads: int) -> None:
+    """One trial, ``threads`` cores: torch's intra-op pool and the OpenMP/BLAS variables."""
+    import torch
+    for name in THREAD_VARIABLES:
+        os.environ[name] = str(threads)
+    torch.set_num_threads(threads)
+
+
+def execute_trial(trial: Trial, run_dir: str, pretrained: TrialResult | bytes | None,
+                  board: Any) -> TrialResult:
+    """Train (or resume) and evaluate one trial in ``run_dir``; never raises: an error comes
+    back as a failed :class:`TrialResult` with its traceback."""
+    start = time.perf_counter()
+    try:
+        cap_threads(int(trial.train.get("threads", 1)))
+        out = Path(run_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        module = _place_module(trial, out, pretrained)
+        config = trial.config(out, module)
+        resumed, trained = _train(trial, config, out, board)
+        files = _evaluate(trial, out)
+        for name in ("log.csv", "config.json"):
+            files[name] = (out / name).read_text()
+        blob = (out / MODULE_FILE).read_bytes() if trial.is_pretraining else None
+        return TrialResult(trial.name, True, _model_frames(out), resumed, trained,
+                           time.perf_counter() - start, files, blob)
+    except Exception:  # noqa: BLE001 - any failure is reported, the sweep goes on
+        return TrialResult(trial.name, False, seconds=time.perf_counter() - start,
+                           error=traceback.format_exc())
+
+
+def _place_module(trial: Trial, out: Path, pretrained: TrialResult | bytes | None) -> Path | None:
+    """Write the pretraining's LTL module into the trial's folder (None: not a *-pre trial)."""
+    if trial.pretrained_from is None:
+        return None
+    if isinstance(pretrained, TrialResult):
+        if not pretrained.ok:
+            raise RuntimeError(f"its pretraining {trial.pretrained_from} failed:\n"
+                               f"{pretrained.error}")
+        pretrained = pretrained.module
+    if not pretrained:
+        raise RuntimeError(f"no LTL module from its pretraining {trial.pretrained_from}")
+    path = out / PRETRAINED_FILE
+    if not path.is_file() or path.read_bytes() != pretrained:
+        with atomic_output(path) as tmp:
+            tmp.write_bytes(pretrained)
+    return path
+
+
+def _model_frames(out: Path) -> int:
+    """Frames of the finished model in ``out`` (0 when there is none)."""
+    import torch
+    if not (out / "model.pt").is_file():
+        return 0
+    return int(torch.load(out / "model.pt", map_location="cpu", weights_only=False)["frames"])
+
+
+def _checkpoint_frames(out: Path) -> int:
+    from .training.checkpoint import load_checkpoint
+    return int(load_checkpoint(out / "checkpoint.pt")["frames"])
+
+
+def _train(trial: Trial, config: Any, out: Path, board: Any) -> tuple[int, bool]:
+    """Train unless a finished model is there; resume from the checkpoint if one is."""
+    from .training import pretrain, train
+    if _model_frames(out) >= trial.frames and (not trial.is_pretraining
+                                               or (out / MODULE_FILE).is_file()):
+        return 0, False
+    resume = (out / "checkpoint.pt").is_file()
+    resumed = _checkpoint_frames(out) if resume else 0
+    board.post(("start", trial.name, resumed))
+
+    def report(row: dict[str, Any]) -> None:
+        board.post(("frames", trial.name, int(row["frames"])))
+
+    if trial.is_pretraining:
+        pretrain(config, resume=resume, on_update=report)
+    else:
+        train(config, resume=resume, on_update=report)
+    return resumed, True
+
+
+def _evaluate(trial: Trial, out: Path) -> dict[str, str]:
+    """Each (split, maps) evaluation of the trained model, as JSON text (cached in ``out``)."""
+    if trial.evaluation is None:
+        return {}
+    from .evaluation import evaluate
+    from .training import load_run
+    spec, files, run = trial.evaluation, {}, None
+    for split in spec.splits:
+        for maps in spec.maps:
+            name = f"eval-{split}-{maps}.json"
+            if not (out / name).is_file():
+                run = run or load_run(out)
+                stats = evaluate(run, split, episodes=spec.episodes, seed=spec.seed,
+                                 deterministic=spec.deterministic, maps=maps)
+                record = {"tasks": split, "maps": maps, "seed": spec.seed,
+                          "deterministic": spec.deterministic, **stats.summary()}
+                _write_text(out / name, json.dumps(_finite(record), indent=2) + "\n")
+            files[name] = (out / name).read_text()
+    return files
+
+
+def _finite(record: dict[str, Any]) -> dict[str, Any]:
+    """NaN (e.g. no successful episode) as JSON null."""
+    return {k: None if isinstance(v, float) and v != v else v for k, v in record.items()}
+
+
+def _write_text(path: Path, text: str) -> None:
+    with atomic_output(path) as tmp:
+        tmp.write_text(text)
+
+
+# --------------------------------------------------------------------------- executors
+
+
+class Executor(Protocol):
+    """Runs :func:`execute_trial` calls; a handle stands for a call's future result."""
+
+    def subscribe(self, listener: Callable[[Event], None]) -> None: ...
+    def submit(self, trial: Trial, run_dir: str, dependency: Any) -> Any: ...
+    def put(self, value: bytes) -> Any: ...
+    def wait(self, handles: list[Any], timeout: float) -> list[Any]: ...
+    def result(self, handle: Any) -> TrialResult: ...
+    def close(self) -> None: ...
+
+
+class LocalExecutor:
+    """Runs the trials one after another in this process (no Ray: debugging and tests)."""
+
+    def __init__(self, trial_fn: Callable[..., TrialResult] = execute_trial) -> None:
+        self._fn = trial_fn
+        self._board = Board()
+        self._queue: list[list[Any]] = []
+        self._results: dict[int, TrialResult] = {}
+
+    def subscribe(self, listener: Callable[[Event], None]) -> None:
+        self._board = Board(listener)
+
+    def submit(self, trial: Trial, run_dir: str, dependency: Any) -> int:
+        self._queue.append([trial, run_dir, dependency])
+        return len(self._queue) - 1
+
+    def put(self, value: bytes) -> bytes:
+        return value
+
+    def wait(self, handles: list[int], timeout: float) -> list[int]:
+        finished = [h for h in handles if h in self._results]
+        if finished:
+            return finished
+        handle = min(handles)
+        trial, run_dir, dependency = self._queue[handle]
+        if isinstance(dependency, int):
+            dependency = self._results[dependency]
+        self._results[handle] = self._fn(trial, run_dir, dependency, self._board)
+        return [handle]
+
+    def result(self, handle: int) -> TrialResult:
+        return self._results[handle]
+
+    def close(self) -> None:
+        pass
+
+
+class _ActorBoard:
+    """What a Ray task sees of the board: posting is one fire-and-forget actor call."""
+
+    def __init__(self, actor: Any) -> None:
+        self._actor = actor
+
+    def post(self, event: Event) -> None:
+        self._actor.post.remote(event)
+
+
+class RayExecutor:
+    """One Ray task per trial (``num_cpus`` = the trial's threads); a pretraining's result is
+    passed to its dependants as an ObjectRef argument, so Ray starts them once it exists."""
+
+    def __init__(self, address: str | None = None, num_cpus: int | None = None,
+                 trial_fn: Callable[..., TrialResult] = execute_trial, **init: Any) -> None:
+        self._options = dict(address=address, num_cpus=None if address else num_cpus, **init)
+        self._fn = trial_fn
+        self._ray: Any = None
+        self._owner = False
+        self._listener: Callable[[Event], None] = lambda event: None
+
+    def subscribe(self, listener: Callable[[Event], None]) -> None:
+        """Start (or join) Ray, then route the trials' events to ``listener``."""
+        import ray
+        self._ray, self._listener = ray, listener
+        if not ray.is_initialized():
+            env = {"env_vars": {name: "1" for name in THREAD_VARIABLES}}
+            ray.init(include_dashboard=False, runtime_env=env, **self._options)
+            self._owner = True
+        self._task = ray.remote(max_retries=0)(self._fn)
+        self._board = ray.remote(num_cpus=0)(Board).remote()
+
+    def submit(self, trial: Trial, run_dir: str, dependency: Any) -> Any:
+        cpus = int(trial.train.get("threads", 1))
+        return self._task.options(num_cpus=cpus, name=trial.name).remote(
+            trial, run_dir, dependency, _ActorBoard(self._board))
+
+    def put(self, value: bytes) -> Any:
+        return self._ray.put(value)
+
+    def wait(self, handles: list[Any], timeout: float) -> list[Any]:
+        ready, _ = self._ray.wait(handles, num_returns=len(handles), timeout=timeout)
+        for event in self._ray.get(self._board.drain.remote()):
+            self._listener(event)
+        return ready
+
+    def result(self, handle: Any) -> TrialResult:
+        try:
+            return self._ray.get(handle)
+        except self._ray.exceptions.RayError as exc:  # worker died, dependency lost, ...
+            return TrialResult("?", False, error=f"{type(exc).__name__}: {exc}")
+
+    def close(self) -> None:
+        if self._owner:
+            self._ray.shutdown()
+            self._owner = False
+
+
+# --------------------------------------------------------------------------- state and records
+
+
+@dataclass
+class TrialState:
+    """Where one trial stands, from what is on disk."""
+
+    trial: Trial
+    state: str            # done | partial | failed | pending
+    frames: int = 0
+    detail: str = ""
+
+
+def _record_matches(trial: Trial, record: Path) -> bool:
+    """Whether ``trial.json`` describes this very trial (same frames, overrides, ...)."""
+    try:
+        saved = json.loads(record.read_text())["trial"]
+    except (OSError, ValueError, KeyError):
+        return False
+    return saved == json.loads(json.dumps(trial.to_dict()))
+
+
+def trial_state(trial: Trial, paths: SweepPaths) -> TrialState:
+    """done: its results are recorded; failed: its last attempt raised; partial: a run was
+    started (it resumes from its checkpoint); pending: nothing yet."""
+    results, runs = paths.result_dir(trial), paths.run_dir(trial)
+    evals = trial.evaluation.files() if trial.evaluation else []
+    if _record_matches(trial, results / RECORD_FILE) and \
+            all((results / name).is_file() for name in evals):
+        return TrialState(trial, "done", trial.frames)
+    frames = _logged_frames(runs / "log.csv")
+    if (runs / ERROR_FILE).is_file():
+        lines = (runs / ERROR_FILE).read_text().strip().splitlines()
+        return TrialState(trial, "failed", frames, lines[-1] if lines else "")
+    if frames:
+        return TrialState(trial, "partial", frames)
+    return TrialState(trial, "pending")
+
+
+def _logged_frames(log: Path) -> int:
+    """The frames of the last row of a log.csv (0 when there is none)."""
+    if not log.is_file():
+        return 0
+    lines = log.read_text().strip().splitlines()
+    try:
+        return int(lines[-1].split(",")[1]) if len(lines) > 1 else 0
+    except (ValueError, IndexError):
+        return 0
+
+
+def _record(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
+    """Write a finished trial's results (atomically, ``trial.json`` last: it marks them done)."""
+    folder = paths.result_dir(trial)
+    for name, text in result.files.items():
+        _write_text(folder / name, text)
+    runs = paths.run_dir(trial)
+    if result.module is not None and not (runs / MODULE_FILE).is_file():
+        with atomic_output(runs / MODULE_FILE) as tmp:   # the worker ran on another node
+            tmp.write_bytes(result.module)
+    (runs / ERROR_FILE).unlink(missing_ok=True)
+    record = {"trial": trial.to_dict(), "frames": result.frames, "seconds": result.seconds,
+              "resumed_from": result.resumed_from,
+              "finished": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
+    _write_text(folder / RECORD_FILE, json.dumps(record, indent=2) + "\n")
+
+
+def _record_failure(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
+    _write_text(paths.run_dir(trial) / ERROR_FILE, result.error or "unknown error")
+
+
+@contextmanager
+def sweep_lock(runs: Path) -> Iterator[None]:
+    """Hold ``runs/<experiment>/.sweep.lock`` (the OS drops it if the sweep is killed)."""
+    runs.mkdir(parents=True, exist_ok=True)
+    with open(runs / ".sweep.lock", "a+") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.seek(0)
+            holder = handle.read().strip() or "?"
+            raise SweepLocked(f"another sweep is running {runs.name} (pid {holder}); wait for it "
+                              "or stop it first") from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(str(os.getpid()))
+        handle.flush()
+        try:
+            yield
+        finally:
+            handle.seek(0)
+            handle.truncate()
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def sweep_running(runs: Path) -> bool:
+    """Whether a sweep holds the experiment's lock now."""
+    lock = runs / ".sweep.lock"
+    if not lock.is_file():
+        return False
+    with open(lock) as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return True
+        fcntl.flock(handle, fcntl.LOCK_UN)
+    return False
+
+
+# --------------------------------------------------------------------------- the driver
+
+
+class Display:
+    """One progress bar over all frames of the sweep, and a line per trial event."""
+
+    def __init__(self, frames: dict[str, int], total: int, bar: bool,
+                 write: Callable[[str], None] = print) -> None:
+        self.frames = dict(frames)
+        self._write = write
+        self._bar = None
+        if bar:
+            from tqdm import tqdm
+            self._bar = tqdm(total=total, initial=sum(self.frames.values()), unit="frames",
+                             unit_scale=True, dynamic_ncols=True, desc="sweep")
+
+    def line(self, text: str) -> None:
+        if self._bar is not None:
+            self._bar.write(text)
+        else:
+            self._write(text)
+
+    def set_frames(self, name: str, frames: int) -> None:
+        self.frames[name] = frames
+        if self._bar is not None:
+            self._bar.n = sum(self.frames.values())
+            self._bar.refresh()
+
+    def event(self, event: Event) -> None:
+        kind, name, frames = event
+        if kind == "start":
+            how = f"resuming at {frames:,} frames" if frames else "from scratch"
+            self.line(f"start  {name} ({how})")
+        self.set_frames(name, frames)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep did: trials finished now, skipped as already done, and failed (with errors)."""
+
+    finished: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    failed: dict[str, str] = field(default_factory=dict)
+
+
+def _plan(trials: list[Trial], states: dict[str, TrialState], paths: SweepPaths,
+          ) -> tuple[list[Trial], dict[str, Path]]:
+    """The trials to run, and the recorded pretrainings whose module a trial to run loads
+    from disk. A recorded pretraining whose module is not on this machine runs again."""
+    todo = [t for t in trials if states[t.name].state != "done"]
+    needed = {t.pretrained_from for t in todo if t.pretrained_from}
+    modules = {}
+    for trial in trials:
+        if trial.name in needed and states[trial.name].state == "done":
+            module = paths.run_dir(trial) / MODULE_FILE
+            if module.is_file():
+                modules[trial.name] = module
+            else:
+                todo.append(trial)
+    order = {t.name: i for i, t in enumerate(trials)}
+    return sorted(todo, key=lambda t: order[t.name]), modules
+
+
+def run_sweep(experiment: Experiment, executor: Executor | None = None, root: str | Path = ".",
+              progress: bool = True, write: Callable[[str], None] = print) -> SweepSummary:
+    """Run every trial of ``experiment`` that is not done yet (see the module docstring)."""
+    trials = expand(experiment)
+    paths = SweepPaths.of(experiment, root)
+    summary = SweepSummary()
+    with sweep_lock(paths.runs):
+        _write_text(paths.results / "experiment.json",
+                    json.dumps(experiment.to_dict(), indent=2) + "\n")
+        states = {t.name: trial_state(t, paths) for t in trials}
+        todo, modules = _plan(trials, states, paths)
+        todo_names = {t.name for t in todo}
+        summary.skipped = [t.name for t in trials if t.name not in todo_names]
+        display = Display({t.name: states[t.name].frames for t in trials},
+                          sum(t.frames for t in trials), progress, write)
+        display.line(f"sweep {experiment.name}: {len(trials)} trials, {len(summary.skipped)} "
+                     f"already done, {len(todo)} to run")
+        executor = executor or RayExecutor()
+        try:
+            if todo:
+                executor.subscribe(display.event)
+                _drive(todo, modules, executor, paths, display, summary)
+        finally:
+            executor.close()
+            display.close()
+    return summary
+
+
+def _drive(todo: list[Trial], modules: dict[str, Path], executor: Executor, paths: SweepPaths,
+           display: Display, summary: SweepSummary) -> None:
+    """Submit every trial (dependants get their pretraining's handle) and record results."""
+    handles: dict[str, Any] = {name: executor.put(path.read_bytes())
+                               for name, path in modules.items()}
+    pending: dict[Any, Trial] = {}
+    for trial in todo:
+        dependency = handles.get(trial.pretrained_from) if trial.pretrained_from else None
+        handle = executor.submit(trial, str(paths.run_dir(trial).resolve()), dependency)
+        handles[trial.name] = handle
+        pending[handle] = trial
+    while pending:
+        for handle in executor.wait(list(pending), timeout=0.5):
+            trial = pending.pop(handle)
+            result = executor.result(handle)
+            if result.ok:
+                _record(trial, result, paths)
+                display.set_frames(trial.name, trial.frames)
+                summary.finished.append(trial.name)
+                what = f"{result.frames:,} frames in {result.seconds:.0f} s" if result.trained \
+                    else "evaluated" if trial.evaluation else "recorded"
+                display.line(f"done   {trial.name} ({what})")
+            else:
+                _record_failure(trial, result, paths)
+                error = (result.error or "").strip().splitlines() or ["unknown error"]
+                summary.failed[trial.name] = result.error or ""
+                display.line(f"FAILED {trial.name}: {error[-1]} "
+                             f"(traceback: {paths.run_dir(trial) / ERROR_FILE})")
+
+
+def sweep_status(experiment: Experiment, root: str | Path = ".") -> list[TrialState]:
+    """Every trial's state (see :func:`trial_state`), pretraining first."""
+    paths = SweepPaths.of(experiment, root)
+    return [trial_state(t, paths) for t in expand(experiment)]
+
+
+def format_status(experiment: Experiment, states: list[TrialState], root: str | Path = ".") -> str:
+    """The ``ltlrl sweep --status`` table."""
+    running = sweep_running(SweepPaths.of(experiment, root).runs)
+    width = max(len(s.trial.name) for s in states)
+    lines = [f"{experiment.name}: " + ("a sweep is running" if running else "no sweep running")]
+    for s in states:
+        frames = f"{s.frames:>12,} / {s.trial.frames:,} frames"
+        needs = f" (needs {s.trial.pretrained_from})" if s.trial.pretrained_from and \
+            s.state != "done" else ""
+        detail = f": {s.detail}" if s.detail else ""
+        lines.append(f"{s.trial.name:<{width}}  {s.state:<8} {frames}{needs}{detail}")
+    counts = {k: sum(s.state == k for s in states) for k in ("done", "partial", "failed", "pending")}
+    lines.append(", ".join(f"{v} {k}" for k, v in counts.items()))
+    return "\n".join(lines)
