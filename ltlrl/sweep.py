@@ -51,6 +51,7 @@ class TrialResult:
     files: dict[str, str] = field(default_factory=dict)
     module: bytes | None = None
     error: str | None = None
+    threads: int = 0          # torch's intra-op threads while the trial ran
 
 
 @dataclass(frozen=True)
@@ -117,8 +118,10 @@ def execute_trial(trial: Trial, run_dir: str, pretrained: TrialResult | bytes | 
         for name in ("log.csv", "config.json"):
             files[name] = (out / name).read_text()
         blob = (out / MODULE_FILE).read_bytes() if trial.is_pretraining else None
+        import torch
         return TrialResult(trial.name, True, _model_frames(out), resumed, trained,
-                           time.perf_counter() - start, files, blob)
+                           time.perf_counter() - start, files, blob,
+                           threads=torch.get_num_threads())
     except Exception:  # noqa: BLE001 - any failure is reported, the sweep goes on
         return TrialResult(trial.name, False, seconds=time.perf_counter() - start,
                            error=traceback.format_exc())
@@ -377,7 +380,7 @@ def _record(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
             tmp.write_bytes(result.module)
     (runs / ERROR_FILE).unlink(missing_ok=True)
     record = {"trial": trial.to_dict(), "frames": result.frames, "seconds": result.seconds,
-              "resumed_from": result.resumed_from,
+              "resumed_from": result.resumed_from, "threads": result.threads,
               "finished": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
     _write_text(folder / RECORD_FILE, json.dumps(record, indent=2) + "\n")
 

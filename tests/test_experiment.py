@@ -1,0 +1,137 @@
+"""Experiment files: parsing, checking, scales and expansion into trials."""
+
+from pathlib import Path
+
+import pytest
+
+from ltlrl.experiment import expand, load_experiment
+
+EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
+
+
+def write(tmp_path: Path, text: str, name: str = "exp.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+BASE = """
+env = "letterworld"
+tasks = ["avoidance", "partially-ordered"]
+methods = ["gnn", "gnn-pre", "myopic"]
+seeds = 2
+frames = 10_000
+[pretraining]
+frames = 5_000
+[evaluation]
+splits = ["iid", "depth"]
+episodes = 7
+[scales.small]
+seeds = [5]
+frames = 2_048
+pretraining = { frames = 1_024 }
+"""
+
+
+def test_expansion_is_families_by_methods_by_seeds_with_pretraining_first(tmp_path):
+    trials = expand(load_experiment(write(tmp_path, BASE)))
+    names = [t.name for t in trials]
+    pre = [t for t in trials if t.is_pretraining]
+    assert [t.name for t in pre] == ["bootcamp-avoidance-gnn-s1", "bootcamp-avoidance-gnn-s2",
+                                     "bootcamp-partially-ordered-gnn-s1",
+                                     "bootcamp-partially-ordered-gnn-s2"]
+    assert names[:4] == [t.name for t in pre]
+    assert len(trials) == 4 + 2 * 3 * 2 and len(set(names)) == len(names)
+    dependants = {t.name: t.pretrained_from for t in trials if t.pretrained_from}
+    assert dependants == {
+        "letterworld-avoidance-gnn-pre-s1": "bootcamp-avoidance-gnn-s1",
+        "letterworld-avoidance-gnn-pre-s2": "bootcamp-avoidance-gnn-s2",
+        "letterworld-partially-ordered-gnn-pre-s1": "bootcamp-partially-ordered-gnn-s1",
+        "letterworld-partially-ordered-gnn-pre-s2": "bootcamp-partially-ordered-gnn-s2"}
+    assert {t.frames for t in trials if not t.is_pretraining} == {10_000}
+    assert {t.frames for t in pre} == {5_000}
+    evaluation = trials[-1].evaluation
+    assert evaluation.splits == ("iid", "depth") and evaluation.episodes == 7
+    assert evaluation.files() == ["eval-iid-train.json", "eval-depth-train.json"]
+    assert all(t.evaluation is None for t in pre)
+
+
+def test_scale_and_overrides_merge_into_the_file(tmp_path):
+    exp = load_experiment(write(tmp_path, BASE), scale="small",
+                          overrides={"evaluation": {"episodes": 3}})
+    assert exp.name == "exp-small" and exp.seeds == (5,)
+    trials = expand(exp)
+    assert {t.seed for t in trials} == {5}
+    assert {t.frames for t in trials if not t.is_pretraining} == {2_048}
+    assert {t.frames for t in trials if t.is_pretraining} == {1_024}
+    assert trials[-1].evaluation.episodes == 3 and trials[-1].evaluation.splits == ("iid", "depth")
+
+
+def test_shared_pretraining_and_per_method_overrides(tmp_path):
+    text = BASE.replace("frames = 5_000", "frames = 5_000\nper_seed = false") + """
+[ppo]
+lr = 0.001
+[overrides.myopic]
+frames = 4_096
+ppo = { epochs = 2 }
+env_options = { timeout = 20 }
+"""
+    trials = expand(load_experiment(write(tmp_path, text)))
+    pre = [t for t in trials if t.is_pretraining]
+    assert [t.name for t in pre] == ["bootcamp-avoidance-gnn-s1",
+                                     "bootcamp-partially-ordered-gnn-s1"]
+    assert {t.pretrained_from for t in trials if t.method == "gnn-pre"} == {
+        "bootcamp-avoidance-gnn-s1", "bootcamp-partially-ordered-gnn-s1"}
+    myopic = next(t for t in trials if t.method == "myopic")
+    gnn = next(t for t in trials if t.method == "gnn")
+    assert myopic.frames == 4_096 and myopic.ppo == {"lr": 0.001, "epochs": 2}
+    assert myopic.env_options == {"timeout": 20} and gnn.env_options == {}
+    config = myopic.config(tmp_path / "run")
+    assert config.ppo.lr == 0.001 and config.ppo.epochs == 2 and config.frames == 4_096
+    assert config.threads == 1 and not config.progress_bar and not config.tensorboard
+
+
+@pytest.mark.parametrize("text, message", [
+    ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\nframez = 3\n", "unknown key(s) ['framez']"),
+    ("env = 'letterworld'\nmethods = ['gnx']\nframes = 10\n", "unknown method 'gnx'"),
+    ("env = 'letterworld'\nmethods = ['gnn-pre']\nframes = 10\n", "needs a [pretraining] table"),
+    ("env = 'letterworld'\nmethods = ['gnn']\nframes = -1\n", "frames must be a positive"),
+    ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\nseeds = [1, 1]\n", "distinct"),
+    ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\n[ppo]\nlrr = 1.0\n", "lrr"),
+    ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\n[evaluation]\nsplits = ['deep']\n",
+     "unknown evaluation split 'deep'"),
+    ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\n[overrides.myopic]\nframes = 3\n",
+     "unknown method in [overrides] 'myopic'"),
+])
+def test_bad_files_say_what_is_wrong(tmp_path, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(ValueError) as err:
+        load_experiment(path)
+    assert str(path) in str(err.value) and message in str(err.value)
+
+
+def test_syntax_error_shows_line_column_and_caret(tmp_path):
+    path = write(tmp_path, "env = 'letterworld'\nmethods = [gnn]\n")
+    with pytest.raises(ValueError) as err:
+        load_experiment(path)
+    lines = str(err.value).splitlines()
+    assert lines[0].startswith(f"{path}:2:12: ")
+    assert lines[1] == "  methods = [gnn]" and lines[2] == "  " + " " * 11 + "^"
+
+
+def test_unknown_scale_lists_the_file_s_scales(tmp_path):
+    with pytest.raises(ValueError, match="no scale 'huge'; the file defines: small"):
+        load_experiment(write(tmp_path, BASE), scale="huge")
+
+
+@pytest.mark.parametrize("name, trials", [
+    ("fig3", 2 * 6 * 30), ("fig4", 2 * 5 * 30 + 2 * 2 * 30), ("table1", 2 * 5 * 30 + 2 * 30),
+    ("fig5", 4 * 30 + 30), ("doors", 2 * 10)])
+def test_shipped_experiments_load_at_every_scale(name, trials):
+    path = EXPERIMENTS / f"{name}.toml"
+    full = load_experiment(path)
+    assert len(expand(full)) == trials
+    for scale in ("local", "smoke"):
+        scaled = expand(load_experiment(path, scale))
+        assert 0 < len(scaled) <= trials
+        assert max(t.frames for t in scaled) <= max(t.frames for t in expand(full))

@@ -1,0 +1,194 @@
+"""Sweeps in this process (LocalExecutor): end to end, skipping, resuming, failures, status.
+
+The same driver runs on Ray in test_sweep_ray.py; here the executor runs the trials one after
+another so that these tests need no Ray startup.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from sweep_fixtures import log_updates, tiny_experiment
+
+from ltlrl.experiment import expand
+from ltlrl.sweep import LocalExecutor, SweepLocked, execute_trial, run_sweep, sweep_lock, \
+    sweep_status
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class Counting:
+    """A trial function that counts its calls per trial (and can stop one half-way)."""
+
+    def __init__(self, stop_at: tuple[str, int] | None = None):
+        self.calls: list[str] = []
+        self.stop_at = stop_at
+
+    def __call__(self, trial, run_dir, pretrained, board):
+        self.calls.append(trial.name)
+        if self.stop_at and trial.name == self.stop_at[0]:
+            board = _Stopping(board, self.stop_at[1])
+        return execute_trial(trial, run_dir, pretrained, board)
+
+
+class _Stopping:
+    """Passes events on; interrupts (like Ctrl-C) once the trial reports ``frames``."""
+
+    def __init__(self, board, frames):
+        self.board, self.frames = board, frames
+
+    def post(self, event):
+        self.board.post(event)
+        if event[0] == "frames" and event[2] >= self.frames:
+            raise KeyboardInterrupt
+
+
+def sweep(experiment, root, trial_fn=execute_trial):
+    lines = []
+    summary = run_sweep(experiment, LocalExecutor(trial_fn), root=root, progress=False,
+                        write=lines.append)
+    return summary, lines
+
+
+def test_sweep_runs_trials_records_results_and_a_rerun_skips_them(tmp_path):
+    exp = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), frames=512)
+    counting = Counting()
+    summary, lines = sweep(exp, tmp_path, counting)
+    names = [t.name for t in expand(exp)]
+    assert summary.finished == names and not summary.failed and not summary.skipped
+    assert counting.calls[:2] == ["bootcamp-avoidance-gnn-s1", "bootcamp-avoidance-gnn-s2"]
+    assert sum(line.startswith("start  ") for line in lines) == 6
+    assert sum(line.startswith("done   ") for line in lines) == 6
+    results, runs = tmp_path / "results" / "tiny", tmp_path / "runs" / "tiny"
+    assert json.loads((results / "experiment.json").read_text())["methods"] == ["gnn-pre", "myopic"]
+    for trial in expand(exp):
+        folder = results / trial.name
+        wanted = {"log.csv", "config.json", "trial.json"} | (
+            set() if trial.is_pretraining else {"eval-iid-train.json"})
+        assert {p.name for p in folder.iterdir()} == wanted
+        assert log_updates(folder / "log.csv") == list(range(1, trial.frames // 256 + 1))
+        record = json.loads((folder / "trial.json").read_text())
+        assert record["frames"] == trial.frames and record["threads"] == 1
+        assert (runs / trial.name / "model.pt").is_file()        # checkpoints stay in runs/
+        assert not (folder / "checkpoint.pt").exists()
+        if not trial.is_pretraining:
+            assert json.loads((folder / "eval-iid-train.json").read_text())["episodes"] == 2
+    for seed in (1, 2):   # each gnn-pre trial trained from its own seed's pretraining
+        module = (runs / f"bootcamp-avoidance-gnn-s{seed}" / "ltl_module.pt").read_bytes()
+        copy = runs / f"letterworld-avoidance-gnn-pre-s{seed}" / "pretrained_ltl_module.pt"
+        assert copy.read_bytes() == module
+        config = json.loads((results / f"letterworld-avoidance-gnn-pre-s{seed}" /
+                             "config.json").read_text())
+        assert config["pretrained"] == str(copy.resolve())
+    assert {s.state for s in sweep_status(exp, tmp_path)} == {"done"}
+
+    again = Counting()
+    summary, lines = sweep(exp, tmp_path, again)
+    assert again.calls == [] and summary.skipped == names and not summary.finished
+    assert lines == ["sweep tiny: 6 trials, 6 already done, 0 to run"]
+
+
+def test_interrupted_sweep_resumes_and_trains_each_trial_once(tmp_path):
+    exp = tiny_experiment(tmp_path, seeds=1)          # gnn-s1, then myopic-s1
+    first, second = [t.name for t in expand(exp)]
+    with pytest.raises(KeyboardInterrupt):
+        sweep(exp, tmp_path, Counting(stop_at=(second, 512)))
+    states = {s.trial.name: s for s in sweep_status(exp, tmp_path)}
+    assert states[first].state == "done"
+    assert states[second].state == "partial" and states[second].frames == 512
+
+    counting = Counting()
+    summary, lines = sweep(exp, tmp_path, counting)
+    assert counting.calls == [second] and summary.skipped == [first]
+    assert f"start  {second} (resuming at 512 frames)" in lines
+    results = tmp_path / "results" / "tiny"
+    record = json.loads((results / second / "trial.json").read_text())
+    assert record["resumed_from"] == 512 and record["frames"] == 1024
+    for name in (first, second):           # every update logged (and trained) exactly once
+        assert log_updates(results / name / "log.csv") == [1, 2, 3, 4]
+
+
+def test_a_failing_trial_is_reported_and_the_others_finish(tmp_path):
+    bad = "\n[overrides.myopic]\nenv_options = { bogus_option = 1 }\n"
+    exp = tiny_experiment(tmp_path, methods=("myopic", "gnn"), seeds=1, extra=bad)
+    summary, lines = sweep(exp, tmp_path)
+    assert summary.finished == ["letterworld-avoidance-gnn-s1"]
+    assert list(summary.failed) == ["letterworld-avoidance-myopic-s1"]
+    assert "bogus_option" in summary.failed["letterworld-avoidance-myopic-s1"]
+    failed = [line for line in lines if line.startswith("FAILED")]
+    assert len(failed) == 1 and "bogus_option" in failed[0]
+    error = tmp_path / "runs" / "tiny" / "letterworld-avoidance-myopic-s1" / "error.txt"
+    assert "Traceback" in error.read_text()
+    states = {s.trial.name: s for s in sweep_status(exp, tmp_path)}
+    assert states["letterworld-avoidance-myopic-s1"].state == "failed"
+    assert "bogus_option" in states["letterworld-avoidance-myopic-s1"].detail
+    assert states["letterworld-avoidance-gnn-s1"].state == "done"
+
+
+def test_a_failed_pretraining_fails_its_dependants_only(tmp_path):
+    bad = "\n[pretraining.env_options]\nbogus_option = 1\n"
+    exp = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), seeds=1, frames=512,
+                          extra=bad)
+    summary, _ = sweep(exp, tmp_path)
+    assert summary.finished == ["letterworld-avoidance-myopic-s1"]
+    assert set(summary.failed) == {"bootcamp-avoidance-gnn-s1", "letterworld-avoidance-gnn-pre-s1"}
+    assert "its pretraining bootcamp-avoidance-gnn-s1 failed" in \
+        summary.failed["letterworld-avoidance-gnn-pre-s1"]
+
+
+def test_a_second_sweep_of_the_same_experiment_is_refused(tmp_path):
+    exp = tiny_experiment(tmp_path)
+    with sweep_lock(tmp_path / "runs" / "tiny"):
+        with pytest.raises(SweepLocked, match=f"another sweep is running tiny \\(pid {os.getpid()}"):
+            sweep(exp, tmp_path)
+
+
+def _cli(*args, **kwargs):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen([sys.executable, "-m", "ltlrl.cli", *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def test_killed_sweep_restarts_without_losing_finished_work(tmp_path):
+    """SIGKILL the ``ltlrl sweep`` process while its second trial trains, then run it again."""
+    exp = tiny_experiment(tmp_path, methods=("myopic",), frames=1024)
+    first, second = [t.name for t in expand(exp)]
+    args = ("sweep", str(tmp_path / "tiny.toml"), "--executor", "local", "--root", str(tmp_path),
+            "--no-progress")
+    proc = _cli(*args)
+    checkpoint = tmp_path / "runs" / "tiny" / second / "checkpoint.pt"
+    deadline = time.monotonic() + 60
+    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate()
+    states = {s.trial.name: s.state for s in sweep_status(exp, tmp_path)}
+    assert states == {first: "done", second: "partial"}
+    finished = (tmp_path / "results" / "tiny" / first / "trial.json").read_text()
+
+    proc = _cli(*args)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert f"start  {second} (resuming at " in out and first not in out.split("\n", 1)[1]
+    assert "tiny: 1 finished, 1 already done, 0 failed" in out
+    assert (tmp_path / "results" / "tiny" / first / "trial.json").read_text() == finished
+    for name in (first, second):
+        assert log_updates(tmp_path / "results" / "tiny" / name / "log.csv") == [1, 2, 3, 4]
+
+
+def test_cli_status_and_user_errors(tmp_path, capsys):
+    from ltlrl.cli import main
+    tiny_experiment(tmp_path)
+    assert main(["sweep", str(tmp_path / "tiny.toml"), "--status", "--root", str(tmp_path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "tiny: no sweep running" and out[-1] == "0 done, 0 partial, 0 failed, 4 pending"
+    assert out[1].split()[:2] == ["letterworld-avoidance-gnn-s1", "pending"]
+    assert main(["sweep", str(tmp_path / "none.toml")]) == 2
+    assert "no experiment file" in capsys.readouterr().err
+    assert main(["sweep", str(tmp_path / "tiny.toml"), "--set", "framez=3", "--status"]) == 2
+    assert "unknown key(s) ['framez']" in capsys.readouterr().err
