@@ -15,6 +15,7 @@ import datetime
 import fcntl
 import json
 import os
+import sys
 import time
 import traceback
 from contextlib import contextmanager
@@ -188,7 +189,7 @@ def _evaluate(trial: Trial, out: Path) -> dict[str, str]:
     for split in spec.splits:
         for maps in spec.maps:
             name = f"eval-{split}-{maps}.json"
-            if not (out / name).is_file():
+            if not _evaluated(out / name, spec):
                 run = run or load_run(out)
                 stats = evaluate(run, split, episodes=spec.episodes, seed=spec.seed,
                                  deterministic=spec.deterministic, maps=maps)
@@ -197,6 +198,16 @@ def _evaluate(trial: Trial, out: Path) -> dict[str, str]:
                 _write_text(out / name, json.dumps(_finite(record), indent=2) + "\n")
             files[name] = (out / name).read_text()
     return files
+
+
+def _evaluated(path: Path, spec: Any) -> bool:
+    """Whether ``path`` holds an evaluation made with these episodes, seed and policy mode."""
+    try:
+        done = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return False
+    return (done.get("episodes"), done.get("seed"), done.get("deterministic")) == \
+        (spec.episodes, spec.seed, spec.deterministic)
 
 
 def _finite(record: dict[str, Any]) -> dict[str, Any]:
@@ -438,7 +449,7 @@ class Display:
         self.frames = dict(frames)
         self._write = write
         self._bar = None
-        if bar:
+        if bar and sys.stderr.isatty():
             from tqdm import tqdm
             self._bar = tqdm(total=total, initial=sum(self.frames.values()), unit="frames",
                              unit_scale=True, dynamic_ncols=True, desc="sweep")

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from sweep_fixtures import log_updates, tiny_experiment
 
-from ltlrl.experiment import expand
+from ltlrl.experiment import expand, load_experiment
 from ltlrl.sweep import LocalExecutor, SweepLocked, execute_trial, run_sweep, sweep_lock, \
     sweep_status
 
@@ -91,6 +91,15 @@ def test_sweep_runs_trials_records_results_and_a_rerun_skips_them(tmp_path):
     summary, lines = sweep(exp, tmp_path, again)
     assert again.calls == [] and summary.skipped == names and not summary.finished
     assert lines == ["sweep tiny: 6 trials, 6 already done, 0 to run"]
+
+    more = load_experiment(tmp_path / "tiny.toml", overrides={"evaluation": {"episodes": 3}})
+    summary, lines = sweep(more, tmp_path)       # evaluated again, not trained again
+    assert len(summary.finished) == 4 and len(summary.skipped) == 2
+    assert not any(line.startswith("start") for line in lines)
+    assert sum(line.endswith("(evaluated)") for line in lines) == 4
+    for trial in expand(more)[2:]:
+        assert json.loads((results / trial.name / "eval-iid-train.json").read_text())["episodes"] == 3
+        assert log_updates(results / trial.name / "log.csv") == [1, 2]
 
 
 def test_interrupted_sweep_resumes_and_trains_each_trial_once(tmp_path):
