@@ -191,9 +191,12 @@ class ReportBuilder:
     def curve_table(self, env: str, tasks: str, groups: dict[str, list[TrialResults]]) -> str:
         """Ours (mean ± 90% CI over seeds of the window means) beside the reference, per point."""
         ends = [t.log[-1]["frames"] / 1e6 for ts in groups.values() for t in ts if t.log]
-        at = [float(x) for x in self.spec.get("at", [])] or \
+        chosen = self.spec.get("at", []) if env == self.experiment.get("env") else []
+        at = [float(x) for x in chosen] or \
             sorted({x for label in groups for x, _ in self.reference(env, tasks, label)})
-        at = [x for x in at if x <= 1.1 * max(ends, default=0)] or at[:1]
+        at = [x for x in at if x <= 1.1 * max(ends, default=0)] or \
+            [float(f"{min(ends, default=0):.3g}")]
+        own = env == self.experiment.get("env") and bool(self.spec.get("points"))
         head = "| method | seeds | " + " | ".join(f"@{x:g}M" for x in at) + " |"
         lines = [head, "|---|---:|" + "---:|" * len(at)]
         for label, trials in groups.items():
@@ -203,9 +206,10 @@ class ReportBuilder:
                 cells.append(_cell(*mean_ci(v for v in values if not math.isnan(v))))
             lines.append(f"| {display_name(label)}, ours | {len(trials)} | " + " | ".join(cells) + " |")
             ref = self.reference(env, tasks, label)
-            if ref:
-                cells = [_cell(interpolate(ref, x), math.nan) for x in at]
-                lines.append(f"| {display_name(label)}, paper | 30 | " + " | ".join(cells) + " |")
+            cells = [_cell(interpolate(ref, x), math.nan) for x in at] if ref else []
+            if any(cell != "–" for cell in cells):
+                seeds = "–" if own else "30"
+                lines.append(f"| {display_name(label)}, paper | {seeds} | " + " | ".join(cells) + " |")
         return "\n".join(lines)
 
     def figure(self, env: str, tasks: str, groups: dict[str, list[TrialResults]],
