@@ -23,6 +23,10 @@ _LAZY = {
     "evaluate": "ltlrl.evaluation",
     "aggregate": "ltlrl.evaluation",
     "plot_runs": "ltlrl.plotting",
+    "load_experiment": "ltlrl.experiment",
+    "run_sweep": "ltlrl.sweep",
+    "sweep_status": "ltlrl.sweep",
+    "write_report": "ltlrl.report",
     "run_demo": "ltlrl.demo",
     "DemoConfig": "ltlrl.demo",
 }

@@ -36,12 +36,13 @@ episodes = 2
 
 
 def tiny_experiment(tmp_path: Path, methods=("gnn", "myopic"), seeds: int = 2,
-                    frames: int = 1024, extra: str = "", name: str = "tiny"):
-    """Write and load a tiny experiment file in ``tmp_path``."""
+                    frames: int = 1024, extra: str = "", name: str = "tiny",
+                    overrides: dict | None = None):
+    """Write and load a tiny experiment file in ``tmp_path`` (``overrides`` as --set gives)."""
     path = tmp_path / f"{name}.toml"
     path.write_text(TINY.format(methods=json.dumps(list(methods)), seeds=seeds,
                                 frames=frames) + extra)
-    return load_experiment(path)
+    return load_experiment(path, overrides=overrides)
 
 
 def log_updates(path: Path) -> list[int]:

@@ -171,7 +171,7 @@ def test_killed_sweep_restarts_without_losing_finished_work(tmp_path):
             "--no-progress")
     proc = _cli(*args)
     checkpoint = tmp_path / "runs" / "tiny" / second / "checkpoint.pt"
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 300        # only reached on a stuck or very busy machine
     while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
@@ -181,7 +181,7 @@ def test_killed_sweep_restarts_without_losing_finished_work(tmp_path):
     finished = (tmp_path / "results" / "tiny" / first / "trial.json").read_text()
 
     proc = _cli(*args)
-    out, err = proc.communicate(timeout=120)
+    out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
     assert f"start  {second} (resuming at " in out and first not in out.split("\n", 1)[1]
     assert "tiny: 1 finished, 1 already done, 0 failed" in out

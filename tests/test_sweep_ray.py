@@ -20,7 +20,8 @@ def local_ray():
 
 
 def test_two_methods_two_seeds_on_ray_with_pretraining_dependencies(tmp_path, local_ray):
-    exp = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), frames=512)
+    exp = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), frames=512,
+                          overrides={"pretraining": {"per_seed": False}})   # one module, 2 seeds
     lines = []
     summary = run_sweep(exp, RayExecutor(), root=tmp_path, progress=False, write=lines.append)
     names = [t.name for t in expand(exp)]
@@ -31,8 +32,9 @@ def test_two_methods_two_seeds_on_ray_with_pretraining_dependencies(tmp_path, lo
         record = json.loads((results / trial.name / "trial.json").read_text())
         assert record["threads"] == 1 and record["frames"] == trial.frames
         assert log_updates(results / trial.name / "log.csv") == [1, 2]
-    for seed in (1, 2):   # each gnn-pre trial received its own pretraining's final module
-        pre, dep = f"bootcamp-avoidance-gnn-s{seed}", f"letterworld-avoidance-gnn-pre-s{seed}"
+    assert len(names) == 5
+    for seed in (1, 2):   # each gnn-pre trial received the pretraining's final module
+        pre, dep = "bootcamp-avoidance-gnn-s1", f"letterworld-avoidance-gnn-pre-s{seed}"
         assert (runs / dep / "pretrained_ltl_module.pt").read_bytes() == \
             (runs / pre / "ltl_module.pt").read_bytes()
 
