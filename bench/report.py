@@ -10,7 +10,7 @@ PERFORMANCE = ROOT / "docs" / "performance.md"
 
 
 def replace_section(name: str, body: str, doc: Path = PERFORMANCE) -> None:
-    """Put ``body`` between ``<!-- bench:NAME -->`` markers (appending them if absent), atomically."""
+    """Put ``body`` between ``<!-- bench:NAME -->`` markers (appended if absent), atomically."""
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
     from ltlrl.report import replace_section as replace_marked

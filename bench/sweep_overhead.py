@@ -65,7 +65,8 @@ def main(argv: list[str] | None = None) -> int:
     post = ray.get(post_cost.remote(_ActorBoard(board), args.posts))
     task = ray.remote(num_cpus=1)(execute_trial)
     with tempfile.TemporaryDirectory() as tmp:
-        local = timed(execute_trial, trial(args.frames), f"{tmp}/local", None, Board(lambda e: None))
+        local = timed(execute_trial, trial(args.frames), f"{tmp}/local", None,
+                      Board(lambda event: None))
         remote = [timed(lambda: ray.get(task.remote(trial(args.frames), f"{tmp}/ray{i}", None,
                                                     _ActorBoard(board)))) for i in range(2)]
     ray.shutdown()

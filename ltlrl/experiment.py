@@ -23,7 +23,8 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10 only
     import tomli as tomllib
 
-_TOP_KEYS = {"name", "description", "env", "tasks", "methods", "seeds", "frames", "ppo", "env_options",
+_TOP_KEYS = {"name", "description", "env", "tasks", "methods", "seeds", "frames", "ppo",
+             "env_options",
              "train", "overrides", "evaluation", "pretraining", "report", "scales"}
 _TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "threads", "model",
                "tensorboard", "device", "freeze_ltl"}
@@ -173,7 +174,8 @@ def _seeds(value: Any) -> tuple[int, ...]:
     if isinstance(value, list) and value and all(isinstance(s, int) for s in value) \
             and len(set(value)) == len(value):
         return tuple(value)
-    raise ValueError(f"seeds must be a positive count or a list of distinct integers, got {value!r}")
+    raise ValueError(f"seeds must be a positive count or a list of distinct integers, "
+                     f"got {value!r}")
 
 
 def _positive(value: Any, key: str) -> int:

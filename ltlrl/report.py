@@ -186,7 +186,8 @@ class ReportBuilder:
         if env == self.experiment.get("env") and self.spec.get("points"):
             return self.spec.get("points_source", "the experiment file's points")
         figures = " (else ".join(self.figures(env)) + ")" * (len(self.figures(env)) - 1)
-        return f"{CURVES_FILE}, {figures or 'none'}: the authors' 30-seed mean read off their figure"
+        return (f"{CURVES_FILE}, {figures or 'none'}: the authors' 30-seed mean read off "
+                "their figure")
 
     def curve_table(self, env: str, tasks: str, groups: dict[str, list[TrialResults]]) -> str:
         """Ours (mean ± 90% CI over seeds of the window means) beside the reference, per point."""
@@ -204,12 +205,14 @@ class ReportBuilder:
             for x in at:
                 values = [window_mean(t.log, x, self.metric) for t in trials]
                 cells.append(_cell(*mean_ci(v for v in values if not math.isnan(v))))
-            lines.append(f"| {display_name(label)}, ours | {len(trials)} | " + " | ".join(cells) + " |")
+            lines.append(f"| {display_name(label)}, ours | {len(trials)} | "
+                         + " | ".join(cells) + " |")
             ref = self.reference(env, tasks, label)
             cells = [_cell(interpolate(ref, x), math.nan) for x in at] if ref else []
             if any(cell != "–" for cell in cells):
                 seeds = "–" if own else "30"
-                lines.append(f"| {display_name(label)}, paper | {seeds} | " + " | ".join(cells) + " |")
+                lines.append(f"| {display_name(label)}, paper | {seeds} | "
+                             + " | ".join(cells) + " |")
         return "\n".join(lines)
 
     def figure(self, env: str, tasks: str, groups: dict[str, list[TrialResults]],
@@ -265,7 +268,7 @@ class ReportBuilder:
     def build(self, image_dir: Path, link_from: Path, draw: bool = True) -> Report:
         """The markdown (image links relative to ``link_from``) and, with ``draw``, its images
         in ``image_dir``."""
-        what = "the metric" if self.metric == "discounted_return_mean" else "the total reward"
+        what = "discounted return" if self.metric == "discounted_return_mean" else "total reward"
         scale = self.experiment.get("scale")
         source = self.experiment.get("source", "")
         command = (f"`ltlrl sweep {source}" + (f" --scale {scale}" if scale else "") +
@@ -273,12 +276,11 @@ class ReportBuilder:
             f"`ltlrl report {self.folder}`"
         parts = [f"### {self.name}" + (f": {self.experiment['description']}"
                                        if self.experiment.get("description") else ""), "",
-                 f"Reproduce with {command}. Each curve: training "
-                 f"{'discounted return' if what == 'the metric' else 'total reward'} per update, "
-                 f"smoothed over {self.smoothing} updates, mean and 90% CI over seeds. A table cell "
-                 "at x M frames is each seed's mean over the updates logged between 0.9x and 1.1x "
-                 "M frames, then the mean ± 90% Student-t CI over seeds; the paper's rows are its "
-                 "points interpolated at x.", ""]
+                 f"Reproduce with {command}. Each curve: training {what} per update, "
+                 f"smoothed over {self.smoothing} updates, mean and 90% CI over seeds. A table "
+                 "cell at x M frames is each seed's mean over the updates logged between 0.9x "
+                 "and 1.1x M frames, then the mean ± 90% Student-t CI over seeds; the paper's "
+                 "rows are its points interpolated at x.", ""]
         images = []
         for (env, tasks), groups in self.panels().items():
             frames = sorted({int(t.log[-1]["frames"]) for ts in groups.values() for t in ts

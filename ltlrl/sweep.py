@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator, Protocol
 
+import torch
+
 from .atomic import atomic_output
 from .experiment import Experiment, Trial, expand
 
@@ -96,8 +98,8 @@ class Board:
 
 
 def cap_threads(threads: int) -> None:
-    """One trial, ``threads`` cores: torch's intra-op pool and the OpenMP/BLAS variables."""
-    import torch
+    """One trial, ``threads`` cores: torch's intra-op pool, and the OpenMP/BLAS variables for
+    anything the trial starts (RayExecutor sets them for the workers themselves)."""
     for name in THREAD_VARIABLES:
         os.environ[name] = str(threads)
     torch.set_num_threads(threads)
@@ -119,7 +121,6 @@ def execute_trial(trial: Trial, run_dir: str, pretrained: TrialResult | bytes | 
         for name in ("log.csv", "config.json"):
             files[name] = (out / name).read_text()
         blob = (out / MODULE_FILE).read_bytes() if trial.is_pretraining else None
-        import torch
         return TrialResult(trial.name, True, _model_frames(out), resumed, trained,
                            time.perf_counter() - start, files, blob,
                            threads=torch.get_num_threads())
@@ -148,7 +149,6 @@ def _place_module(trial: Trial, out: Path, pretrained: TrialResult | bytes | Non
 
 def _model_frames(out: Path) -> int:
     """Frames of the finished model in ``out`` (0 when there is none)."""
-    import torch
     if not (out / "model.pt").is_file():
         return 0
     return int(torch.load(out / "model.pt", map_location="cpu", weights_only=False)["frames"])
@@ -580,6 +580,7 @@ def format_status(experiment: Experiment, states: list[TrialState], root: str | 
             s.state != "done" else ""
         detail = f": {s.detail}" if s.detail else ""
         lines.append(f"{s.trial.name:<{width}}  {s.state:<8} {frames}{needs}{detail}")
-    counts = {k: sum(s.state == k for s in states) for k in ("done", "partial", "failed", "pending")}
+    kinds = ("done", "partial", "failed", "pending")
+    counts = {k: sum(s.state == k for s in states) for k in kinds}
     lines.append(", ".join(f"{v} {k}" for k, v in counts.items()))
     return "\n".join(lines)

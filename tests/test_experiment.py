@@ -92,7 +92,8 @@ env_options = { timeout = 20 }
 
 
 @pytest.mark.parametrize("text, message", [
-    ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\nframez = 3\n", "unknown key(s) ['framez']"),
+    ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\nframez = 3\n",
+     "unknown key(s) ['framez']"),
     ("env = 'letterworld'\nmethods = ['gnx']\nframes = 10\n", "unknown method 'gnx'"),
     ("env = 'letterworld'\nmethods = ['gnn-pre']\nframes = 10\n", "needs a [pretraining] table"),
     ("env = 'letterworld'\nmethods = ['gnn']\nframes = -1\n", "frames must be a positive"),

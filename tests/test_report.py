@@ -11,7 +11,8 @@ from ltlrl.cli import main
 from ltlrl.report import ReportBuilder, interpolate, replace_section
 
 REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference"
-CURVE = {"gnn": ((0.1, 0.4), (0.2, 0.5), (0.3, 0.6)), "myopic": ((0.3, 0.3), (0.3, 0.3), (0.3, 0.3))}
+CURVE = {"gnn": ((0.1, 0.4), (0.2, 0.5), (0.3, 0.6)),
+         "myopic": ((0.3, 0.3), (0.3, 0.3), (0.3, 0.3))}
 EVALS = {"gnn": {"iid": [(0.9, 0.6), (1.0, 0.7), (0.8, 0.5)], "depth": [(0.5, 0.2)] * 3,
                  "conjuncts": [(0.5, 0.2)] * 3},
          "myopic": {"iid": [(0.7, 0.4)] * 3, "depth": [(0.6, 0.1), (0.4, 0.1), (0.5, 0.1)]}}

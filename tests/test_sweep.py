@@ -98,7 +98,8 @@ def test_sweep_runs_trials_records_results_and_a_rerun_skips_them(tmp_path):
     assert not any(line.startswith("start") for line in lines)
     assert sum(line.endswith("(evaluated)") for line in lines) == 4
     for trial in expand(more)[2:]:
-        assert json.loads((results / trial.name / "eval-iid-train.json").read_text())["episodes"] == 3
+        record = json.loads((results / trial.name / "eval-iid-train.json").read_text())
+        assert record["episodes"] == 3
         assert log_updates(results / trial.name / "log.csv") == [1, 2]
 
 
@@ -153,7 +154,8 @@ def test_a_failed_pretraining_fails_its_dependants_only(tmp_path):
 def test_a_second_sweep_of_the_same_experiment_is_refused(tmp_path):
     exp = tiny_experiment(tmp_path)
     with sweep_lock(tmp_path / "runs" / "tiny"):
-        with pytest.raises(SweepLocked, match=f"another sweep is running tiny \\(pid {os.getpid()}"):
+        message = f"another sweep is running tiny \\(pid {os.getpid()}"
+        with pytest.raises(SweepLocked, match=message):
             sweep(exp, tmp_path)
 
 
@@ -195,7 +197,8 @@ def test_cli_status_and_user_errors(tmp_path, capsys):
     tiny_experiment(tmp_path)
     assert main(["sweep", str(tmp_path / "tiny.toml"), "--status", "--root", str(tmp_path)]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0] == "tiny: no sweep running" and out[-1] == "0 done, 0 partial, 0 failed, 4 pending"
+    assert out[0] == "tiny: no sweep running"
+    assert out[-1] == "0 done, 0 partial, 0 failed, 4 pending"
     assert out[1].split()[:2] == ["letterworld-avoidance-gnn-s1", "pending"]
     assert main(["sweep", str(tmp_path / "none.toml")]) == 2
     assert "no experiment file" in capsys.readouterr().err
