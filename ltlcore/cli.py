@@ -1,4 +1,5 @@
-"""The ``ltl`` command: parse, simplify, progress, evaluate, draw, sample and count LTL tasks.
+"""The ``ltl`` command: parse, simplify, progress, evaluate, classify, draw, sample and count LTL
+tasks.
 
 Formulas are given in Spot syntax (``-`` reads one from standard input). Traces are steps
 separated by ``;`` with the true atoms of a step separated by ``,``; an empty step or ``-``
@@ -162,6 +163,19 @@ def cmd_tree(args: argparse.Namespace, out: TextIO) -> int:
     return EXIT_OK
 
 
+def cmd_class(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the lowest Manna–Pnueli class the formula's syntax proves (``--all``: every one)."""
+    from .hierarchy import CLASSES, classify, syntactic_classes
+
+    f = read_formula(args.formula)
+    if args.all:
+        names = syntactic_classes(f)
+        print(" ".join(c for c in CLASSES if c in names), file=out)
+    else:
+        print(classify(f), file=out)
+    return EXIT_OK
+
+
 def cmd_sample(args: argparse.Namespace, out: TextIO) -> int:
     """Print ``-n`` tasks sampled from a preset with a seed."""
     import random
@@ -228,6 +242,9 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--trace", help="finite trace for --finite, e.g. 'a;b'")
     q = add("tree", cmd_tree, "draw the syntax tree")
     q.add_argument("--out", help="also write an image (png/svg/pdf) with networkx+matplotlib")
+    q = add("class", cmd_class, "the lowest Manna-Pnueli class the syntax proves (safety, "
+            "guarantee, obligation, recurrence, persistence, reactivity)")
+    q.add_argument("--all", action="store_true", help="list every class the syntax proves")
     q = add("sample", cmd_sample, "print tasks sampled from a preset", formula=False)
     q.add_argument("preset", help="preset name (see 'ltl count')")
     q.add_argument("-n", type=int, default=10, help="number of tasks (default 10)")
