@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Callable, Sequence, TextIO
+from typing import Callable, NoReturn, Sequence, TextIO
 
 from .formula import Formula, Op
 
@@ -27,6 +27,14 @@ _LABELS = {
 
 class UsageError(ValueError):
     """Bad command-line input that is not a formula syntax error."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit status 2), naming
+    the command and where to read its help, instead of the whole usage text."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 # --------------------------------------------------------------------------- input helpers
@@ -218,7 +226,7 @@ def _propositions_arg(text: str) -> list[str]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with one sub-command per operation."""
-    p = argparse.ArgumentParser(prog="ltl", description=__doc__.split("\n\n")[0])
+    p = OneLineParser(prog="ltl", description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add(name: str, fn: Callable[[argparse.Namespace, TextIO], int], text: str,
@@ -266,6 +274,7 @@ def _error(message: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ltl`` script; returns the exit status."""
     from .parser import ParseError
+    from .tasks import TaskSpecError
 
     parser = build_parser()
     try:
@@ -276,7 +285,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.run(args, sys.stdout)
     except ParseError as exc:
         return _error(f"cannot parse formula: {exc}")
-    except (ValueError, TypeError) as exc:
+    except (UsageError, TaskSpecError) as exc:  # other exceptions are bugs: traceback
         return _error(str(exc))
     except BrokenPipeError:  # output closed early (e.g. piped into head)
         return EXIT_OK

@@ -19,11 +19,15 @@ from .parser import as_formula
 
 __all__ = [
     "LETTERS", "CONVENTIONS", "PRESETS", "PartiallyOrdered", "Avoidance", "FixedTasks",
-    "preset", "preset_names", "myopic_vector", "canonical",
+    "preset", "preset_names", "myopic_vector", "canonical", "TaskSpecError",
 ]
 
 LETTERS: tuple[str, ...] = tuple("abcdefghijkl")
 CONVENTIONS = ("syntax", "commutative", "set")
+
+
+class TaskSpecError(ValueError):
+    """A task distribution asked for with bad parameters (unknown preset, bad propositions...)."""
 
 
 # --------------------------------------------------------------------------- random numbers
@@ -84,13 +88,13 @@ def _propositions(props: Iterable[str]) -> tuple[str, ...]:
         props = [p.strip() for p in props.split(",") if p.strip()]
     out = tuple(props)
     if not out:
-        raise ValueError("propositions must be a non-empty list of names")
+        raise TaskSpecError("propositions must be a non-empty list of names")
     for p in out:
         if not isinstance(p, str) or not p:
-            raise ValueError(f"propositions must be non-empty strings, got {p!r}")
+            raise TaskSpecError(f"propositions must be non-empty strings, got {p!r}")
     if len(set(out)) != len(out):
         dup = sorted({p for p in out if out.count(p) > 1})
-        raise ValueError(f"propositions must be distinct, repeated: {', '.join(dup)}")
+        raise TaskSpecError(f"propositions must be distinct, repeated: {', '.join(dup)}")
     return out
 
 
@@ -100,13 +104,13 @@ def _range(label: str, low: int, high: int) -> None:
         if isinstance(v, bool) or not isinstance(v, int):
             raise TypeError(f"{label} bounds must be ints, got {v!r}")
     if not 1 <= low <= high:
-        raise ValueError(f"{label} range must satisfy 1 <= min <= max, got {low}..{high}")
+        raise TaskSpecError(f"{label} range must satisfy 1 <= min <= max, got {low}..{high}")
 
 
 def _convention(convention: str) -> str:
     """Validate a counting convention name."""
     if convention not in CONVENTIONS:
-        raise ValueError(
+        raise TaskSpecError(
             f"unknown counting convention {convention!r}; valid: {', '.join(CONVENTIONS)}"
         )
     return convention
@@ -138,9 +142,9 @@ class PartiallyOrdered:
         _range("conjuncts", self.min_conjuncts, self.max_conjuncts)
         p = self.disjunction_probability
         if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0.0 <= p <= 1.0:
-            raise ValueError(f"disjunction_probability must be a number in [0, 1], got {p!r}")
+            raise TaskSpecError(f"disjunction_probability must be a number in [0, 1], got {p!r}")
         if self.max_depth >= 2 and len(self.propositions) < 3:
-            raise ValueError(
+            raise TaskSpecError(
                 "partially-ordered sequences of depth >= 2 need at least 3 propositions "
                 f"(consecutive terms share none), got {len(self.propositions)}"
             )
@@ -229,7 +233,7 @@ class Avoidance:
         _range("conjuncts", self.min_conjuncts, self.max_conjuncts)
         need = 2 * self.max_depth * self.max_conjuncts
         if need > len(self.propositions):
-            raise ValueError(
+            raise TaskSpecError(
                 f"avoidance tasks with up to {self.max_conjuncts} conjunct(s) of depth up to "
                 f"{self.max_depth} use up to {need} distinct propositions (2 per level, none "
                 f"repeated), but only {len(self.propositions)} were given"
@@ -293,7 +297,7 @@ class FixedTasks:
     def __post_init__(self) -> None:
         items = tuple(self.formulas)
         if not items:
-            raise ValueError("FixedTasks needs at least one formula")
+            raise TaskSpecError("FixedTasks needs at least one formula")
         parsed = tuple(as_formula(f) for f in items)
         _set_attr(self, "formulas", parsed)
         if not self.propositions:
@@ -377,7 +381,7 @@ def preset(name: str, propositions: Iterable[str] | None = None) -> Any:
     legacy = _legacy(name, props)
     if legacy is not None:
         return legacy
-    raise ValueError(
+    raise TaskSpecError(
         f"unknown task preset {name!r}; valid: {', '.join(PRESETS)} "
         "(or LTL2Action-style Eventually_<mindepth>_<maxdepth>_<minconj>_<maxconj> / Until_...)"
     )

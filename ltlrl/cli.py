@@ -2,24 +2,33 @@
 
 Each module in ``ltlrl/commands/`` defines ``register(subparsers)``, which adds its parser and sets
 ``func`` (a callable taking the parsed ``argparse.Namespace`` and returning an exit code).
+Bad input (a :class:`~ltlrl.errors.UserError`, a formula that does not parse, a bad task preset,
+a path that is missing or not writable) is one line on stderr and exit status 2; any other
+exception is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import pkgutil
 import sys
+import warnings
+from typing import Callable
+
+from ltlcore.cli import OneLineParser
+from ltlcore.parser import ParseError
+from ltlcore.tasks import TaskSpecError
 
 from . import commands
+from .errors import RunMigrated, UserError
+
+__all__ = ["UserError", "build_parser", "main"]
+
+USER_ERRORS = (UserError, ParseError, TaskSpecError)
 
 
-class UserError(Exception):
-    """Bad input from the command line: printed as one line, exit status 2."""
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ltlrl", description=__doc__.splitlines()[0])
+def build_parser() -> OneLineParser:
+    parser = OneLineParser(prog="ltlrl", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
@@ -27,18 +36,46 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _path_error(exc: OSError) -> bool:
+    """An OS error about a path the user gave (missing, not writable, a folder...)."""
+    return exc.filename is not None
+
+
+def _one_line_warnings(prefix: str) -> Callable:
+    """A ``warnings.showwarning`` that prints ``prefix: warning: message`` on one line."""
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        kind = "note" if issubclass(category, RunMigrated) else "warning"
+        print(f"{prefix}: {kind}: {message}", file=sys.stderr)
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args) or 0)
-    except (UserError, ValueError, FileNotFoundError, FileExistsError) as exc:
-        print(f"ltlrl {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return 130
-    except BrokenPipeError:  # output piped into e.g. `head`
-        sys.stderr.close()
-        return 0
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its one line (or the help)
+        return int(exc.code or 0)
+    prefix = f"ltlrl {args.command}"
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warnings(prefix)
+        try:
+            return int(args.func(args) or 0)
+        except USER_ERRORS as exc:
+            return _error(prefix, exc)
+        except OSError as exc:
+            if isinstance(exc, BrokenPipeError):  # output piped into e.g. `head`
+                sys.stderr.close()
+                return 0
+            if not _path_error(exc):
+                raise
+            return _error(prefix, exc)
+        except KeyboardInterrupt:
+            return 130
+
+
+def _error(prefix: str, exc: BaseException) -> int:
+    """Print the error (its first line; a parse error keeps its caret excerpt) and return 2."""
+    print(f"{prefix}: error: {exc}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
+from .errors import UserError
 from .evaluation import SPLITS, aggregate, evaluate, format_table, random_run
 from .plotting import plot_runs
 from .training.config import make_config
@@ -37,8 +38,8 @@ def _fresh_output(out: Path) -> Path:
     """The demo's folder, emptied if an earlier demo made it; refuse any other existing folder."""
     if out.exists():
         if not (out / _MARKER).is_file():
-            raise FileExistsError(f"{out} exists and was not made by `ltlrl demo`; "
-                                  "choose another --out")
+            raise UserError(f"{out} exists and was not made by `ltlrl demo`; "
+                            "choose another --out")
         print(f"replacing the previous demo output in {out}/")
         shutil.rmtree(out)
     out.mkdir(parents=True)

@@ -19,6 +19,8 @@ import torch
 
 from ltlcore import tasks as ltl_tasks
 
+from .errors import UserError
+
 SPLITS = ("iid", "depth", "conjuncts")
 MAP_SPLITS = ("train", "fresh")
 
@@ -66,7 +68,7 @@ def task_sampler(config: Any, split: str, propositions: Sequence[str]) -> Any:
     try:
         return ltl_tasks.preset(split, propositions)
     except ValueError:
-        raise ValueError(f"unknown evaluation split {split!r}; valid: {', '.join(SPLITS)} "
+        raise UserError(f"unknown evaluation split {split!r}; valid: {', '.join(SPLITS)} "
                          f"or a task preset ({', '.join(ltl_tasks.preset_names())})") from None
 
 
@@ -88,7 +90,7 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     from .training.trainer import make_envs, propositions_of
 
     if episodes <= 0:
-        raise ValueError(f"episodes must be positive, got {episodes}")
+        raise UserError(f"episodes must be positive, got {episodes}")
     config = run.config
     seed = config.seed if seed is None else seed
     num_envs = max(1, min(num_envs, episodes))
@@ -142,10 +144,10 @@ def map_options(run: Any, maps: str) -> dict[str, Any]:
     """LetterWorld env options that put evaluation on the training map or on unseen ones."""
     config = run.config
     if maps not in MAP_SPLITS:
-        raise ValueError(f"unknown map split {maps!r}; valid: {', '.join(MAP_SPLITS)}")
+        raise UserError(f"unknown map split {maps!r}; valid: {', '.join(MAP_SPLITS)}")
     if config.env != "letterworld":
         if maps == "fresh":
-            raise ValueError(f"maps='fresh' is for LetterWorld, not {config.env!r}")
+            raise UserError(f"maps='fresh' is for LetterWorld, not {config.env!r}")
         return {}
     if maps == "fresh":
         return {"map_mode": "fresh", "map_seed": None, "pinned_map": None,

@@ -6,7 +6,6 @@ curve is smoothed, interpolated onto a shared frame grid, and the seeds are pool
 
 from __future__ import annotations
 
-import json
 from collections import defaultdict
 from pathlib import Path
 from typing import Sequence
@@ -14,6 +13,7 @@ from typing import Sequence
 import numpy as np
 
 from .atomic import atomic_output
+from .errors import RunFileError, UserError
 from .evaluation import t_quantile_90
 
 METRICS = ("discounted_return_mean", "return_mean")
@@ -22,10 +22,11 @@ _TITLES = {"discounted_return_mean": "Discounted return", "return_mean": "Total 
 
 def run_label(path: Path) -> str:
     """A run's label: its method and task family from config.json, else the folder name."""
-    cfg = path / "config.json"
-    if cfg.is_file():
-        data = json.loads(cfg.read_text())
-        return f"{data.get('method', path.name)} ({data.get('tasks', '?')})"
+    from .training.runfiles import read_config
+
+    if (path / "config.json").is_file():
+        config, _ = read_config(path)      # a damaged config.json is an error naming it
+        return f"{config.method} ({config.tasks})"
     return path.name
 
 
@@ -34,10 +35,10 @@ def read_curve(path: Path, metric: str) -> tuple[np.ndarray, np.ndarray]:
     from .training.logging import read_log
 
     if not (path / "log.csv").is_file():
-        raise FileNotFoundError(f"{path} has no log.csv: is it a training run directory?")
+        raise RunFileError(path, "no log.csv: is it a training run directory?")
     rows = read_log(path)
     if rows and metric not in rows[0]:
-        raise ValueError(f"{path}/log.csv has no column {metric!r}; valid: {METRICS}")
+        raise UserError(f"{path}/log.csv has no column {metric!r}; valid: {METRICS}")
     pts = [(r["frames"], r[metric]) for r in rows if not np.isnan(r[metric])]
     if not pts:
         return np.zeros(0), np.zeros(0)
@@ -88,14 +89,15 @@ def plot_runs(paths: Sequence[str | Path], out: str | Path, metric: str = METRIC
     import matplotlib.pyplot as plt
 
     if metric not in METRICS:
-        raise ValueError(f"unknown metric {metric!r}; valid: {', '.join(METRICS)}")
+        raise UserError(f"unknown metric {metric!r}; valid: {', '.join(METRICS)}")
     run_paths = [Path(p) for p in paths]
     missing = [str(p) for p in run_paths if not p.is_dir()]
     if missing:
-        raise FileNotFoundError(f"no such run directory: {', '.join(missing)}")
+        raise RunFileError(missing[0], "no such run directory"
+                           + (f" (nor {', '.join(missing[1:])})" if missing[1:] else ""))
     pooled = pooled_curves(run_paths, metric, smoothing, labels=labels)
     if not pooled:
-        raise ValueError("none of the runs has logged any episode yet")
+        raise UserError("none of the runs has logged any episode yet")
     fig, ax = plt.subplots(figsize=(6, 4))
     for label, (grid, mean, half, n) in pooled.items():
         line, = ax.plot(grid / 1e6, mean, label=f"{label}, {int(n)} seed{'s' * (int(n) > 1)}")

@@ -16,6 +16,7 @@ from ltlrl.agents.transfer import (
     save_model,
 )
 from ltlrl.envs.spaces import FormulaSpace
+from ltlrl.errors import RunFileError
 
 LETTERS = tuple("abcdefghijkl")
 a, b, c = (Atom(x) for x in "abc")
@@ -114,14 +115,14 @@ def test_random_encoding_transfers_across_propositions(tmp_path) -> None:
 
 
 def test_bad_files_and_models_are_refused(tmp_path) -> None:
-    with pytest.raises(FileNotFoundError, match="no such file"):
+    with pytest.raises(RunFileError, match="missing.pt: no such file"):
         load_ltl_module(letterworld(), tmp_path / "missing.pt")
     junk = tmp_path / "junk.pt"
     junk.write_text("not a checkpoint")
     with pytest.raises(TransferError, match="not a readable"):
         load_ltl_module(letterworld(), junk)
     whole = save_model(letterworld(), tmp_path / "model.pt")
-    with pytest.raises(TransferError, match="is not a ltl2action/ltl-module/v1 checkpoint"):
+    with pytest.raises(TransferError, match="not a ltl2action/ltl-module/v1 file"):
         load_ltl_module(letterworld(), whole)
     space = gym.spaces.Dict({"obs": gym.spaces.Box(0, 1, (7, 7, 13), np.float32)})
     no_ltl = build_model(space, gym.spaces.Discrete(4), LETTERS,

@@ -29,6 +29,7 @@ from torch.nn.utils.rnn import pack_padded_sequence, pad_sequence
 
 from ltlcore.formula import Formula
 
+from ..errors import UserError
 from .graph_batch import (
     EDGE_TYPES,
     TreeGraph,
@@ -144,14 +145,14 @@ class RGCNEncoder(FormulaEncoder):
     ) -> None:
         super().__init__(vocab, hidden, cache_size)
         if input not in ("linear", "pad"):
-            raise ValueError(f"gnn input must be 'linear' or 'pad', got {input!r}")
+            raise UserError(f"gnn input must be 'linear' or 'pad', got {input!r}")
         if input == "pad" and vocab.feature_dim > hidden:
-            raise ValueError(
+            raise UserError(
                 f"gnn input='pad' needs feature_dim <= hidden ({vocab.feature_dim} > {hidden}); "
                 f"use input='linear' or a larger hidden size"
             )
         if steps < 1 or hidden < 1:
-            raise ValueError(f"gnn steps and hidden must be >= 1, got steps={steps}, hidden={hidden}")
+            raise UserError(f"gnn steps and hidden must be >= 1, got steps={steps}, hidden={hidden}")
         self.hidden, self.steps, self.input_mode = hidden, steps, input
         self.input_layer = nn.Linear(vocab.feature_dim, hidden) if input == "linear" else None
         # W_r for r in EDGE_TYPES, acting on [x^t; x^0] (2*hidden) -> hidden; initialised as DGL's
@@ -279,11 +280,11 @@ class SequenceEncoder(FormulaEncoder):
         super().__init__(vocab, 2 * hidden, cache_size)
         rnn_types = {"gru": nn.GRU, "lstm": nn.LSTM}
         if cell not in rnn_types:
-            raise ValueError(f"sequence encoder cell must be 'gru' or 'lstm', got {cell!r}")
+            raise UserError(f"sequence encoder cell must be 'gru' or 'lstm', got {cell!r}")
         if variant not in RNN_VARIANTS:
-            raise ValueError(f"sequence encoder variant must be one of {RNN_VARIANTS}, got {variant!r}")
+            raise UserError(f"sequence encoder variant must be one of {RNN_VARIANTS}, got {variant!r}")
         if hidden < 1 or layers < 1 or embedding < 1:
-            raise ValueError(f"rnn hidden, layers and embedding must be >= 1, got {hidden}, "
+            raise UserError(f"rnn hidden, layers and embedding must be >= 1, got {hidden}, "
                              f"{layers}, {embedding}")
         self.kind, self.hidden, self.layers, self.variant = cell, hidden, layers, variant
         padded = variant == "padded-last"
@@ -384,4 +385,4 @@ def build_encoder(kind: str, vocab: Vocabulary, **kwargs) -> FormulaEncoder:
         return RGCNEncoder(vocab, **kwargs)
     if kind in ("gru", "lstm"):
         return SequenceEncoder(vocab, cell=kind, **kwargs)
-    raise ValueError(f"formula encoder must be one of 'gnn', 'gru', 'lstm', got {kind!r}")
+    raise UserError(f"formula encoder must be one of 'gnn', 'gru', 'lstm', got {kind!r}")

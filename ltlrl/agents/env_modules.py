@@ -18,6 +18,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from ..errors import UserError
+
 ENV_MODULES = ("auto", "conv", "mlp", "none")
 
 
@@ -43,14 +45,14 @@ class ConvEnvModule(nn.Module):
         height, width, depth = shape
         layers = len(channels)
         if height <= layers or width <= layers:
-            raise ValueError(
+            raise UserError(
                 f"conv env module needs images larger than {layers}x{layers} "
                 f"(one pixel lost per 2x2 conv), got {height}x{width}"
             )
         if proposition_matrix is not None:
             num_props = proposition_matrix.shape[0]
             if depth < num_props:
-                raise ValueError(f"random proposition encoding needs >= {num_props} channels "
+                raise UserError(f"random proposition encoding needs >= {num_props} channels "
                                  f"(one per proposition), got {depth}")
             self.register_buffer("projection", proposition_matrix.clone(), persistent=False)
             depth = depth - num_props + proposition_matrix.shape[1]
@@ -87,14 +89,14 @@ class MLPEnvModule(nn.Module):
 def resolve_env_module(kind: str, space: gym.Space | None) -> str:
     """Concrete module name for ``kind`` ('auto' picks by the observation space)."""
     if kind not in ENV_MODULES:
-        raise ValueError(f"env_module must be one of {ENV_MODULES}, got {kind!r}")
+        raise UserError(f"env_module must be one of {ENV_MODULES}, got {kind!r}")
     if space is None:
         if kind not in ("auto", "none"):
-            raise ValueError(f"env_module={kind!r} needs an 'obs' entry in the observation space, "
+            raise UserError(f"env_module={kind!r} needs an 'obs' entry in the observation space, "
                              "which has none (e.g. LTLBootcamp); use 'none' or 'auto'")
         return "none"
     if not isinstance(space, gym.spaces.Box):
-        raise ValueError(f"the env observation must be a gymnasium Box, got {space!r}")
+        raise UserError(f"the env observation must be a gymnasium Box, got {space!r}")
     if kind != "auto":
         return kind
     return "conv" if len(space.shape) == 3 else "mlp"
@@ -111,6 +113,6 @@ def build_env_module(
     shape = tuple(int(s) for s in space.shape)  # type: ignore[union-attr]
     if kind == "conv":
         if len(shape) != 3:
-            raise ValueError(f"conv env module needs an HWC image space, got shape {shape}")
+            raise UserError(f"conv env module needs an HWC image space, got shape {shape}")
         return ConvEnvModule(shape, proposition_matrix=proposition_matrix)  # type: ignore[arg-type]
     return MLPEnvModule(int(np.prod(shape)), tuple(mlp_hidden))

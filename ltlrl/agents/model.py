@@ -29,6 +29,7 @@ import torch
 from torch import nn
 from torch.distributions import Categorical, Distribution, Independent, Normal
 
+from ..errors import UserError
 from .encoders import (
     RNN_VARIANTS,
     FormulaEncoder,
@@ -87,7 +88,7 @@ class ModelConfig:
                      "rnn_layers", "rnn_embedding", "cache_size"):
             value = getattr(self, name)
             if not isinstance(value, int) or value < 1:
-                raise ValueError(f"ModelConfig.{name} must be a positive int, got {value!r}")
+                raise UserError(f"ModelConfig.{name} must be a positive int, got {value!r}")
 
     def to_dict(self) -> dict:
         """Plain-data form (for checkpoints)."""
@@ -102,13 +103,13 @@ class ModelConfig:
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
         if unknown:
-            raise ValueError(f"unknown ModelConfig fields {unknown}; allowed: {sorted(known)}")
+            raise UserError(f"unknown ModelConfig fields {unknown}; allowed: {sorted(known)}")
         return cls(**dict(data))
 
 
 def _choice(name: str, value: object, allowed: Sequence[str]) -> None:
     if value not in allowed:
-        raise ValueError(f"ModelConfig.{name} must be one of {tuple(allowed)}, got {value!r}")
+        raise UserError(f"ModelConfig.{name} must be one of {tuple(allowed)}, got {value!r}")
 
 
 class ActResult(NamedTuple):
@@ -165,7 +166,7 @@ class ActorCritic(nn.Module):
             config = ModelConfig.from_dict(config)
         config = config or ModelConfig()
         if not isinstance(observation_space, gym.spaces.Dict):
-            raise ValueError(f"observation_space must be a gymnasium Dict with 'obs' and/or 'task', "
+            raise UserError(f"observation_space must be a gymnasium Dict with 'obs' and/or 'task', "
                              f"got {observation_space!r}")
         self.config = config
         self.observation_space, self.action_space = observation_space, action_space
@@ -185,7 +186,7 @@ class ActorCritic(nn.Module):
         features = (config.memory_size if self.memory is not None else self.env_module.output_dim)
         features += self.ltl_module.output_dim if self.ltl_module is not None else 0
         if features == 0:
-            raise ValueError("the model has no input: no env observation and encoder='none'")
+            raise UserError("the model has no input: no env observation and encoder='none'")
         linear = config.heads == "linear" or (config.heads == "auto" and not self.has_env_obs)
         self.heads_kind = "linear" if linear else "mlp"
         self.actor, actor_out = _mlp(features, () if linear else config.actor_hidden, nn.ReLU)
@@ -202,7 +203,7 @@ class ActorCritic(nn.Module):
             return None
         channels = env_space.shape[-1]  # type: ignore[union-attr]
         if channels != len(self.propositions) + 1:
-            raise ValueError(
+            raise UserError(
                 f"proposition_encoding='random' projects the image's letter channels, so it "
                 f"needs the LetterWorld layout: {len(self.propositions)} proposition channels "
                 f"+ 1 agent channel, got {channels} channels")
@@ -213,18 +214,18 @@ class ActorCritic(nn.Module):
         if cfg.encoder == "none":
             return None
         if task_space is None:
-            raise ValueError(f"encoder={cfg.encoder!r} needs a 'task' entry in the observation "
+            raise UserError(f"encoder={cfg.encoder!r} needs a 'task' entry in the observation "
                              "space (task_observation='drop' removes it; use encoder='none')")
         if not self.propositions:
-            raise ValueError(f"encoder={cfg.encoder!r} needs the env's propositions, got none")
+            raise UserError(f"encoder={cfg.encoder!r} needs the env's propositions, got none")
         if cfg.encoder == "myopic":
             want = (len(self.propositions),)
             if not isinstance(task_space, gym.spaces.Box) or task_space.shape != want:
-                raise ValueError(f"encoder='myopic' needs task_observation='partial' (a Box of shape "
+                raise UserError(f"encoder='myopic' needs task_observation='partial' (a Box of shape "
                                  f"{want}), got {task_space!r}")
             return ProgressVectorEncoder(len(self.propositions), cfg.myopic_hidden)
         if isinstance(task_space, gym.spaces.Box):
-            raise ValueError(f"encoder={cfg.encoder!r} needs formula tasks (task_observation "
+            raise UserError(f"encoder={cfg.encoder!r} needs formula tasks (task_observation "
                              f"'full' or 'none'), got a vector task space {task_space!r}; "
                              "use encoder='myopic'")
         if cfg.encoder == "gnn":
@@ -240,7 +241,7 @@ class ActorCritic(nn.Module):
         if not cfg.recurrent:
             return None
         if self.env_module.output_dim == 0:
-            raise ValueError("recurrent=True puts a memory after the env module, but this "
+            raise UserError("recurrent=True puts a memory after the env module, but this "
                              "observation space has no env observation ('obs')")
         cell = nn.LSTMCell if cfg.memory == "lstm" else nn.GRUCell
         return cell(self.env_module.output_dim, cfg.memory_size)
@@ -254,7 +255,7 @@ class ActorCritic(nn.Module):
             dim = int(action_space.shape[0])
             self.mean_head, self.std_head = nn.Linear(width, dim), nn.Linear(width, dim)
         else:
-            raise ValueError(f"action space must be Discrete or a 1-d Box, got {action_space!r}")
+            raise UserError(f"action space must be Discrete or a 1-d Box, got {action_space!r}")
 
     # --- state ----------------------------------------------------------------------------
     @property

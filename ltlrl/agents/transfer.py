@@ -19,6 +19,8 @@ import torch
 from torch import nn
 
 from ..atomic import atomic_output
+from ..errors import RunFileError, UserError
+from ..runformat import file_format, note_migrated, stamp
 from .encoders import FormulaEncoder, count_parameters
 from .model import ActorCritic, ModelConfig
 
@@ -26,8 +28,12 @@ LTL_FORMAT = "ltl2action/ltl-module/v1"
 MODEL_FORMAT = "ltl2action/model/v1"
 
 
-class TransferError(ValueError):
+class TransferError(UserError):
     """A saved module does not fit the target (the message lists what differs)."""
+
+
+class TransferFileError(RunFileError, TransferError):
+    """A saved module or model file is missing, damaged or of another kind."""
 
 
 def _atomic_save(payload: dict, path: str | os.PathLike) -> Path:
@@ -37,16 +43,22 @@ def _atomic_save(payload: dict, path: str | os.PathLike) -> Path:
 
 
 def _load(path: str | os.PathLike, fmt: str) -> dict:
+    """A saved module/model payload of kind ``fmt``, its run format checked (older: a note)."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"no such file: {path}")
+        raise TransferFileError(path, "no such file")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # pickle/zip errors: say which file and what it should have been
-        raise TransferError(f"{path} is not a readable {fmt} checkpoint ({exc})") from None
+        raise TransferFileError(path, f"not a readable {fmt} file, corrupt or truncated "
+                                 f"({type(exc).__name__}: {exc})") from None
     if not isinstance(payload, dict) or payload.get("format") != fmt:
         found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
-        raise TransferError(f"{path} is not a {fmt} checkpoint (format: {found!r})")
+        raise TransferFileError(path, f"not a {fmt} file (format: {found!r})")
+    note_migrated(path, [(path.name, file_format(path, payload))])
+    missing = [k for k in ("state_dict",) if k not in payload]
+    if missing:
+        raise TransferFileError(path, f"incomplete {fmt} file: lacks {missing}")
     return payload
 
 
@@ -65,6 +77,7 @@ def save_ltl_module(target: ActorCritic | FormulaEncoder, path: str | os.PathLik
     module = ltl_module_of(target)
     payload = {
         "format": LTL_FORMAT,
+        **stamp(),
         "hyperparameters": module.hyperparameters(),
         "vocabulary": module.vocab.describe(),
         "num_parameters": count_parameters(module),
@@ -139,6 +152,7 @@ def save_model(model: ActorCritic, path: str | os.PathLike, extra: dict[str, Any
     """Write a whole model (config, propositions, weights) to ``path`` (atomically)."""
     payload = {
         "format": MODEL_FORMAT,
+        **stamp(),
         "config": model.config.to_dict(),
         "propositions": list(model.propositions),
         "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},

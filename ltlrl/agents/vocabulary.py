@@ -23,6 +23,8 @@ import torch
 
 from ltlcore.formula import NARY, Formula, Op, rebuild_op
 
+from ..errors import UserError
+
 OPERATOR_TOKENS: tuple[str, ...] = (
     "not", "and", "or", "next", "until", "eventually", "always",
     "release", "weak_until", "strong_release", "implies", "iff", "xor", "strong_next",
@@ -69,16 +71,16 @@ class Vocabulary:
     ) -> None:
         props = tuple(propositions)
         if encoding not in ENCODINGS:
-            raise ValueError(f"proposition_encoding must be one of {ENCODINGS}, got {encoding!r}")
+            raise UserError(f"proposition_encoding must be one of {ENCODINGS}, got {encoding!r}")
         if not all(isinstance(p, str) and p for p in props):
-            raise ValueError(f"propositions must be non-empty strings, got {props!r}")
+            raise UserError(f"propositions must be non-empty strings, got {props!r}")
         if len(set(props)) != len(props):
-            raise ValueError(f"propositions must be distinct, got {props!r}")
+            raise UserError(f"propositions must be distinct, got {props!r}")
         clash = set(props) & set(OPERATOR_TOKENS)
         if clash:
-            raise ValueError(f"propositions may not be named like operators: {sorted(clash)}")
+            raise UserError(f"propositions may not be named like operators: {sorted(clash)}")
         if encoding == "random" and (not isinstance(random_dim, int) or random_dim < 1):
-            raise ValueError(f"random_dim must be a positive int, got {random_dim!r}")
+            raise UserError(f"random_dim must be a positive int, got {random_dim!r}")
         self.propositions = props
         self.encoding = encoding
         self.random_dim = int(random_dim)
@@ -122,7 +124,7 @@ class Vocabulary:
         if node.op is Op.AP:
             idx = self.index.get(node.name)  # type: ignore[arg-type]
             if idx is None or idx < len(OPERATOR_TOKENS):
-                raise ValueError(
+                raise UserError(
                     f"proposition {node.name!r} is not in the vocabulary; "
                     f"allowed: {', '.join(self.propositions)}"
                 )

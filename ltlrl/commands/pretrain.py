@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import UserError
 from .train import add_common_arguments, config_from_args
 
 
@@ -19,7 +20,7 @@ def run(args: argparse.Namespace) -> int:
     """Pretrain, then write ``ltl_module.pt`` into the run directory."""
     from ..training import pretrain
     if args.method not in ("gnn", "gru", "lstm"):
-        raise ValueError(f"pretraining needs an LTL encoder method (gnn, gru, lstm), got {args.method!r}")
+        raise UserError(f"pretraining needs an LTL encoder method (gnn, gru, lstm), got {args.method!r}")
     if args.out is None:
         args.out = f"runs/pretrain-{args.tasks}-{args.method}-s{args.seed}"
     config = config_from_args(args, "bootcamp")

@@ -15,6 +15,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..atomic import atomic_output
+from ..errors import UserError
 
 ENVS = ("zones", "letterworld", "doors", "bootcamp")
 
@@ -62,7 +63,7 @@ def parse_task(text: str, propositions: tuple[str, ...], world: str = "ZoneEnv")
     formula = parse(text)
     unknown = sorted(formula.atoms - set(propositions))
     if unknown:
-        raise ValueError(f"task mentions {', '.join(unknown)}, which {world} does not have; "
+        raise UserError(f"task mentions {', '.join(unknown)}, which {world} does not have; "
                          f"its propositions are {', '.join(propositions)}")
     return formula
 
@@ -76,7 +77,7 @@ def make_env(name: str, task_text: str | None, max_steps: int, size: int | None 
     from ltlrl.envs import ENV_IDS
 
     if name not in ENV_IDS:
-        raise ValueError(f"unknown world {name!r}; registered: {', '.join(sorted(ENV_IDS))}")
+        raise UserError(f"unknown world {name!r}; registered: {', '.join(sorted(ENV_IDS))}")
     options: dict[str, Any] = {"render_mode": "rgb_array", "timeout": max_steps}
     if name == "zones" and size is not None:
         options["render_size"] = size
@@ -187,7 +188,7 @@ def _check_out(out: Path) -> str:
     """The output's suffix, which must be .gif or .png."""
     suffix = out.suffix.lower()
     if suffix not in (".gif", ".png"):
-        raise ValueError(f"--out must end in .gif or .png, got {out.name!r}")
+        raise UserError(f"--out must end in .gif or .png, got {out.name!r}")
     return suffix
 
 
@@ -210,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
     """Render one episode as asked on the command line."""
     _check_out(args.out)
     if args.policy == "scripted" and args.env != "zones":
-        raise ValueError(f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}")
+        raise UserError(f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}")
     env = make_env(args.env, args.task, args.steps, args.size)
     if args.policy == "scripted":
         policy = scripted_policy(env, env.propositions, args.seed)
@@ -218,7 +219,7 @@ def run(args: argparse.Namespace) -> int:
         policy = random_policy(env, args.seed)
     frames, summary = record_episode(env, policy, args.seed, args.steps, args.every)
     if not isinstance(frames[0], np.ndarray):
-        raise ValueError(f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})")
+        raise UserError(f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})")
     write_frames(frames, args.out, args.fps)
     outcome = ("satisfied" if summary["satisfied"] else "falsified" if summary["falsified"]
                else f"unfinished (now: {summary['progressed']})")

@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import json
 
+from ..errors import UserError
 from ..training.config import ENVS, METHODS, TASK_FAMILIES, TASK_STREAMS, PPOConfig
 
 
@@ -44,9 +45,9 @@ def parse_overrides(items: list[str], what: str, types: dict[str, type] | None =
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise ValueError(f"{what} expects KEY=VALUE, got {item!r}")
+            raise UserError(f"{what} expects KEY=VALUE, got {item!r}")
         if types is not None and key not in types:
-            raise ValueError(f"unknown {what} key {key!r}; valid: {', '.join(types)}")
+            raise UserError(f"unknown {what} key {key!r}; valid: {', '.join(types)}")
         try:
             parsed = json.loads(value)
         except json.JSONDecodeError:
@@ -56,7 +57,7 @@ def parse_overrides(items: list[str], what: str, types: dict[str, type] | None =
             if want is float and isinstance(parsed, int) and not isinstance(parsed, bool):
                 parsed = float(parsed)
             if not isinstance(parsed, want) or (want is int and isinstance(parsed, bool)):
-                raise ValueError(f"{what} {key} must be {want.__name__}, got {value!r}")
+                raise UserError(f"{what} {key} must be {want.__name__}, got {value!r}")
         out[key] = parsed
     return out
 

@@ -12,6 +12,7 @@ from gymnasium.envs.registration import register, registry
 
 from ltlcore.tasks import FixedTasks
 
+from ..errors import UserError
 from .bootcamp import LTLBootcamp
 from .doors import LockingDoors
 from .doors import default_tasks as default_door_tasks
@@ -59,7 +60,7 @@ def _options(env_id: str, given: dict[str, Any], allowed: dict[str, Any]) -> dic
     """Defaults updated with ``given``; an unknown keyword is an error naming the allowed ones."""
     unknown = sorted(set(given) - set(allowed))
     if unknown:
-        raise ValueError(f"unknown option(s) {unknown} for {env_id}; allowed: {sorted(allowed)}")
+        raise UserError(f"unknown option(s) {unknown} for {env_id}; allowed: {sorted(allowed)}")
     return {**allowed, **given}
 
 
@@ -100,7 +101,7 @@ def make_zones(**kwargs: Any) -> TaskableEnv:
     try:
         world = ZoneEnv(render_mode=o["render_mode"], **world_kwargs)
     except TypeError as exc:
-        raise ValueError(f"bad option for {ENV_IDS['zones']}: {exc}; Taskable options: {sorted(taskable)}") from exc
+        raise UserError(f"bad option for {ENV_IDS['zones']}: {exc}; Taskable options: {sorted(taskable)}") from exc
     return TaskableEnv(world, events_labeller, o["tasks"] or DEFAULT_TASKS["zones"],
                        task_observation=o["task_observation"], max_steps=o["timeout"] or TIMEOUTS["zones"],
                        task_seed=o["task_seed"])

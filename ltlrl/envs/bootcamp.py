@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..errors import UserError
 from . import render as draw
 
 LETTERS = tuple("abcdefghijkl")
@@ -23,9 +24,9 @@ class LTLBootcamp(gym.Env):
     def __init__(self, propositions: Sequence[str] | str = LETTERS, render_mode: str | None = None) -> None:
         props = tuple(propositions)
         if not props or len(set(props)) != len(props):
-            raise ValueError(f"propositions must be distinct and non-empty, got {props!r}")
+            raise UserError(f"propositions must be distinct and non-empty, got {props!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+            raise UserError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
         self.propositions: tuple[str, ...] = props
         self.render_mode = render_mode
         self.observation_space = spaces.Box(0.0, 1.0, (0,), np.float32)
@@ -36,7 +37,7 @@ class LTLBootcamp(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         """Back to the single state; nothing is true yet."""
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; LTLBootcamp takes none "
+            raise UserError(f"unknown reset options {sorted(options)}; LTLBootcamp takes none "
                              "(the Taskable wrapper takes 'task')")
         super().reset(seed=seed)
         self.last = len(self.propositions)

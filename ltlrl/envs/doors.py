@@ -22,6 +22,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..errors import UserError
 from . import render as draw
 
 LAYOUT = (
@@ -53,7 +54,7 @@ class LockingDoors(gym.Env):
 
     def __init__(self, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+            raise UserError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
         self.render_mode = render_mode
         self.propositions: tuple[str, ...] = PROPOSITIONS
         self.height, self.width = len(LAYOUT), len(LAYOUT[0])
@@ -73,7 +74,7 @@ class LockingDoors(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         """Agent to the start, doors open, red and green assigned to the rooms at random."""
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; LockingDoors takes none "
+            raise UserError(f"unknown reset options {sorted(options)}; LockingDoors takes none "
                              "(the Taskable wrapper takes 'task')")
         super().reset(seed=seed)
         green_left = bool(self.np_random.integers(2))

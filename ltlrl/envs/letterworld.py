@@ -14,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..errors import UserError
 from . import render as draw
 
 LETTERS = tuple("abcdefghijkl")
@@ -49,7 +50,7 @@ def valid_maps(grids: np.ndarray, start: tuple[int, int] = (0, 0)) -> np.ndarray
 def _check_fits(size: int, n_letters: int, copies: int) -> None:
     """Error unless the letters leave at least the start square empty."""
     if n_letters * copies >= size * size:
-        raise ValueError(f"{n_letters} letters x {copies} copies do not fit on a {size}x{size} grid "
+        raise UserError(f"{n_letters} letters x {copies} copies do not fit on a {size}x{size} grid "
                          f"(at most {size * size - 1} letter squares)")
 
 
@@ -70,7 +71,7 @@ def uniform_map(rng: np.random.Generator, size: int, n_letters: int, copies: int
         ok = np.flatnonzero(valid_maps(grids, start))
         if ok.size:
             return grids[ok[0]].copy()
-    raise ValueError(f"could not place {placed} letters on a {size}x{size} grid so that every square "
+    raise UserError(f"could not place {placed} letters on a {size}x{size} grid so that every square "
                      f"stays reachable; use fewer letters or copies")
 
 
@@ -212,7 +213,7 @@ def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: in
             for s, letter in zip(placed, (rng.permutation(count) % n_letters).tolist()):
                 grid[s] = letter
             return np.array(grid, dtype=np.int8).reshape(size, size)
-    raise ValueError(f"could not place {count} letters on a {size}x{size} grid so that every square "
+    raise UserError(f"could not place {count} letters on a {size}x{size} grid so that every square "
                      f"stays reachable; use fewer letters or copies")
 
 
@@ -222,12 +223,12 @@ def check_exclusions(map_mode: str, exclude_maps: Sequence[np.ndarray] | None,
     if not exclude_maps:
         return ()
     if map_mode == "fixed":
-        raise ValueError("exclude_maps needs map_mode 'fresh' or 'random' (maps drawn per episode), "
+        raise UserError("exclude_maps needs map_mode 'fresh' or 'random' (maps drawn per episode), "
                          "not 'fixed'")
     grids = tuple(np.asarray(g, dtype=np.int8) for g in exclude_maps)
     for g in grids:
         if g.shape != (size, size):
-            raise ValueError(f"exclude_maps holds a map of shape {g.shape}; maps are ({size}, {size})")
+            raise UserError(f"exclude_maps holds a map of shape {g.shape}; maps are ({size}, {size})")
     return grids
 
 
@@ -236,10 +237,10 @@ def checked_map(grid: np.ndarray, size: int, n_letters: int,
     """A copy of ``grid`` as int8, or a ValueError saying why it is not a valid map."""
     grid = np.asarray(grid, dtype=np.int8)
     if grid.shape != (size, size) or grid.max() >= n_letters or grid.min() < EMPTY:
-        raise ValueError(f"a map must be a {size}x{size} array of letter indices "
+        raise UserError(f"a map must be a {size}x{size} array of letter indices "
                          f"0..{n_letters - 1} or -1, got shape {grid.shape}")
     if not valid_maps(grid[None], start)[0] or grid[start] != EMPTY:
-        raise ValueError("invalid map: some square cannot be reached from the start without "
+        raise UserError("invalid map: some square cannot be reached from the start without "
                          "stepping on a letter")
     return grid.copy()
 
@@ -250,7 +251,7 @@ def pinned_grid(map_seed: int | None, pinned_map: np.ndarray | None, size: int, 
     draw, else None (maps come from the map mode)."""
     if pinned_map is not None:
         if map_seed is not None:
-            raise ValueError("give map_seed or pinned_map, not both")
+            raise UserError("give map_seed or pinned_map, not both")
         return checked_map(pinned_map, size, n_letters, start)
     if map_seed is not None:
         return uniform_map(np.random.default_rng(map_seed), size, n_letters, copies, start)
@@ -332,16 +333,16 @@ class LetterWorld(gym.Env):
                  exclude_maps: Sequence[np.ndarray] | None = None,
                  pinned_map: np.ndarray | None = None) -> None:
         if map_mode not in MAP_MODES:
-            raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
+            raise UserError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+            raise UserError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
         if not isinstance(size, (int, np.integer)) or size < 2:
-            raise ValueError(f"size must be an integer >= 2, got {size!r}")
+            raise UserError(f"size must be an integer >= 2, got {size!r}")
         letters = tuple(letters)
         if len(set(letters)) != len(letters) or not letters:
-            raise ValueError(f"letters must be distinct and non-empty, got {letters!r}")
+            raise UserError(f"letters must be distinct and non-empty, got {letters!r}")
         if copies < 1:
-            raise ValueError(f"copies must be >= 1, got {copies!r}")
+            raise UserError(f"copies must be >= 1, got {copies!r}")
         self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
         self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
         self.propositions: tuple[str, ...] = letters
@@ -388,7 +389,7 @@ class LetterWorld(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         """Put the agent at the start corner; draw a map as the map mode says."""
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; LetterWorld takes none "
+            raise UserError(f"unknown reset options {sorted(options)}; LetterWorld takes none "
                              "(the Taskable wrapper takes 'task')")
         super().reset(seed=seed)
         fixed_map = self.map_mode == "fixed"

@@ -30,6 +30,8 @@ from ltlcore.formula import (
     Until,
 )
 
+from ..errors import UserError
+
 __all__ = [
     "FormulaSpace", "TaskVocabulary", "formula_to_graph", "formula_to_tokens",
     "GraphTaskObservation", "TokenTaskObservation",
@@ -48,7 +50,7 @@ class FormulaSpace(spaces.Space):
     ) -> None:
         self.propositions = tuple(propositions)
         if not self.propositions or not all(isinstance(p, str) and p for p in self.propositions):
-            raise ValueError(f"propositions must be non-empty strings, got {self.propositions!r}")
+            raise UserError(f"propositions must be non-empty strings, got {self.propositions!r}")
         self._prop_set = frozenset(self.propositions)
         self.max_size = max_size
         self.sampler = sampler
@@ -178,7 +180,7 @@ class TaskVocabulary:
             try:
                 return self._atom_ids[node.name]  # type: ignore[index]
             except KeyError:
-                raise ValueError(
+                raise UserError(
                     f"proposition {node.name!r} is not in the vocabulary {list(self.propositions)}"
                 ) from None
         return self._op_ids[node.op]
@@ -260,7 +262,7 @@ class _TaskAdapter(gym.ObservationWrapper):
         super().__init__(env)
         inner = env.observation_space
         if not isinstance(inner, spaces.Dict) or not isinstance(inner.spaces.get("task"), FormulaSpace):
-            raise ValueError(
+            raise UserError(
                 f"expected an env whose observation is a Dict with a FormulaSpace 'task' "
                 f"(task_observation 'full' or 'none'), got {inner}"
             )

@@ -22,6 +22,7 @@ from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
 from ltlcore.tasks import FixedTasks, myopic_vector, preset, preset_names
 
+from ..errors import UserError
 from .spaces import FormulaSpace
 
 __all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "resolve_sampler",
@@ -52,7 +53,7 @@ def resolve_sampler(tasks: Any, propositions: tuple[str, ...]) -> Any:
             return formulas[0]
         if all(isinstance(f, Formula) for f in formulas):
             return FixedTasks(formulas, propositions=propositions)
-    raise ValueError(f"tasks must be a preset name ({', '.join(preset_names())}), a formula, a list of "
+    raise UserError(f"tasks must be a preset name ({', '.join(preset_names())}), a formula, a list of "
                      f"formulas or a sampler with .sample(rng), got {tasks!r}")
 
 
@@ -72,7 +73,7 @@ def _formula_or_preset(task: Formula | str, propositions: tuple[str, ...]) -> An
     try:
         return preset(task, propositions=propositions)
     except ValueError as exc:
-        raise ValueError(f"{exc}; read as a formula, {task!r} {problem}") from None
+        raise UserError(f"{exc}; read as a formula, {task!r} {problem}") from None
 
 
 def task_caption(task: Formula, progressed: Formula) -> str:
@@ -99,32 +100,32 @@ class TaskableEnv(gym.Wrapper):
     ) -> None:
         super().__init__(env)
         if task_observation not in TASK_OBSERVATIONS:
-            raise ValueError(
+            raise UserError(
                 f"unknown task_observation {task_observation!r}; allowed: {list(TASK_OBSERVATIONS)}"
             )
         if propositions is None:
             propositions = getattr(env.unwrapped, "propositions", None)
         if propositions is None:
-            raise ValueError("propositions must be given (the env has no 'propositions' attribute)")
+            raise UserError("propositions must be given (the env has no 'propositions' attribute)")
         self.propositions: tuple[str, ...] = tuple(propositions)
         self._prop_set = frozenset(self.propositions)
         self.labeller = labeller
         self.sampler = resolve_sampler(sampler, self.propositions)
         extra = set(getattr(self.sampler, "propositions", ())) - self._prop_set
         if extra:
-            raise ValueError(
+            raise UserError(
                 f"the task sampler uses propositions {sorted(extra)} that the env cannot produce; "
                 f"allowed: {list(self.propositions)}"
             )
         if max_steps is not None and max_steps <= 0:
-            raise ValueError(f"max_steps must be positive or None, got {max_steps!r}")
+            raise UserError(f"max_steps must be positive or None, got {max_steps!r}")
         self.max_steps = max_steps
         self.task_seed = task_seed
         self.task_observation = task_observation
         self._myopic_cache: dict[Formula, np.ndarray] = {}
         self._has_env_obs = getattr(env.unwrapped, "has_observation", True)
         if not self._has_env_obs and task_observation == "drop":
-            raise ValueError(f"{type(env.unwrapped).__name__} has no observation of its own, so "
+            raise UserError(f"{type(env.unwrapped).__name__} has no observation of its own, so "
                              "task_observation='drop' would leave nothing to observe; allowed here: "
                              f"{[m for m in TASK_OBSERVATIONS if m != 'drop']}")
         self.observation_space = self._build_observation_space(env.observation_space)
@@ -170,7 +171,7 @@ class TaskableEnv(gym.Wrapper):
         f = as_formula(task)
         extra = f.atoms - self._prop_set
         if extra:
-            raise ValueError(
+            raise UserError(
                 f"task {f} uses propositions {sorted(extra)} that the env cannot produce; "
                 f"allowed: {list(self.propositions)}"
             )

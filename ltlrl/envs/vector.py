@@ -24,6 +24,7 @@ from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
 from ltlcore.tasks import myopic_vector
 
+from ..errors import UserError
 from .letterworld import (
     EMPTY,
     LETTERS,
@@ -54,17 +55,17 @@ class BatchedTaskableEnv(VectorEnv):
                  max_steps: int | None, env_space: spaces.Space | None, seed: int | None,
                  task_seed: int | None = None) -> None:
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+            raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
         if task_observation not in TASK_OBSERVATIONS:
-            raise ValueError(f"unknown task_observation {task_observation!r}; allowed: {list(TASK_OBSERVATIONS)}")
+            raise UserError(f"unknown task_observation {task_observation!r}; allowed: {list(TASK_OBSERVATIONS)}")
         if max_steps is not None and max_steps <= 0:
-            raise ValueError(f"max_steps must be positive or None, got {max_steps!r}")
+            raise UserError(f"max_steps must be positive or None, got {max_steps!r}")
         self.num_envs = int(num_envs)
         self.propositions = tuple(propositions)
         self.sampler = resolve_sampler(tasks, self.propositions)
         extra = set(getattr(self.sampler, "propositions", ())) - set(self.propositions)
         if extra:
-            raise ValueError(f"the task sampler uses propositions {sorted(extra)} that the env cannot "
+            raise UserError(f"the task sampler uses propositions {sorted(extra)} that the env cannot "
                              f"produce; allowed: {list(self.propositions)}")
         self.task_observation = task_observation
         self.max_steps = max_steps
@@ -81,7 +82,7 @@ class BatchedTaskableEnv(VectorEnv):
         self._myopic: dict[Formula, np.ndarray] = {}
         entries: dict[str, spaces.Space] = {}
         if env_space is None and task_observation == "drop":
-            raise ValueError("this env has no observation of its own, so task_observation='drop' would "
+            raise UserError("this env has no observation of its own, so task_observation='drop' would "
                              f"leave nothing to observe; allowed here: {[m for m in TASK_OBSERVATIONS if m != 'drop']}")
         if env_space is not None:
             entries["obs"] = env_space
@@ -129,7 +130,7 @@ class BatchedTaskableEnv(VectorEnv):
         options = dict(options or {})
         task = options.pop("task", None)
         if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; allowed: ['task']")
+            raise UserError(f"unknown reset options {sorted(options)}; allowed: ['task']")
         tasks = self._split_tasks(task)
         for i in range(self.num_envs):
             self._reset_one(i, seeds[i], tasks[i])
@@ -159,7 +160,7 @@ class BatchedTaskableEnv(VectorEnv):
         allowed = frozenset(self.propositions)
         for f in tasks:
             if not f.atoms <= allowed:
-                raise ValueError(f"task {f} uses propositions {sorted(f.atoms - allowed)} that the env "
+                raise UserError(f"task {f} uses propositions {sorted(f.atoms - allowed)} that the env "
                                  f"cannot produce; allowed: {list(self.propositions)}")
         return tasks
 
@@ -293,9 +294,9 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
                  exclude_maps: Sequence[np.ndarray] | None = None, task_seed: int | None = None,
                  pinned_map: np.ndarray | None = None) -> None:
         if map_mode not in MAP_MODES:
-            raise ValueError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
+            raise UserError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None:
-            raise ValueError(f"the batched LetterWorld does not render (render_mode={render_mode!r}); "
+            raise UserError(f"the batched LetterWorld does not render (render_mode={render_mode!r}); "
                              "use gym.make('ltlrl/LetterWorld-v0', render_mode=...)")
         letters = tuple(letters)
         self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
@@ -366,7 +367,7 @@ class BootcampVectorEnv(BatchedTaskableEnv):
                  seed: int | None = None, render_mode: str | None = None,
                  task_seed: int | None = None) -> None:
         if render_mode is not None:
-            raise ValueError(f"the batched LTLBootcamp does not render (render_mode={render_mode!r})")
+            raise UserError(f"the batched LTLBootcamp does not render (render_mode={render_mode!r})")
         props = tuple(propositions)
         self.single_action_space = spaces.Discrete(len(props))
         super().__init__(num_envs, props, tasks, task_observation, timeout, None, seed, task_seed)
@@ -427,7 +428,7 @@ def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool =
 
     env_id = ENV_IDS.get(env_id, env_id)
     if env_id not in gym.registry or not env_id.startswith("ltlrl/"):
-        raise ValueError(f"unknown env id {env_id!r}; allowed: {sorted(ENV_IDS)} or {sorted(ENV_IDS.values())}")
+        raise UserError(f"unknown env id {env_id!r}; allowed: {sorted(ENV_IDS)} or {sorted(ENV_IDS.values())}")
     if native and env_id in _NATIVE_OPTIONS:
         name, cls = _NATIVE_OPTIONS[env_id]
         allowed = LETTERWORLD_OPTIONS if name == "letterworld" else BOOTCAMP_OPTIONS
@@ -436,7 +437,7 @@ def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool =
         opts["timeout"] = opts["timeout"] or TIMEOUTS[name]
         return cls(num_envs, seed=seed, **opts)
     if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-        raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
     if (env_id == ENV_IDS["letterworld"] and kwargs.get("map_mode", "fixed") == "fixed"
             and kwargs.get("map_seed") is None and kwargs.get("pinned_map") is None
             and seed is not None):

@@ -15,6 +15,8 @@ import numpy as np
 import pymunk
 from gymnasium import spaces
 
+from ..errors import UserError
+
 DEFAULT_COLOURS: tuple[str, ...] = ("blue", "green", "yellow", "magenta")
 TWO_PI = 2.0 * math.pi
 _FALLBACK_RGB = ((31, 119, 180), (44, 160, 44), (214, 39, 40), (148, 103, 189),
@@ -45,7 +47,7 @@ def colour_rgb(name: str, index: int) -> tuple[int, int, int]:
 def _positive(name: str, value: float) -> float:
     """Check that a size parameter is a finite positive number."""
     if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"ZoneEnv: {name} must be a positive number, got {value!r}")
+        raise UserError(f"ZoneEnv: {name} must be a positive number, got {value!r}")
     return float(value)
 
 
@@ -93,15 +95,15 @@ class ZoneEnv(gym.Env):
     ) -> None:
         self.propositions: tuple[str, ...] = self._check_colours(colours)
         if not isinstance(zones_per_colour, int) or zones_per_colour < 1:
-            raise ValueError(f"ZoneEnv: zones_per_colour must be an int >= 1, got {zones_per_colour!r}")
+            raise UserError(f"ZoneEnv: zones_per_colour must be an int >= 1, got {zones_per_colour!r}")
         if not isinstance(lidar_bins, int) or lidar_bins < 1:
-            raise ValueError(f"ZoneEnv: lidar_bins must be an int >= 1, got {lidar_bins!r}")
+            raise UserError(f"ZoneEnv: lidar_bins must be an int >= 1, got {lidar_bins!r}")
         if not isinstance(substeps, int) or substeps < 1:
-            raise ValueError(f"ZoneEnv: substeps must be an int >= 1, got {substeps!r}")
+            raise UserError(f"ZoneEnv: substeps must be an int >= 1, got {substeps!r}")
         if timeout is not None and (not isinstance(timeout, int) or timeout < 1):
-            raise ValueError(f"ZoneEnv: timeout must be a positive int or None, got {timeout!r}")
+            raise UserError(f"ZoneEnv: timeout must be a positive int or None, got {timeout!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"ZoneEnv: render_mode must be one of {self.metadata['render_modes']} "
+            raise UserError(f"ZoneEnv: render_mode must be one of {self.metadata['render_modes']} "
                              f"or None, got {render_mode!r}")
         self.zones_per_colour = zones_per_colour
         self.zone_radius = _positive("zone_radius", zone_radius)
@@ -111,7 +113,7 @@ class ZoneEnv(gym.Env):
         self.half_size = _positive("half_size", half_size)
         self.placement_extent = _positive("placement_extent", placement_extent)
         if self.placement_extent + self.robot_radius > self.half_size:
-            raise ValueError("ZoneEnv: placement_extent + robot_radius must not exceed half_size "
+            raise UserError("ZoneEnv: placement_extent + robot_radius must not exceed half_size "
                              f"(got {placement_extent} + {robot_radius} > {half_size})")
         self.lidar_bins = lidar_bins
         self.lidar_max_dist = None if lidar_max_dist is None else _positive("lidar_max_dist", lidar_max_dist)
@@ -157,12 +159,12 @@ class ZoneEnv(gym.Env):
     def _check_colours(colours: Iterable[str]) -> tuple[str, ...]:
         """Validate the colour names: non-empty, distinct strings."""
         if isinstance(colours, str):
-            raise ValueError(f"ZoneEnv: colours must be a sequence of names, got the string {colours!r}")
+            raise UserError(f"ZoneEnv: colours must be a sequence of names, got the string {colours!r}")
         names = tuple(colours)
         if not names or not all(isinstance(c, str) and c.strip() == c and c for c in names):
-            raise ValueError(f"ZoneEnv: colours must be non-empty names without spaces, got {names!r}")
+            raise UserError(f"ZoneEnv: colours must be non-empty names without spaces, got {names!r}")
         if len(set(names)) != len(names):
-            raise ValueError(f"ZoneEnv: colours must be distinct, got {names!r}")
+            raise UserError(f"ZoneEnv: colours must be distinct, got {names!r}")
         return names
 
     # ------------------------------------------------------------------ world state
@@ -223,27 +225,27 @@ class ZoneEnv(gym.Env):
             if ok:
                 heading = float(rng.uniform(-math.pi, math.pi))
                 return zones, (x, y, heading)
-        raise ValueError("ZoneEnv: could not place the zones and robot without overlap; use fewer "
+        raise UserError("ZoneEnv: could not place the zones and robot without overlap; use fewer "
                          "zones, smaller keep-outs or a larger placement_extent")
 
     def _layout_from_options(self, options: dict) -> tuple[list[tuple[float, float, int]], tuple[float, float, float]]:
         """A layout given in reset options: {'zones': [(x, y, colour), ...], 'robot': (x, y, heading)}."""
         unknown = set(options) - {"zones", "robot"}
         if unknown:
-            raise ValueError(f"ZoneEnv.reset: unknown options {sorted(unknown)}; allowed: 'zones', 'robot'")
+            raise UserError(f"ZoneEnv.reset: unknown options {sorted(unknown)}; allowed: 'zones', 'robot'")
         zones, robot = self._sample_layout()
         if "zones" in options:
             zones = []
             for item in options["zones"]:
                 x, y, colour = item
                 if colour not in self.propositions:
-                    raise ValueError(f"ZoneEnv.reset: zone colour {colour!r} is not one of {self.propositions}")
+                    raise UserError(f"ZoneEnv.reset: zone colour {colour!r} is not one of {self.propositions}")
                 zones.append((float(x), float(y), self.propositions.index(colour)))
         if "robot" in options:
             x, y, heading = (float(v) for v in options["robot"])
             lim = self.half_size - self.robot_radius
             if not (abs(x) <= lim and abs(y) <= lim and math.isfinite(heading)):
-                raise ValueError(f"ZoneEnv.reset: robot pose {options['robot']!r} must lie within ±{lim}")
+                raise UserError(f"ZoneEnv.reset: robot pose {options['robot']!r} must lie within ±{lim}")
             robot = (x, y, heading)
         return zones, robot
 

@@ -12,6 +12,8 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from ..errors import UserError
+
 ENVS = ("letterworld", "zones", "doors", "bootcamp")
 TASK_FAMILIES = ("avoidance", "partially-ordered")
 METHODS = ("gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic")
@@ -120,24 +122,24 @@ class TrainConfig:
         check_name("method", self.method, METHODS)
         check_name("task_streams", self.task_streams, TASK_STREAMS)
         if self.spec.pretrained and not self.pretrained:
-            raise ValueError(f"method {self.method!r} needs --pretrained PATH (an LTL module "
+            raise UserError(f"method {self.method!r} needs --pretrained PATH (an LTL module "
                              "saved by `ltlrl pretrain`)")
         if self.freeze_ltl and not self.pretrained:
-            raise ValueError("--freeze-ltl needs --pretrained PATH")
+            raise UserError("--freeze-ltl needs --pretrained PATH")
         for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every"):
             if getattr(self, name) <= 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+                raise UserError(f"{name} must be positive, got {getattr(self, name)}")
         ppo = self.ppo
         if ppo.steps_per_update % self.num_envs:
-            raise ValueError(f"steps_per_update ({ppo.steps_per_update}) must be a multiple of "
+            raise UserError(f"steps_per_update ({ppo.steps_per_update}) must be a multiple of "
                              f"num_envs ({self.num_envs})")
         if self.steps_per_env % ppo.recurrence:
-            raise ValueError(f"steps per env ({self.steps_per_env}) must be a multiple of "
+            raise UserError(f"steps per env ({self.steps_per_env}) must be a multiple of "
                              f"recurrence ({ppo.recurrence})")
         if ppo.epochs <= 0 or ppo.minibatch_size <= 0 or ppo.lr <= 0:
-            raise ValueError("epochs, minibatch_size and lr must be positive")
+            raise UserError("epochs, minibatch_size and lr must be positive")
         if not 0 <= ppo.discount <= 1 or not 0 <= ppo.gae_lambda <= 1:
-            raise ValueError("discount and gae_lambda must lie in [0, 1]")
+            raise UserError("discount and gae_lambda must lie in [0, 1]")
         return self
 
     def to_dict(self) -> dict[str, Any]:
@@ -150,26 +152,53 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "TrainConfig":
-        """Rebuild from :meth:`to_dict` output; unknown keys are an error."""
-        data = dict(data)
+        """Rebuild from :meth:`to_dict` output (or a whole ``config.json``: its run-format
+        stamp is ignored here, ``ltlrl.training.runfiles.read_config`` checks it); unknown
+        keys and values of the wrong type are a :class:`UserError` naming them."""
+        data = {k: v for k, v in data.items() if k not in ("run_format", "ltlrl_version")}
         data.setdefault("task_streams", "independent")  # runs from before the option had these
-        ppo = PPOConfig(**_known(PPOConfig, data.pop("ppo", {}), "ppo"))
-        return cls(ppo=ppo, **_known(cls, data, "config"))
+        ppo = data.pop("ppo", {})
+        if not isinstance(ppo, dict):
+            raise UserError(f"config field 'ppo' must be an object of PPO fields, got {ppo!r}")
+        ppo = PPOConfig(**_typed(PPOConfig, _known(PPOConfig, ppo, "ppo"), "ppo"))
+        return cls(ppo=ppo, **_typed(cls, _known(cls, data, "config"), "config"))
 
 
 def _known(cls: type, data: dict[str, Any], what: str) -> dict[str, Any]:
-    """``data`` if all its keys are fields of ``cls``, else ValueError naming the strays."""
+    """``data`` if all its keys are fields of ``cls``, else UserError naming the strays."""
     names = {f.name for f in dataclasses.fields(cls)}
     stray = sorted(set(data) - names)
     if stray:
-        raise ValueError(f"unknown {what} field(s) {stray}; valid: {sorted(names)}")
+        raise UserError(f"unknown {what} field(s) {stray}; valid: {sorted(names)}")
+    return data
+
+
+def _expected_types(field: dataclasses.Field) -> tuple[type, ...]:
+    """The JSON types a field accepts, read off its default."""
+    if field.default is None:
+        return (str, type(None))
+    if field.default is dataclasses.MISSING:
+        return (type(field.default_factory()),)  # type: ignore[misc]
+    if isinstance(field.default, float):
+        return (int, float)
+    return (type(field.default),)
+
+
+def _typed(cls: type, data: dict[str, Any], what: str) -> dict[str, Any]:
+    """``data`` if each value has its field's type (bools are not ints), else UserError."""
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    for key, value in data.items():
+        want = _expected_types(fields[key])
+        if not isinstance(value, want) or (isinstance(value, bool) and bool not in want):
+            names = " or ".join("null" if t is type(None) else t.__name__ for t in want)
+            raise UserError(f"{what} field {key!r} must be {names}, got {value!r}")
     return data
 
 
 def check_name(kind: str, value: str, valid: tuple[str, ...], allow_other: bool = False) -> None:
     """Raise ValueError if ``value`` is not among ``valid`` (unless ``allow_other``)."""
     if value not in valid and not allow_other:
-        raise ValueError(f"unknown {kind} {value!r}; valid: {', '.join(valid)}")
+        raise UserError(f"unknown {kind} {value!r}; valid: {', '.join(valid)}")
 
 
 # --------------------------------------------------------------------------- the paper's tables
@@ -237,7 +266,7 @@ def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str 
     ppo, source = preset(env, tasks, method)
     unknown = set(ppo_overrides or {}) - {f.name for f in dataclasses.fields(PPOConfig)}
     if unknown:
-        raise ValueError(f"unknown PPO field(s) {sorted(unknown)}; valid: "
+        raise UserError(f"unknown PPO field(s) {sorted(unknown)}; valid: "
                          f"{[f.name for f in dataclasses.fields(PPOConfig)]}")
     ppo = dataclasses.replace(ppo, **(ppo_overrides or {}))
     overrides.setdefault("num_envs", _NUM_ENVS[env])

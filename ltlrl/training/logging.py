@@ -8,6 +8,8 @@ import os
 from pathlib import Path
 from typing import Any
 
+from ..errors import RunFileError
+
 # Columns every log.csv has, in this order (more may follow); evaluation code relies on them.
 COLUMNS = (
     "update", "frames", "fps", "time", "return_mean", "discounted_return_mean", "length_mean",
@@ -102,6 +104,24 @@ def read_log(path: str | Path) -> list[dict[str, float]]:
     path = Path(path)
     if path.is_dir():
         path = path / "log.csv"
-    with open(path, newline="") as handle:
-        return [{k: float(v) if v != "" else math.nan for k, v in row.items()}
-                for row in csv.DictReader(handle)]
+    if not path.is_file():
+        raise RunFileError(path, "missing (no training log)")
+    rows = []
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            for line, row in enumerate(csv.DictReader(handle), 2):
+                rows.append({k: _cell(v, path, line, k) for k, v in row.items()})
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise RunFileError(path, f"not a readable CSV log ({exc})") from None
+    return rows
+
+
+def _cell(value: str | None, path: Path, line: int, column: str | None) -> float:
+    """One log cell as a float (empty: NaN); anything else names the file, line and column."""
+    if value == "":
+        return math.nan
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise RunFileError(path, f"line {line}, column {column!r}: {value!r} is not a number "
+                                 "(damaged or truncated log?)") from None

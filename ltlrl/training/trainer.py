@@ -15,9 +15,7 @@ with the previous weights). Recurrent states are batch-first tensors; ``done_mas
 
 from __future__ import annotations
 
-import json
 import math
-import os
 import random
 import time
 from dataclasses import dataclass, field
@@ -35,9 +33,20 @@ from ..agents.ppo import (
     select_obs,
     select_state,
 )
+from ..errors import RunFileError, UserError
+from ..runformat import note_migrated
 from . import checkpoint as ckpt
 from .config import TrainConfig
 from .logging import TrainLogger, read_log
+from .runfiles import (
+    load_weights,
+    model_config_of,
+    read_config,
+    read_model_file,
+    save_model,
+    with_saved_model_config,
+    write_config,
+)
 
 EnvFactory = Callable[[TrainConfig, int], Any]        # (config, seed) -> VectorEnv
 ModelFactory = Callable[[TrainConfig, Any], Any]      # (config, envs) -> model
@@ -103,18 +112,18 @@ def resolve_device(name: str) -> torch.device:
     try:
         device = torch.device(name)
     except (RuntimeError, TypeError) as exc:
-        raise ValueError(f"unknown device {name!r} ({exc}); use e.g. 'cpu', 'cuda', 'cuda:0'") from None
+        raise UserError(f"unknown device {name!r} ({exc}); use e.g. 'cpu', 'cuda', 'cuda:0'") from None
     if device.type == "cuda":
         if not torch.cuda.is_available():
-            raise ValueError(f"device {name!r} requested but CUDA is not available here; use 'cpu'")
+            raise UserError(f"device {name!r} requested but CUDA is not available here; use 'cpu'")
         if device.index is not None and device.index >= torch.cuda.device_count():
-            raise ValueError(f"device {name!r} requested but only {torch.cuda.device_count()} "
+            raise UserError(f"device {name!r} requested but only {torch.cuda.device_count()} "
                              "CUDA device(s) exist")
     elif device.type == "mps":
         if not (hasattr(torch.backends, "mps") and torch.backends.mps.is_available()):
-            raise ValueError(f"device {name!r} requested but MPS is not available here; use 'cpu'")
+            raise UserError(f"device {name!r} requested but MPS is not available here; use 'cpu'")
     elif device.type != "cpu":
-        raise ValueError(f"device {name!r} is not supported; use 'cpu', 'cuda[:N]' or 'mps'")
+        raise UserError(f"device {name!r} is not supported; use 'cpu', 'cuda[:N]' or 'mps'")
     return device
 
 
@@ -131,7 +140,7 @@ def load_pretrained(model, path: str, freeze: bool) -> None:
     """Load an LTL module saved by ``ltlrl pretrain`` into ``model`` (optionally frozen)."""
     from ..agents import transfer
     if not Path(path).is_file():
-        raise FileNotFoundError(f"pretrained LTL module {path} does not exist")
+        raise RunFileError(path, "no such file (the --pretrained LTL module)")
     transfer.load_ltl_module(model, path, freeze=freeze)
 
 
@@ -342,20 +351,6 @@ def _ppo_settings(config: TrainConfig) -> PPOSettings:
                        normalize_advantages=p.normalize_advantages, recurrence=p.recurrence)
 
 
-def write_config(config: TrainConfig, out: Path) -> None:
-    """Write ``config.json`` atomically."""
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = out / ".config.json.tmp"
-    tmp.write_text(config.to_json() + "\n")
-    os.replace(tmp, out / "config.json")
-
-
-def save_model(model, config: TrainConfig, path: Path, frames: int, updates: int) -> None:
-    """Save the final model (state dict + config) atomically as ``model.pt``."""
-    ckpt.atomic_save({"format": "ltlrl-model-1", "config": config.to_dict(),
-                      "model": model.state_dict(), "frames": frames, "updates": updates}, path)
-
-
 def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | None = None,
           model_factory: ModelFactory | None = None, max_updates: int | None = None) -> Run:
     """Train with PPO as ``config`` says; with ``resume`` continue from ``out/checkpoint.pt``.
@@ -382,7 +377,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
         write_config(config, out)
         _remove_stale(out)
     else:
-        live, frames, updates = _restore(data, model, optimizer, rng, envs, config)
+        live, frames, updates = _restore(data, model, optimizer, rng, envs, config, out)
     logger = TrainLogger(out, config.frames, frames, updates, config.tensorboard,
                          config.progress_bar)
     evaluate = evaluate_fn(model)
@@ -433,29 +428,59 @@ def _clear_cache(model) -> None:
         hook()
 
 
+_RUN_FILES = ("checkpoint.pt", ckpt.PREVIOUS, "model.pt")
+
+
 def _check_fresh(out: Path) -> None:
     """Refuse to start a fresh run over an existing one (it would be overwritten)."""
-    if (out / "checkpoint.pt").exists() or (out / "model.pt").exists():
-        raise ValueError(f"{out} already holds a run; pass --resume to continue it or choose "
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out} is a file, not a run directory")
+    if any((out / name).exists() for name in _RUN_FILES):
+        raise UserError(f"{out} already holds a run; pass --resume to continue it or choose "
                          "another --out")
     return None
 
 
 def _remove_stale(out: Path) -> None:
     """A fresh run starts from an empty log (old checkpoints/models would mislead)."""
-    for name in ("log.csv", "checkpoint.pt", "model.pt"):
+    for name in ("log.csv", *_RUN_FILES):
         (out / name).unlink(missing_ok=True)
+
+
+def _load_resumable(out: Path) -> dict[str, Any]:
+    """``out/checkpoint.pt``, or an error that names the last good checkpoint if it is
+    damaged (a resume never starts over silently)."""
+    path = out / "checkpoint.pt"
+    try:
+        return ckpt.load_checkpoint(path)
+    except ckpt.CheckpointError as exc:
+        if not path.exists():
+            raise
+        good = ckpt.last_good(out)
+        if good is None:
+            raise ckpt.CheckpointError(path, f"{exc.problem}; cannot resume, and there is no "
+                                             "earlier good checkpoint (nothing was changed)")
+        prev, data = good
+        raise ckpt.CheckpointError(path, f"{exc.problem}; cannot resume from it. The last good "
+                                         f"checkpoint is {prev} (update {data['updates']}, "
+                                         f"{data['frames']:,} frames): move it to {path} to "
+                                         "resume from there (nothing was changed)") from None
 
 
 def _checked_resume(config: TrainConfig, out: Path) -> dict[str, Any]:
     """Load ``out/checkpoint.pt`` and check that it belongs to the same configuration."""
-    data = ckpt.load_checkpoint(out / "checkpoint.pt")
-    saved = TrainConfig.from_dict(data["config"])
+    data = _load_resumable(out)
+    path = out / "checkpoint.pt"
+    try:
+        saved = TrainConfig.from_dict(data["config"])
+    except UserError as exc:
+        raise ckpt.CheckpointError(path, f"its config is invalid: {exc}") from None
+    note_migrated(path, [("checkpoint.pt", data["run_format"])])
     mine, theirs = config.to_dict(), saved.to_dict()
     ignored = {"frames", "progress_bar", "tensorboard", "out"}
     diff = sorted(k for k in mine if k not in ignored and mine[k] != theirs.get(k))
     if diff:
-        raise ValueError(f"cannot resume {out}: the config differs from the checkpoint's in {diff}")
+        raise UserError(f"cannot resume {out}: the config differs from the checkpoint's in {diff}")
     return data
 
 
@@ -464,17 +489,18 @@ def _checkpoint(out: Path, config: TrainConfig, model, optimizer, rng, live: Liv
     """Write ``checkpoint.pt`` atomically with everything :func:`_restore` needs."""
     env_bytes = ckpt.pickle_or_none(live.envs)
     ckpt.save_checkpoint(
-        out / "checkpoint.pt", config=config.to_dict(), model=model.state_dict(),
+        out / "checkpoint.pt", config=config.to_dict(), model_config=model_config_of(model),
+        model=model.state_dict(),
         optimizer=optimizer.state_dict(), rng=ckpt.rng_states(rng), frames=frames,
         updates=updates, envs=env_bytes, obs=ckpt.pickle_or_none(live.obs) if env_bytes else None,
         state=live.state, episode_start=live.episode_start, ep_return=live.ep_return,
         ep_disc=live.ep_disc, ep_len=live.ep_len)
 
 
-def _restore(data: dict, model, optimizer, rng, envs, config: TrainConfig):
+def _restore(data: dict, model, optimizer, rng, envs, config: TrainConfig, out: Path):
     """Put a checkpoint back: weights, optimizer, RNGs, env and episodes in flight."""
     import pickle
-    model.load_state_dict(data["model"])
+    load_weights(model, data["model"], out / "checkpoint.pt", data, config, None)
     optimizer.load_state_dict(data["optimizer"])
     if data["envs"] is not None:
         envs.close()
@@ -492,22 +518,34 @@ def _restore(data: dict, model, optimizer, rng, envs, config: TrainConfig):
 
 def load_run(path: str | Path, env_factory: EnvFactory | None = None,
              model_factory: ModelFactory | None = None) -> Run:
-    """Rebuild a run's model from ``config.json`` + ``model.pt`` (else ``checkpoint.pt``)."""
+    """Rebuild a run's model from ``config.json`` + ``model.pt`` (else ``checkpoint.pt``).
+
+    Every file is checked (see ``ltlrl.training.runfiles``): a missing, damaged, foreign or
+    too new one raises a ``RunFileError`` naming it; older run formats are read with a note.
+    """
     path = Path(path)
-    cfg_file = path / "config.json"
-    if not cfg_file.is_file():
-        raise FileNotFoundError(f"{path} is not a run directory (no config.json)")
-    config = TrainConfig.from_dict(json.loads(cfg_file.read_text()))
+    config, config_format = read_config(path)
     weights = path / "model.pt"
     if weights.is_file():
-        data = torch.load(weights, map_location="cpu", weights_only=False)
+        data, fmt = read_model_file(weights)
+    elif (path / "checkpoint.pt").is_file():
+        weights = path / "checkpoint.pt"
+        data = ckpt.load_checkpoint(weights)
+        fmt = data["run_format"]
     else:
-        data = ckpt.load_checkpoint(path / "checkpoint.pt")
-    envs = (env_factory or make_envs)(config, config.seed)
-    loaded = dataclass_replace_pretrained(config)
-    model = (model_factory or make_model)(loaded, envs)
-    envs.close()
-    model.load_state_dict(data["model"])
+        raise RunFileError(path, "has config.json but neither model.pt nor checkpoint.pt (the "
+                                 "run ended before its first checkpoint, or they were not copied)")
+    note_migrated(path, [("config.json", config_format), (weights.name, fmt)])
+    loaded = with_saved_model_config(dataclass_replace_pretrained(config),
+                                     data.get("model_config"), weights, data)
+    factory = model_factory or make_model
+    envs = (env_factory or make_envs)(loaded, loaded.seed)
+    try:
+        model = factory(loaded, envs)
+        build = None if model_factory is not None else (lambda c: factory(c, envs))
+        load_weights(model, data["model"], weights, data, loaded, build)
+    finally:
+        envs.close()
     model.eval()
     log = read_log(path) if (path / "log.csv").is_file() else []
     return Run(config, model, path, int(data["frames"]), int(data["updates"]), log)
@@ -523,7 +561,7 @@ def pretrain(config: TrainConfig, resume: bool = False, **kwargs: Any) -> tuple[
     """Train on LTLBootcamp and save the LTL module alone as ``out/ltl_module.pt``."""
     from ..agents import transfer
     if config.env != "bootcamp":
-        raise ValueError(f"pretraining runs on bootcamp, not {config.env!r}")
+        raise UserError(f"pretraining runs on bootcamp, not {config.env!r}")
     run = train(config, resume=resume, **kwargs)
     path = Path(config.out) / "ltl_module.pt"
     transfer.save_ltl_module(run.model, path)
