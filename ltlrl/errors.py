@@ -25,6 +25,15 @@ class RunFileError(UserError):
         super().__init__(f"{self.path}: {self.problem}")
 
 
+def brief(exc: BaseException, limit: int = 160) -> str:
+    """``Type: message`` of an exception from a dependency, on one line and cut at its first
+    sentence (torch's messages run to a paragraph)."""
+    text = one_line(str(exc))
+    cut = text.find(". ")
+    text = text[:cut + 1] if 0 < cut < limit else text[:limit] + ("..." if len(text) > limit else "")
+    return f"{type(exc).__name__}: {text}"
+
+
 def one_line(text: str) -> str:
     """``text`` with its whitespace runs (newlines included) collapsed to single spaces."""
     return " ".join(str(text).split())

@@ -22,9 +22,7 @@ STAMP_KEYS = ("run_format", "ltlrl_version")
 
 # What changed since each older format, and whether reading it as the current one is safe.
 MIGRATIONS: dict[int, str] = {
-    1: "format 1 files carry no version stamp and models no record of their ModelConfig; "
-       "otherwise they are read unchanged (a config.json without task_streams reads as "
-       "'independent', what such runs did)",
+    1: "format 1 had no version stamps; its contents are read unchanged",
 }
 
 

@@ -19,7 +19,7 @@ import torch
 from torch import nn
 
 from ..atomic import atomic_output
-from ..errors import RunFileError, UserError
+from ..errors import RunFileError, UserError, brief
 from ..runformat import file_format, note_migrated, stamp
 from .encoders import FormulaEncoder, count_parameters
 from .model import ActorCritic, ModelConfig
@@ -51,7 +51,7 @@ def _load(path: str | os.PathLike, fmt: str) -> dict:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # pickle/zip errors: say which file and what it should have been
         raise TransferFileError(path, f"not a readable {fmt} file, corrupt or truncated "
-                                 f"({type(exc).__name__}: {exc})") from None
+                                 f"({brief(exc)})") from None
     if not isinstance(payload, dict) or payload.get("format") != fmt:
         found = payload.get("format") if isinstance(payload, dict) else type(payload).__name__
         raise TransferFileError(path, f"not a {fmt} file (format: {found!r})")

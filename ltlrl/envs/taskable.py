@@ -23,6 +23,7 @@ from ltlcore.simplifier import simplify
 from ltlcore.tasks import FixedTasks, myopic_vector, preset, preset_names
 
 from ..errors import UserError
+from .cosafety import CoSafetyCheck, warn_if_not_cosafe
 from .spaces import FormulaSpace
 
 __all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "resolve_sampler",
@@ -111,6 +112,7 @@ class TaskableEnv(gym.Wrapper):
         self._prop_set = frozenset(self.propositions)
         self.labeller = labeller
         self.sampler = resolve_sampler(sampler, self.propositions)
+        self._cosafety = CoSafetyCheck(self.sampler)
         extra = set(getattr(self.sampler, "propositions", ())) - self._prop_set
         if extra:
             raise UserError(
@@ -157,7 +159,12 @@ class TaskableEnv(gym.Wrapper):
         obs, info = self.env.reset(seed=seed, options=options or None)
         if seed is not None:
             self._task_rng = random.Random(seed if self.task_seed is None else self.task_seed)
-        self._task = self.check_task(task) if task is not None else self.sampler.sample(self._task_rng)
+        if task is not None:
+            self._task = self.check_task(task)
+            warn_if_not_cosafe(self._task)
+        else:
+            self._task = self.sampler.sample(self._task_rng)
+            self._cosafety.drawn(self._task)
         # the progressed formula is always in simplified normal form, from the first step on
         self._formula = simplify(self._task)
         self._steps = 0

@@ -39,6 +39,7 @@ from .letterworld import (
     uniform_map,
 )
 from .spaces import FormulaSpace
+from .cosafety import CoSafetyCheck, warn_if_not_cosafe
 from .taskable import TASK_OBSERVATIONS, resolve_sampler
 
 __all__ = ["BatchedTaskableEnv", "LetterWorldVectorEnv", "BootcampVectorEnv", "make_vec"]
@@ -63,6 +64,7 @@ class BatchedTaskableEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.propositions = tuple(propositions)
         self.sampler = resolve_sampler(tasks, self.propositions)
+        self._cosafety = CoSafetyCheck(self.sampler)
         extra = set(getattr(self.sampler, "propositions", ())) - set(self.propositions)
         if extra:
             raise UserError(f"the task sampler uses propositions {sorted(extra)} that the env cannot "
@@ -170,7 +172,12 @@ class BatchedTaskableEnv(VectorEnv):
             self._rngs[i] = seeding.np_random(seed)[0]
             self._task_rngs[i] = random.Random(seed if self.task_seed is None else self.task_seed)
         self._reset_world(i, seed is not None)
-        f = task if task is not None else self.sampler.sample(self._task_rngs[i])
+        if task is None:
+            f = self.sampler.sample(self._task_rngs[i])
+            self._cosafety.drawn(f)
+        else:
+            f = task
+            warn_if_not_cosafe(f)
         self._tasks[i], self._formulas[i] = f, simplify(f)  # as TaskableEnv.reset
         self._steps[i] = 0
 

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from ..atomic import atomic_output
-from ..errors import RunFileError
+from ..errors import RunFileError, brief
 from ..runformat import stamp
 
 FORMAT = "ltlrl-checkpoint-1"        # the kind tag (the file's version is its run_format)
@@ -96,7 +96,7 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
         data = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as exc:  # noqa: BLE001 - torch raises many types for a damaged file
         raise CheckpointError(path, f"checkpoint is corrupt or truncated: torch cannot read it "
-                                    f"({type(exc).__name__}: {exc})") from None
+                                    f"({brief(exc)})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise CheckpointError(path, f"not an ltlrl training checkpoint (expected format {FORMAT})")
     try:

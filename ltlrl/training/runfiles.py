@@ -16,7 +16,7 @@ from typing import Any, Callable, Mapping
 import torch
 
 from ..atomic import atomic_output
-from ..errors import RunFileError, UserError
+from ..errors import RunFileError, UserError, brief
 from ..runformat import file_format, package_version, stamp, strip_stamp, written_by
 from .config import TrainConfig
 
@@ -87,7 +87,7 @@ def load_torch_file(path: Path, what: str) -> Any:
         return torch.load(path, map_location="cpu", weights_only=False)
     except Exception as exc:  # noqa: BLE001 - torch raises many types for a damaged file
         raise RunFileError(path, f"corrupt or truncated {what}: torch cannot read it "
-                                 f"({type(exc).__name__}: {exc})") from None
+                                 f"({brief(exc)})") from None
 
 
 def check_payload(path: Path, data: Any, kind: str, what: str, keys: tuple[str, ...]) -> int:
