@@ -10,6 +10,7 @@ with status 2 and a short message on standard error, never a traceback.
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from typing import Callable, NoReturn, Sequence, TextIO
 
@@ -266,6 +267,12 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+@functools.lru_cache(maxsize=1)
+def _parser() -> argparse.ArgumentParser:
+    """The parser, built once per process (building it costs more than most commands)."""
+    return build_parser()
+
+
 def _error(message: str) -> int:
     print(f"ltl: error: {message}", file=sys.stderr)
     return EXIT_USAGE
@@ -276,9 +283,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .parser import ParseError
     from .tasks import TaskSpecError
 
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = _parser().parse_args(argv)
     except SystemExit as exc:  # argparse already printed its message
         return int(exc.code or 0)
     try:

@@ -9,6 +9,7 @@ exception is a bug and keeps its traceback.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import pkgutil
 import sys
@@ -36,6 +37,12 @@ def build_parser() -> OneLineParser:
     return parser
 
 
+@functools.lru_cache(maxsize=1)
+def _parser() -> OneLineParser:
+    """The parser, built once per process (it imports every command module)."""
+    return build_parser()
+
+
 def _path_error(exc: OSError) -> bool:
     """An OS error about a path the user gave (missing, not writable, a folder...)."""
     return exc.filename is not None
@@ -51,7 +58,7 @@ def _one_line_warnings(prefix: str) -> Callable:
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        args = _parser().parse_args(argv)
     except SystemExit as exc:  # argparse already printed its one line (or the help)
         return int(exc.code or 0)
     prefix = f"ltlrl {args.command}"

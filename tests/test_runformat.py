@@ -244,12 +244,15 @@ def test_resume_on_a_damaged_checkpoint_names_the_last_good_one(tmp_path, capsys
 
 
 def test_bugs_keep_their_traceback(monkeypatch):
-    import ltlrl.commands.evaluate as evaluate_command
+    import ltlrl.training.trainer as trainer
 
-    def buggy(args):
+    def buggy(path, *args, **kwargs):
         raise ValueError("an internal invariant broke")
-    monkeypatch.setattr(evaluate_command, "run", buggy)
+    monkeypatch.setattr(trainer, "load_run", buggy)
     with pytest.raises(ValueError, match="internal invariant"):
+        main(["evaluate", "somewhere"])
+    monkeypatch.setattr(trainer, "load_run", lambda *a, **k: {}["no such key"])
+    with pytest.raises(KeyError):
         main(["evaluate", "somewhere"])
 
 

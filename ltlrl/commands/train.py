@@ -67,7 +67,7 @@ def config_from_args(args: argparse.Namespace, env: str):
     from ..training import make_config
     types = {f.name: type(f.default) for f in dataclasses.fields(PPOConfig)}
     ppo = parse_overrides(args.ppo, "--ppo", types)
-    extra = {"num_envs": args.num_envs} if args.num_envs else {}
+    extra = {"num_envs": args.num_envs} if args.num_envs is not None else {}
     out = args.out or f"runs/{env}-{args.tasks}-{args.method}-s{args.seed}"
     return make_config(
         env, args.tasks, args.method, ppo_overrides=ppo, frames=args.frames, seed=args.seed,

@@ -21,6 +21,8 @@ from ..runformat import file_format, package_version, stamp, strip_stamp, writte
 from .config import TrainConfig
 
 MODEL_FILE_FORMAT = "ltlrl-model-1"      # the kind tag of model.pt (its version is run_format)
+# what identifies a run: every config.json ever written has these (later fields have defaults)
+REQUIRED_CONFIG_FIELDS = ("env", "tasks", "method", "seed", "num_envs", "ppo")
 
 
 # --------------------------------------------------------------------------- config.json
@@ -54,6 +56,9 @@ def read_config(run: Path) -> tuple[TrainConfig, int]:
     if not isinstance(data, dict):
         raise RunFileError(path, f"holds a JSON {type(data).__name__}, not a run config object")
     fmt = file_format(path, data)
+    missing = [k for k in REQUIRED_CONFIG_FIELDS if k not in data]
+    if missing:
+        raise RunFileError(path, f"incomplete run config: lacks {missing}")
     try:
         config = TrainConfig.from_dict(strip_stamp(data)).validate()
     except UserError as exc:
