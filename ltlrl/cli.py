@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _error(prefix: str, exc: BaseException) -> int:
-    """Print the error (its first line; a parse error keeps its caret excerpt) and return 2."""
+    """Print the error (one line; a parse error adds its caret excerpt) and return 2."""
     print(f"{prefix}: error: {exc}", file=sys.stderr)
     return 2
 

@@ -260,3 +260,21 @@ def test_warnings_do_not_leak_the_cli_format():
     with warnings.catch_warnings(record=True):
         assert main(["train", "--method", "nope"]) == 2
     assert warnings.showwarning.__module__ == "warnings"
+
+
+def test_pretrained_modules_are_stamped_migrated_and_refused_like_run_files(good, tmp_path):
+    from ltlrl.agents.transfer import load_ltl_module
+
+    run = load_run(good)
+    path = save_ltl_module(run.model, tmp_path / "ltl.pt")
+    payload = torch.load(path, weights_only=True)
+    old = {k: v for k, v in payload.items() if k not in ("run_format", "ltlrl_version")}
+    torch.save(old, tmp_path / "old.pt")
+    with pytest.warns(RunMigrated, match="old.pt: old.pt in run format 1"):
+        load_ltl_module(run.model, tmp_path / "old.pt")
+    torch.save({**payload, "run_format": RUN_FORMAT + 1}, tmp_path / "new.pt")
+    with pytest.raises(RunFileError, match=r"new.pt: written in run format"):
+        load_ltl_module(run.model, tmp_path / "new.pt")
+    (tmp_path / "cut.pt").write_bytes(path.read_bytes()[:500])
+    with pytest.raises(RunFileError, match=r"cut.pt: not a readable .* corrupt or truncated"):
+        load_ltl_module(run.model, tmp_path / "cut.pt")

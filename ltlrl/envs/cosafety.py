@@ -39,7 +39,9 @@ def warn_if_not_cosafe(task: Formula, stacklevel: int = 3) -> None:
     if task in _WARNED or rewardable(task):
         return
     _WARNED.add(task)
-    warnings.warn(f"task {task} is not co-safe (its syntax makes it a {classify(task)} "
+    kind = classify(task)
+    article = "an" if kind[0] in "aeiou" else "a"
+    warnings.warn(f"task {task} is not co-safe (its syntax makes it {article} {kind} "
                   "property): progression may never reach true, so it may never earn the +1 "
                   "reward, only the -1 of a violation", TaskWarning, stacklevel=stacklevel)
 
