@@ -1,4 +1,5 @@
-"""The ``ltl`` command: parse, simplify, progress, evaluate, draw, sample and count LTL tasks.
+"""The ``ltl`` command: parse, simplify, progress, evaluate, classify, draw, sample and count LTL
+tasks.
 
 Formulas are given in Spot syntax (``-`` reads one from standard input). Traces are steps
 separated by ``;`` with the true atoms of a step separated by ``,``; an empty step or ``-``
@@ -9,8 +10,9 @@ with status 2 and a short message on standard error, never a traceback.
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
-from typing import Callable, Sequence, TextIO
+from typing import Callable, NoReturn, Sequence, TextIO
 
 from .formula import Formula, Op
 
@@ -26,6 +28,14 @@ _LABELS = {
 
 class UsageError(ValueError):
     """Bad command-line input that is not a formula syntax error."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line on stderr (exit status 2), naming
+    the command and where to read its help, instead of the whole usage text."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 # --------------------------------------------------------------------------- input helpers
@@ -162,6 +172,19 @@ def cmd_tree(args: argparse.Namespace, out: TextIO) -> int:
     return EXIT_OK
 
 
+def cmd_class(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the lowest Manna–Pnueli class the formula's syntax proves (``--all``: every one)."""
+    from .hierarchy import CLASSES, classify, syntactic_classes
+
+    f = read_formula(args.formula)
+    if args.all:
+        names = syntactic_classes(f)
+        print(" ".join(c for c in CLASSES if c in names), file=out)
+    else:
+        print(classify(f), file=out)
+    return EXIT_OK
+
+
 def cmd_sample(args: argparse.Namespace, out: TextIO) -> int:
     """Print ``-n`` tasks sampled from a preset with a seed."""
     import random
@@ -204,7 +227,7 @@ def _propositions_arg(text: str) -> list[str]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with one sub-command per operation."""
-    p = argparse.ArgumentParser(prog="ltl", description=__doc__.split("\n\n")[0])
+    p = OneLineParser(prog="ltl", description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add(name: str, fn: Callable[[argparse.Namespace, TextIO], int], text: str,
@@ -228,6 +251,9 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--trace", help="finite trace for --finite, e.g. 'a;b'")
     q = add("tree", cmd_tree, "draw the syntax tree")
     q.add_argument("--out", help="also write an image (png/svg/pdf) with networkx+matplotlib")
+    q = add("class", cmd_class, "the lowest Manna-Pnueli class the syntax proves (safety, "
+            "guarantee, obligation, recurrence, persistence, reactivity)")
+    q.add_argument("--all", action="store_true", help="list every class the syntax proves")
     q = add("sample", cmd_sample, "print tasks sampled from a preset", formula=False)
     q.add_argument("preset", help="preset name (see 'ltl count')")
     q.add_argument("-n", type=int, default=10, help="number of tasks (default 10)")
@@ -241,6 +267,12 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+@functools.lru_cache(maxsize=1)
+def _parser() -> argparse.ArgumentParser:
+    """The parser, built once per process (building it costs more than most commands)."""
+    return build_parser()
+
+
 def _error(message: str) -> int:
     print(f"ltl: error: {message}", file=sys.stderr)
     return EXIT_USAGE
@@ -249,17 +281,17 @@ def _error(message: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ltl`` script; returns the exit status."""
     from .parser import ParseError
+    from .tasks import TaskSpecError
 
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = _parser().parse_args(argv)
     except SystemExit as exc:  # argparse already printed its message
         return int(exc.code or 0)
     try:
         return args.run(args, sys.stdout)
     except ParseError as exc:
         return _error(f"cannot parse formula: {exc}")
-    except (ValueError, TypeError) as exc:
+    except (UsageError, TaskSpecError) as exc:  # other exceptions are bugs: traceback
         return _error(str(exc))
     except BrokenPipeError:  # output closed early (e.g. piped into head)
         return EXIT_OK

@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import json
 
+from ..errors import UserError
 from ..training.config import ENVS, METHODS, TASK_FAMILIES, TASK_STREAMS, PPOConfig
 
 
@@ -47,9 +48,9 @@ def parse_overrides(items: list[str], what: str, types: dict[str, type] | None =
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise ValueError(f"{what} expects KEY=VALUE, got {item!r}")
+            raise UserError(f"{what} expects KEY=VALUE, got {item!r}")
         if types is not None and key not in types:
-            raise ValueError(f"unknown {what} key {key!r}; valid: {', '.join(types)}")
+            raise UserError(f"unknown {what} key {key!r}; valid: {', '.join(types)}")
         try:
             parsed = json.loads(value)
         except json.JSONDecodeError:
@@ -59,7 +60,7 @@ def parse_overrides(items: list[str], what: str, types: dict[str, type] | None =
             if want is float and isinstance(parsed, int) and not isinstance(parsed, bool):
                 parsed = float(parsed)
             if not isinstance(parsed, want) or (want is int and isinstance(parsed, bool)):
-                raise ValueError(f"{what} {key} must be {want.__name__}, got {value!r}")
+                raise UserError(f"{what} {key} must be {want.__name__}, got {value!r}")
         out[key] = parsed
     return out
 
@@ -69,7 +70,7 @@ def config_from_args(args: argparse.Namespace, env: str):
     from ..training import make_config
     types = {f.name: type(f.default) for f in dataclasses.fields(PPOConfig)}
     ppo = parse_overrides(args.ppo, "--ppo", types)
-    extra = {"num_envs": args.num_envs} if args.num_envs else {}
+    extra = {"num_envs": args.num_envs} if args.num_envs is not None else {}
     model = parse_overrides(args.model, "--model")
     if model:
         from ..agents.model import ModelConfig
