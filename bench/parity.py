@@ -29,6 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ltlrl.evaluation import mean_ci  # noqa: E402
+from ltlrl.report import reference_points as figure_points  # noqa: E402
+from ltlrl.report import window_mean  # noqa: E402
 RUNS = ROOT / "runs" / "parity"
 RESULTS = ROOT / "results" / "parity"
 REFERENCE = ROOT / "results" / "reference" / "ltl2action-learning-curves.csv"
@@ -306,16 +308,6 @@ def read_log(path: Path) -> list[dict[str, float]]:
                 for row in csv.DictReader(handle)]
 
 
-def window_mean(rows: list[dict[str, float]], at: float, metric: str) -> float:
-    """Mean of ``metric`` over the rows logged between 0.9 and 1.1 times ``at`` million frames
-    (NaN when the run has not reached 0.9 times ``at``, or logged nothing there)."""
-    lo, hi = 0.9e6 * at, 1.1e6 * at
-    if not rows or rows[-1]["frames"] < lo:
-        return math.nan
-    vals = [r[metric] for r in rows if lo <= r["frames"] <= hi and not math.isnan(r[metric])]
-    return sum(vals) / len(vals) if vals else math.nan
-
-
 
 def runs_of(env: str, tasks: str, method: str) -> list[Path]:
     """Result folders of every seed of (env, tasks, method)."""
@@ -463,16 +455,13 @@ def pretraining_table(threshold: float = 0.70) -> str:
 
 
 def reference_points(env: str, tasks: str, method: str) -> list[tuple[float, float]]:
-    """The authors' (frames in millions, discounted return) points of one curve."""
-    if not REFERENCE.exists():
-        return []
-    with REFERENCE.open() as handle:
-        rows = [r for r in csv.DictReader(handle)
-                if r["env"] == env and r["tasks"] == tasks and r["method"] == method]
-    # Figure 3 (LetterWorld) and 7 (LTLBootcamp) first; the pretrained curves are only in Figure 4
-    figure = next((f for f in ("fig3", "fig7", "fig4") if any(r["figure"] == f for r in rows)), None)
-    return [(float(r["frames_millions"]), float(r["discounted_return"])) for r in rows
-            if r["figure"] == figure]
+    """The authors' (frames in millions, discounted return) points of one curve: Figure 3
+    (LetterWorld) or 7 (LTLBootcamp) first; the pretrained curves are only in Figure 4."""
+    for figure in ("fig3", "fig7", "fig4"):
+        points = figure_points(REFERENCE, figure, env, tasks, method)
+        if points:
+            return points
+    return []
 
 
 def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
