@@ -27,6 +27,17 @@ from .formula import (
     WeakUntil,
     Xor,
 )
+from .buchi import AutomatonTooLarge, Buchi, to_buchi
+from .decide import (
+    equivalent,
+    equivalent_finite,
+    implies,
+    implies_finite,
+    is_satisfiable,
+    is_satisfiable_finite,
+    is_valid,
+    is_valid_finite,
+)
 from .parser import ParseError, parse
 from .printer import to_latex, to_spot, to_unicode
 from .progression import Progressor, progress, progress_trace
@@ -41,6 +52,9 @@ __all__ = [
     "StrongRelease", "Until", "WeakUntil", "Xor", "evaluate", "evaluate_finite", "from_tuple",
     "myopic_vector", "parse", "progress", "progress_trace", "simplify", "tasks", "to_latex",
     "to_spot", "to_tuple", "to_unicode",
+    # automata and decision procedures
+    "AutomatonTooLarge", "Buchi", "equivalent", "equivalent_finite", "implies", "implies_finite",
+    "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite", "to_buchi",
 ]
 
 __version__ = "0.1.0"
