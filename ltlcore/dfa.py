@@ -1,0 +1,349 @@
+"""Progression DFAs: LTLf formulas, and the good prefixes of (co-safe) LTL formulas.
+
+A state is a simplified progressed formula; its successor on a letter is the progression
+through it, so a state's moves depend only on the letter restricted to its own atoms.
+
+* ``finite=True`` (LTLf, non-empty traces): a state is ``(residual, ends_here)`` where
+  ``ends_here`` says whether the trace read so far satisfies the formula (the previous
+  residual evaluated on the last letter alone); those states accept. Progression is sound
+  here because every continuation of a non-empty trace prefix is again non-empty, so
+  ``X`` and ``X[!]`` both progress to their operand; the residual is simplified with the
+  LTLf rules.
+* ``finite=False`` (good prefixes on infinite words): a state is the residual of
+  ``ltlcore.progress``; it accepts when the residual is ``true``, i.e. every infinite
+  continuation satisfies the formula. With ``exact=True`` residuals that are valid or
+  unsatisfiable (decided on their Büchi automata) are replaced by ``true``/``false``, so the
+  DFA accepts exactly the good prefixes even where the simplifier cannot see it.
+
+Edges are grouped per target into a small DNF (``ltlcore.guards``). ``minimize()`` is
+Moore's partition refinement over the whole alphabet.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+from .buchi import AutomatonTooLarge, _short
+from .formula import FALSE, TRUE, Formula
+from .guards import Cube, letter_of, local_to_global, mask_of, minimal_dnf
+from .progression import progress, progress_raw
+from .semantics import as_assignment, evaluate_finite
+from .simplifier import simplify
+
+__all__ = ["DFA", "to_dfa", "MAX_STATES", "MAX_STATE_ATOMS"]
+
+MAX_STATES = 10_000  # default cap on DFA states
+MAX_STATE_ATOMS = 14  # a state reading more atoms would enumerate over 2**14 letters
+MAX_RESIDUAL = 40  # a residual may be at most this many times larger than the formula (+64)
+MAX_TABLE = 20_000_000  # states x alphabet entries that minimisation may tabulate
+
+
+@dataclass
+class DFA:
+    """A complete DFA over the letters ``2^atoms`` (or the given ``alphabet``).
+
+    ``reads[q]`` are the atom indices state ``q`` depends on and ``moves[q]`` maps the
+    letter restricted to them (a mask over ``reads[q]``: bit ``i`` is atom ``reads[q][i]``)
+    to the next state. ``labels[q]`` is the residual formula (``(formula, ends_here)`` for
+    LTLf).
+    """
+
+    formula: Formula
+    finite: bool
+    atoms: tuple[str, ...]
+    labels: list[object]
+    initial: int
+    accepting: frozenset[int]
+    reads: list[tuple[int, ...]]
+    moves: list[dict[int, int]]
+    alphabet: tuple[frozenset[str], ...] | None = None
+    _index: dict[str, int] = field(default_factory=dict, repr=False)
+    _edges: dict[int, list[tuple[int, tuple[Cube, ...]]]] = field(default_factory=dict,
+                                                                  repr=False)
+    _masks: frozenset[int] | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        self._index = {a: i for i, a in enumerate(self.atoms)}
+        self._masks = None if self.alphabet is None else frozenset(
+            mask_of(x, self._index) for x in self.alphabet)
+
+    @property
+    def states(self) -> tuple[int, ...]:
+        return tuple(range(len(self.labels)))
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+    def step(self, q: int, letter: Iterable[str]) -> int:
+        """The state after reading ``letter`` (a set of atoms) in state ``q``."""
+        mask = mask_of(as_assignment(letter, "letter"), self._index)
+        target = self.moves[q].get(_project(mask, self.reads[q]))
+        if target is None or (self._masks is not None and mask not in self._masks):
+            raise ValueError(f"letter {sorted(letter)} is not in this DFA's alphabet")
+        return target
+
+    def run(self, trace: Iterable[Iterable[str]]) -> int:
+        """The state reached from the initial state after reading ``trace``."""
+        if isinstance(trace, str):
+            raise TypeError(f"a trace must be a sequence of sets of atoms, got {trace!r}")
+        q = self.initial
+        for letter in trace:
+            q = self.step(q, letter)
+        return q
+
+    def accepts(self, trace: Iterable[Iterable[str]]) -> bool:
+        """Whether the finite trace ends in an accepting state."""
+        return self.run(trace) in self.accepting
+
+    def accepted_trace(self) -> list[frozenset[str]] | None:
+        """A shortest accepted trace (breadth-first), or ``None`` if the language is empty."""
+        parent: dict[int, tuple[int, frozenset[str]] | None] = {self.initial: None}
+        queue = deque([self.initial])
+        while queue:
+            q = queue.popleft()
+            if q in self.accepting:
+                trace: list[frozenset[str]] = []
+                while parent[q] is not None:
+                    q, letter = parent[q]
+                    trace.append(letter)
+                return trace[::-1]
+            for local, target in self.moves[q].items():
+                if target not in parent:
+                    parent[target] = (q, self._letter(q, local))
+                    queue.append(target)
+        return None
+
+    def _letter(self, q: int, local: int) -> frozenset[str]:
+        """A letter (atoms outside the state's reads false) with the given local mask."""
+        return letter_of(local_to_global((local, 0), self.reads[q])[0], self.atoms)
+
+    def edges(self, q: int) -> list[tuple[int, tuple[Cube, ...]]]:
+        """``(target, guard)`` pairs of state ``q``; guards are DNFs over ``atoms``."""
+        hit = self._edges.get(q)
+        if hit is None:
+            groups: dict[int, list[int]] = {}
+            for local, target in self.moves[q].items():
+                groups.setdefault(target, []).append(local)
+            bits = self.reads[q]
+            hit = self._edges[q] = [
+                (t, tuple(local_to_global(c, bits) for c in minimal_dnf(ms, len(bits))))
+                for t, ms in sorted(groups.items())]
+        return hit
+
+    def sinks(self) -> frozenset[int]:
+        """States all of whose moves stay in the state."""
+        return frozenset(q for q, m in enumerate(self.moves) if set(m.values()) == {q})
+
+    def minimize(self) -> "DFA":
+        """The minimal equivalent DFA (Moore), states numbered breadth-first."""
+        return _minimize(self)
+
+    def to_dot(self) -> str:
+        from .hoa import dfa_to_dot
+
+        return dfa_to_dot(self)
+
+    def to_hoa(self, name: str | None = None) -> str:
+        from .hoa import dfa_to_hoa
+
+        return dfa_to_hoa(self, name)
+
+    def to_reward_machine(self) -> str:
+        from .hoa import dfa_to_reward_machine
+
+        return dfa_to_reward_machine(self)
+
+
+def _project(mask: int, bits: Sequence[int]) -> int:
+    """The global letter ``mask`` restricted to ``bits`` (bit ``i`` of the result: ``bits[i]``)."""
+    local = 0
+    for i, g in enumerate(bits):
+        if mask >> g & 1:
+            local |= 1 << i
+    return local
+
+
+class _Builder:
+    """Breadth-first exploration of the residuals, with the caps."""
+
+    def __init__(self, f: Formula, finite: bool, exact: bool, max_states: int,
+                 alphabet: tuple[frozenset[str], ...] | None) -> None:
+        self.f, self.finite, self.exact, self.max_states = f, finite, exact, max_states
+        self.atoms = tuple(sorted(f.atoms))
+        self.index = {a: i for i, a in enumerate(self.atoms)}
+        self.alphabet = alphabet
+        self.global_letters = None if alphabet is None else sorted(
+            {mask_of(x, self.index) for x in alphabet})
+        self.ids: dict[object, int] = {}
+        self.labels: list[object] = []
+        self.canonical: dict[Formula, Formula] = {}
+
+    def state(self, key: object) -> int:
+        q = self.ids.get(key)
+        if q is None:
+            psi = key[0] if self.finite else key
+            if psi.size > MAX_RESIDUAL * self.f.size + 64:
+                raise AutomatonTooLarge(
+                    f"progressing {_short(self.f)} grows without bound (a residual of size "
+                    f"{psi.size}, more than {MAX_RESIDUAL}x the formula's size + 64)")
+            if len(self.labels) >= self.max_states:
+                raise AutomatonTooLarge(
+                    f"the DFA of {_short(self.f)} has more than {self.max_states} states "
+                    "(raise max_states to allow more)")
+            q = self.ids[key] = len(self.labels)
+            self.labels.append(key)
+        return q
+
+    def residual(self, psi: Formula) -> Formula:
+        """Canonical residual: simplified, and (``exact``) decided valid/unsatisfiable."""
+        hit = self.canonical.get(psi)
+        if hit is None:
+            hit = simplify(psi, finite=self.finite)
+            if self.exact and not hit.is_constant:
+                from .decide import is_satisfiable, is_valid
+
+                if is_valid(hit) is True:
+                    hit = TRUE
+                elif is_satisfiable(hit) is None:
+                    hit = FALSE
+            self.canonical[psi] = hit
+        return hit
+
+    def locals_for(self, bits: tuple[int, ...]) -> list[int]:
+        """The local letters a state reading ``bits`` must handle."""
+        if self.global_letters is None:
+            if len(bits) > MAX_STATE_ATOMS:
+                raise AutomatonTooLarge(
+                    f"a state of the DFA of {_short(self.f)} reads {len(bits)} atoms, more "
+                    f"than {MAX_STATE_ATOMS} (pass letters= to restrict the alphabet)")
+            return list(range(1 << len(bits)))
+        return sorted({_project(m, bits) for m in self.global_letters})
+
+    def build(self) -> DFA:
+        f = self.f
+        start = self.residual(f)
+        initial = self.state((start, False) if self.finite else start)
+        reads: list[tuple[int, ...]] = []
+        moves: list[dict[int, int]] = []
+        for key in self.labels:  # grows while iterating: breadth-first
+            psi = key[0] if self.finite else key
+            bits = tuple(sorted(self.index[a] for a in psi.atoms))
+            out: dict[int, int] = {}
+            for local in self.locals_for(bits):
+                letter = letter_of(local_to_global((local, 0), bits)[0], self.atoms)
+                out[local] = self.state(self.successor(psi, letter))
+            reads.append(bits)
+            moves.append(out)
+        if self.finite:
+            accepting = frozenset(q for q, key in enumerate(self.labels) if key[1])
+        else:
+            accepting = frozenset(q for q, key in enumerate(self.labels) if key is TRUE)
+        return DFA(f, self.finite, self.atoms, self.labels, initial, accepting, reads, moves,
+                   self.alphabet)
+
+    def successor(self, psi: Formula, letter: frozenset[str]) -> object:
+        if self.finite:
+            ends = psi is TRUE or (psi is not FALSE and evaluate_finite(psi, [letter]))
+            return self.residual(progress_raw(psi, letter)), ends
+        return self.residual(progress(psi, letter))
+
+
+def to_dfa(f: Formula, finite: bool = True, *, exact: bool = False,
+           max_states: int = MAX_STATES, letters: Iterable[Iterable[str]] | None = None,
+           minimize: bool = False) -> DFA:
+    """The progression DFA of ``f``: LTLf (``finite=True``) or good prefixes (``False``).
+
+    ``letters`` restricts the alphabet (e.g. an environment's possible events; atoms not in
+    a letter are false); ``exact`` (good prefixes only) decides each residual's validity;
+    ``minimize`` returns :meth:`DFA.minimize` of the result. Raises
+    :class:`~ltlcore.buchi.AutomatonTooLarge` past ``max_states`` states.
+    """
+    if not isinstance(f, Formula):
+        raise TypeError(f"to_dfa expects a Formula, got {type(f).__name__}: {f!r}")
+    if not isinstance(max_states, int) or max_states < 1:
+        raise ValueError(f"max_states must be a positive int, got {max_states!r}")
+    alphabet = None
+    if letters is not None:
+        if isinstance(letters, str):
+            raise TypeError(f"letters must be a collection of sets of atoms, got {letters!r}")
+        alphabet = tuple(dict.fromkeys(
+            as_assignment(x, f"letters[{i}]") for i, x in enumerate(letters)))
+        if not alphabet:
+            raise ValueError("letters must contain at least one letter")
+    dfa = _Builder(f, finite, exact and not finite, max_states, alphabet).build()
+    return dfa.minimize() if minimize else dfa
+
+
+# --------------------------------------------------------------------------- minimisation
+def _alphabet_masks(dfa: DFA) -> list[int]:
+    if dfa.alphabet is not None:
+        return sorted({mask_of(x, dfa._index) for x in dfa.alphabet})
+    return list(range(1 << len(dfa.atoms)))
+
+
+def _minimize(dfa: DFA) -> DFA:
+    letters = _alphabet_masks(dfa)
+    n = len(dfa)
+    if n * len(letters) > MAX_TABLE:
+        raise AutomatonTooLarge(
+            f"minimising {n} states over {len(letters)} letters needs more than {MAX_TABLE} "
+            "table entries (pass letters= to restrict the alphabet)")
+    projections: dict[tuple[int, ...], list[int]] = {}
+    table = []
+    for q in range(n):
+        proj = projections.get(dfa.reads[q])
+        if proj is None:
+            proj = projections[dfa.reads[q]] = [_project(m, dfa.reads[q]) for m in letters]
+        move = dfa.moves[q]
+        table.append([move[p] for p in proj])
+    block = [1 if q in dfa.accepting else 0 for q in range(n)]
+    count = len(set(block))
+    while True:
+        signature = {}
+        new = []
+        for q in range(n):
+            sig = (block[q], tuple(map(block.__getitem__, table[q])))
+            new.append(signature.setdefault(sig, len(signature)))
+        block = new
+        if len(signature) == count:
+            break
+        count = len(signature)
+    return _quotient(dfa, block, table, letters)
+
+
+def _quotient(dfa: DFA, block: list[int], table: list[list[int]], letters: list[int]) -> DFA:
+    """The DFA of the blocks, numbered breadth-first, each reading only the atoms it needs."""
+    rep: dict[int, int] = {}
+    for q in range(len(block)):
+        rep.setdefault(block[q], q)
+    order = [block[dfa.initial]]
+    number = {order[0]: 0}
+    for b in order:
+        for t in table[rep[b]]:
+            if block[t] not in number:
+                number[block[t]] = len(order)
+                order.append(block[t])
+    reads, moves, labels = [], [], []
+    for b in order:
+        q = rep[b]
+        targets = {m: number[block[t]] for m, t in zip(letters, table[q])}
+        bits = dfa.reads[q]
+        for g in dfa.reads[q]:  # drop each atom the moves do not depend on
+            fewer = tuple(x for x in bits if x != g)
+            if _consistent(targets, fewer):
+                bits = fewer
+        local = {_project(m, bits): t for m, t in targets.items()}
+        reads.append(bits)
+        moves.append(local)
+        labels.append(dfa.labels[q])
+    accepting = frozenset(i for i, b in enumerate(order) if rep[b] in dfa.accepting)
+    return DFA(dfa.formula, dfa.finite, dfa.atoms, labels, 0, accepting, reads, moves,
+               dfa.alphabet)
+
+
+def _consistent(targets: dict[int, int], bits: tuple[int, ...]) -> bool:
+    """Whether the letters' targets are a function of the letters restricted to ``bits``."""
+    seen: dict[int, int] = {}
+    return all(seen.setdefault(_project(m, bits), t) == t for m, t in targets.items())
