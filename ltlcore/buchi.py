@@ -194,7 +194,14 @@ class _Tableau:
 
 def _later(f: Formula, pending: int) -> Term:
     """The term ``X f`` (no condition now), postponing the eventualities in ``pending``."""
-    return (0, 0, _NONE if f is TRUE else frozenset((f,)), pending)
+    return (0, 0, _conjuncts(f), pending)
+
+
+def _conjuncts(f: Formula) -> frozenset[Formula]:
+    """A formula as a state: the set of its conjuncts (``true``: the empty set)."""
+    if f is TRUE:
+        return _NONE
+    return frozenset(f.children) if f.op is Op.AND else frozenset((f,))
 
 
 def _product(xs: list[Term], ys: list[Term]) -> list[Term]:
@@ -242,7 +249,7 @@ def to_buchi(f: Formula, max_states: int = MAX_STATES) -> Buchi:
     evs = eventualities(g)
     tableau = _Tableau(atoms, evs)
     all_marks = (1 << len(evs)) - 1
-    init: frozenset = frozenset() if g is TRUE else frozenset((g,))
+    init = _conjuncts(g)
     ids = {init: 0}
     order = [init]
     edges: list[list[tuple[int, int, Cube]]] = []
