@@ -2,7 +2,8 @@
 
 Parser for Spot's infix syntax, hash-consed formulas, automaton-free semantics on lasso words
 and finite traces, Bacchus–Kabanza progression for full LTL, a rewrite-rule simplifier and the
-LTL2Action task samplers. Depends only on lark.
+LTL2Action task samplers; progression DFAs, Büchi automata, satisfiability and equivalence
+with witness words, and a seeded random-formula generator. Depends only on lark.
 """
 
 from . import tasks
@@ -38,9 +39,11 @@ from .decide import (
     is_valid,
     is_valid_finite,
 )
+from .dfa import DFA, to_dfa
 from .parser import ParseError, parse
 from .printer import to_latex, to_spot, to_unicode
 from .progression import Progressor, progress, progress_trace
+from .random_formulas import random_formulas
 from .semantics import Lasso, evaluate, evaluate_finite
 from .simplifier import simplify
 from .tasks import myopic_vector
@@ -53,8 +56,9 @@ __all__ = [
     "myopic_vector", "parse", "progress", "progress_trace", "simplify", "tasks", "to_latex",
     "to_spot", "to_tuple", "to_unicode",
     # automata and decision procedures
-    "AutomatonTooLarge", "Buchi", "equivalent", "equivalent_finite", "implies", "implies_finite",
-    "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite", "to_buchi",
+    "AutomatonTooLarge", "Buchi", "DFA", "equivalent", "equivalent_finite", "implies", "implies_finite",
+    "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite", "random_formulas", "to_buchi",
+    "to_dfa",
 ]
 
 __version__ = "0.1.0"

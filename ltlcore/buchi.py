@@ -237,9 +237,10 @@ def eventualities(g: Formula) -> dict[Formula, int]:
     return {s: i for i, s in enumerate(evs)}
 
 
-def to_buchi(f: Formula, max_states: int = MAX_STATES) -> Buchi:
+def to_buchi(f: Formula, max_states: int = MAX_STATES, reduce: bool = True) -> Buchi:
     """The generalised Büchi automaton of ``f`` (simplified, then NNF, then the tableau).
 
+    ``reduce`` merges bisimilar states (same cubes and marks to equivalent targets).
     Raises :class:`AutomatonTooLarge` past ``max_states`` states.
     """
     if not isinstance(f, Formula):
@@ -271,7 +272,36 @@ def to_buchi(f: Formula, max_states: int = MAX_STATES) -> Buchi:
             raise AutomatonTooLarge(
                 f"the Büchi automaton of {_short(f)} has more than {MAX_TERMS} edges")
         edges.append(out)
-    return Buchi(f, atoms, [s for s in order], 0, edges, tuple(evs))
+    automaton = Buchi(f, atoms, list(order), 0, edges, tuple(evs))
+    return _bisimulation_quotient(automaton) if reduce else automaton
+
+
+def _bisimulation_quotient(a: Buchi) -> Buchi:
+    """Merge bisimilar states: the coarsest partition where equal-block states have the same
+    (cube, marks, target block) edges. Bisimilar states have the same accepting runs."""
+    n = len(a.labels)
+    block = [0] * n
+    count = 1
+    while True:
+        signature: dict[frozenset, int] = {}
+        new = [signature.setdefault(
+            frozenset((cube, marks, block[t]) for t, marks, cube in a.edges[q]),
+            len(signature)) for q in range(n)]
+        if len(signature) == count:
+            break
+        block, count = new, len(signature)
+    if count == n:
+        return a
+    block = new
+    rep: dict[int, int] = {}
+    for q in range(n):
+        rep.setdefault(block[q], q)
+    number = {b: i for i, b in enumerate(sorted(rep, key=lambda b: rep[b]))}
+    edges = [sorted({(number[block[t]], marks, cube) for t, marks, cube in a.edges[rep[b]]})
+             for b in sorted(rep, key=lambda b: rep[b])]
+    labels = [a.labels[rep[b]] for b in sorted(rep, key=lambda b: rep[b])]
+    return Buchi(a.formula, a.atoms, labels, number[block[a.initial]], edges, a.acceptance,
+                 a.state_based)
 
 
 def _short(f: Formula, width: int = 60) -> str:

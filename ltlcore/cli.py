@@ -1,4 +1,5 @@
-"""The ``ltl`` command: parse, simplify, progress, evaluate, draw, sample and count LTL tasks.
+"""The ``ltl`` command: parse, simplify, progress, evaluate, draw, sample and count LTL tasks;
+build automata, decide satisfiability and equivalence, generate random formulas.
 
 Formulas are given in Spot syntax (``-`` reads one from standard input). Traces are steps
 separated by ``;`` with the true atoms of a step separated by ``,``; an empty step or ``-``
@@ -194,6 +195,122 @@ def cmd_count(args: argparse.Namespace, out: TextIO) -> int:
     return EXIT_OK
 
 
+def show_trace(steps: Sequence[frozenset[str]]) -> str:
+    """Steps in the input syntax of ``--trace``/``--loop`` (``a,b;-;c``)."""
+    return ";".join(",".join(sorted(step)) or "-" for step in steps)
+
+
+def cmd_dfa(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the (minimised) progression DFA as a table, DOT, HOA or a reward machine."""
+    from .dfa import to_dfa
+    from .guards import dnf_text
+
+    f = read_formula(args.formula)
+    raw = to_dfa(f, finite=args.finite, exact=args.exact, max_states=args.max_states)
+    d = raw if args.no_minimize else raw.minimize()
+    if args.format == "dot":
+        out.write(d.to_dot())
+    elif args.format == "hoa":
+        out.write(d.to_hoa())
+    elif args.format == "rm":
+        out.write(d.to_reward_machine())
+    else:
+        kind = "LTLf" if args.finite else "good prefixes"
+        print(f"DFA ({kind}) of {f}: {len(d)} states ({len(raw)} before minimisation), "
+              f"initial {d.initial}, accepting {sorted(d.accepting)}", file=out)
+        for q in d.states:
+            label = d.labels[q][0] if args.finite else d.labels[q]
+            mark = "*" if q in d.accepting else " "
+            print(f"{mark}{q}: {label}", file=out)
+            for target, guard in d.edges(q):
+                print(f"    [{dnf_text(guard, d.atoms)}] -> {target}", file=out)
+    return EXIT_OK
+
+
+def cmd_buchi(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the generalised (or, degeneralised, state-based) Büchi automaton in HOA."""
+    from .buchi import to_buchi
+
+    a = to_buchi(read_formula(args.formula), max_states=args.max_states)
+    out.write((a.degeneralize() if args.degeneralize else a).to_hoa())
+    return EXIT_OK
+
+
+def _print_word(word: object, finite: bool, out: TextIO) -> None:
+    if finite:
+        print(f"trace: {show_trace(word)}", file=out)
+    else:
+        prefix, loop = word
+        print(f"prefix: {show_trace(prefix) if prefix else '(empty)'}", file=out)
+        print(f"loop: {show_trace(loop)}", file=out)
+
+
+def cmd_sat(args: argparse.Namespace, out: TextIO) -> int:
+    """Print ``satisfiable`` and a witness word, or ``unsatisfiable``."""
+    from .decide import is_satisfiable, is_satisfiable_finite
+
+    f = read_formula(args.formula)
+    word = (is_satisfiable_finite if args.finite else is_satisfiable)(f, args.max_states)
+    if word is None:
+        print("unsatisfiable", file=out)
+    else:
+        print("satisfiable", file=out)
+        _print_word(word, args.finite, out)
+    return EXIT_OK
+
+
+def cmd_equiv(args: argparse.Namespace, out: TextIO) -> int:
+    """Print ``equivalent``, or ``not equivalent`` and a word on which they differ."""
+    from .decide import equivalent, equivalent_finite
+    from .semantics import evaluate, evaluate_finite
+
+    a, b = read_formula(args.formula), read_formula(args.other)
+    answer = (equivalent_finite if args.finite else equivalent)(a, b, args.max_states)
+    if answer is True:
+        print("equivalent", file=out)
+        return EXIT_OK
+    holds = evaluate_finite(a, answer) if args.finite else evaluate(a, *answer)
+    print(f"not equivalent: the first formula is {'true' if holds else 'false'} and the "
+          f"second {'false' if holds else 'true'} on", file=out)
+    _print_word(answer, args.finite, out)
+    return EXIT_OK
+
+
+def _weights_arg(text: str) -> dict[str, float]:
+    weights = {}
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        try:
+            weights[key.strip()] = float(value)
+        except ValueError:
+            raise UsageError(
+                f"--weights: expected OP=WEIGHT pairs like 'U=2,X=0', got {item!r}") from None
+        if not sep:
+            raise UsageError(f"--weights: expected OP=WEIGHT, got {item!r}")
+    return weights
+
+
+def _size_arg(text: str) -> int | tuple[int, int]:
+    lo, sep, hi = text.partition("..")
+    try:
+        return (int(lo), int(hi)) if sep else int(lo)
+    except ValueError:
+        raise UsageError(
+            f"--size: expected a size like 15 or a range like 5..15, got {text!r}") from None
+
+
+def cmd_rand(args: argparse.Namespace, out: TextIO) -> int:
+    """Print ``-n`` random formulas (seeded)."""
+    from .random_formulas import random_formulas
+
+    weights = _weights_arg(args.weights) if args.weights else None
+    for f in random_formulas(args.atoms, args.n, size=_size_arg(args.size), seed=args.seed,
+                             weights=weights, allow_trivial=args.allow_trivial,
+                             unique=not args.allow_duplicates):
+        print(f, file=out)
+    return EXIT_OK
+
+
 # --------------------------------------------------------------------------- argparse
 def _propositions_arg(text: str) -> list[str]:
     props = [p.strip() for p in text.split(",") if p.strip()]
@@ -238,7 +355,51 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("preset", nargs="?", help="one preset (default: all)")
     q.add_argument("--propositions", type=_propositions_arg, default=None,
                    help="comma-separated propositions (default a..l)")
+    _add_automata_commands(add)
     return p
+
+
+def _add_automata_commands(add: Callable[..., argparse.ArgumentParser]) -> None:
+    """The sub-commands of ``ltlcore.dfa``, ``ltlcore.buchi``, ``ltlcore.decide``, random."""
+    def cap(q: argparse.ArgumentParser, default: int) -> None:
+        q.add_argument("--max-states", type=int, default=default,
+                       help=f"state cap of the automaton (default {default})")
+
+    q = add("dfa", cmd_dfa, "print the minimal progression DFA (good prefixes, or --finite)")
+    q.add_argument("--finite", action="store_true", help="LTLf: accept finite traces")
+    q.add_argument("--exact", action="store_true",
+                   help="good prefixes: decide each residual's validity (exact language)")
+    q.add_argument("--no-minimize", action="store_true", help="print the raw progression DFA")
+    fmt = q.add_mutually_exclusive_group()
+    fmt.add_argument("--dot", dest="format", action="store_const", const="dot")
+    fmt.add_argument("--hoa", dest="format", action="store_const", const="hoa")
+    fmt.add_argument("--rm", dest="format", action="store_const", const="rm",
+                     help="reward-machine text")
+    cap(q, 10_000)
+    q = add("buchi", cmd_buchi, "print the generalised Büchi automaton in HOA")
+    q.add_argument("--hoa", action="store_true", help="HOA output (the default and only format)")
+    q.add_argument("--degeneralize", action="store_true", help="state-based, one set")
+    cap(q, 20_000)
+    q = add("sat", cmd_sat, "decide satisfiability and print a witness word")
+    q.add_argument("--finite", action="store_true", help="on finite traces (LTLf)")
+    cap(q, 20_000)
+    q = add("equiv", cmd_equiv, "decide equivalence and print a word where they differ")
+    q.add_argument("other", help="the second formula")
+    q.add_argument("--finite", action="store_true", help="on finite traces (LTLf)")
+    cap(q, 20_000)
+    q = add("rand", cmd_rand, "print random formulas (seeded, like randltl)", formula=False)
+    q.add_argument("--atoms", type=_propositions_arg, required=True, help="e.g. a,b,c")
+    q.add_argument("-n", type=int, default=10, help="number of formulas (default 10)")
+    q.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    q.add_argument("--size", default="15",
+                   help="tree size, or a range lo..hi (default 15)")
+    q.add_argument("--weights", default=None,
+                   help="operator weights, e.g. 'U=2,X=0' (keys: ap true false ! X X[!] F G "
+                        "& | xor -> <-> U R W M)")
+    q.add_argument("--allow-trivial", action="store_true",
+                   help="keep formulas that simplify to a constant")
+    q.add_argument("--allow-duplicates", action="store_true",
+                   help="keep formulas equal to an earlier one after simplification")
 
 
 def _error(message: str) -> int:

@@ -33,7 +33,7 @@ def is_satisfiable(f: Formula, max_states: int | None = None) -> Word | None:
     from .buchi import MAX_STATES, to_buchi
 
     _check(f, "is_satisfiable")
-    word = to_buchi(f, max_states or MAX_STATES).accepting_word()
+    word = to_buchi(f, max_states or MAX_STATES, reduce=False).accepting_word()
     if word is not None and not evaluate(f, *word):
         raise WitnessError(f"the automaton's word {word} does not satisfy {f}")
     return word

@@ -190,3 +190,61 @@ def test_installed_script():
     piped = subprocess.run([str(script), "parse", "-"], input="G F a\n",
                            capture_output=True, text=True, timeout=60)
     assert piped.returncode == 0 and "size: 3" in piped.stdout
+
+
+# --------------------------------------------------------------------------- automata commands
+def _run_cli(argv):
+    import contextlib
+    import io
+
+    from ltlcore.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_cli_dfa_formats():
+    code, out, _ = _run_cli(["dfa", "F(a & F b)"])
+    assert code == 0 and "3 states" in out and "*2: 1" in out
+    code, out, _ = _run_cli(["dfa", "F a", "--finite", "--hoa"])
+    assert code == 0 and out.startswith("HOA: v1") and "LTLf DFA" in out
+    code, out, _ = _run_cli(["dfa", "F a", "--dot"])
+    assert code == 0 and out.startswith("digraph")
+    code, out, _ = _run_cli(["dfa", "F a", "--rm"])
+    assert code == 0 and "ConstantRewardFunction(1)" in out
+
+
+def test_cli_buchi_sat_equiv():
+    code, out, _ = _run_cli(["buchi", "G F a", "--hoa"])
+    assert code == 0 and "Acceptance: 1 Inf(0)" in out
+    code, out, _ = _run_cli(["sat", "G a & F !a"])
+    assert (code, out) == (0, "unsatisfiable\n")
+    code, out, _ = _run_cli(["sat", "a U b"])
+    assert code == 0 and out.splitlines() == ["satisfiable", "prefix: b", "loop: -"]
+    code, out, _ = _run_cli(["equiv", "G F a", "F G a"])
+    assert code == 0 and out.startswith("not equivalent: the first formula is true")
+    code, out, _ = _run_cli(["equiv", "X a", "X[!] a", "--finite"])
+    assert code == 0 and out.splitlines()[-1] == "trace: -"
+    assert _run_cli(["equiv", "a W b", "(a U b) | G a"])[1] == "equivalent\n"
+
+
+def test_cli_rand():
+    code, out, _ = _run_cli(["rand", "--atoms", "a,b,c", "-n", "4", "--seed", "1"])
+    again = _run_cli(["rand", "--atoms", "a,b,c", "-n", "4", "--seed", "1"])[1]
+    assert code == 0 and len(out.splitlines()) == 4 and out == again
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["dfa", "F a", "--max-states", "1"], "more than 1 states"),
+    (["sat", "G(a"], "cannot parse formula"),
+    (["rand", "--atoms", "a", "-n", "3", "--size", "1"], "only 1 of 3"),
+    (["rand", "--atoms", "a", "--weights", "U"], "OP=WEIGHT"),
+    (["rand", "--atoms", "a", "--size", "x..y"], "5..15"),
+])
+def test_cli_automata_bad_input(argv, message):
+    code, out, err = _run_cli(argv)
+    assert code == 2 and message in err and "Traceback" not in err
+    if argv[0] != "sat":
+        assert len(err.strip().splitlines()) == 1
