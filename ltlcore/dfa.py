@@ -10,12 +10,13 @@ through it, so a state's moves depend only on the letter restricted to its own a
   ``X`` and ``X[!]`` both progress to their operand; the residual is simplified with the
   LTLf rules.
 * ``finite=False`` (good prefixes on infinite words): a state is the residual of
-  ``ltlcore.progress``; it accepts when the residual is ``true``, i.e. every infinite
-  continuation satisfies the formula. With ``exact=True`` residuals that are valid or
+  ``ltlcore.progress``; it accepts when the residual is ``true`` (propositionally valid),
+  so every infinite continuation satisfies the formula. With ``exact=True`` residuals that are valid or
   unsatisfiable (decided on their Büchi automata) are replaced by ``true``/``false``, so the
   DFA accepts exactly the good prefixes even where the simplifier cannot see it.
 
-Edges are grouped per target into a small DNF (``ltlcore.guards``). ``minimize()`` is
+Residuals are identified up to propositional equivalence over their temporal subformulas
+(:func:`boolean_class`), which keeps the state space finite. Edges are grouped per target into a small DNF (``ltlcore.guards``). ``minimize()`` is
 Moore's partition refinement over the whole alphabet.
 """
 
@@ -26,7 +27,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from .buchi import AutomatonTooLarge, _short
-from .formula import FALSE, TRUE, Formula
+from .formula import FALSE, TRUE, Formula, Op
 from .guards import Cube, letter_of, local_to_global, mask_of, minimal_dnf
 from .progression import progress, progress_raw
 from .semantics import as_assignment, evaluate_finite
@@ -179,6 +180,7 @@ class _Builder:
         self.ids: dict[object, int] = {}
         self.labels: list[object] = []
         self.canonical: dict[Formula, Formula] = {}
+        self.classes: dict[tuple, Formula] = {}
 
     def state(self, key: object) -> int:
         q = self.ids.get(key)
@@ -197,10 +199,18 @@ class _Builder:
         return q
 
     def residual(self, psi: Formula) -> Formula:
-        """Canonical residual: simplified, and (``exact``) decided valid/unsatisfiable."""
+        """Canonical residual: simplified, one representative per propositional class
+        (see :func:`boolean_class`), and (``exact``) decided valid/unsatisfiable."""
         hit = self.canonical.get(psi)
         if hit is None:
             hit = simplify(psi, finite=self.finite)
+            key = boolean_class(hit)
+            if key[1] == 0 and not key[0]:
+                hit = FALSE
+            elif key[1] == 1 and not key[0]:
+                hit = TRUE
+            else:
+                hit = self.classes.setdefault(key, hit)
             if self.exact and not hit.is_constant:
                 from .decide import is_satisfiable, is_valid
 
@@ -274,6 +284,98 @@ def to_dfa(f: Formula, finite: bool = True, *, exact: bool = False,
             raise ValueError("letters must contain at least one letter")
     dfa = _Builder(f, finite, exact and not finite, max_states, alphabet).build()
     return dfa.minimize() if minimize else dfa
+
+
+# --------------------------------------------------------------------- propositional classes
+_BOOLEAN = frozenset({Op.NOT, Op.AND, Op.OR, Op.XOR, Op.IMPLIES, Op.IFF})
+MAX_CLASS_VARIABLES = 14  # truth tables of 2**14 bits; residuals with more use their syntax
+
+
+def boolean_class(f: Formula) -> tuple[tuple[Formula, ...], int] | tuple[Formula, int]:
+    """``f``'s propositional equivalence class: its relevant non-Boolean subformulas (atoms,
+    temporal operators) in canonical order and its truth table over them.
+
+    Equal classes mean equivalent formulas under any semantics, so states of one class are
+    merged. Progression residuals are Boolean combinations of finitely many subformulas,
+    which is what makes the DFA finite even where the simplifier misses an equivalence.
+    """
+    variables: set[Formula] = set()
+    stack = [f]
+    while stack:
+        g = stack.pop()
+        if g.op in _BOOLEAN:
+            stack.extend(g.children)
+        elif not g.is_constant:
+            variables.add(g)
+    if len(variables) > MAX_CLASS_VARIABLES:
+        return (f, -1)
+    order = sorted(variables, key=Formula.sort_key)
+    table = _truth_table(f, order)
+    n = len(order)
+    relevant = [v for i, v in enumerate(order) if _depends(table, i, n)]
+    if len(relevant) < n:
+        table = _truth_table(f, relevant)
+    return (tuple(relevant), table)
+
+
+def _column(i: int, n: int) -> int:
+    """Bit ``r`` is bit ``i`` of the row number ``r`` (``2**n`` rows): ``2**i`` zeros then
+    ``2**i`` ones, repeated."""
+    half, period = 1 << i, 1 << (i + 1)
+    count = (1 << n) // period
+    block = ((1 << half) - 1) << half
+    return block * (((1 << (period * count)) - 1) // ((1 << period) - 1))
+
+
+_COLUMNS = [[_column(i, n) for i in range(n)] for n in range(MAX_CLASS_VARIABLES + 1)]
+
+
+def _truth_table(f: Formula, order: list[Formula]) -> int:
+    """The truth table of ``f`` over ``order`` (others false) as a ``2**len(order)``-bit int."""
+    mask = (1 << (1 << len(order))) - 1
+    cols = _COLUMNS[len(order)]
+    value = {g: cols[i] for i, g in enumerate(order)}
+    memo: dict[int, int] = {}
+
+    def ev(g: Formula) -> int:
+        hit = memo.get(id(g))
+        if hit is not None:
+            return hit
+        op = g.op
+        if op is Op.TRUE:
+            r = mask
+        elif op is Op.FALSE:
+            r = 0
+        elif op not in _BOOLEAN:
+            r = value.get(g, 0)
+        else:
+            k = [ev(c) for c in g.children]
+            if op is Op.NOT:
+                r = mask ^ k[0]
+            elif op is Op.AND:
+                r = mask
+                for x in k:
+                    r &= x
+            elif op is Op.OR:
+                r = 0
+                for x in k:
+                    r |= x
+            elif op is Op.XOR:
+                r = k[0] ^ k[1]
+            elif op is Op.IMPLIES:
+                r = (mask ^ k[0]) | k[1]
+            else:
+                r = mask ^ k[0] ^ k[1]
+        memo[id(g)] = r
+        return r
+
+    return ev(f)
+
+
+def _depends(table: int, i: int, n: int) -> bool:
+    """Whether the truth table changes with variable ``i``."""
+    low = ((1 << (1 << n)) - 1) ^ _COLUMNS[n][i]  # rows with variable i false
+    return (table & low) != ((table >> (1 << i)) & low)
 
 
 # --------------------------------------------------------------------------- minimisation

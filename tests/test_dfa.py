@@ -89,10 +89,13 @@ def test_good_prefix_dfa_follows_progression(f, word):
     small = dfa.minimize()
     prefix = word[0] + word[1]
     for n in range(len(prefix) + 1):
-        reached_true = n > 0 and progress_trace(f, prefix[:n])[-1] is TRUE or (
-            n == 0 and to_dfa(f, finite=False).initial in dfa.accepting)
-        assert dfa.accepts(prefix[:n]) == reached_true
-        assert small.accepts(prefix[:n]) == reached_true
+        residual = progress_trace(f, prefix[:n])[-1] if n else f
+        accepted = dfa.accepts(prefix[:n])
+        assert small.accepts(prefix[:n]) == accepted
+        if residual is TRUE:  # progression says "done": a good prefix
+            assert accepted
+        if accepted:  # only good prefixes are accepted
+            assert is_valid(residual) is True
 
 
 @settings(max_examples=40)
