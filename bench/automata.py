@@ -1,0 +1,207 @@
+"""Automata and decision procedures of ltlcore on the published corpus and the paper's tasks.
+
+1. ``equivalent`` on all 543 pairs of ``equivalences.tsv`` (a proof or a witness each), CPU
+   time per pair; baseline in the same process: the brute-force lasso search the corpus
+   test uses (every small lasso up to 20,000 per pair plus 1,000 random ones), which can
+   refute but never prove an equivalence.
+2. ``to_buchi`` on the 335 formulas of ``formulas.tsv``: time, states, acceptance sets.
+3. Progression DFAs (good prefixes) of tasks sampled from the paper's presets, before and
+   after minimisation: over LetterWorld's alphabet (no letter or one of the 12) for every
+   preset, and over the full alphabet ``2^atoms`` for the small presets.
+
+Times are ``time.process_time`` of this process (other load on the machine does not count);
+run it under ``nice`` on a shared machine. Writes the ``bench:automata`` section of
+docs/ltlcore.md unless ``--no-write``.
+
+Usage: ``python bench/automata.py [--tasks 10] [--seed 0] [--no-write]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import random
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT / "tests"))
+
+from report import replace_section  # noqa: E402
+
+from ltlcore import tasks  # noqa: E402
+from ltlcore.buchi import AutomatonTooLarge, to_buchi  # noqa: E402
+from ltlcore.decide import equivalent  # noqa: E402
+from ltlcore.dfa import to_dfa  # noqa: E402
+from ltlcore.parser import parse  # noqa: E402
+
+DOC = ROOT / "docs" / "ltlcore.md"
+CORPUS = Path(os.environ.get("LTL_CORPUS", ROOT.parent / "shared" / "data" / "ltl-corpus"))
+TARGET_MEDIAN_MS, TARGET_TOTAL_S = 20.0, 60.0
+FULL_ALPHABET_PRESETS = ("partially-ordered", "avoidance", "avoidance-depth",
+                         "avoidance-conjuncts", "zones-avoidance")
+FULL_ALPHABET_CAP = 1_000
+LETTERWORLD_CAP = 5_000
+
+
+def read_tsv(name: str) -> list[list[str]]:
+    lines = (CORPUS / name).read_text(encoding="utf-8").splitlines()
+    return [line.split("\t") for line in lines if line.strip()]
+
+
+def percentile(xs: list[float], q: float) -> float:
+    s = sorted(xs)
+    return s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
+
+
+def bench_pairs() -> dict:
+    """Decide every pair; time it; compare with the corpus verdict and the lasso baseline."""
+    from test_corpus_equivalences import batches, canonical_atoms
+
+    pairs = read_tsv("equivalences.tsv")
+    times, base_times, wrong, refuted = [], [], 0, 0
+    for left, right, verdict in pairs:
+        a, b = parse(left), parse(right)
+        t = time.process_time()
+        answer = equivalent(a, b)
+        times.append(time.process_time() - t)
+        wrong += (answer is True) != (verdict == "equivalent")
+        t = time.process_time()
+        f, g, n = canonical_atoms(a, b)
+        exhaustive, rand = batches(n)
+        found = exhaustive.counterexample(f, g) or rand.counterexample(f, g)
+        base_times.append(time.process_time() - t)
+        refuted += found is not None
+    return {"n": len(pairs), "times": times, "base": base_times, "wrong": wrong,
+            "refuted": refuted, "not": sum(p[2] == "not" for p in pairs)}
+
+
+def bench_buchi() -> dict:
+    rows = read_tsv("formulas.tsv")
+    times, states, sets, degen, capped = [], [], [], [], []
+    for _, text in rows:
+        f = parse(text)
+        t = time.process_time()
+        try:
+            a = to_buchi(f)
+        except AutomatonTooLarge as exc:
+            capped.append(str(exc))
+            continue
+        times.append(time.process_time() - t)
+        states.append(len(a.states))
+        sets.append(len(a.acceptance))
+        degen.append(len(a.degeneralize().states))
+    return {"n": len(rows), "times": times, "states": states, "sets": sets,
+            "degen": degen, "capped": capped}
+
+
+def bench_tasks(n_tasks: int, seed: int) -> list[dict]:
+    letterworld = [set()] + [{p} for p in tasks.LETTERS]
+    out = []
+    for name in tasks.PRESETS:
+        sampler = tasks.preset(name)
+        rng = random.Random(seed)
+        formulas = [sampler.sample(rng) for _ in range(n_tasks)]
+        for alphabet in ("LetterWorld", "full"):
+            if alphabet == "full" and name not in FULL_ALPHABET_PRESETS:
+                continue
+            raw, small, secs, capped = [], [], [], 0
+            for f in formulas:
+                t = time.process_time()
+                try:
+                    d = (to_dfa(f, finite=False, letters=letterworld, max_states=LETTERWORLD_CAP)
+                         if alphabet == "LetterWorld"
+                         else to_dfa(f, finite=False, max_states=FULL_ALPHABET_CAP))
+                    m = d.minimize()
+                except AutomatonTooLarge:
+                    capped += 1
+                    continue
+                secs.append(time.process_time() - t)
+                raw.append(len(d))
+                small.append(len(m))
+            out.append({"preset": name, "alphabet": alphabet, "raw": raw, "min": small,
+                        "secs": secs, "capped": capped, "n": len(formulas)})
+            print(f"  {name} ({alphabet}): {len(raw)} built, {capped} over the cap",
+                  file=sys.stderr)
+    return out
+
+
+def _stats(xs: list[float], scale: float = 1.0, fmt: str = ".1f") -> str:
+    if not xs:
+        return "-"
+    return (f"{statistics.median(xs) * scale:{fmt}} / {percentile(xs, 0.95) * scale:{fmt}} / "
+            f"{max(xs) * scale:{fmt}}")
+
+
+def render(p: dict, b: dict, t: list[dict], args: argparse.Namespace) -> str:
+    ms = [x * 1000 for x in p["times"]]
+    total, base_total = sum(p["times"]), sum(p["base"])
+    ok = lambda cond: "met" if cond else "**missed**"  # noqa: E731
+    lines = [
+        f"Measured with `nice -n 10 python bench/automata.py --tasks {args.tasks} --seed "
+        f"{args.seed}` on a shared 2-core machine ({platform.python_implementation()} "
+        f"{platform.python_version()}), CPU time of the process, one pass in a fresh process "
+        "(cold caches).",
+        "",
+        f"**Equivalence, {p['n']} corpus pairs** ({p['not']} not equivalent): wrong verdicts "
+        f"{p['wrong']}. Per pair: median {statistics.median(ms):.2f} ms, 95th percentile "
+        f"{percentile(ms, 0.95):.2f} ms, max {max(ms):.1f} ms; total {total:.2f} s. "
+        f"Targets: median <= {TARGET_MEDIAN_MS:.0f} ms {ok(statistics.median(ms) <= TARGET_MEDIAN_MS)}, "
+        f"total <= {TARGET_TOTAL_S:.0f} s {ok(total <= TARGET_TOTAL_S)}.",
+        f"Baseline (the corpus test's lasso search, same process): total {base_total:.2f} s, "
+        f"so `equivalent` takes {total / base_total:.2f}x its time; the search refutes "
+        f"{p['refuted']} pairs and proves none.",
+        "",
+        f"**Büchi automata, {b['n']} corpus formulas**: {len(b['times'])} built, "
+        f"{len(b['capped'])} over the cap. Median / 95th percentile / max: time "
+        f"{_stats(b['times'], 1000, '.2f')} ms; states {_stats(b['states'], 1, '.0f')}; "
+        f"acceptance sets {_stats(b['sets'], 1, '.0f')}; states after degeneralisation "
+        f"{_stats(b['degen'], 1, '.0f')}; total {sum(b['times']):.2f} s.",
+        "",
+        f"**Progression DFAs (good prefixes) of {args.tasks} sampled tasks per preset** "
+        "(seed " f"{args.seed}). LetterWorld: the empty letter and the 12 single letters; "
+        f"cap {LETTERWORLD_CAP} states; full: all `2^atoms` letters, cap {FULL_ALPHABET_CAP} "
+        "states.",
+        "",
+        "| preset | alphabet | states before (median / p95 / max) | after minimisation "
+        "| build + minimise s (median / p95 / max) | over cap |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
+    for r in t:
+        lines.append(
+            f"| {r['preset']} | {r['alphabet']} | {_stats(r['raw'], 1, '.0f')} | "
+            f"{_stats(r['min'], 1, '.0f')} | {_stats(r['secs'], 1, '.3f')} | "
+            f"{r['capped']} / {r['n']} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--tasks", type=int, default=10, help="tasks per preset (default 10)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-write", action="store_true", help="do not update docs/ltlcore.md")
+    args = ap.parse_args(argv)
+    if args.tasks < 1:
+        ap.error("--tasks must be >= 1")
+    if not (CORPUS / "equivalences.tsv").is_file():
+        ap.error(f"the LTL corpus is not at {CORPUS} (set LTL_CORPUS)")
+    print("equivalence pairs ...", file=sys.stderr)
+    pairs = bench_pairs()
+    print("Büchi automata of the corpus formulas ...", file=sys.stderr)
+    buchi = bench_buchi()
+    print("task DFAs ...", file=sys.stderr)
+    body = render(pairs, buchi, bench_tasks(args.tasks, args.seed), args)
+    print(body)
+    if not args.no_write:
+        replace_section("automata", body, DOC)
+        print(f"\nwrote the bench:automata section of {DOC}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
