@@ -151,7 +151,8 @@ def render(p: dict, b: dict, t: list[dict], args: argparse.Namespace) -> str:
         f"**Equivalence, {p['n']} corpus pairs** ({p['not']} not equivalent): wrong verdicts "
         f"{p['wrong']}. Per pair: median {statistics.median(ms):.2f} ms, 95th percentile "
         f"{percentile(ms, 0.95):.2f} ms, max {max(ms):.1f} ms; total {total:.2f} s. "
-        f"Targets: median <= {TARGET_MEDIAN_MS:.0f} ms {ok(statistics.median(ms) <= TARGET_MEDIAN_MS)}, "
+        f"Targets: median <= {TARGET_MEDIAN_MS:.0f} ms "
+        f"{ok(statistics.median(ms) <= TARGET_MEDIAN_MS)}, "
         f"total <= {TARGET_TOTAL_S:.0f} s {ok(total <= TARGET_TOTAL_S)}.",
         f"Baseline (the corpus test's lasso search, same process): total {base_total:.2f} s, "
         f"so `equivalent` takes {total / base_total:.2f}x its time; the search refutes "

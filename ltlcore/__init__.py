@@ -56,9 +56,9 @@ __all__ = [
     "myopic_vector", "parse", "progress", "progress_trace", "simplify", "tasks", "to_latex",
     "to_spot", "to_tuple", "to_unicode",
     # automata and decision procedures
-    "AutomatonTooLarge", "Buchi", "DFA", "equivalent", "equivalent_finite", "implies", "implies_finite",
-    "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite", "random_formulas", "to_buchi",
-    "to_dfa",
+    "AutomatonTooLarge", "Buchi", "DFA", "equivalent", "equivalent_finite", "implies",
+    "implies_finite", "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite",
+    "random_formulas", "to_buchi", "to_dfa",
 ]
 
 __version__ = "0.1.0"

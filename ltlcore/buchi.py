@@ -262,7 +262,7 @@ def to_buchi(f: Formula, max_states: int = MAX_STATES, reduce: bool = True) -> B
             if target is None:
                 if len(order) >= max_states:
                     raise AutomatonTooLarge(
-                        f"the Büchi automaton of {_short(f)} has more than {max_states} "
+                        f"the Büchi automaton of {abbreviate(f)} has more than {max_states} "
                         "states (raise max_states to allow more)")
                 target = ids[nxt] = len(order)
                 order.append(nxt)
@@ -270,7 +270,7 @@ def to_buchi(f: Formula, max_states: int = MAX_STATES, reduce: bool = True) -> B
         terms_kept += len(out)
         if terms_kept > MAX_TERMS:
             raise AutomatonTooLarge(
-                f"the Büchi automaton of {_short(f)} has more than {MAX_TERMS} edges")
+                f"the Büchi automaton of {abbreviate(f)} has more than {MAX_TERMS} edges")
         edges.append(out)
     automaton = Buchi(f, atoms, list(order), 0, edges, tuple(evs))
     return _bisimulation_quotient(automaton) if reduce else automaton
@@ -304,7 +304,7 @@ def _bisimulation_quotient(a: Buchi) -> Buchi:
                  a.state_based)
 
 
-def _short(f: Formula, width: int = 60) -> str:
+def abbreviate(f: Formula, width: int = 60) -> str:
     """The formula's text, cut to ``width`` characters for error messages."""
     text = str(f)
     return text if len(text) <= width else text[:width - 3] + "..."

@@ -8,7 +8,7 @@ for an accepting state. Every witness is re-checked with ``evaluate`` /
 
 from __future__ import annotations
 
-from .formula import Formula, Not, Xor, And
+from .formula import And, Formula, Not, Xor
 from .semantics import evaluate, evaluate_finite
 
 __all__ = ["is_satisfiable", "is_valid", "implies", "equivalent", "is_satisfiable_finite",

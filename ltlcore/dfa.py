@@ -11,13 +11,15 @@ through it, so a state's moves depend only on the letter restricted to its own a
   LTLf rules.
 * ``finite=False`` (good prefixes on infinite words): a state is the residual of
   ``ltlcore.progress``; it accepts when the residual is ``true`` (propositionally valid),
-  so every infinite continuation satisfies the formula. With ``exact=True`` residuals that are valid or
-  unsatisfiable (decided on their Büchi automata) are replaced by ``true``/``false``, so the
-  DFA accepts exactly the good prefixes even where the simplifier cannot see it.
+  so every infinite continuation satisfies the formula. With ``exact=True`` residuals
+  that are valid or unsatisfiable (decided on their Büchi automata) are replaced by
+  ``true``/``false``, so the DFA accepts exactly the good prefixes even where the
+  simplifier cannot see it.
 
 Residuals are identified up to propositional equivalence over their temporal subformulas
-(:func:`boolean_class`), which keeps the state space finite. Edges are grouped per target into a small DNF (``ltlcore.guards``). ``minimize()`` is
-Moore's partition refinement over the whole alphabet.
+(:func:`boolean_class`), which keeps the state space finite. Edges are grouped per target
+into a small DNF (``ltlcore.guards``). ``minimize()`` is Moore's partition refinement over
+the whole alphabet.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from collections import deque
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from .buchi import AutomatonTooLarge, _short
+from .buchi import AutomatonTooLarge, abbreviate
 from .formula import FALSE, TRUE, Formula, Op
 from .guards import Cube, letter_of, local_to_global, mask_of, minimal_dnf
 from .progression import progress, progress_raw
@@ -188,11 +190,11 @@ class _Builder:
             psi = key[0] if self.finite else key
             if psi.size > MAX_RESIDUAL * self.f.size + 64:
                 raise AutomatonTooLarge(
-                    f"progressing {_short(self.f)} grows without bound (a residual of size "
+                    f"progressing {abbreviate(self.f)} grows without bound (a residual of size "
                     f"{psi.size}, more than {MAX_RESIDUAL}x the formula's size + 64)")
             if len(self.labels) >= self.max_states:
                 raise AutomatonTooLarge(
-                    f"the DFA of {_short(self.f)} has more than {self.max_states} states "
+                    f"the DFA of {abbreviate(self.f)} has more than {self.max_states} states "
                     "(raise max_states to allow more)")
             q = self.ids[key] = len(self.labels)
             self.labels.append(key)
@@ -226,7 +228,7 @@ class _Builder:
         if self.global_letters is None:
             if len(bits) > MAX_STATE_ATOMS:
                 raise AutomatonTooLarge(
-                    f"a state of the DFA of {_short(self.f)} reads {len(bits)} atoms, more "
+                    f"a state of the DFA of {abbreviate(self.f)} reads {len(bits)} atoms, more "
                     f"than {MAX_STATE_ATOMS} (pass letters= to restrict the alphabet)")
             return list(range(1 << len(bits)))
         return sorted({_project(m, bits) for m in self.global_letters})

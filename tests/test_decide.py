@@ -45,7 +45,7 @@ def test_every_corpus_formula_is_decided_or_reported_too_large():
         f = parse(text)
         try:
             word = is_satisfiable(f)
-            automaton = to_buchi(f)
+            automaton = to_buchi(f, reduce=False)
         except AutomatonTooLarge as exc:  # a clear, documented cap
             assert "more than" in str(exc)
             continue

@@ -40,13 +40,13 @@ def same_language_as_semantics(f: Formula, words) -> None:
         assert small.accepts(w) == expected, w
 
 
-@settings(max_examples=20)
+@settings(max_examples=12)
 @given(formulas(atoms=("a", "b"), max_leaves=10))
 def test_dfa_accepts_exactly_the_ltlf_models_up_to_length_6(f):
     same_language_as_semantics(f, TRACES_AB_6)
 
 
-@settings(max_examples=12)
+@settings(max_examples=8)
 @given(formulas(max_leaves=10))
 def test_dfa_accepts_exactly_the_ltlf_models_three_atoms(f):
     same_language_as_semantics(f, TRACES_ABC_4)

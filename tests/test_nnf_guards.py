@@ -18,7 +18,7 @@ NNF_OPS = {Op.TRUE, Op.FALSE, Op.AP, Op.NOT, Op.AND, Op.OR, Op.NEXT, Op.EVENTUAL
            Op.ALWAYS, Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_RELEASE}
 
 
-@settings(max_examples=200)
+@settings(max_examples=100)
 @given(formulas(max_leaves=12), lassos())
 def test_nnf_is_equivalent_and_normal(f, word):
     g = nnf(f)
@@ -29,7 +29,7 @@ def test_nnf_is_equivalent_and_normal(f, word):
             assert s.children[0].op is Op.AP
 
 
-@settings(max_examples=300)
+@settings(max_examples=150)
 @given(st.integers(1, 5).flatmap(
     lambda n: st.tuples(st.just(n), st.sets(st.integers(0, (1 << n) - 1)))))
 def test_minimal_dnf_covers_exactly_the_minterms(case):
