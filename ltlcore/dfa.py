@@ -183,6 +183,7 @@ class _Builder:
         self.labels: list[object] = []
         self.canonical: dict[Formula, Formula] = {}
         self.classes: dict[tuple, Formula] = {}
+        self.local_letters: dict[tuple[int, ...], list[tuple[int, frozenset[str]]]] = {}
 
     def state(self, key: object) -> int:
         q = self.ids.get(key)
@@ -223,15 +224,26 @@ class _Builder:
             self.canonical[psi] = hit
         return hit
 
-    def locals_for(self, bits: tuple[int, ...]) -> list[int]:
-        """The local letters a state reading ``bits`` must handle."""
+    def locals_for(self, bits: tuple[int, ...]) -> list[tuple[int, frozenset[str]]]:
+        """The local letters a state reading ``bits`` must handle, with their atom sets
+        (cached per ``bits``)."""
+        hit = self.local_letters.get(bits)
+        if hit is not None:
+            return hit
         if self.global_letters is None:
             if len(bits) > MAX_STATE_ATOMS:
                 raise AutomatonTooLarge(
                     f"a state of the DFA of {abbreviate(self.f)} reads {len(bits)} atoms, more "
                     f"than {MAX_STATE_ATOMS} (pass letters= to restrict the alphabet)")
-            return list(range(1 << len(bits)))
-        return sorted({_project(m, bits) for m in self.global_letters})
+            sets = [frozenset()]
+            for g in bits:  # by doubling: local mask m's set is sets[m]
+                sets += [x | {self.atoms[g]} for x in sets]
+            hit = list(enumerate(sets))
+        else:
+            hit = [(m, letter_of(local_to_global((m, 0), bits)[0], self.atoms))
+                   for m in sorted({_project(m, bits) for m in self.global_letters})]
+        self.local_letters[bits] = hit
+        return hit
 
     def build(self) -> DFA:
         f = self.f
@@ -243,8 +255,7 @@ class _Builder:
             psi = key[0] if self.finite else key
             bits = tuple(sorted(self.index[a] for a in psi.atoms))
             out: dict[int, int] = {}
-            for local in self.locals_for(bits):
-                letter = letter_of(local_to_global((local, 0), bits)[0], self.atoms)
+            for local, letter in self.locals_for(bits):
                 out[local] = self.state(self.successor(psi, letter))
             reads.append(bits)
             moves.append(out)
@@ -394,12 +405,13 @@ def _minimize(dfa: DFA) -> DFA:
         raise AutomatonTooLarge(
             f"minimising {n} states over {len(letters)} letters needs more than {MAX_TABLE} "
             "table entries (pass letters= to restrict the alphabet)")
+    full = dfa.alphabet is None
     projections: dict[tuple[int, ...], list[int]] = {}
     table = []
     for q in range(n):
         proj = projections.get(dfa.reads[q])
         if proj is None:
-            proj = projections[dfa.reads[q]] = [_project(m, dfa.reads[q]) for m in letters]
+            proj = projections[dfa.reads[q]] = _projections(dfa.reads[q], letters, full)
         move = dfa.moves[q]
         table.append([move[p] for p in proj])
     block = [1 if q in dfa.accepting else 0 for q in range(n)]
@@ -414,10 +426,23 @@ def _minimize(dfa: DFA) -> DFA:
         if len(signature) == count:
             break
         count = len(signature)
-    return _quotient(dfa, block, table, letters)
+    return _quotient(dfa, block, table)
 
 
-def _quotient(dfa: DFA, block: list[int], table: list[list[int]], letters: list[int]) -> DFA:
+def _projections(bits: tuple[int, ...], letters: list[int], full: bool) -> list[int]:
+    """``[_project(m, bits) for m in letters]``; built by doubling when ``letters`` is the
+    whole ``range(2**n)``."""
+    if not full:
+        return [_project(m, bits) for m in letters]
+    proj = [0]
+    position = {g: i for i, g in enumerate(bits)}
+    for g in range(len(letters).bit_length() - 1):
+        add = 1 << position[g] if g in position else 0
+        proj += [x + add for x in proj]
+    return proj
+
+
+def _quotient(dfa: DFA, block: list[int], table: list[list[int]]) -> DFA:
     """The DFA of the blocks, numbered breadth-first, each reading only the atoms it needs."""
     rep: dict[int, int] = {}
     for q in range(len(block)):
@@ -432,22 +457,31 @@ def _quotient(dfa: DFA, block: list[int], table: list[list[int]], letters: list[
     reads, moves, labels = [], [], []
     for b in order:
         q = rep[b]
-        targets = {m: number[block[t]] for m, t in zip(letters, table[q])}
-        bits = dfa.reads[q]
-        for g in dfa.reads[q]:  # drop each atom the moves do not depend on
-            fewer = tuple(x for x in bits if x != g)
-            if _consistent(targets, fewer):
-                bits = fewer
-        local = {_project(m, bits): t for m, t in targets.items()}
-        reads.append(bits)
-        moves.append(local)
+        targets = {m: number[block[t]] for m, t in dfa.moves[q].items()}
+        keep = _relevant(targets, len(dfa.reads[q]))  # positions within reads[q]
+        reads.append(tuple(dfa.reads[q][i] for i in keep))
+        moves.append({_project(m, keep): t for m, t in targets.items()})
         labels.append(dfa.labels[q])
     accepting = frozenset(i for i, b in enumerate(order) if rep[b] in dfa.accepting)
     return DFA(dfa.formula, dfa.finite, dfa.atoms, labels, 0, accepting, reads, moves,
                dfa.alphabet)
 
 
+def _relevant(targets: dict[int, int], k: int) -> tuple[int, ...]:
+    """The positions (of ``k``) that the targets of the local letters depend on."""
+    if len(targets) == 1 << k:  # a total function: test each variable on its own
+        return tuple(i for i in range(k)
+                     if any(targets[m] != targets[m | 1 << i]
+                            for m in targets if not m >> i & 1))
+    keep = tuple(range(k))
+    for i in range(k):  # partial: drop greedily while the targets stay a function
+        fewer = tuple(x for x in keep if x != i)
+        if _consistent(targets, fewer):
+            keep = fewer
+    return keep
+
+
 def _consistent(targets: dict[int, int], bits: tuple[int, ...]) -> bool:
-    """Whether the letters' targets are a function of the letters restricted to ``bits``."""
+    """Whether the targets are a function of the (local) letters restricted to ``bits``."""
     seen: dict[int, int] = {}
     return all(seen.setdefault(_project(m, bits), t) == t for m, t in targets.items())

@@ -26,8 +26,7 @@ def sccs(succ: Sequence[Sequence[Edge]], root: int) -> list[list[int]]:
     on_stack: set[int] = set()
     stack: list[int] = []
     out: list[list[int]] = []
-    counter = 0
-    work: list[tuple[int, int]] = [(root, 0)]
+    work: list[tuple[int, int]] = [(root, 0)]  # (node, next edge to look at)
     index[root] = low[root] = 0
     counter = 1
     stack.append(root)
@@ -80,9 +79,9 @@ def _accepting_component(succ: Sequence[Sequence[Edge]], comp: list[int],
 
 def _path(succ: Sequence[Sequence[Edge]], start: int, goal, allowed: set[int] | None,
           ) -> tuple[list[Edge], int] | None:
-    """Shortest edge path from ``start`` (at least one edge) to an edge ``goal(u, edge)``
-    accepts, inside ``allowed``; returns the edges (the last is the goal edge) and its
-    source's path end."""
+    """A shortest path of at least one edge from ``start`` that ends with an edge
+    ``goal(u, edge)`` accepts, through nodes of ``allowed`` (``None``: any); returns the
+    edges and the node the last one enters."""
     parent: dict[int, tuple[int, Edge] | None] = {start: None}
     queue = deque([start])
     while queue:
