@@ -117,3 +117,16 @@ def test_buchi_accepts_exactly_the_models(f, word):
 def test_formula_and_negation_partition_the_words(f):
     assert is_satisfiable(And(f, Not(f))) is None
     assert (is_satisfiable(f) is None) == (is_valid(Not(f)) is True)
+
+
+def test_automata_modules_import_only_lark_and_the_standard_library():
+    import subprocess
+    import sys
+
+    code = ("import sys, ltlcore, ltlcore.hoa, ltlcore.cli; "
+            "names = {m.split('.')[0] for m in sys.modules}; "
+            "print(sorted(n for n in names if n not in sys.stdlib_module_names "
+            "and n not in ('ltlcore', 'lark') and not n.startswith('_')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"
