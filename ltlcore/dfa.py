@@ -119,7 +119,12 @@ class DFA:
         return None
 
     def _letter(self, q: int, local: int) -> frozenset[str]:
-        """A letter (atoms outside the state's reads false) with the given local mask."""
+        """A letter of the alphabet whose restriction to the state's reads is ``local``
+        (for the full alphabet: the atoms outside the reads false)."""
+        if self.alphabet is not None:
+            for x in self.alphabet:
+                if _project(mask_of(x, self._index), self.reads[q]) == local:
+                    return x
         return letter_of(local_to_global((local, 0), self.reads[q])[0], self.atoms)
 
     def edges(self, q: int) -> list[tuple[int, tuple[Cube, ...]]]:

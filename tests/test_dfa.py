@@ -139,6 +139,9 @@ def test_restricted_alphabet():
     assert len(d) == 4 and d.accepts([{"a"}, {"b"}, set(), {"c"}])
     with pytest.raises(ValueError, match="not in this DFA's alphabet"):
         d.accepts([{"a", "b"}])
+    both = to_dfa(parse("F(a & b)"), finite=False, letters=[{"a", "b", "c"}, {"c"}])
+    trace = both.accepted_trace()
+    assert trace == [frozenset({"a", "b", "c"})] and both.accepts(trace)
 
 
 def test_state_cap():
