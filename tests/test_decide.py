@@ -130,3 +130,14 @@ def test_automata_modules_import_only_lark_and_the_standard_library():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert out.strip() == "[]"
+
+
+@pytest.mark.slow
+@settings(max_examples=2000)
+@given(formulas(max_leaves=14))
+def test_unsatisfiable_exactly_when_no_small_lasso_satisfies_thorough(f):
+    word = is_satisfiable(f)
+    if word is None:
+        assert not any(evaluate_many(f, SMALL))
+    else:
+        assert evaluate(f, *word) and to_buchi(f).accepts(*word)
