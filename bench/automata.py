@@ -145,7 +145,8 @@ def render(p: dict, b: dict, t: list[dict], args: argparse.Namespace) -> str:
     lines = [
         f"Measured with `nice -n 10 python bench/automata.py --tasks {args.tasks} --seed "
         f"{args.seed}` on a shared 2-core machine ({platform.python_implementation()} "
-        f"{platform.python_version()}), CPU time of the process, one pass in a fresh process "
+        f"{platform.python_version()}) while RL training runs used both cores, so times are "
+        "the CPU time of the process (`time.process_time`), one pass in a fresh process "
         "(cold caches).",
         "",
         f"**Equivalence, {p['n']} corpus pairs** ({p['not']} not equivalent): wrong verdicts "
