@@ -1,8 +1,9 @@
 """ltlcore: a light, Spot-free LTL library.
 
-Parser for Spot's infix syntax, hash-consed formulas, syntactic Manna–Pnueli classes, automaton-free semantics on lasso words
+Parser for Spot's infix syntax, hash-consed formulas, automaton-free semantics on lasso words
 and finite traces, Bacchus–Kabanza progression for full LTL, a rewrite-rule simplifier and the
-LTL2Action task samplers. Depends only on lark.
+LTL2Action task samplers; syntactic Manna–Pnueli classes, progression DFAs, Büchi automata, satisfiability and equivalence
+with witness words, and a seeded random-formula generator. Depends only on lark.
 """
 
 from . import tasks
@@ -27,10 +28,23 @@ from .formula import (
     WeakUntil,
     Xor,
 )
+from .buchi import AutomatonTooLarge, Buchi, to_buchi
+from .decide import (
+    equivalent,
+    equivalent_finite,
+    implies,
+    implies_finite,
+    is_satisfiable,
+    is_satisfiable_finite,
+    is_valid,
+    is_valid_finite,
+)
+from .dfa import DFA, to_dfa
 from .hierarchy import classify, is_cosafe, syntactic_classes
 from .parser import ParseError, parse
 from .printer import to_latex, to_spot, to_unicode
 from .progression import Progressor, progress, progress_trace
+from .random_formulas import random_formulas
 from .semantics import Lasso, evaluate, evaluate_finite
 from .simplifier import simplify
 from .tasks import myopic_vector
@@ -39,9 +53,15 @@ from .tuples import from_tuple, to_tuple
 __all__ = [
     "FALSE", "TRUE", "Always", "And", "Atom", "Eventually", "Formula", "Iff", "Implies",
     "Lasso", "Next", "Not", "Op", "Or", "ParseError", "Progressor", "Release", "StrongNext",
-    "StrongRelease", "Until", "WeakUntil", "Xor", "classify", "evaluate", "evaluate_finite",
-    "from_tuple", "is_cosafe", "myopic_vector", "parse", "progress", "progress_trace", "simplify", "tasks", "to_latex",
-    "to_spot", "to_tuple", "to_unicode", "syntactic_classes",
+    "StrongRelease", "Until", "WeakUntil", "Xor", "evaluate", "evaluate_finite", "from_tuple",
+    "myopic_vector", "parse", "progress", "progress_trace", "simplify", "tasks", "to_latex",
+    "to_spot", "to_tuple", "to_unicode",
+    # formula classes
+    "classify", "is_cosafe", "syntactic_classes",
+    # automata and decision procedures
+    "AutomatonTooLarge", "Buchi", "DFA", "equivalent", "equivalent_finite", "implies",
+    "implies_finite", "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite",
+    "random_formulas", "to_buchi", "to_dfa",
 ]
 
 __version__ = "0.1.0"
