@@ -10,7 +10,7 @@ from strategies import formulas, lassos
 
 import pytest
 
-from ltlcore import parse
+from ltlcore import classify, parse
 from ltlcore.buchi import AutomatonTooLarge, to_buchi
 from ltlcore.decide import equivalent, implies, is_satisfiable, is_valid
 from ltlcore.formula import And, Not
@@ -41,8 +41,10 @@ def test_equivalent_agrees_with_every_corpus_verdict():
 
 @needs_corpus
 def test_every_corpus_formula_is_decided_or_reported_too_large():
+    classes = {"safety", "guarantee", "obligation", "recurrence", "persistence", "reactivity"}
     for source, text in read_tsv("formulas.tsv"):
         f = parse(text)
+        assert classify(f) in classes
         try:
             word = is_satisfiable(f)
             automaton = to_buchi(f, reduce=False)
