@@ -385,8 +385,12 @@ def evaluation_table() -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * 3 + "---|" + "---:|" * (len(EVAL_SPLITS) + 1)]
     for tasks in ("avoidance", "partially-ordered"):
         rows = [(f"{m} ({tasks})", m, "eval") for m in TABLE_METHODS]
-        rows += [(f"random policy ({tasks}, on the `{m}` runs' maps)", m, "eval-random")
-                 for m in ("gnn", "gnn-right-nesting")]
+        # the same seeds play the same maps, so one set of random-policy rows covers both
+        mapped = next((m for m in ("gnn", "gnn-right-nesting")
+                       if any((p / "eval-random-iid-train.json").exists()
+                              for p in runs_of("letterworld", tasks, m))), "gnn")
+        rows.append((f"random policy ({tasks}, on the `{mapped}` runs' maps)", mapped,
+                     "eval-random"))
         for label, method, prefix in rows:
             folders = runs_of("letterworld", tasks, method)
             for maps in ("train", "fresh"):
