@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .errors import UserError
 from .training.config import METHOD_SPECS, TrainConfig, check_name, make_config
 
 if sys.version_info >= (3, 11):
@@ -112,16 +113,16 @@ def load_experiment(path: str | Path, scale: str | None = None,
     into the file's tables), and check everything; errors are ValueErrors naming the file."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"no experiment file {path}")
+        raise UserError(f"no experiment file {path}")
     text = path.read_text()
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(_syntax_error(path, text, exc)) from None
+        raise UserError(_syntax_error(path, text, exc)) from None
     try:
         return _build(data, path, scale, overrides or {})
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"{path}: {exc}") from None
+        raise UserError(f"{path}: {exc}") from None
 
 
 def _syntax_error(path: Path, text: str, exc: Exception) -> str:
@@ -148,14 +149,14 @@ def merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
 def _known(table: dict[str, Any], valid: set[str], where: str) -> dict[str, Any]:
     stray = sorted(set(table) - valid)
     if stray:
-        raise ValueError(f"unknown key(s) {stray} in {where}; valid: {sorted(valid)}")
+        raise UserError(f"unknown key(s) {stray} in {where}; valid: {sorted(valid)}")
     return table
 
 
 def _table(data: dict[str, Any], key: str, where: str) -> dict[str, Any]:
     value = data.get(key, {})
     if not isinstance(value, dict):
-        raise ValueError(f"{where}{key} must be a table, got {value!r}")
+        raise UserError(f"{where}{key} must be a table, got {value!r}")
     return value
 
 
@@ -163,7 +164,7 @@ def _names(value: Any, key: str) -> tuple[str, ...]:
     items = (value,) if isinstance(value, str) else value
     if not isinstance(items, (list, tuple)) or not items or \
             not all(isinstance(x, str) for x in items):
-        raise ValueError(f"{key} must be a name or a non-empty list of names, got {value!r}")
+        raise UserError(f"{key} must be a name or a non-empty list of names, got {value!r}")
     return tuple(items)
 
 
@@ -174,13 +175,13 @@ def _seeds(value: Any) -> tuple[int, ...]:
     if isinstance(value, list) and value and all(isinstance(s, int) for s in value) \
             and len(set(value)) == len(value):
         return tuple(value)
-    raise ValueError(f"seeds must be a positive count or a list of distinct integers, "
+    raise UserError(f"seeds must be a positive count or a list of distinct integers, "
                      f"got {value!r}")
 
 
 def _positive(value: Any, key: str) -> int:
     if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
-        raise ValueError(f"{key} must be a positive integer, got {value!r}")
+        raise UserError(f"{key} must be a positive integer, got {value!r}")
     return value
 
 
@@ -189,14 +190,14 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
     scales = _table(data, "scales", "")
     if scale is not None:
         if scale not in scales:
-            raise ValueError(f"no scale {scale!r}; the file defines: "
+            raise UserError(f"no scale {scale!r}; the file defines: "
                              f"{', '.join(sorted(scales)) or 'none'}")
         data = merge(data, scales[scale])
     data = merge(data, overrides)
     _known(data, _TOP_KEYS, "the file")
     for missing in ("env", "methods", "frames"):
         if missing not in data:
-            raise ValueError(f"missing key {missing!r}")
+            raise UserError(f"missing key {missing!r}")
     methods = _names(data["methods"], "methods")
     for method in methods:
         check_name("method", method, tuple(METHOD_SPECS))
@@ -219,7 +220,7 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
         pretraining = _known(_table(data, "pretraining", ""), _PRETRAIN_KEYS, "[pretraining]")
         _positive(pretraining.get("frames"), "pretraining.frames")
     elif any(METHOD_SPECS[m].pretrained for m in methods):
-        raise ValueError("a *-pre method needs a [pretraining] table (its frames at least)")
+        raise UserError("a *-pre method needs a [pretraining] table (its frames at least)")
     name = data.get("name", path.stem)
     if scale is not None:
         name = f"{name}-{scale}"
@@ -247,7 +248,7 @@ def _check_evaluation(evaluation: Evaluation, env: str) -> None:
     for maps in evaluation.maps:
         check_name("evaluation maps", maps, MAP_SPLITS)
         if maps == "fresh" and env != "letterworld":
-            raise ValueError(f"evaluation maps 'fresh' is for LetterWorld, not {env!r}")
+            raise UserError(f"evaluation maps 'fresh' is for LetterWorld, not {env!r}")
 
 
 def _trial_name(env: str, tasks: str, method: str, seed: int) -> str:

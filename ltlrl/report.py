@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .atomic import atomic_output
+from .errors import UserError
 from .evaluation import mean_ci
 from .training.config import METHOD_SPECS
 from .training.logging import read_log
@@ -60,7 +61,7 @@ def load_results(folder: str | Path) -> list[TrialResults]:
     """Every trial folder under ``folder`` that holds a config.json and a log.csv."""
     folder = Path(folder)
     if not folder.is_dir():
-        raise FileNotFoundError(f"no results folder {folder}")
+        raise UserError(f"no results folder {folder}")
     trials = []
     for path in sorted(p for p in folder.iterdir() if p.is_dir()):
         if not ((path / "config.json").is_file() and (path / "log.csv").is_file()):
@@ -70,7 +71,7 @@ def load_results(folder: str | Path) -> list[TrialResults]:
         trials.append(TrialResults(path, json.loads((path / "config.json").read_text()),
                                    read_log(path), evaluations))
     if not trials:
-        raise ValueError(f"{folder} holds no trial results (folders with config.json and log.csv)")
+        raise UserError(f"{folder} holds no trial results (folders with config.json and log.csv)")
     return trials
 
 

@@ -26,6 +26,7 @@ from typing import Any, Callable, Iterator, Protocol
 import torch
 
 from .atomic import atomic_output
+from .errors import UserError
 from .experiment import Experiment, Trial, expand
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
@@ -36,7 +37,7 @@ RECORD_FILE = "trial.json"
 Event = tuple[str, str, int]                   # (kind, trial name, frames so far)
 
 
-class SweepLocked(ValueError):
+class SweepLocked(UserError):
     """Another sweep holds this experiment's lock."""
 
 

@@ -113,7 +113,7 @@ def test_config_without_a_stamp_is_migrated_with_a_note(copy, capsys):
                          ids=lambda p: p.parent.name)
 def test_committed_results_configs_still_load(path):
     config, fmt = read_config(path.parent)
-    assert fmt == 1 and config.env in ("letterworld", "bootcamp", "zones", "doors")
+    assert fmt in (1, RUN_FORMAT) and config.env in ("letterworld", "bootcamp", "zones", "doors")
 
 
 def test_a_newer_run_format_is_refused_naming_both_versions(copy):

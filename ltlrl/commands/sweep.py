@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from ..errors import UserError
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="run every trial of an experiment file (resumable, on Ray)",
@@ -32,7 +34,7 @@ def parse_sets(items: list[str]) -> dict:
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise ValueError(f"--set expects KEY=VALUE, got {item!r}")
+            raise UserError(f"--set expects KEY=VALUE, got {item!r}")
         try:
             parsed = json.loads(value)
         except json.JSONDecodeError:
@@ -54,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         print(format_status(experiment, sweep_status(experiment, args.root), args.root))
         return 0
     if args.cpus is not None and args.cpus <= 0:
-        raise ValueError(f"--cpus must be positive, got {args.cpus}")
+        raise UserError(f"--cpus must be positive, got {args.cpus}")
     if args.executor == "local":
         executor = LocalExecutor()
     else:
