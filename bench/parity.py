@@ -36,6 +36,7 @@ RESULTS = ROOT / "results" / "parity"
 REFERENCE = ROOT / "results" / "reference" / "ltl2action-learning-curves.csv"
 LTLRL = str(Path(sys.executable).with_name("ltlrl"))
 SEEDS = (1, 2, 3)
+MIN_SEEDS = 3  # issue 7: a check holds or fails only over at least this many seeds
 EVAL_SPLITS = ("iid", "depth", "conjuncts")
 EVAL_EPISODES = 200
 
@@ -328,9 +329,11 @@ def parity_table() -> str:
             continue
         mean, ci = mean_ci(values)
         ok = mean >= c.bound if c.higher else mean <= c.bound
+        verdict = ("yes" if ok else "no") if len(values) >= MIN_SEEDS else \
+            f"– (needs {MIN_SEEDS} seeds)"
         ci_text = f" ± {ci:.2f}" if not math.isnan(ci) else ""
         lines.append(f"| {label} | {c.at:g}M | {mean:.2f}{ci_text} | {len(values)} | {c.reference:.2f} | "
-                     f"{mean - c.reference:+.2f} | {need} | {'yes' if ok else 'no'} |")
+                     f"{mean - c.reference:+.2f} | {need} | {verdict} |")
     return "\n".join(lines)
 
 
