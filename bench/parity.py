@@ -132,6 +132,8 @@ def _jobs() -> list[Job]:
     jobs += gnn[1:3]
     jobs += [Job("letterworld", "avoidance", "myopic", s, 1_100_000) for s in SEEDS]
     jobs += [Job("letterworld", "partially-ordered", "gnn", s, 1_100_000) for s in SEEDS]
+    # the LTL module that ships for Partially-Ordered tasks (Figure 7's 0.5M point on the way)
+    jobs.append(Job("bootcamp", "partially-ordered", "gnn", 1, 1_000_000))
     jobs += [Job("doors", "avoidance", m, s, 2_000_000) for s in SEEDS for m in ("gnn", "myopic")]
     jobs += gnn[3:]  # more seeds for the GNN_prog curve, whose spread over maps is wide
     jobs += [Job("letterworld", "avoidance", "gru", s, 2_100_000) for s in SEEDS]
@@ -163,6 +165,7 @@ CHECKS = (
     Check("letterworld", "partially-ordered", "gnn", 1.0, 0.32, 0.27),
     Check("letterworld", "avoidance", "gru", 2.0, 0.37, 0.30),
     Check("bootcamp", "avoidance", "gnn", 0.2, 0.78, 0.70),
+    Check("bootcamp", "partially-ordered", "gnn", 0.5, 0.58, 0.50),
     Check("doors", "avoidance", "gnn", 2.0, 1.0, 0.9, metric="return_mean"),
     Check("doors", "avoidance", "myopic", 2.0, 0.5, 0.6, higher=False, metric="return_mean"),
 )

@@ -29,6 +29,7 @@ _LAZY = {
     "write_report": "ltlrl.report",
     "run_demo": "ltlrl.demo",
     "DemoConfig": "ltlrl.demo",
+    "load_pretrained": "ltlrl.shipped",
 }
 
 __all__ = ["envs", *_LAZY]

@@ -22,8 +22,8 @@ def _batched(obs: Any) -> Any:
 def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "iid",
                     formula: str | None = None, seed: int | None = None, fps: int = 8,
                     deterministic: bool = False) -> Path:
-    """Play ``episodes`` episodes of a task split (or one formula) with ``run``'s model and
-    write them as one GIF, atomically."""
+    """Play ``episodes`` episodes of a task split (or one formula) with ``run``'s model, on its
+    training map (LetterWorld), and write them as one GIF, atomically."""
     import random
 
     import gymnasium as gym
@@ -32,11 +32,11 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
     from ltlcore.tasks import FixedTasks
 
     from .envs import ENV_IDS
-    from .evaluation import task_sampler
+    from .evaluation import map_options, task_sampler
 
     config = run.config
-    kwargs = {**config.env_kwargs, "task_observation": config.spec.task_observation,
-              "tasks": config.env_tasks}
+    kwargs = {**config.env_kwargs, **map_options(run, "train"),
+              "task_observation": config.spec.task_observation, "tasks": config.env_tasks}
     env = gym.make(ENV_IDS[config.env], render_mode="rgb_array", **kwargs)
     props = env.get_wrapper_attr("propositions")
     sampler = FixedTasks([formula]) if formula else task_sampler(config, split, props)

@@ -101,8 +101,8 @@ def test_unknown_names_list_valid_ones(kind, value):
 
 
 def test_bad_configs_are_refused(tmp_path):
-    with pytest.raises(ValueError, match="needs --pretrained"):
-        make_config("letterworld", "avoidance", "gnn-pre")
+    with pytest.raises(ValueError, match="needs --pretrained"):  # no shipped module fits
+        make_config("zones", "avoidance", "gnn-pre")
     with pytest.raises(ValueError, match="multiple of num_envs"):
         make_config(ppo_overrides={"steps_per_update": 100})
     with pytest.raises(ValueError, match="unknown PPO field"):

@@ -19,6 +19,7 @@ from .transfer import (
     TransferError,
     load_ltl_module,
     load_model,
+    read_ltl_module,
     save_ltl_module,
     save_model,
     set_frozen,
@@ -29,5 +30,5 @@ __all__ = [
     "ActResult", "ActorCritic", "EvalResult", "FormulaEncoder", "ModelConfig",
     "ProgressVectorEncoder", "RGCNEncoder", "SequenceEncoder", "TransferError", "Vocabulary",
     "binary_children", "build_encoder", "build_model", "count_parameters",
-    "load_ltl_module", "load_model", "save_ltl_module", "save_model", "set_frozen",
+    "load_ltl_module", "load_model", "read_ltl_module", "save_ltl_module", "save_model", "set_frozen",
 ]

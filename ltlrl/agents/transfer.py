@@ -21,8 +21,9 @@ from torch import nn
 from ..atomic import atomic_output
 from ..errors import RunFileError, UserError, brief
 from ..runformat import file_format, note_migrated, stamp
-from .encoders import FormulaEncoder, count_parameters
+from .encoders import FormulaEncoder, build_encoder, count_parameters
 from .model import ActorCritic, ModelConfig
+from .vocabulary import Vocabulary
 
 LTL_FORMAT = "ltl2action/ltl-module/v1"
 MODEL_FORMAT = "ltl2action/model/v1"
@@ -147,6 +148,32 @@ def load_ltl_module(
     set_frozen(module, freeze)
     module.clear_cache()
     return module
+
+
+def read_ltl_module(path: str | os.PathLike) -> FormulaEncoder:
+    """A saved LTL module rebuilt on its own, from the architecture and vocabulary it records
+    (for inspecting or embedding formulas without building an agent around it)."""
+    payload = _load(path, LTL_FORMAT)
+    vocab_saved, hp = payload["vocabulary"], dict(payload["hyperparameters"])
+    vocab = Vocabulary(vocab_saved["propositions"], encoding=vocab_saved["encoding"],
+                       random_dim=vocab_saved.get("random_dim") or 3,
+                       seed=vocab_saved.get("seed") or 0,
+                       nesting=vocab_saved.get("nesting", LEGACY_MODEL_FIELDS["nesting"]))
+    kind = hp.pop("kind")
+    if kind == "gnn":
+        kwargs = {"hidden": hp["hidden"], "steps": hp["steps"], "input": hp["input"],
+                  "bias": hp["bias"], "output": hp["output"]}
+    elif kind in ("gru", "lstm"):
+        kwargs = {"hidden": hp["hidden"], "layers": hp["layers"],
+                  "variant": hp.get("variant", "exact"), "embedding": hp.get("embedding", 32)}
+    else:
+        raise TransferFileError(path, f"records an LTL module of unknown kind {kind!r}")
+    module = build_encoder(kind, vocab, **kwargs)
+    diffs = _differences(payload, module)
+    if diffs:
+        raise TransferFileError(path, "does not describe its own weights: " + "; ".join(diffs))
+    module.load_state_dict(payload["state_dict"])
+    return module.eval()
 
 
 def set_frozen(module: nn.Module, frozen: bool = True) -> None:

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from ..errors import UserError
+from ..shipped import MODULE_ENVS, default_module, shipped_modules
 
 ENVS = ("letterworld", "zones", "doors", "bootcamp")
 TASK_FAMILIES = ("avoidance", "partially-ordered")
@@ -126,7 +127,10 @@ class TrainConfig:
         check_name("task_streams", self.task_streams, TASK_STREAMS)
         if self.spec.pretrained and not self.pretrained:
             raise UserError(f"method {self.method!r} needs --pretrained PATH (an LTL module "
-                             "saved by `ltlrl pretrain`)")
+                             f"saved by `ltlrl pretrain`): no shipped module fits env "
+                             f"{self.env!r} with {self.tasks!r} tasks "
+                             f"(shipped: {', '.join(shipped_modules()) or 'none'}, for "
+                             f"{', '.join(MODULE_ENVS)})")
         fixed = sorted(set(self.model) & {"encoder", "recurrent"})
         if fixed:
             raise UserError(f"model fields {fixed} follow the method; choose another --method")
@@ -278,6 +282,9 @@ def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str 
                          f"{[f.name for f in dataclasses.fields(PPOConfig)]}")
     ppo = dataclasses.replace(ppo, **(ppo_overrides or {}))
     overrides.setdefault("num_envs", _NUM_ENVS[env])
+    if method in METHOD_SPECS and METHOD_SPECS[method].pretrained \
+            and overrides.get("pretrained") is None:
+        overrides["pretrained"] = default_module(env, tasks, METHOD_SPECS[method].encoder)
     _known(TrainConfig, overrides, "config")
     return TrainConfig(env=env, tasks=tasks, method=method, ppo=ppo, preset=source,
                        **overrides).validate()

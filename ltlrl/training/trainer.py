@@ -33,6 +33,7 @@ from ..agents.ppo import (
     select_obs,
     select_state,
 )
+from .. import shipped
 from ..errors import RunFileError, UserError
 from ..runformat import note_migrated
 from . import checkpoint as ckpt
@@ -137,11 +138,13 @@ def make_optimizer(params, ppo) -> torch.optim.Adam:
 
 
 def load_pretrained(model, path: str, freeze: bool) -> None:
-    """Load an LTL module saved by ``ltlrl pretrain`` into ``model`` (optionally frozen)."""
+    """Load an LTL module saved by ``ltlrl pretrain`` (or a shipped one, ``shipped:<name>``)
+    into ``model``, optionally frozen."""
     from ..agents import transfer
-    if not Path(path).is_file():
+    file = shipped.resolve(path)
+    if not file.is_file():
         raise RunFileError(path, "no such file (the --pretrained LTL module)")
-    transfer.load_ltl_module(model, path, freeze=freeze)
+    transfer.load_ltl_module(model, file, freeze=freeze)
 
 
 # --------------------------------------------------------------------------- live state
@@ -526,8 +529,9 @@ def load_run(path: str | Path, env_factory: EnvFactory | None = None,
 
     Every file is checked (see ``ltlrl.training.runfiles``): a missing, damaged, foreign or
     too new one raises a ``RunFileError`` naming it; older run formats are read with a note.
+    ``shipped:<name>`` loads a policy that ships with the package.
     """
-    path = Path(path)
+    path = shipped.resolve(path)
     config, config_format = read_config(path)
     weights = path / "model.pt"
     if weights.is_file():

@@ -1,0 +1,188 @@
+"""Trained artefacts that ship inside the package, so a new user sees trained agents at once.
+
+* LTL modules pretrained on LTLBootcamp (Section 4.2), one per encoder and task family:
+  ``--method gnn-pre`` uses the matching one when no ``--pretrained PATH`` is given, and
+  ``load_pretrained("gnn", "avoidance")`` returns it as a formula encoder.
+* One trained LetterWorld policy, a run directory that ``ltlrl evaluate`` and
+  ``ltlrl play --agent`` accept as ``shipped:<name>``.
+
+Each artefact has a card (JSON) with the run that made it, the command that remakes it and its
+final training return. ``python -m ltlrl.shipped RUN_DIR --module|--policy`` adds a new one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+from .atomic import atomic_output
+from .errors import UserError
+
+DATA = Path(__file__).parent / "data"
+MODULES = DATA / "pretrained"
+POLICIES = DATA / "policies"
+PREFIX = "shipped:"
+# Worlds whose propositions are the ones the shipped modules were pretrained with (a-l).
+MODULE_ENVS = ("letterworld",)
+
+
+def module_name(encoder: str, family: str) -> str:
+    """The shipped name of the module for ``encoder`` pretrained on ``family`` tasks."""
+    return f"{encoder}-{family}"
+
+
+def shipped_modules() -> dict[str, Path]:
+    """Every shipped LTL module by name (``gnn-avoidance`` ...)."""
+    return {p.stem: p for p in sorted(MODULES.glob("*.pt"))}
+
+
+def shipped_policies() -> dict[str, Path]:
+    """Every shipped policy (a run directory) by name."""
+    return {p.name: p for p in sorted(POLICIES.iterdir()) if (p / "model.pt").is_file()} \
+        if POLICIES.is_dir() else {}
+
+
+def card(name: str) -> dict[str, Any]:
+    """The card of a shipped module or policy: what made it and how well it did."""
+    if name in shipped_modules():
+        return json.loads(MODULES.joinpath(f"{name}.json").read_text())
+    if name in shipped_policies():
+        return json.loads(POLICIES.joinpath(name, "card.json").read_text())
+    raise UserError(f"no shipped artefact {name!r}; {_available()}")
+
+
+def _available() -> str:
+    return (f"shipped modules: {', '.join(shipped_modules()) or 'none'}; "
+            f"shipped policies: {', '.join(shipped_policies()) or 'none'}")
+
+
+def is_shipped(ref: str | Path) -> bool:
+    """Whether ``ref`` names a shipped artefact (``shipped:<name>``) rather than a path."""
+    return str(ref).startswith(PREFIX)
+
+
+def resolve(ref: str | Path) -> Path:
+    """The file or directory that ``ref`` names: ``shipped:<name>`` is looked up in the
+    package, anything else is returned as a path."""
+    if not is_shipped(ref):
+        return Path(ref)
+    name = str(ref)[len(PREFIX):]
+    found = {**shipped_modules(), **shipped_policies()}.get(name)
+    if found is None:
+        raise UserError(f"no shipped artefact {name!r}; {_available()}")
+    return found
+
+
+def default_module(env: str, family: str | None, encoder: str) -> str | None:
+    """``shipped:<encoder>-<family>`` when one ships that fits ``env``'s propositions, else None."""
+    if env not in MODULE_ENVS or family is None:
+        return None
+    name = module_name(encoder, family)
+    return PREFIX + name if name in shipped_modules() else None
+
+
+def load_pretrained(encoder: str = "gnn", family: str = "avoidance"):
+    """The shipped LTL module for ``encoder`` ('gnn', 'gru') and task ``family``, as a formula
+    encoder in eval mode (``module([formula, ...])`` gives one embedding per formula)."""
+    from .agents.transfer import read_ltl_module
+
+    return read_ltl_module(resolve(PREFIX + module_name(encoder, family)))
+
+
+# --------------------------------------------------------------------------- adding artefacts
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _remake_command(config: dict[str, Any]) -> str:
+    """The ``ltlrl`` command line that trains the run ``config`` describes again."""
+    verb = "pretrain" if config["env"] == "bootcamp" else "train"
+    env = "" if verb == "pretrain" else f" --env {config['env']}"
+    model = "".join(f" --model {k}={v}" for k, v in sorted(config.get("model", {}).items()))
+    return (f"ltlrl {verb}{env} --tasks {config['tasks']} --method {config['method']} "
+            f"--frames {config['frames']} --seed {config['seed']}{model} --out RUN")
+
+
+def _card(run: Path, config: dict[str, Any], name: str, kind: str, rows: int = 5
+          ) -> dict[str, Any]:
+    """What made a shipped artefact: its run, the command that remakes it, its final return
+    (mean discounted return of the last ``rows`` log rows)."""
+    from .training.logging import read_log
+
+    log = read_log(run / "log.csv")
+    if not log:
+        raise UserError(f"{run}: no training log (log.csv) to take the final return from")
+    tail = log[-rows:]
+    final = round(sum(r["discounted_return_mean"] for r in tail) / len(tail), 4)
+    return {"name": name, "kind": kind, "source_run": run.name, "frames": int(log[-1]["frames"]),
+            "final_discounted_return": final, "remake": _remake_command(config),
+            "config": {k: v for k, v in config.items() if k != "out"}}
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    with atomic_output(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def _run_config(run: Path) -> dict[str, Any]:
+    path = run / "config.json"
+    if not path.is_file():
+        raise UserError(f"{run}: not a run directory (no config.json)")
+    return json.loads(path.read_text())
+
+
+def ship_module(run: Path) -> Path:
+    """Copy a finished pretraining run's LTL module into the package, re-saved in the current
+    file format, with its card."""
+    from .agents.transfer import read_ltl_module, save_ltl_module
+
+    config = _run_config(run)
+    name = module_name(config["method"], config["tasks"])
+    MODULES.mkdir(parents=True, exist_ok=True)
+    dest = save_ltl_module(read_ltl_module(run / "ltl_module.pt"), MODULES / f"{name}.pt")
+    info = _card(run, config, name, "ltl-module") | {"sha256": _sha256(dest)}
+    _write_json(MODULES / f"{name}.json", info)
+    return dest
+
+
+def ship_policy(run: Path, name: str | None = None) -> Path:
+    """Copy a finished training run's config and model (not its checkpoints) into the package
+    as a shipped policy, re-saved in the current file format, with its card."""
+    import dataclasses
+
+    from .training.runfiles import save_model, write_config
+    from .training.trainer import load_run
+
+    config = _run_config(run)
+    name = name or f"{config['env']}-{config['tasks']}-{config['method']}"
+    dest = POLICIES / name
+    loaded = load_run(run)
+    shipped_config = dataclasses.replace(loaded.config, out=PREFIX + name)
+    write_config(shipped_config, dest)
+    save_model(loaded.model, shipped_config, dest / "model.pt", loaded.frames, loaded.updates)
+    _write_json(dest / "card.json",
+                _card(run, config, name, "policy") | {"sha256": _sha256(dest / "model.pt")})
+    return dest
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m ltlrl.shipped RUN --module|--policy [--name NAME]`` (maintainers)."""
+    parser = argparse.ArgumentParser(prog="python -m ltlrl.shipped", description=main.__doc__)
+    parser.add_argument("run", type=Path, help="a finished run directory")
+    kind = parser.add_mutually_exclusive_group(required=True)
+    kind.add_argument("--module", action="store_true", help="ship its LTL module (a pretraining)")
+    kind.add_argument("--policy", action="store_true", help="ship the whole trained policy")
+    parser.add_argument("--name", help="the policy's shipped name (default env-tasks-method)")
+    args = parser.parse_args(argv)
+    dest = ship_module(args.run) if args.module else ship_policy(args.run, args.name)
+    print(f"shipped {dest}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
