@@ -36,6 +36,10 @@ RESULTS = ROOT / "results" / "parity"
 REFERENCE = ROOT / "results" / "reference" / "ltl2action-learning-curves.csv"
 LTLRL = str(Path(sys.executable).with_name("ltlrl"))
 SEEDS = (1, 2, 3)
+# Preset curves that the paper's experiment files run (issue 8): the parity table reads their
+# trials too, so no run is trained twice. `ltlrl sweep experiments/doors.toml --scale local`
+# gives the door world, `experiments/fig3.toml --scale local` GRU_prog and the other baselines.
+SWEEP_RESULTS = tuple(ROOT / "results" / f"{name}-local" for name in ("fig3", "fig4", "doors"))
 MIN_SEEDS = 3  # issue 7: a check holds or fails only over at least this many seeds
 EVAL_SPLITS = ("iid", "depth", "conjuncts")
 EVAL_EPISODES = 200
@@ -134,10 +138,13 @@ def _jobs() -> list[Job]:
     jobs += [Job("letterworld", "partially-ordered", "gnn", s, 1_100_000) for s in SEEDS]
     # the LTL module that ships for Partially-Ordered tasks (Figure 7's 0.5M point on the way)
     jobs.append(Job("bootcamp", "partially-ordered", "gnn", 1, 1_000_000))
-    jobs += [Job("doors", "avoidance", m, s, 2_000_000) for s in SEEDS for m in ("gnn", "myopic")]
+    # GNN_prog^pre's 0.5M point spreads wide over seeds (0.32-0.48 on seeds 1-3): three more
+    for s in (4, 5, 6):
+        jobs += [Job("bootcamp", "avoidance", "gnn", s, 300_000),
+                 Job("letterworld", "avoidance", "gnn-pre", s, 600_000,
+                     f"bootcamp-avoidance-gnn-s{s}")]
     jobs += gnn[3:]  # more seeds for the GNN_prog curve, whose spread over maps is wide
-    jobs += [Job("letterworld", "avoidance", "gru", s, 2_100_000) for s in SEEDS]
-    return jobs
+    return jobs  # the door world and GRU_prog come from the sweeps (SWEEP_RESULTS)
 
 
 JOBS = _jobs()
@@ -314,8 +321,14 @@ def read_log(path: Path) -> list[dict[str, float]]:
 
 
 def runs_of(env: str, tasks: str, method: str) -> list[Path]:
-    """Result folders of every seed of (env, tasks, method)."""
-    return sorted(p for p in RESULTS.glob(f"{env}-{tasks}-{method}-s*") if (p / "log.csv").exists())
+    """Result folders of every seed of (env, tasks, method): the parity runs', then the
+    sweeps' (``SWEEP_RESULTS``)."""
+    found: dict[str, Path] = {}
+    for folder in (RESULTS, *SWEEP_RESULTS):  # a seed run in two places counts once
+        for p in sorted(folder.glob(f"{env}-{tasks}-{method}-s*")):
+            if (p / "log.csv").exists():
+                found.setdefault(p.name, p)
+    return [found[name] for name in sorted(found)]
 
 
 def parity_table() -> str:
