@@ -21,10 +21,11 @@ import traceback
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator, Protocol
+from typing import Any, Callable, Iterator, Protocol, Sequence
 
 import torch
 
+from .adopt import adopt_runs, adopted_from
 from .atomic import atomic_output
 from .errors import UserError
 from .experiment import Experiment, Trial, expand
@@ -393,6 +394,7 @@ def _record(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
     (runs / ERROR_FILE).unlink(missing_ok=True)
     record = {"trial": trial.to_dict(), "frames": result.frames, "seconds": result.seconds,
               "resumed_from": result.resumed_from, "threads": result.threads,
+              "adopted_from": adopted_from(runs),
               "finished": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
     _write_text(folder / RECORD_FILE, json.dumps(record, indent=2) + "\n")
 
@@ -507,8 +509,11 @@ def _plan(trials: list[Trial], states: dict[str, TrialState], paths: SweepPaths,
 
 
 def run_sweep(experiment: Experiment, executor: Executor | None = None, root: str | Path = ".",
-              progress: bool = True, write: Callable[[str], None] = print) -> SweepSummary:
-    """Run every trial of ``experiment`` that is not done yet (see the module docstring)."""
+              progress: bool = True, write: Callable[[str], None] = print,
+              adopt: Sequence[str | Path] = ()) -> SweepSummary:
+    """Run every trial of ``experiment`` that is not done yet (see the module docstring);
+    pending trials first adopt matching finished runs from the ``adopt`` folders
+    (``ltlrl.adopt``)."""
     trials = expand(experiment)
     paths = SweepPaths.of(experiment, root)
     summary = SweepSummary()
@@ -516,6 +521,11 @@ def run_sweep(experiment: Experiment, executor: Executor | None = None, root: st
         _write_text(paths.results / "experiment.json",
                     json.dumps(experiment.to_dict(), indent=2) + "\n")
         states = {t.name: trial_state(t, paths) for t in trials}
+        if adopt:
+            pending = {name for name, s in states.items() if s.state == "pending"}
+            adopt_runs(trials, pending, paths.run_dir, [Path(a) for a in adopt],
+                       lambda t: _expected_config(t, paths), write)
+            states = {t.name: trial_state(t, paths) for t in trials}
         todo, modules = _plan(trials, states, paths)
         todo_names = {t.name for t in todo}
         summary.skipped = [t.name for t in trials if t.name not in todo_names]
@@ -532,6 +542,13 @@ def run_sweep(experiment: Experiment, executor: Executor | None = None, root: st
             executor.close()
             display.close()
     return summary
+
+
+def _expected_config(trial: Trial, paths: SweepPaths) -> dict[str, Any]:
+    """The config the sweep trains ``trial`` with, as a dict (for adopting runs)."""
+    out = paths.run_dir(trial)
+    module = out / PRETRAINED_FILE if trial.pretrained_from else None
+    return trial.config(out, module).to_dict()
 
 
 def _drive(todo: list[Trial], modules: dict[str, Path], executor: Executor, paths: SweepPaths,

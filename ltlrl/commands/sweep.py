@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 from ..errors import UserError
 
@@ -25,6 +26,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cpus", type=int, help="local Ray: trials at a time (default: every core)")
     p.add_argument("--root", default=".", help="folder holding runs/ and results/ (default: .)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar, only lines")
+    p.add_argument("--adopt", action="append", default=[], metavar="DIR",
+                   help="before training, adopt finished runs in DIR/<trial name>/ whose "
+                        "settings equal a pending trial's (copied; see ltlrl.adopt); repeatable")
     p.set_defaults(func=run)
 
 
@@ -61,7 +65,11 @@ def run(args: argparse.Namespace) -> int:
         executor = LocalExecutor()
     else:
         executor = RayExecutor(address=args.address, num_cpus=args.cpus)
-    summary = run_sweep(experiment, executor, root=args.root, progress=not args.no_progress)
+    for folder in args.adopt:
+        if not Path(folder).is_dir():
+            raise UserError(f"--adopt {folder}: no such folder")
+    summary = run_sweep(experiment, executor, root=args.root, progress=not args.no_progress,
+                        adopt=args.adopt)
     print(f"{experiment.name}: {len(summary.finished)} finished, {len(summary.skipped)} "
           f"already done, {len(summary.failed)} failed"
           + (f" ({', '.join(summary.failed)})" if summary.failed else ""))

@@ -1,0 +1,141 @@
+"""Bringing runs trained outside a sweep into it (``ltlrl sweep EXP --adopt DIR``).
+
+A researcher often has runs made by hand, or by another experiment, that are exactly some of
+a sweep's trials. A finished run in ``DIR/<trial name>/`` is adopted when its settings equal
+the trial's in everything but where it was written and how long it trained:
+
+* trained for no more frames than the trial asks (it resumes from its last checkpoint to the
+  trial's frames, training no frame twice);
+* a ``*-pre`` trial's run started from the very module that the sweep's pretraining trial
+  adopts (the same bytes), and trained the trial's frames exactly (a resumed ``*-pre`` run
+  could not prove which module it started from).
+
+Its files are copied into the sweep's run folder (the source is left as it is), with an
+``adopted.json`` saying where they came from; the trial's record repeats it.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable
+
+from .atomic import atomic_output
+
+ADOPTED_FILE = "adopted.json"
+RUN_FILES = ("config.json", "log.csv", "checkpoint.pt", "checkpoint.prev.pt", "model.pt",
+             "ltl_module.pt")
+# Settings that say where and how long a run trained, not what it trained.
+UNCOMPARED = {"out", "frames", "progress_bar", "tensorboard", "config_version", "pretrained",
+              "run_format", "written_by"}
+
+
+@dataclass(frozen=True)
+class Adoption:
+    """One adopted run: which trial, from where, and how far it had trained."""
+
+    trial: str
+    source: Path
+    frames: int
+
+
+def settings(config: dict[str, Any]) -> dict[str, Any]:
+    """What a run trained (env, tasks, method, seed, PPO, model...), without where and how long."""
+    return {k: v for k, v in config.items() if k not in UNCOMPARED}
+
+
+def _finished_frames(run: Path) -> int | None:
+    """Frames of a finished run's model.pt (None: not finished, or not readable)."""
+    import torch
+
+    try:
+        return int(torch.load(run / "model.pt", map_location="cpu", weights_only=False)["frames"])
+    except Exception:  # noqa: BLE001 - an unreadable model is simply not adoptable
+        return None
+
+
+def _read_config(run: Path) -> dict[str, Any] | None:
+    """The run's config as the trainer reads it (legacy fields filled in), or None."""
+    from .errors import UserError
+    from .training.runfiles import read_config
+
+    try:
+        return read_config(run)[0].to_dict()
+    except UserError:
+        return None
+
+
+def why_not(trial: Any, source: Path, expected: dict[str, Any], module: Path | None) -> str | None:
+    """Why ``source`` cannot stand for ``trial`` (None: it can). ``module`` is the LTL module
+    that the sweep's pretraining trial holds, for a ``*-pre`` trial."""
+    config = _read_config(source)
+    if config is None:
+        return "no readable config.json"
+    frames = _finished_frames(source)
+    if frames is None:
+        return "not finished (no readable model.pt)"
+    if config["frames"] > trial.frames:
+        return f"trained {config['frames']:,} frames, more than the trial's {trial.frames:,}"
+    diff = sorted(k for k in set(settings(config)) | set(settings(expected))
+                  if config.get(k) != expected.get(k))
+    if diff:
+        return f"settings differ in {diff}"
+    if trial.pretrained_from:
+        used = Path(str(config.get("pretrained") or ""))
+        if module is None or not module.is_file() or not used.is_file() \
+                or used.read_bytes() != module.read_bytes():
+            return f"did not start from the module of the sweep's {trial.pretrained_from}"
+        if config["frames"] != trial.frames:
+            return "a *-pre run is adopted only when it trained the trial's frames"
+    if trial.is_pretraining and not (source / "ltl_module.pt").is_file():
+        return "a pretraining without its ltl_module.pt"
+    return None
+
+
+def _copy_run(source: Path, dest: Path) -> None:
+    """Copy a run's files into ``dest`` (each atomically), then mark it adopted."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in RUN_FILES:
+        if (source / name).is_file():
+            with atomic_output(dest / name) as tmp:
+                shutil.copyfile(source / name, tmp)
+    with atomic_output(dest / ADOPTED_FILE) as tmp:
+        tmp.write_text(json.dumps({"source": str(source.resolve())}, indent=2) + "\n")
+
+
+def adopt_runs(trials: Iterable[Any], pending: set[str], run_dir: Any, sources: Iterable[Path],
+               expected_config: Any, write: Any = print) -> list[Adoption]:
+    """Adopt, for each trial named in ``pending`` (no run folder yet), the first matching run
+    of ``sources``; ``expected_config(trial)`` is the config dict the sweep would train it with.
+    Pretraining trials come first, so that their ``*-pre`` trials can match them."""
+    trials = list(trials)
+    by_name = {t.name: t for t in trials}
+    done: list[Adoption] = []
+    for trial in sorted(trials, key=lambda t: not t.is_pretraining):
+        if trial.name not in pending:
+            continue
+        parent = by_name.get(trial.pretrained_from) if trial.pretrained_from else None
+        module = run_dir(parent) / "ltl_module.pt" if parent is not None else None
+        for folder in sources:
+            source = Path(folder) / trial.name
+            if not source.is_dir():
+                continue
+            reason = why_not(trial, source, expected_config(trial), module)
+            if reason:
+                write(f"not adopting {source}: {reason}")
+                continue
+            _copy_run(source, run_dir(trial))
+            done.append(Adoption(trial.name, source, _finished_frames(source) or 0))
+            write(f"adopted {source} as {trial.name}")
+            break
+    return done
+
+
+def adopted_from(run: Path) -> str | None:
+    """The source a trial's run folder was adopted from (None: trained here)."""
+    try:
+        return json.loads((run / ADOPTED_FILE).read_text())["source"]
+    except (OSError, ValueError, KeyError):
+        return None

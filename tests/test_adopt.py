@@ -1,0 +1,69 @@
+"""Adopting finished runs into a sweep (``ltlrl sweep --adopt``): only runs of the very same
+settings, each trained no further than its trial, and never trained twice."""
+
+import json
+
+import pytest
+from sweep_fixtures import log_updates, tiny_experiment
+
+from ltlrl.experiment import expand
+from ltlrl.sweep import LocalExecutor, run_sweep
+
+
+def sweep(experiment, root, adopt=()):
+    lines = []
+    summary = run_sweep(experiment, LocalExecutor(), root=root, progress=False,
+                        write=lines.append, adopt=adopt)
+    return summary, lines
+
+
+@pytest.fixture(scope="module")
+def source(tmp_path_factory):
+    """The runs of a finished tiny sweep: a pretraining, its gnn-pre trial and a myopic one."""
+    tmp = tmp_path_factory.mktemp("source")
+    sweep(tiny_experiment(tmp, methods=("gnn-pre", "myopic"), seeds=1, frames=512), tmp)
+    return tmp / "runs" / "tiny"
+
+
+def test_finished_runs_of_the_same_settings_are_adopted_not_trained_again(tmp_path, source):
+    other = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), seeds=1, frames=512,
+                            name="other")
+    summary, lines = sweep(other, tmp_path / "b", adopt=[source])
+    names = [t.name for t in expand(other)]
+    assert summary.finished == names and not summary.failed
+    assert sum(line.startswith("adopted ") for line in lines) == 3
+    assert not any(line.startswith("start") for line in lines)      # nothing trained
+    results = tmp_path / "b" / "results" / "other"
+    for name in names:
+        record = json.loads((results / name / "trial.json").read_text())
+        assert record["adopted_from"] == str((source / name).resolve())
+        assert (results / name / "log.csv").read_text() == (source / name / "log.csv").read_text()
+
+
+def test_a_shorter_run_resumes_to_the_trial_and_a_pre_run_must_match_exactly(tmp_path, source):
+    longer = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), seeds=1, frames=768,
+                             name="longer")
+    summary, lines = sweep(longer, tmp_path / "b", adopt=[source])
+    assert not summary.failed
+    adopted = {line.split(" as ")[1] for line in lines if line.startswith("adopted ")}
+    assert adopted == {"bootcamp-avoidance-gnn-s1", "letterworld-avoidance-myopic-s1"}
+    assert any("letterworld-avoidance-gnn-pre-s1: a *-pre run is adopted only" in line
+               for line in lines)
+    results = tmp_path / "b" / "results" / "longer"
+    myopic = results / "letterworld-avoidance-myopic-s1"
+    assert log_updates(myopic / "log.csv") == [1, 2, 3]               # 1-2 adopted, 3 trained
+    assert json.loads((myopic / "trial.json").read_text())["resumed_from"] == 512
+    pre = json.loads((results / "letterworld-avoidance-gnn-pre-s1" / "trial.json").read_text())
+    assert pre["adopted_from"] is None and pre["resumed_from"] == 0
+
+
+def test_runs_of_other_settings_are_left_with_the_reason(tmp_path, source):
+    changed = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=512, name="lr",
+                              overrides={"ppo": {"lr": 0.002}})
+    summary, lines = sweep(changed, tmp_path / "b", adopt=[source])
+    assert not summary.failed and summary.finished == ["letterworld-avoidance-myopic-s1"]
+    assert any("settings differ in ['ppo']" in line for line in lines)
+    assert not any(line.startswith("adopted ") for line in lines)
+    shorter = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=256, name="short")
+    _, lines = sweep(shorter, tmp_path / "c", adopt=[source])
+    assert any("more than the trial's 256" in line for line in lines)
