@@ -100,12 +100,27 @@ def _sha256(path: Path) -> str:
 
 
 def _remake_command(config: dict[str, Any]) -> str:
-    """The ``ltlrl`` command line that trains the run ``config`` describes again."""
+    """The ``ltlrl`` command line that trains the run ``config`` describes again: the preset,
+    plus every setting where the run differs from it."""
+    from .training.config import make_config
+
     verb = "pretrain" if config["env"] == "bootcamp" else "train"
-    env = "" if verb == "pretrain" else f" --env {config['env']}"
-    model = "".join(f" --model {k}={v}" for k, v in sorted(config.get("model", {}).items()))
-    return (f"ltlrl {verb}{env} --tasks {config['tasks']} --method {config['method']} "
-            f"--frames {config['frames']} --seed {config['seed']}{model} --out RUN")
+    parts = [f"ltlrl {verb}"] + ([] if verb == "pretrain" else [f"--env {config['env']}"])
+    parts += [f"--tasks {config['tasks']}", f"--method {config['method']}",
+              f"--frames {config['frames']}", f"--seed {config['seed']}"]
+    preset = make_config(config["env"], config["tasks"], config["method"],
+                         pretrained=config.get("pretrained")).to_dict()
+    parts += [f"--ppo {k}={v}" for k, v in sorted(config["ppo"].items())
+              if preset["ppo"].get(k) != v]
+    parts += [f"--model {k}={v}" for k, v in sorted(config.get("model", {}).items())]
+    parts += [f"--env-option {k}={json.dumps(v)}" for k, v in sorted(config["env_kwargs"].items())]
+    if config["task_streams"] != preset["task_streams"]:
+        parts.append(f"--task-streams {config['task_streams']}")
+    if config.get("pretrained"):
+        parts.append(f"--pretrained {config['pretrained']}")
+    if config["num_envs"] != preset["num_envs"]:
+        parts.append(f"--num-envs {config['num_envs']}")
+    return " ".join(parts + ["--out RUN"])
 
 
 def _card(run: Path, config: dict[str, Any], name: str, kind: str, rows: int = 5
@@ -130,10 +145,10 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 
 
 def _run_config(run: Path) -> dict[str, Any]:
-    path = run / "config.json"
-    if not path.is_file():
-        raise UserError(f"{run}: not a run directory (no config.json)")
-    return json.loads(path.read_text())
+    """The run's config as the trainer reads it (fields older runs lacked filled in)."""
+    from .training.runfiles import read_config
+
+    return read_config(run)[0].to_dict()
 
 
 def ship_module(run: Path) -> Path:
