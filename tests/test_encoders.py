@@ -342,6 +342,24 @@ def test_embedding_cache_follows_weight_changes(kind: str) -> None:
     assert not enc._cache
 
 
+@pytest.mark.parametrize("cell", ["gru", "lstm"])
+def test_padded_last_rollout_cache_gives_the_whole_batch_results_bit_for_bit(cell: str) -> None:
+    torch.manual_seed(0)
+    enc = build_encoder(cell, Vocabulary(LETTERS))
+    pool = paper_batch()
+    gen = torch.Generator().manual_seed(1)
+    batches = [[pool[0]] * 3, [pool[3]], [pool[0], pool[3]], [pool[1], pool[0], pool[3]]]
+    batches += [[pool[i] for i in torch.randint(len(pool), (n,), generator=gen).tolist()]
+                for n in [1, 2, 16, 16, 5, 16, 1, 16]]
+    for batch in batches:
+        with torch.no_grad():
+            whole = enc(batch)
+        assert torch.equal(enc.embed_formulas(batch), whole), batch
+    lengths = {len(enc.token_ids(f)) for f in pool}
+    assert {key[1] for key in enc._cache} <= lengths  # keyed by (formula, padded length, alone)
+    assert len(enc._cache) < sum(len(b) for b in batches)
+
+
 def test_encoders_reject_non_formulas() -> None:
     enc = RGCNEncoder(Vocabulary(LETTERS))
     with pytest.raises(TypeError, match="ltlcore.Formula"):

@@ -60,7 +60,7 @@ class FormulaEncoder(nn.Module):
         self.output_dim = output_dim
         self.cache_size = cache_size
         self.register_buffer("features", vocab.feature_matrix(), persistent=False)
-        self._cache: dict[Formula, torch.Tensor] = {}
+        self._cache: dict = {}  # formula (or formula, padded length) -> embedding
         self._cache_key: tuple | None = None
 
     # --- to be provided by subclasses ------------------------------------------------------
@@ -262,7 +262,8 @@ class SequenceEncoder(FormulaEncoder):
     go through ``nn.Embedding(len(vocab) + 1, embedding)``; the batch is padded at the end with id
     0 (a token with its own embedding row) to its longest formula, not packed, and the output
     ``Linear(2 * hidden, 2 * hidden)`` reads the RNN output at the last padded position. A
-    formula's embedding then depends on the batch it is in, so rollouts are not cached.
+    formula's embedding then depends on the batch it is in, through the padded length only, so
+    rollouts cache it per (formula, padded length).
     ``variant="exact"``: one-hot token features, and the embedding is the concatenated final
     states of both directions at each formula's own length (equal to a packed RNN).
     """
@@ -315,19 +316,49 @@ class SequenceEncoder(FormulaEncoder):
     def encode_distinct(self, formulas: Sequence[Formula]) -> torch.Tensor:
         """The embeddings of ``formulas``, padded together (the batch's longest sets the length)."""
         seqs = [self.token_ids(f) for f in formulas]
-        padded = pad_sequence(seqs, batch_first=True).to(self.device)
         if self.embedding is not None:
-            out = bidirectional_outputs(self.rnn, self.embedding(padded))
-            return self.output_layer(out[:, -1, :])
+            return self._encode_padded(seqs, max(len(s) for s in seqs))
+        padded = pad_sequence(seqs, batch_first=True).to(self.device)
         lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
         return bidirectional_final_states(self.rnn, self.features[padded], lengths)
 
+    def _encode_padded(self, seqs: list[torch.Tensor], length: int) -> torch.Tensor:
+        """padded-last: the token id sequences padded with id 0 to ``length``, read there."""
+        padded = torch.zeros(len(seqs), length, dtype=torch.long)
+        for row, ids in zip(padded, seqs):
+            row[: len(ids)] = ids
+        out = bidirectional_outputs(self.rnn, self.embedding(padded.to(self.device)))
+        return self.output_layer(out[:, -1, :])
+
     def embed_formulas(self, formulas: Sequence[Formula]) -> torch.Tensor:
-        """Without gradients; cached per formula only where the embedding ignores the batch."""
+        """Without gradients, reusing cached embeddings while weights are fixed.
+
+        padded-last: a formula's embedding depends on its batch only through the padded length
+        (each row of the RNN is computed on its own), so the cache is keyed by (formula, length)
+        and only the pairs not seen yet are computed, padded to the same length. BLAS rounds a
+        one-row product (gemv) differently from a row of a larger one, so one-formula batches
+        are cached apart and a lone missing formula of a larger batch is computed twice: the
+        results are those of encoding the whole batch, bit for bit.
+        """
         if self.embedding is None:
             return super().embed_formulas(formulas)
-        with torch.no_grad():
-            return self(formulas)
+        formulas = _check_formulas(formulas)
+        if not formulas:
+            return self.features.new_zeros(0, self.output_dim)
+        self._check_cache()
+        length = max(len(self.token_ids(f)) for f in formulas)
+        alone = all(f == formulas[0] for f in formulas)
+        keys = [(f, length, alone) for f in formulas]
+        missing = list(dict.fromkeys(k for k in keys if k not in self._cache))
+        if missing:
+            if len(self._cache) + len(missing) > self.cache_size:
+                self._cache.clear()
+            seqs = [self.token_ids(f) for f, _, _ in missing]
+            with torch.no_grad():
+                emb = self._encode_padded(seqs if alone or len(seqs) > 1 else seqs * 2, length)
+            for key, row in zip(missing, emb):
+                self._cache[key] = row
+        return torch.stack([self._cache[k] for k in keys])
 
     def encode_packed(self, formulas: Sequence[Formula]) -> torch.Tensor:
         """Reference for the exact variant: ``torch.nn`` over packed sequences (slow on CPU)."""
