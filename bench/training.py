@@ -77,15 +77,19 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
     def one_update() -> tuple[float, float]:
         stats = {"return": [], "disc": [], "len": [], "sat": []}
         t0 = time.perf_counter()
+        cpu[0] -= time.process_time()
         model.eval()
         ro = T.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
         t1 = time.perf_counter()
         model.train()
         ppo_update(evaluate, params, opt, ro, settings, rng)
         T._clear_cache(model)
+        cpu[0] += time.process_time()
         return t1 - t0, time.perf_counter() - t1
 
+    cpu = [0.0]  # process CPU seconds (robust to other load on the machine)
     one_update()
+    cpu[0] = 0.0
     timers.total.clear()
     rollout = update = 0.0
     for _ in range(updates):
@@ -96,6 +100,7 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
     env_only = t.get("env", 0.0) - t.get("progression", 0.0)
     return {"method": method + (" (tree-by-tree)" if tree_by_tree else ""),
             "fps": updates * cfg.ppo.steps_per_update / total,
+            "cpu_fps": updates * cfg.ppo.steps_per_update / cpu[0],
             "env": env_only / total, "progression": t.get("progression", 0.0) / total,
             "encoding": t.get("encoding", 0.0) / total, "update": update / total,
             "rollout_other": (rollout - t.get("env", 0.0)) / total}
@@ -103,14 +108,19 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
 
 def table(rows: list[dict], before: dict[str, float] | None = None) -> str:
     """A Markdown table of the results (with a "before" frames/s column when given)."""
-    extra = " frames/s before |" if before else ""
-    head = (f"| method | frames/s |{extra} env step | progression | encoding (rollout+update) | "
-            f"PPO update (all) | rollout rest |\n|---|---:|{'---:|' if before else ''}"
+    extra = " frames/s before | frames/CPU-s before |" if before else ""
+    head = (f"| method | frames/s | frames/CPU-s |{extra} env step | progression | encoding (rollout+update) | "
+            f"PPO update (all) | rollout rest |\n|---|---:|---:|{'---:|---:|' if before else ''}"
             "---:|---:|---:|---:|---:|\n")
     def old(r: dict) -> str:
-        return (f" {before[r['method']]:,.0f} |" if r["method"] in before else " – |") if before else ""
+        if not before:
+            return ""
+        if r["method"] not in before:
+            return " – | – |"
+        b = before[r["method"]]
+        return f" {b['fps']:,.0f} | {b.get('cpu_fps', float('nan')):,.0f} |"
     body = "".join(
-        f"| {r['method']} | {r['fps']:,.0f} |{old(r)} {r['env']:.0%} | {r['progression']:.0%} | "
+        f"| {r['method']} | {r['fps']:,.0f} | {r.get('cpu_fps', float('nan')):,.0f} |{old(r)} {r['env']:.0%} | {r['progression']:.0%} | "
         f"{r['encoding']:.0%} | {r['update']:.0%} | {max(r['rollout_other'], 0):.0%} |\n" for r in rows)
     return head + body
 
@@ -129,7 +139,7 @@ def main() -> None:
     before = None
     if args.before:
         import json
-        before = {r["method"]: r["fps"] for r in json.loads(Path(args.before).read_text())}
+        before = {r["method"]: r for r in json.loads(Path(args.before).read_text())}
     rows = []
     for method in args.methods:
         rows.append(bench_method(method, args.updates, args.threads))
@@ -150,7 +160,9 @@ def main() -> None:
             f"Command: `.venv/bin/python bench/training.py --updates {args.updates} --threads {args.threads}`\n\n"
             + table(rows, before) +
             "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
-            "(its rollout part uses the per-formula embedding cache), env step excludes progression.\n"
+            "(its rollout part uses the per-formula embedding cache), env step excludes progression. "
+            "frames/CPU-s counts this process's CPU time only, so it varies less with other load "
+            "on the machine than frames/s (wall clock).\n"
             + (f"\n\"frames/s before\": rows of `--before {args.before}`, i.e. the same benchmark run "
                "on an earlier checkout just before this one, in the same session (the machine is "
                "shared: repeated runs vary by about ±15%).\n" if before else ""))

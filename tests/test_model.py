@@ -10,7 +10,7 @@ import torch
 from ltlcore.formula import FALSE, TRUE, And, Atom, Eventually, Not, Until
 from ltlrl.agents.encoders import ProgressVectorEncoder, RGCNEncoder, SequenceEncoder
 from ltlrl.agents.env_modules import ConvEnvModule, MLPEnvModule, NoEnvModule
-from ltlrl.agents.model import ActorCritic, ModelConfig, build_model
+from ltlrl.agents.model import ActorCritic, ModelConfig, build_model, unique_rows
 from ltlrl.agents.transfer import load_model, save_model
 from ltlrl.envs.spaces import FormulaSpace
 
@@ -179,6 +179,37 @@ def test_rollout_uses_cache_and_training_does_not() -> None:
     assert not model.ltl_module._cache
     model.evaluate_actions(obs, np.zeros(len(TASKS), dtype=np.int64))
     assert not model.ltl_module._cache
+
+
+def test_unique_rows_groups_equal_rows_only() -> None:
+    x = torch.tensor([[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    first, inverse = unique_rows(x)
+    assert len(first) == 2 and torch.equal(x[first][inverse], x)
+    assert unique_rows(torch.eye(5)) is None  # no repeats: nothing to group
+    assert unique_rows(torch.full((4, 2), float("nan"))) is None  # NaN rows never compare equal
+
+
+def test_repeated_observations_give_the_same_outputs_and_gradients(monkeypatch) -> None:
+    torch.manual_seed(0)
+    model = build_model(*letter_spaces(), LETTERS)
+    obs = letter_obs(n=48)
+    obs["obs"] = obs["obs"][np.arange(48) % 5]  # 5 distinct images, as on a fixed map
+    actions = np.arange(48) % 4
+
+    def loss_and_grads():
+        model.zero_grad()
+        res = model.evaluate_actions(obs, actions)
+        (res.log_probs.sum() + res.values.sum()).backward()
+        return res, [p.grad.clone() for p in model.env_module.parameters()]
+
+    grouped, grads = loss_and_grads()
+    import ltlrl.agents.model as model_module
+    monkeypatch.setattr(model_module, "unique_rows", lambda x: None)
+    plain, plain_grads = loss_and_grads()
+    assert torch.equal(grouped.log_probs, plain.log_probs)
+    assert torch.equal(grouped.values, plain.values)
+    for g, h in zip(grads, plain_grads):  # the same sums, added in another order
+        torch.testing.assert_close(g, h, rtol=1e-5, atol=1e-6)
 
 
 def test_save_load_gives_identical_actions(tmp_path) -> None:

@@ -20,6 +20,7 @@ Trainer-facing API (all take ``state``/``done_mask`` and ignore them when not re
 
 from __future__ import annotations
 
+import functools
 from dataclasses import asdict, dataclass, fields
 from typing import Any, Mapping, NamedTuple, Sequence
 
@@ -130,6 +131,26 @@ class EvalResult(NamedTuple):
     entropy: torch.Tensor
     values: torch.Tensor
     state: torch.Tensor | None
+
+
+def unique_rows(x: torch.Tensor, max_share: float = 0.75
+                ) -> tuple[torch.Tensor, torch.Tensor] | None:
+    """``(first, inverse)`` with ``x[first][inverse]`` equal to ``x`` (rows compared whole), or
+    None when more than ``max_share`` of the rows are distinct (or ``x`` is not on the CPU)."""
+    if x.device.type != "cpu" or x.shape[0] < 2:
+        return None
+    flat = x.detach().reshape(x.shape[0], -1).numpy()
+    _, first, inverse = np.unique(flat @ _row_hash_weights(flat.shape[1]), return_index=True,
+                                  return_inverse=True)
+    if len(first) > max_share * len(flat) or not np.array_equal(flat[first][inverse], flat):
+        return None  # few repeats, or a hash collision / NaN: no grouping
+    return torch.from_numpy(first), torch.from_numpy(inverse.reshape(-1))
+
+
+@functools.lru_cache(maxsize=8)
+def _row_hash_weights(width: int) -> np.ndarray:
+    """Fixed random weights whose dot product with a row serves as the row's hash."""
+    return np.random.default_rng(0).standard_normal(width)
 
 
 def init_unit_rows(module: nn.Module) -> None:
@@ -290,7 +311,7 @@ class ActorCritic(nn.Module):
     ) -> tuple[Distribution, torch.Tensor, torch.Tensor | None]:
         """Action distribution, value (N,) and new recurrent state for a batch of observations."""
         env_x, batch = self._env_input(obs)
-        feats = self.env_module(env_x)
+        feats = self._env_features(env_x)
         new_state = None
         if self.memory is not None:
             feats, new_state = self._step_memory(feats, state, done_mask, batch)
@@ -299,6 +320,16 @@ class ActorCritic(nn.Module):
             feats = torch.cat([feats, task], dim=1)
         value = self.value_head(self.critic(feats)).squeeze(1)
         return self._distribution(self.actor(feats)), value, new_state
+
+    def _env_features(self, x: torch.Tensor) -> torch.Tensor:
+        """The env module's output for a batch; repeated observations (LetterWorld's fixed map
+        has one per agent position) go through it once and are gathered, so their gradients are
+        summed before the module's backward pass instead of inside it."""
+        groups = unique_rows(x) if self.env_module.output_dim and x.shape[0] > 1 else None
+        if groups is None:
+            return self.env_module(x)
+        first, inverse = groups
+        return self.env_module(x.index_select(0, first)).index_select(0, inverse)
 
     def _env_input(self, obs: Mapping[str, Any]) -> tuple[torch.Tensor, int]:
         if not isinstance(obs, Mapping):
