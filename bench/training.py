@@ -106,8 +106,8 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
             "rollout_other": (rollout - t.get("env", 0.0)) / total}
 
 
-def table(rows: list[dict], before: dict[str, float] | None = None) -> str:
-    """A Markdown table of the results (with a "before" frames/s column when given)."""
+def table(rows: list[dict], before: dict[str, dict] | None = None) -> str:
+    """A Markdown table of the results (with "before" frames/s columns when given)."""
     extra = " frames/s before | frames/CPU-s before |" if before else ""
     head = (f"| method | frames/s | frames/CPU-s |{extra} env step | progression | encoding (rollout+update) | "
             f"PPO update (all) | rollout rest |\n|---|---:|---:|{'---:|---:|' if before else ''}"
@@ -120,7 +120,8 @@ def table(rows: list[dict], before: dict[str, float] | None = None) -> str:
         b = before[r["method"]]
         return f" {b['fps']:,.0f} | {b.get('cpu_fps', float('nan')):,.0f} |"
     body = "".join(
-        f"| {r['method']} | {r['fps']:,.0f} | {r.get('cpu_fps', float('nan')):,.0f} |{old(r)} {r['env']:.0%} | {r['progression']:.0%} | "
+        f"| {r['method']} | {r['fps']:,.0f} | {r.get('cpu_fps', float('nan')):,.0f} |{old(r)} "
+        f"{r['env']:.0%} | {r['progression']:.0%} | "
         f"{r['encoding']:.0%} | {r['update']:.0%} | {max(r['rollout_other'], 0):.0%} |\n" for r in rows)
     return head + body
 
