@@ -40,6 +40,7 @@ from report import PERFORMANCE, replace_section  # noqa: E402
 
 from ltlcore import progression, simplifier, tasks  # noqa: E402
 from ltlcore.formula import Formula, Op  # noqa: E402
+from ltlrl.envs.myopic import myopic_vector  # noqa: E402
 
 FAMILIES = ("partially-ordered", "avoidance")
 MAX_STEPS = 75
@@ -64,7 +65,7 @@ def letterworld_trace(task: Formula, letters: tuple[str, ...], rng: random.Rando
         if rng.random() < idle:
             step = EMPTY
         else:
-            helpful = [p for p, v in zip(letters, tasks.myopic_vector(f, letters)) if v > 0]
+            helpful = [p for p, v in zip(letters, myopic_vector(f, letters)) if v > 0]
             pick = rng.choice(helpful) if helpful and rng.random() < greedy else rng.choice(letters)
             step = singles[pick]
         steps.append(step)

@@ -6,7 +6,19 @@ LTL2Action task samplers; syntactic Mannaâ€“Pnueli classes, progression DFAs, BÃ
 with witness words, and a seeded random-formula generator. Depends only on lark.
 """
 
-from . import tasks
+from . import printer, tasks  # noqa: F401  (printer first: it installs str(formula))
+from .buchi import AutomatonTooLarge, Buchi, to_buchi
+from .decide import (
+    equivalent,
+    equivalent_finite,
+    implies,
+    implies_finite,
+    is_satisfiable,
+    is_satisfiable_finite,
+    is_valid,
+    is_valid_finite,
+)
+from .dfa import DFA, to_dfa
 from .formula import (
     FALSE,
     TRUE,
@@ -28,18 +40,6 @@ from .formula import (
     WeakUntil,
     Xor,
 )
-from .buchi import AutomatonTooLarge, Buchi, to_buchi
-from .decide import (
-    equivalent,
-    equivalent_finite,
-    implies,
-    implies_finite,
-    is_satisfiable,
-    is_satisfiable_finite,
-    is_valid,
-    is_valid_finite,
-)
-from .dfa import DFA, to_dfa
 from .hierarchy import classify, is_cosafe, syntactic_classes
 from .parser import ParseError, parse
 from .printer import to_latex, to_spot, to_unicode
@@ -47,14 +47,13 @@ from .progression import Progressor, progress, progress_trace
 from .random_formulas import random_formulas
 from .semantics import Lasso, evaluate, evaluate_finite
 from .simplifier import simplify
-from .tasks import myopic_vector
 from .tuples import from_tuple, to_tuple
 
 __all__ = [
     "FALSE", "TRUE", "Always", "And", "Atom", "Eventually", "Formula", "Iff", "Implies",
     "Lasso", "Next", "Not", "Op", "Or", "ParseError", "Progressor", "Release", "StrongNext",
     "StrongRelease", "Until", "WeakUntil", "Xor", "evaluate", "evaluate_finite", "from_tuple",
-    "myopic_vector", "parse", "progress", "progress_trace", "simplify", "tasks", "to_latex",
+    "parse", "progress", "progress_trace", "simplify", "tasks", "to_latex",
     "to_spot", "to_tuple", "to_unicode",
     # formula classes
     "classify", "is_cosafe", "syntactic_classes",

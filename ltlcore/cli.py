@@ -14,16 +14,10 @@ import functools
 import sys
 from typing import Callable, NoReturn, Sequence, TextIO
 
-from .formula import Formula, Op
+from .formula import OPS, Formula, Op
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
 
-_LABELS = {
-    Op.TRUE: "1", Op.FALSE: "0", Op.NOT: "!", Op.NEXT: "X", Op.STRONG_NEXT: "X[!]",
-    Op.EVENTUALLY: "F", Op.ALWAYS: "G", Op.AND: "&", Op.OR: "|", Op.XOR: "xor",
-    Op.IMPLIES: "->", Op.IFF: "<->", Op.UNTIL: "U", Op.RELEASE: "R", Op.WEAK_UNTIL: "W",
-    Op.STRONG_RELEASE: "M",
-}
 
 
 class UsageError(ValueError):
@@ -71,7 +65,7 @@ def _show_step(step: frozenset[str]) -> str:
 # --------------------------------------------------------------------------- tree drawing
 def label(node: Formula) -> str:
     """The text shown for a syntax-tree node: the atom name or the operator symbol."""
-    return node.name if node.op is Op.AP else _LABELS[node.op]
+    return node.name if node.op is Op.AP else OPS[node.op].spot
 
 
 def ascii_tree(f: Formula) -> str:

@@ -5,14 +5,20 @@ object (``is``), equality is identity and hashing is O(1). Per-node data (size,
 height, atoms, a run-independent digest) is computed once at construction.
 Constructors build exactly what they are given (no simplification) except that
 ``&`` and ``|`` are n-ary and flattened: ``a & (b & c)`` is ``And(a, b, c)``.
+
+``OPS`` is the one operator table: arity, spellings, precedence, dual and builder of each
+operator. The printer, the parser, the graph export and the simplifier derive theirs from it.
+This module imports nothing else of ltlcore; ``str(f)`` uses the Spot printer that
+``ltlcore.printer`` installs when the package is imported.
 """
 
 from __future__ import annotations
 
 import hashlib
 import weakref
+from dataclasses import dataclass
 from enum import IntEnum
-from typing import Callable, Iterable, Iterator, Mapping, TypeVar
+from typing import Callable, Iterable, Iterator, Literal, Mapping, TypeVar
 
 T = TypeVar("T")
 
@@ -172,28 +178,25 @@ class Formula:
         return self.fold(lambda n, k: max(k, default=0) + (1 if n.op in TEMPORAL else 0))
 
     def __str__(self) -> str:
-        from .printer import to_spot
-
-        return to_spot(self)
+        """Spot syntax (``ltlcore.printer.to_spot``); ``parse(str(f)) is f``."""
+        if _spot_printer is None:
+            raise RuntimeError("import ltlcore (it installs the Spot printer) to print formulas")
+        return _spot_printer(self)
 
     def __repr__(self) -> str:
         return f"parse({str(self)!r})"
 
-    def to_latex(self) -> str:
-        from .printer import to_latex
 
-        return to_latex(self)
+_spot_printer: Callable[[Formula], str] | None = None
 
-    def to_unicode(self) -> str:
-        from .printer import to_unicode
 
-        return to_unicode(self)
+def install_spot_printer(printer: Callable[[Formula], str]) -> None:
+    """Set the function behind ``str(formula)``; ``ltlcore.printer`` calls it on import.
 
-    def to_networkx(self):
-        """The syntax tree as a ``networkx.DiGraph`` (parent -> child edges)."""
-        from .graph import to_networkx
-
-        return to_networkx(self)
+    Printing lives in printer.py so that this module depends on nothing else of ltlcore.
+    """
+    global _spot_printer
+    _spot_printer = printer
 
 
 _table: "weakref.WeakValueDictionary[tuple, Formula]" = weakref.WeakValueDictionary()
@@ -324,23 +327,89 @@ Or = _nary(Op.OR, FALSE)
 
 F, G, X, U, R, W, M = Eventually, Always, Next, Until, Release, WeakUntil, StrongRelease
 
-_BUILDERS: dict[Op, Callable[..., Formula]] = {
-    Op.NOT: Not, Op.NEXT: Next, Op.STRONG_NEXT: StrongNext, Op.EVENTUALLY: Eventually,
-    Op.ALWAYS: Always, Op.XOR: Xor, Op.IMPLIES: Implies, Op.IFF: Iff, Op.UNTIL: Until,
-    Op.RELEASE: Release, Op.WEAK_UNTIL: WeakUntil, Op.STRONG_RELEASE: StrongRelease,
-    Op.AND: And, Op.OR: Or,
+
+# --- the operator table ----------------------------------------------------------------------
+# binding strength, loosest first; equal to the grammar's levels (grammars/ltl.lark)
+PREC_IMPLIES, PREC_OR, PREC_XOR, PREC_AND, PREC_TEMPORAL, PREC_UNARY, PREC_ATOMIC = range(1, 8)
+
+Assoc = Literal["none", "nary", "left", "right"]
+
+
+@dataclass(frozen=True)
+class OpInfo:
+    """One operator's syntax and algebra, as every printer, parser and rewriter reads it."""
+
+    word: str
+    """Lower-case name: LTL2Action's tuple format and the encoders' token (``"until"``)."""
+    arity: int
+    """Number of operands: 0 (constants, atoms), 1, 2; n-ary ``&``/``|`` say 2."""
+    spot: str
+    """Spot spelling (``"U"``, ``"X[!]"``, ``"1"``); empty for atoms."""
+    unicode: str
+    """Unicode spelling (``"𝖴"``, ``"⊤"``), which the parser also reads."""
+    latex: str
+    """LaTeX math-mode spelling (``r"\\Box"``)."""
+    precedence: int
+    """Binding strength: ``PREC_IMPLIES`` (loosest) to ``PREC_ATOMIC``."""
+    assoc: Assoc
+    """How a chain of the operator groups: n-ary, left- or right-associative."""
+    dual: Op | None
+    """The operator that negation turns it into (``!(a U b) = !a R !b``), if one exists."""
+    builder: Callable[..., Formula]
+    """The constructor: operands in, interned node out (``Atom`` takes the name)."""
+
+    @property
+    def terminal(self) -> str:
+        """The grammar terminal of the operator, e.g. ``_UNTIL``."""
+        return "_" + self.word.upper()
+
+
+def _constant(value: Formula) -> Callable[[], Formula]:
+    return lambda: value
+
+
+OPS: dict[Op, OpInfo] = {
+    Op.TRUE: OpInfo("true", 0, "1", "⊤", r"\top", PREC_ATOMIC, "none", Op.FALSE,
+                    _constant(TRUE)),
+    Op.FALSE: OpInfo("false", 0, "0", "⊥", r"\bot", PREC_ATOMIC, "none", Op.TRUE,
+                     _constant(FALSE)),
+    Op.AP: OpInfo("ap", 0, "", "", "", PREC_ATOMIC, "none", None, Atom),
+    Op.NOT: OpInfo("not", 1, "!", "¬", r"\lnot", PREC_UNARY, "none", None, Not),
+    Op.NEXT: OpInfo("next", 1, "X", "◯", r"\bigcirc", PREC_UNARY, "none", Op.NEXT, Next),
+    Op.STRONG_NEXT: OpInfo("strong_next", 1, "X[!]", "Ⓧ", r"\bigcirc^{!}", PREC_UNARY, "none",
+                           Op.NEXT, StrongNext),
+    Op.EVENTUALLY: OpInfo("eventually", 1, "F", "◇", r"\Diamond", PREC_UNARY, "none",
+                          Op.ALWAYS, Eventually),
+    Op.ALWAYS: OpInfo("always", 1, "G", "□", r"\Box", PREC_UNARY, "none", Op.EVENTUALLY,
+                      Always),
+    Op.AND: OpInfo("and", 2, "&", "∧", r"\land", PREC_AND, "nary", Op.OR, And),
+    Op.OR: OpInfo("or", 2, "|", "∨", r"\lor", PREC_OR, "nary", Op.AND, Or),
+    Op.XOR: OpInfo("xor", 2, "xor", "⊕", r"\oplus", PREC_XOR, "left", Op.IFF, Xor),
+    Op.IMPLIES: OpInfo("implies", 2, "->", "→", r"\rightarrow", PREC_IMPLIES, "right", None,
+                       Implies),
+    Op.IFF: OpInfo("iff", 2, "<->", "↔", r"\leftrightarrow", PREC_IMPLIES, "right", Op.XOR,
+                   Iff),
+    Op.UNTIL: OpInfo("until", 2, "U", "𝖴", r"\mathbin{\mathsf{U}}", PREC_TEMPORAL, "right",
+                     Op.RELEASE, Until),
+    Op.RELEASE: OpInfo("release", 2, "R", "𝖱", r"\mathbin{\mathsf{R}}", PREC_TEMPORAL, "right",
+                       Op.UNTIL, Release),
+    Op.WEAK_UNTIL: OpInfo("weak_until", 2, "W", "𝖶", r"\mathbin{\mathsf{W}}", PREC_TEMPORAL,
+                          "right", Op.STRONG_RELEASE, WeakUntil),
+    Op.STRONG_RELEASE: OpInfo("strong_release", 2, "M", "𝖬", r"\mathbin{\mathsf{M}}",
+                              PREC_TEMPORAL, "right", Op.WEAK_UNTIL, StrongRelease),
 }
+"""Every operator's ``OpInfo``; the one place an operator's syntax and dual are written.
+
+A dual satisfies ``!op(a, ...) = dual(!a, ...)``. The dual of ``X`` is ``X`` on infinite words
+and ``X[!]`` on finite traces; the table holds the infinite-word one.
+"""
 
 
 def rebuild_op(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formula:
     """Build a node of operator ``op`` over ``children`` (flattening ``&``/``|``)."""
-    if op is Op.TRUE:
-        return TRUE
-    if op is Op.FALSE:
-        return FALSE
     if op is Op.AP:
         return Atom(name)  # type: ignore[arg-type]
-    return _BUILDERS[op](*children)
+    return OPS[op].builder(*children)
 
 
 def rebuild(node: Formula, children: tuple[Formula, ...]) -> Formula:

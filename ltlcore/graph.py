@@ -10,21 +10,14 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from .formula import Formula, Op
+from .formula import OPS, Formula, Op
 
 __all__ = ["to_networkx", "draw", "node_label"]
-
-_SYMBOLS = {
-    Op.TRUE: "1", Op.FALSE: "0", Op.NOT: "!", Op.NEXT: "X", Op.STRONG_NEXT: "X[!]",
-    Op.EVENTUALLY: "F", Op.ALWAYS: "G", Op.AND: "&", Op.OR: "|", Op.XOR: "xor",
-    Op.IMPLIES: "->", Op.IFF: "<->", Op.UNTIL: "U", Op.RELEASE: "R", Op.WEAK_UNTIL: "W",
-    Op.STRONG_RELEASE: "M",
-}
 
 
 def node_label(f: Formula) -> str:
     """The label of ``f``'s root: the atom's name or the operator's Spot symbol."""
-    return f.name if f.op is Op.AP else _SYMBOLS[f.op]  # type: ignore[return-value]
+    return f.name if f.op is Op.AP else OPS[f.op].spot  # type: ignore[return-value]
 
 
 def _require(module: str) -> Any:

@@ -11,7 +11,7 @@ import re
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Iterable, Iterator
+from typing import Callable, Iterable, Iterator
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import (
@@ -21,51 +21,22 @@ from lark.exceptions import (
     UnexpectedToken,
 )
 
-from .formula import (
-    FALSE,
-    TRUE,
-    Always,
-    And,
-    Atom,
-    Eventually,
-    Formula,
-    Iff,
-    Implies,
-    Next,
-    Not,
-    Or,
-    Release,
-    StrongNext,
-    StrongRelease,
-    Until,
-    WeakUntil,
-    Xor,
-)
+from .formula import FALSE, OPS, TRUE, Atom, Formula, Op, OpInfo
+from .lexer import LETTER_OPS, UNARY_LETTERS, spot_tokens
 
-__all__ = ["ParseError", "as_formula", "parse", "parse_uncached", "is_plain_name"]
+__all__ = ["ParseError", "as_formula", "parse", "parse_uncached"]
 
-_DIGITS = frozenset("0123456789")
-_PLAIN_NAME = re.compile(r"[a-zA-Z_.][a-zA-Z0-9_.]*\Z")
-#: one-letter operators and the grammar terminal each becomes
-_LETTER_OPS = {
-    "F": "_EVENTUALLY", "G": "_ALWAYS", "X": "_NEXT", "U": "_UNTIL", "R": "_RELEASE",
-    "V": "_RELEASE", "W": "_WEAK_UNTIL", "M": "_STRONG_RELEASE",
-}
-_UNARY_LETTERS = frozenset("FGX")
 _ESCAPE = re.compile(r"\\(.)", re.S)
-# after an atom or ')' Spot's lexer is in its `not_prop` state: no atom may start with these
-_NOT_PROP_FIRST = frozenset("FGXMURVW")
+_OPERATORS = [info for info in OPS.values() if info.arity > 0]
+_XOR_WORD = OPS[Op.XOR].spot
 
 _OPERAND = "a formula (atom, constant, '(' or a unary operator)"
 _OPERAND_NAMES = ("atom", "constant", "'('", "unary operator")
 _OPERAND_TERMINALS = frozenset(
-    {"NAME", "QUOTED", "TRUE", "FALSE", "LPAR",
-     "_NOT", "_NEXT", "_STRONG_NEXT", "_EVENTUALLY", "_ALWAYS"}
+    {"NAME", "QUOTED", "TRUE", "FALSE", "LPAR"}
+    | {info.terminal for info in _OPERATORS if info.arity == 1}
 )
-_BINARY_NAMES = {
-    "_AND": "'&'", "_OR": "'|'", "_XOR": "'xor'", "_IMPLIES": "'->'", "_IFF": "'<->'",
-    "_UNTIL": "'U'", "_RELEASE": "'R'", "_WEAK_UNTIL": "'W'", "_STRONG_RELEASE": "'M'",
-}
+_BINARY_NAMES = {info.terminal: f"'{info.spot}'" for info in _OPERATORS if info.arity == 2}
 _OTHER_NAMES = {"RPAR": "')'", "$END": "end of input"}
 
 
@@ -99,61 +70,7 @@ def _excerpt(text: str, line: int, column: int, width: int = 72) -> str:
     return f"  {lead}{shown}{tail}\n  {' ' * len(lead)}{pad}^"
 
 
-# --- lexical helpers -----------------------------------------------------------------------
-
-def _spot_tokens(run: str, after_atom: bool) -> list[tuple[str, int, int]]:
-    """Split a run of name characters as Spot's flex lexer does: ``(type, start, end)`` list.
-
-    Longest match wins and ties go to the earliest flex rule (constants, ``xor``, one-letter
-    operators, then atoms). ``after_atom`` is Spot's ``not_prop`` start condition.
-    """
-    out: list[tuple[str, int, int]] = []
-    i, n = 0, len(run)
-    while i < n:
-        best, best_len = "", 0
-        head = run[i:i + 5].lower()
-        if head[:4] == "true" or run[i] == "1":
-            best, best_len = "TRUE", 1 if run[i] == "1" else 4
-        elif head == "false" or run[i] == "0":
-            best, best_len = "FALSE", 1 if run[i] == "0" else 5
-        elif run.startswith("xor", i):
-            best, best_len = "_XOR", 3
-        elif run[i] in _LETTER_OPS:
-            best, best_len = _LETTER_OPS[run[i]], 1
-        atom_len = _atom_length(run, i, after_atom)
-        if atom_len > best_len:
-            best, best_len = "NAME", atom_len
-        if not best_len:
-            out.append(("?", i, i + 1))  # a digit other than 0/1: not a token
-            return out
-        out.append((best, i, i + best_len))
-        after_atom = best == "NAME"
-        i += best_len
-    return out
-
-
-def _atom_length(run: str, i: int, after_atom: bool) -> int:
-    """Length of the atom Spot's lexer would read at ``run[i]`` (0 if none)."""
-    first, rest = run[i], len(run) - i
-    if first in _DIGITS:
-        return 0
-    if not after_atom:
-        if first not in _UNARY_LETTERS or (rest > 1 and run[i + 1] in _DIGITS):
-            return rest
-        return 0
-    if first in _NOT_PROP_FIRST:
-        return 0
-    return rest if rest == 1 or run[i + 1] not in _UNARY_LETTERS else 1
-
-
-def is_plain_name(name: str) -> bool:
-    """Whether ``name`` reads back as exactly this atom without quotes (where an operand goes)."""
-    return (
-        _PLAIN_NAME.match(name) is not None
-        and name != "first_match"  # a PSL keyword in Spot
-        and _spot_tokens(name, False) == [("NAME", 0, len(name))]
-    )
-
+# --- comments ------------------------------------------------------------------------------
 
 _COMMENT_SCAN = re.compile(r'"(?:[^"\\]|\\.)*"|/\*|\*/', re.S)
 
@@ -241,11 +158,11 @@ class _SpotPostLexer:
     @staticmethod
     def _split(tok: Token, after_atom: bool) -> list[Token]:
         value = str(tok)
-        if not after_atom and value[0] not in _UNARY_LETTERS and value not in _LETTER_OPS \
-                and value != "xor" and value.lower() not in ("true", "false"):
+        if not after_atom and value[0] not in UNARY_LETTERS and value not in LETTER_OPS \
+                and value != _XOR_WORD and value.lower() not in ("true", "false"):
             return [tok]  # fast path: the whole run is one atom
         pieces = []
-        for type_, start, end in _spot_tokens(value, after_atom):
+        for type_, start, end in spot_tokens(value, after_atom):
             if type_ == "?":
                 piece = _piece(tok, "NAME", start, end)
                 raise _LexError(f"unexpected character {value[start]!r}; it is not part of the "
@@ -255,8 +172,24 @@ class _SpotPostLexer:
         return pieces
 
 
+def _rule_name(info: OpInfo) -> str:
+    """The grammar's alias of the operator's rule (``not_`` where the word is a keyword)."""
+    return info.word + "_" if info.word in ("not", "next", "and", "or") else info.word
+
+
+def _reduction(info: OpInfo) -> Callable[[Transformer, list], Formula]:
+    """The transformer callback of one operator rule: its builder over the operands."""
+    build = info.builder
+    if info.assoc == "nary":
+        return lambda self, c: build(c)
+    return lambda self, c: build(*c)
+
+
 class _Builder(Transformer):
-    """Builds interned Formula objects from LALR reductions (no parse tree is made)."""
+    """Builds interned Formula objects from LALR reductions (no parse tree is made).
+
+    One callback per operator comes from ``formula.OPS`` (see ``_reduction``).
+    """
 
     def atom(self, c):
         return Atom(str(c[0]))
@@ -273,47 +206,9 @@ class _Builder(Transformer):
     def false(self, _c):
         return FALSE
 
-    def strong_next(self, c):
-        return StrongNext(c[0])
 
-    def not_(self, c):
-        return Not(c[0])
-
-    def next_(self, c):
-        return Next(c[0])
-
-    def eventually(self, c):
-        return Eventually(c[0])
-
-    def always(self, c):
-        return Always(c[0])
-
-    def and_(self, c):
-        return And(c)
-
-    def or_(self, c):
-        return Or(c)
-
-    def xor(self, c):
-        return Xor(c[0], c[1])
-
-    def implies(self, c):
-        return Implies(c[0], c[1])
-
-    def iff(self, c):
-        return Iff(c[0], c[1])
-
-    def until(self, c):
-        return Until(c[0], c[1])
-
-    def release(self, c):
-        return Release(c[0], c[1])
-
-    def weak_until(self, c):
-        return WeakUntil(c[0], c[1])
-
-    def strong_release(self, c):
-        return StrongRelease(c[0], c[1])
+for _info in _OPERATORS:
+    setattr(_Builder, _rule_name(_info), _reduction(_info))
 
 
 def _grammar_text() -> str:

@@ -1,8 +1,9 @@
 """Printers: Spot syntax (re-parses to the same formula, minimal parentheses), Unicode, LaTeX.
 
 All three share one iterative renderer driven by an explicit stack, so formulas nested tens of
-thousands of levels deep print without recursion and in linear time. The precedence table
-mirrors the grammar (grammars/ltl.lark) exactly.
+thousands of levels deep print without recursion and in linear time. Symbols, precedence and
+associativity come from ``formula.OPS``, whose levels are the grammar's (grammars/ltl.lark).
+Importing this module installs ``to_spot`` as ``str(formula)``.
 """
 
 from __future__ import annotations
@@ -10,33 +11,27 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from .formula import Formula, Op
-from .parser import is_plain_name
+from .formula import OPS, PREC_AND, PREC_OR, PREC_UNARY, Formula, Op, install_spot_printer
+from .lexer import is_plain_name
 
 __all__ = ["to_spot", "to_unicode", "to_latex", "quote_atom"]
 
-# binding strength, loosest first; equal to the grammar's levels
-_ATOMIC, _UNARY, _TEMPORAL, _AND, _XOR, _OR, _IMPLIES = 7, 6, 5, 4, 3, 2, 1
-_LEVEL = {
-    Op.IMPLIES: _IMPLIES, Op.IFF: _IMPLIES, Op.OR: _OR, Op.XOR: _XOR, Op.AND: _AND,
-    Op.UNTIL: _TEMPORAL, Op.RELEASE: _TEMPORAL, Op.WEAK_UNTIL: _TEMPORAL,
-    Op.STRONG_RELEASE: _TEMPORAL,
-    Op.NOT: _UNARY, Op.NEXT: _UNARY, Op.STRONG_NEXT: _UNARY, Op.EVENTUALLY: _UNARY,
-    Op.ALWAYS: _UNARY,
-}
-_RIGHT_ASSOC = frozenset({_IMPLIES, _TEMPORAL})
+_LEVEL = {op: info.precedence for op, info in OPS.items()}
+_RIGHT_ASSOC = frozenset(info.precedence for info in OPS.values() if info.assoc == "right")
+_UNARY_OPS = [op for op, info in OPS.items() if info.arity == 1]
+_BINARY_OPS = [op for op, info in OPS.items() if info.arity == 2]
 
 
 def _level(f: Formula) -> int:
-    return _LEVEL.get(f.op, _ATOMIC)
+    return _LEVEL[f.op]
 
 
 def _needs_parens(parent: Formula, child: Formula, index: int) -> bool:
     """Whether ``child`` (operand ``index`` of ``parent``) must be parenthesised to re-parse."""
     outer, inner = _level(parent), _level(child)
-    if outer == _UNARY:
-        return inner < _UNARY
-    if outer in (_AND, _OR):  # n-ary: an equal level can only be the other n-ary operator
+    if outer == PREC_UNARY:
+        return inner < PREC_UNARY
+    if outer in (PREC_AND, PREC_OR):  # n-ary: an equal level can only be the other n-ary operator
         return inner <= outer
     left = index == 0
     if outer in _RIGHT_ASSOC:
@@ -61,6 +56,14 @@ class _Style:
     false: str
     atom: Callable[[str], str]
     gap: Callable[[Op, Formula, bool], str]  # text between a unary operator and its operand
+
+    @classmethod
+    def from_table(cls, spelling: Callable[[Op], str], atom: Callable[[str], str],
+                   gap: Callable[[Op, Formula, bool], str]) -> _Style:
+        """The style that writes each operator as ``spelling(op)`` (binary ones spaced)."""
+        return cls(unary={op: spelling(op) for op in _UNARY_OPS},
+                   binary={op: f" {spelling(op)} " for op in _BINARY_OPS},
+                   true=spelling(Op.TRUE), false=spelling(Op.FALSE), atom=atom, gap=gap)
 
 
 def _render(f: Formula, style: _Style) -> str:
@@ -102,28 +105,14 @@ def _render(f: Formula, style: _Style) -> str:
 def _spot_gap(op: Op, child: Formula, parenthesised: bool) -> str:
     # `F a` keeps letter operators apart from atoms and constants (`F1` would be an atom);
     # `GF a`, `F!a`, `F(a U b)`, `!a` need no space.
-    if op is Op.NOT or parenthesised or _level(child) == _UNARY:
+    if op is Op.NOT or parenthesised or _level(child) == PREC_UNARY:
         return ""
     return " "
 
 
-_SPOT = _Style(
-    unary={Op.NOT: "!", Op.NEXT: "X", Op.STRONG_NEXT: "X[!]", Op.EVENTUALLY: "F",
-           Op.ALWAYS: "G"},
-    binary={Op.AND: " & ", Op.OR: " | ", Op.XOR: " xor ", Op.IMPLIES: " -> ",
-            Op.IFF: " <-> ", Op.UNTIL: " U ", Op.RELEASE: " R ", Op.WEAK_UNTIL: " W ",
-            Op.STRONG_RELEASE: " M "},
-    true="1", false="0", atom=quote_atom, gap=_spot_gap,
-)
-
-_UNICODE = _Style(
-    unary={Op.NOT: "¬", Op.NEXT: "◯", Op.STRONG_NEXT: "Ⓧ", Op.EVENTUALLY: "◇",
-           Op.ALWAYS: "□"},
-    binary={Op.AND: " ∧ ", Op.OR: " ∨ ", Op.XOR: " ⊕ ", Op.IMPLIES: " → ", Op.IFF: " ↔ ",
-            Op.UNTIL: " 𝖴 ", Op.RELEASE: " 𝖱 ", Op.WEAK_UNTIL: " 𝖶 ",
-            Op.STRONG_RELEASE: " 𝖬 "},
-    true="⊤", false="⊥", atom=quote_atom, gap=lambda op, child, paren: "",
-)
+_SPOT = _Style.from_table(lambda op: OPS[op].spot, quote_atom, _spot_gap)
+_UNICODE = _Style.from_table(lambda op: OPS[op].unicode, quote_atom,
+                             lambda op, child, paren: "")
 
 _LATEX_ESCAPES = {
     "\\": r"\backslash{}", "{": r"\{", "}": r"\}", "_": r"\_", "#": r"\#", "$": r"\$",
@@ -138,17 +127,8 @@ def _latex_atom(name: str) -> str:
     return r"\mathit{" + "".join(_LATEX_ESCAPES.get(c, c) for c in name) + "}"
 
 
-_LATEX = _Style(
-    unary={Op.NOT: r"\lnot", Op.NEXT: r"\bigcirc", Op.STRONG_NEXT: r"\bigcirc^{!}",
-           Op.EVENTUALLY: r"\Diamond", Op.ALWAYS: r"\Box"},
-    binary={Op.AND: r" \land ", Op.OR: r" \lor ", Op.XOR: r" \oplus ",
-            Op.IMPLIES: r" \rightarrow ", Op.IFF: r" \leftrightarrow ",
-            Op.UNTIL: r" \mathbin{\mathsf{U}} ", Op.RELEASE: r" \mathbin{\mathsf{R}} ",
-            Op.WEAK_UNTIL: r" \mathbin{\mathsf{W}} ",
-            Op.STRONG_RELEASE: r" \mathbin{\mathsf{M}} "},
-    true=r"\top", false=r"\bot", atom=_latex_atom,
-    gap=lambda op, child, paren: "" if paren else " ",
-)
+_LATEX = _Style.from_table(lambda op: OPS[op].latex, _latex_atom,
+                           lambda op, child, paren: "" if paren else " ")
 
 
 def to_spot(f: Formula) -> str:
@@ -164,3 +144,6 @@ def to_unicode(f: Formula) -> str:
 def to_latex(f: Formula) -> str:
     """LaTeX math-mode rendering, e.g. ``\\Box (a \\rightarrow \\Diamond b)``."""
     return _render(f, _LATEX)
+
+
+install_spot_printer(to_spot)

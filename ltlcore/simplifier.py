@@ -18,23 +18,22 @@ from typing import Callable, Iterable
 
 from .formula import (
     FALSE,
+    NARY,
+    OPS,
+    TEMPORAL,
     TRUE,
     Always,
-    And,
     Eventually,
     Formula,
-    Iff,
     Implies,
     Next,
     Not,
     Op,
-    Or,
     Release,
     StrongNext,
     StrongRelease,
     Until,
     WeakUntil,
-    Xor,
 )
 
 # Quadratic rules (pairwise implication / contradiction) only on at most this many operands.
@@ -53,17 +52,11 @@ WALK_BUDGET = 512
 # Above this many cached entries all caches are dropped (results never depend on them).
 CACHE_LIMIT = 400_000
 
-_DUAL = {
-    Op.AND: Op.OR, Op.OR: Op.AND, Op.EVENTUALLY: Op.ALWAYS, Op.ALWAYS: Op.EVENTUALLY,
-    Op.UNTIL: Op.RELEASE, Op.RELEASE: Op.UNTIL, Op.WEAK_UNTIL: Op.STRONG_RELEASE,
-    Op.STRONG_RELEASE: Op.WEAK_UNTIL,
-}
+# negation pushed through & | F G U R W M by the table's duals; X, X[!], xor, <-> and -> have
+# rules of their own (see _Simplifier.negate)
+_DUAL = {op: OPS[op].dual for op in (NARY | TEMPORAL) - {Op.NEXT, Op.STRONG_NEXT}}
 _BUILD: dict[Op, Callable[..., Formula]] = {
-    Op.NOT: Not, Op.NEXT: Next, Op.STRONG_NEXT: StrongNext, Op.EVENTUALLY: Eventually,
-    Op.ALWAYS: Always, Op.XOR: Xor, Op.IMPLIES: Implies, Op.IFF: Iff, Op.UNTIL: Until,
-    Op.RELEASE: Release, Op.WEAK_UNTIL: WeakUntil, Op.STRONG_RELEASE: StrongRelease,
-    Op.AND: And, Op.OR: Or,
-}
+    op: info.builder for op, info in OPS.items() if info.arity > 0}
 # (wrapper, partner op, partner side equal to the wrapped operand, fused op)
 _FUSE_AND = ((Op.EVENTUALLY, Op.WEAK_UNTIL, 1, Op.UNTIL),  # F b & a W b = a U b
              (Op.EVENTUALLY, Op.RELEASE, 0, Op.STRONG_RELEASE))  # F a & a R b = a M b

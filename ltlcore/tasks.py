@@ -19,7 +19,7 @@ from .parser import as_formula
 
 __all__ = [
     "LETTERS", "CONVENTIONS", "PRESETS", "PartiallyOrdered", "Avoidance", "FixedTasks",
-    "preset", "preset_names", "myopic_vector", "canonical", "TaskSpecError",
+    "preset", "preset_names", "canonical", "TaskSpecError",
 ]
 
 LETTERS: tuple[str, ...] = tuple("abcdefghijkl")
@@ -397,27 +397,3 @@ def _legacy(name: str, props: tuple[str, ...]) -> Any:
     lo_d, hi_d, lo_c, hi_c = (int(p) for p in parts[1:])
     cls = PartiallyOrdered if parts[0] == "Eventually" else Avoidance
     return cls(props, lo_d, hi_d, lo_c, hi_c)
-
-
-# --------------------------------------------------------------------------- myopic reasoning
-PROGRESSES, NO_EFFECT, FALSIFIES = 1, 0, -1
-
-
-def myopic_vector(f: Formula, propositions: Iterable[str]) -> tuple[int, ...]:
-    """For each proposition p, the effect of a step where only p is true, versus a step where
-    nothing is: -1 if it progresses ``f`` to FALSE, 0 if the result is the same as with
-    nothing true, +1 otherwise (see docs/ltlcore.md)."""
-    from .progression import progress
-
-    idle = progress(f, frozenset())
-    out = []
-    for p in propositions:
-        after = progress(f, frozenset((p,)))
-        if after.op is Op.FALSE:
-            out.append(FALSIFIES)
-        elif after is idle:
-            out.append(NO_EFFECT)
-        else:
-            out.append(PROGRESSES)
-    return tuple(out)
-

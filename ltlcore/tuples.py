@@ -16,49 +16,21 @@ from __future__ import annotations
 
 from typing import Any, Callable, Union
 
-from .formula import (
-    FALSE,
-    TRUE,
-    Always,
-    And,
-    Atom,
-    Eventually,
-    Formula,
-    Iff,
-    Implies,
-    Next,
-    Not,
-    Op,
-    Or,
-    Release,
-    StrongNext,
-    StrongRelease,
-    Until,
-    WeakUntil,
-    Xor,
-)
+from .formula import FALSE, OPS, TRUE, Atom, Formula, Op
 
 __all__ = ["from_tuple", "to_tuple", "TUPLE_NAMES"]
 
 Tuple = Union[str, tuple]
 
 #: tuple operator name of each operator
-TUPLE_NAMES: dict[Op, str] = {
-    Op.NOT: "not", Op.NEXT: "next", Op.STRONG_NEXT: "strong_next", Op.EVENTUALLY: "eventually",
-    Op.ALWAYS: "always", Op.AND: "and", Op.OR: "or", Op.XOR: "xor", Op.IMPLIES: "implies",
-    Op.IFF: "iff", Op.UNTIL: "until", Op.RELEASE: "release", Op.WEAK_UNTIL: "weak_until",
-    Op.STRONG_RELEASE: "strong_release",
-}
+TUPLE_NAMES: dict[Op, str] = {op: info.word for op, info in OPS.items() if info.arity > 0}
 
 _UNARY: dict[str, Callable[[Formula], Formula]] = {
-    "not": Not, "next": Next, "strong_next": StrongNext, "eventually": Eventually,
-    "always": Always,
-}
+    info.word: info.builder for info in OPS.values() if info.arity == 1}
 _BINARY: dict[str, Callable[[Formula, Formula], Formula]] = {
-    "xor": Xor, "implies": Implies, "iff": Iff, "until": Until, "release": Release,
-    "weak_until": WeakUntil, "strong_release": StrongRelease,
-}
-_NARY: dict[str, Callable[..., Formula]] = {"and": And, "or": Or}
+    info.word: info.builder for info in OPS.values() if info.arity == 2 and info.assoc != "nary"}
+_NARY: dict[str, Callable[..., Formula]] = {
+    info.word: info.builder for info in OPS.values() if info.assoc == "nary"}
 _CONSTANTS = {"True": TRUE, "False": FALSE}
 _ALLOWED = ", ".join(repr(n) for n in ("ap", *_UNARY, *_BINARY, *_NARY))
 

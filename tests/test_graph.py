@@ -46,8 +46,8 @@ def test_deep_formula_exports():
     assert g.number_of_nodes() == 20001 and g.out_degree(0) == 1
 
 
-def test_method_on_formula():
-    assert parse("F a").to_networkx().number_of_nodes() == 2
+def test_free_function_on_formula():
+    assert to_networkx(parse("F a")).number_of_nodes() == 2
 
 
 def test_draw_writes_image(tmp_path):

@@ -24,7 +24,8 @@ from ltlcore.formula import (
     WeakUntil,
     Xor,
 )
-from ltlcore.parser import ParseError, is_plain_name, parse, parse_uncached
+from ltlcore.lexer import is_plain_name
+from ltlcore.parser import ParseError, parse, parse_uncached
 
 a, b, c, d = Atom("a"), Atom("b"), Atom("c"), Atom("d")
 

@@ -29,8 +29,8 @@ from ltlcore.tasks import (
     FixedTasks,
     PartiallyOrdered,
     canonical,
-    myopic_vector,
 )
+from ltlrl.envs.myopic import myopic_vector
 
 a, b, c, d = (Atom(x) for x in "abcd")
 

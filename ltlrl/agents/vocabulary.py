@@ -23,7 +23,7 @@ from typing import Sequence
 import numpy as np
 import torch
 
-from ltlcore.formula import NARY, Formula, Op, rebuild_op
+from ltlcore.formula import NARY, OPS, Formula, Op, rebuild_op
 
 from ..errors import UserError
 
@@ -33,13 +33,7 @@ OPERATOR_TOKENS: tuple[str, ...] = (
     "true", "false",
 )
 
-OP_TOKEN: dict[Op, str] = {
-    Op.NOT: "not", Op.AND: "and", Op.OR: "or", Op.NEXT: "next", Op.UNTIL: "until",
-    Op.EVENTUALLY: "eventually", Op.ALWAYS: "always", Op.RELEASE: "release",
-    Op.WEAK_UNTIL: "weak_until", Op.STRONG_RELEASE: "strong_release", Op.IMPLIES: "implies",
-    Op.IFF: "iff", Op.XOR: "xor", Op.STRONG_NEXT: "strong_next", Op.TRUE: "true",
-    Op.FALSE: "false",
-}
+OP_TOKEN: dict[Op, str] = {op: info.word for op, info in OPS.items() if op is not Op.AP}
 
 ENCODINGS = ("onehot", "random")
 NESTINGS = ("left", "right")

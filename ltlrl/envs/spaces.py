@@ -17,6 +17,7 @@ from gymnasium import spaces
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
 from ltlcore.formula import (
+    OPS,
     TRUE,
     Always,
     And,
@@ -149,12 +150,10 @@ def _empty_formulas(space: FormulaSpace, n: int = 1, fn: Callable = np.zeros) ->
 
 
 # --- adapters: formula -> gymnasium-standard observations -----------------------------------
+# constants by name, operators by Spot symbol, in ``Op`` order (the token ids depend on it)
 _OP_TOKENS: dict[Op, str] = {
-    Op.TRUE: "true", Op.FALSE: "false", Op.NOT: "!", Op.NEXT: "X", Op.STRONG_NEXT: "X[!]",
-    Op.EVENTUALLY: "F", Op.ALWAYS: "G", Op.AND: "&", Op.OR: "|", Op.XOR: "xor",
-    Op.IMPLIES: "->", Op.IFF: "<->", Op.UNTIL: "U", Op.RELEASE: "R", Op.WEAK_UNTIL: "W",
-    Op.STRONG_RELEASE: "M",
-}
+    op: info.word if info.arity == 0 else info.spot
+    for op, info in OPS.items() if op is not Op.AP}
 
 # Edge types of the syntax-tree graph: operand of a unary/n-ary operator, left and right operand.
 EDGE_OPERAND, EDGE_LEFT, EDGE_RIGHT = 0, 1, 2

@@ -20,10 +20,11 @@ from ltlcore.formula import FALSE, TRUE, Formula
 from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
-from ltlcore.tasks import FixedTasks, myopic_vector, preset, preset_names
+from ltlcore.tasks import FixedTasks, preset, preset_names
 
 from ..errors import UserError
 from .cosafety import CoSafetyCheck, warn_if_not_cosafe
+from .myopic import myopic_vector
 from .spaces import FormulaSpace
 
 __all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "resolve_sampler",

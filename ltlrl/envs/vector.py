@@ -22,7 +22,6 @@ from ltlcore.formula import FALSE, TRUE, Formula
 from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
-from ltlcore.tasks import myopic_vector
 
 from ..errors import UserError
 from .letterworld import (
@@ -40,6 +39,7 @@ from .letterworld import (
 )
 from .spaces import FormulaSpace
 from .cosafety import CoSafetyCheck, warn_if_not_cosafe
+from .myopic import myopic_vector
 from .taskable import TASK_OBSERVATIONS, resolve_sampler
 
 __all__ = ["BatchedTaskableEnv", "LetterWorldVectorEnv", "BootcampVectorEnv", "make_vec"]
