@@ -31,13 +31,13 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
 
     from ltlcore.tasks import FixedTasks
 
-    from .envs import ENV_IDS
+    from .envs import WORLDS
     from .evaluation import task_sampler
 
     config = run.config
     kwargs = {**config.env_kwargs, "task_observation": config.spec.task_observation,
               "tasks": config.env_tasks}
-    env = gym.make(ENV_IDS[config.env], render_mode="rgb_array", **kwargs)
+    env = gym.make(WORLDS[config.env].env_id, render_mode="rgb_array", **kwargs)
     props = env.get_wrapper_attr("propositions")
     sampler = FixedTasks([formula]) if formula else task_sampler(config, split, props)
     model = run.model

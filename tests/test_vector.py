@@ -6,6 +6,7 @@ import pytest
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode
 
 import ltlrl.envs as envs
+from ltlrl.errors import UserError
 from ltlcore.formula import TRUE
 
 
@@ -141,3 +142,23 @@ def test_pinned_map_plays_every_episode_on_that_map_and_is_checked():
     walled[0, 1] = walled[1, 0] = walled[0, 6] = walled[6, 0] = 0  # the start is walled in
     with pytest.raises(ValueError, match="invalid map"):
         envs.make_vec("letterworld", 2, pinned_map=walled)
+
+
+@pytest.mark.parametrize("name, cls", [("letterworld", "LetterWorldVectorEnv"),
+                                       ("bootcamp", "BootcampVectorEnv")])
+def test_gym_make_vec_gives_the_native_vector_env(name, cls):
+    """Each world's registered vector_entry_point is its numpy env, with the registry's defaults."""
+    world = envs.WORLDS[name]
+    vec = gym.make_vec(world.env_id, 3, seed=5)
+    assert type(vec).__name__ == cls and vec.num_envs == 3 and vec.max_steps == world.timeout
+    ours = envs.make_vec(name, 3, seed=5)
+    o1, _ = vec.reset()
+    o2, _ = ours.reset()
+    assert o1["task"] == o2["task"]
+    with pytest.raises(UserError, match="unknown option"):
+        gym.make_vec(world.env_id, 2, colour=1)
+
+
+def test_worlds_without_a_native_class_vectorise_with_sync():
+    assert envs.WORLDS["zones"].vector_class is None and envs.WORLDS["doors"].vector_class is None
+    assert type(envs.make_vec("doors", 2, seed=0)).__name__ == "TaskSyncVectorEnv"

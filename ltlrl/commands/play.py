@@ -11,7 +11,7 @@ import argparse
 import sys
 from typing import Any, TextIO
 
-WORLDS = ("letterworld", "bootcamp", "doors")
+PLAYABLE = ("letterworld", "bootcamp", "doors")  # the worlds with discrete moves
 MOVE_KEYS = {"w": 0, "up": 0, "d": 1, "right": 1, "s": 2, "down": 2, "a": 3, "left": 3}
 
 
@@ -19,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``play`` sub-command."""
     p = subparsers.add_parser("play", help="play a Taskable env by hand (keys read from stdin lines)",
                               description=__doc__.splitlines()[0])
-    p.add_argument("world", choices=WORLDS, help="which world to play")
+    p.add_argument("world", choices=PLAYABLE, help="which world to play")
     p.add_argument("--seed", type=int, default=None, help="seed of the map and task draw")
     p.add_argument("--task", default=None, help="the task, in ltlcore syntax (default: drawn)")
     p.add_argument("--tasks", default=None, help="task preset to draw from (default: the world's)")
@@ -31,12 +31,12 @@ def _make(world: str, tasks: str | None) -> Any:
     """The Taskable env for ``world`` with text rendering."""
     import gymnasium as gym
 
-    from ltlrl.envs import ENV_IDS
+    from ltlrl.envs import WORLDS
 
     kwargs: dict[str, Any] = {"render_mode": "ansi"}
     if tasks:
         kwargs["tasks"] = tasks
-    return gym.make(ENV_IDS[world], **kwargs)
+    return gym.make(WORLDS[world].env_id, **kwargs)
 
 
 def _key_help(world: str, propositions: tuple[str, ...]) -> str:

@@ -15,9 +15,10 @@ from typing import Any, Callable
 import numpy as np
 
 from ..atomic import atomic_output
+from ..envs.registry import WORLDS
 from ..errors import UserError
 
-ENVS = ("zones", "letterworld", "doors", "bootcamp")
+ENVS = ("zones", *(name for name in WORLDS if name != "zones"))  # zones first: it has a script
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -74,18 +75,18 @@ def make_env(name: str, task_text: str | None, max_steps: int, size: int | None 
     import gymnasium as gym
 
     from ltlcore.tasks import FixedTasks
-    from ltlrl.envs import ENV_IDS
+    from ltlrl.envs import WORLDS
 
-    if name not in ENV_IDS:
-        raise UserError(f"unknown world {name!r}; registered: {', '.join(sorted(ENV_IDS))}")
+    if name not in WORLDS:
+        raise UserError(f"unknown world {name!r}; registered: {', '.join(sorted(WORLDS))}")
     options: dict[str, Any] = {"render_mode": "rgb_array", "timeout": max_steps}
     if name == "zones" and size is not None:
         options["render_size"] = size
-    env = gym.make(ENV_IDS[name], **options)
+    env = gym.make(WORLDS[name].env_id, **options)
     if task_text is not None:
         formula = parse_task(task_text, env.propositions, world=name)
         env.close()
-        env = gym.make(ENV_IDS[name], tasks=FixedTasks([formula], env.propositions), **options)
+        env = gym.make(WORLDS[name].env_id, tasks=FixedTasks([formula], env.propositions), **options)
     return env
 
 

@@ -37,9 +37,10 @@ from .letterworld import (
     pinned_grid,
     uniform_map,
 )
-from .spaces import FormulaSpace
 from .cosafety import CoSafetyCheck, warn_if_not_cosafe
 from .myopic import myopic_vector
+from .registry import WORLDS, find_world
+from .spaces import FormulaSpace
 from .taskable import TASK_OBSERVATIONS, resolve_sampler
 
 __all__ = ["BatchedTaskableEnv", "LetterWorldVectorEnv", "BootcampVectorEnv", "make_vec"]
@@ -416,36 +417,24 @@ class TaskSyncVectorEnv(SyncVectorEnv):
         return obs, rewards, terminated, truncated, infos
 
 
-_NATIVE_OPTIONS = {
-    "ltlrl/LetterWorld-v0": ("letterworld", LetterWorldVectorEnv),
-    "ltlrl/LTLBootcamp-v0": ("bootcamp", BootcampVectorEnv),
-}
+def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool = True,
+             **kwargs: Any) -> VectorEnv:
+    """A batched Taskable env: the world's native numpy one (``gym.make_vec``) where it has
+    one and ``native``, else a ``TaskSyncVectorEnv`` of single envs.
 
-
-def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool = True, **kwargs: Any):
-    """A batched Taskable env: native numpy for LetterWorld/Bootcamp, else ``TaskSyncVectorEnv``."""
-    from . import (
-        BOOTCAMP_OPTIONS,
-        DEFAULT_TASKS,
-        ENV_IDS,
-        LETTERWORLD_OPTIONS,
-        TIMEOUTS,
-        _options,
-    )
-
-    env_id = ENV_IDS.get(env_id, env_id)
+    ``env_id`` is a registered id or a short name of ``WORLDS``; ``seed`` seeds the first reset
+    (sub-env ``i`` gets ``seed + i``, as gymnasium's vector envs do).
+    """
+    world = find_world(env_id)
+    env_id = world.env_id if world is not None else env_id
     if env_id not in gym.registry or not env_id.startswith("ltlrl/"):
-        raise UserError(f"unknown env id {env_id!r}; allowed: {sorted(ENV_IDS)} or {sorted(ENV_IDS.values())}")
-    if native and env_id in _NATIVE_OPTIONS:
-        name, cls = _NATIVE_OPTIONS[env_id]
-        allowed = LETTERWORLD_OPTIONS if name == "letterworld" else BOOTCAMP_OPTIONS
-        opts = _options(env_id, kwargs, allowed)
-        opts["tasks"] = opts["tasks"] or DEFAULT_TASKS[name]
-        opts["timeout"] = opts["timeout"] or TIMEOUTS[name]
-        return cls(num_envs, seed=seed, **opts)
+        raise UserError(f"unknown env id {env_id!r}; allowed: {sorted(WORLDS)} or "
+                        f"{sorted(w.env_id for w in WORLDS.values())}")
+    if native and world is not None and world.vector_class is not None:
+        return gym.make_vec(env_id, num_envs, seed=seed, **kwargs)
     if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
         raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
-    if (env_id == ENV_IDS["letterworld"] and kwargs.get("map_mode", "fixed") == "fixed"
+    if (world is WORLDS["letterworld"] and kwargs.get("map_mode", "fixed") == "fixed"
             and kwargs.get("map_seed") is None and kwargs.get("pinned_map") is None
             and seed is not None):
         kwargs = {**kwargs, "map_seed": seed}  # one map per run, as the native env shares it

@@ -12,9 +12,10 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from ..envs.registry import WORLDS
 from ..errors import UserError
 
-ENVS = ("letterworld", "zones", "doors", "bootcamp")
+ENVS = tuple(WORLDS)
 TASK_FAMILIES = ("avoidance", "partially-ordered")
 METHODS = ("gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic")
 TASK_STREAMS = ("shared", "independent")
@@ -98,15 +99,10 @@ class TrainConfig:
     def env_tasks(self) -> str | None:
         """The task distribution handed to the env (None: the env's own default).
 
-        The paper's families are sized for LetterWorld's 12 letters: on ZoneEnv "avoidance" means
-        its reduced set (1 conjunct, depth 1-2, Section 5.1.2), and the door world has its own
-        two tasks (Section 3.4) whatever family names the preset.
+        The paper's families are sized for LetterWorld's 12 letters; a world whose tasks
+        differ says so in its ``WorldSpec.task_families`` (ZoneEnv, the door world).
         """
-        if self.env == "zones" and self.tasks == "avoidance":
-            return "zones-avoidance"
-        if self.env == "doors" and self.tasks in TASK_FAMILIES:
-            return None
-        return self.tasks
+        return WORLDS[self.env].env_tasks(self.tasks)
 
     @property
     def spec(self) -> MethodSpec:
@@ -232,9 +228,6 @@ _BOOTCAMP = {
     ("partially-ordered", "gru"): dict(epochs=4, lr=3e-3, gae_lambda=0.95, clip=0.2),
 }
 
-# Steps per update split as num_envs x steps_per_env, as torch-ac's procs x frames_per_proc.
-_NUM_ENVS = {"letterworld": 16, "doors": 16, "zones": 16, "bootcamp": 16}
-
 
 def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
     """The paper's PPO hyperparameters for (env, tasks, method) and a note naming the source."""
@@ -247,7 +240,8 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
         source = "Table 3 (LetterWorld)" if env == "letterworld" else \
             "Table 3 (LetterWorld; the paper has no table for the door world)"
         return PPOConfig(steps_per_update=2048, epochs=epochs, minibatch_size=minibatch,
-                         discount=0.94, lr=lr, gae_lambda=0.95, entropy_coef=0.01,
+                         discount=WORLDS[env].discount, lr=lr, gae_lambda=0.95,
+                         entropy_coef=0.01,
                          recurrence=recurrence), f"{source}, column {spec.preset_column}"
     if env == "zones":
         column = method if method in _ZONE_COLUMNS else "gnn"
@@ -255,7 +249,7 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
         if column != method:
             source += f" (the paper has no ZoneEnv column for {spec.preset_column})"
         return PPOConfig(steps_per_update=65536, epochs=10, minibatch_size=_ZONE_COLUMNS[column],
-                         discount=0.998, lr=3e-4, gae_lambda=0.95, entropy_coef=0.003,
+                         discount=WORLDS[env].discount, lr=3e-4, gae_lambda=0.95, entropy_coef=0.003,
                          recurrence=recurrence), source
     family = tasks if tasks in TASK_FAMILIES else "avoidance"
     encoder = "gru" if spec.encoder in ("gru", "lstm") else "gnn"
@@ -264,7 +258,7 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
     source = f"Table 5 {part} (LTLBootcamp), column {METHOD_SPECS[encoder].preset_column}"
     if method not in ("gnn", "gru"):
         source += f" (used for {method})"
-    return PPOConfig(steps_per_update=8192, minibatch_size=1024, discount=0.9,
+    return PPOConfig(steps_per_update=8192, minibatch_size=1024, discount=WORLDS[env].discount,
                      entropy_coef=0.01, recurrence=recurrence, **row), source
 
 
@@ -277,7 +271,8 @@ def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str 
         raise UserError(f"unknown PPO field(s) {sorted(unknown)}; valid: "
                          f"{[f.name for f in dataclasses.fields(PPOConfig)]}")
     ppo = dataclasses.replace(ppo, **(ppo_overrides or {}))
-    overrides.setdefault("num_envs", _NUM_ENVS[env])
+    # steps per update split as num_envs x steps_per_env, as torch-ac's procs x frames_per_proc
+    overrides.setdefault("num_envs", WORLDS[env].num_envs)
     _known(TrainConfig, overrides, "config")
     return TrainConfig(env=env, tasks=tasks, method=method, ppo=ppo, preset=source,
                        **overrides).validate()

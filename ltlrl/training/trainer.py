@@ -69,13 +69,14 @@ class Run:
 
 def make_envs(config: TrainConfig, seed: int):
     """The run's vector env from ``ltlrl.envs.make_vec`` (short env names mapped to ids)."""
-    from ..envs import ENV_IDS, make_vec
+    from ..envs import WORLDS, make_vec
+
     kwargs: dict[str, Any] = dict(tasks=config.env_tasks,
                                   task_observation=config.spec.task_observation)
     if config.task_streams == "shared":
         kwargs["task_seed"] = seed
     kwargs.update(config.env_kwargs)
-    return make_vec(ENV_IDS[config.env], config.num_envs, seed=seed, **kwargs)
+    return make_vec(WORLDS[config.env].env_id, config.num_envs, seed=seed, **kwargs)
 
 
 def propositions_of(envs) -> tuple[str, ...]:
