@@ -16,7 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ltlcore import ParseError, parse
-from ltlcore.formula import FALSE, TRUE, Formula
+from ltlcore.formula import TRUE, Formula
 from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
@@ -25,6 +25,7 @@ from ltlcore.tasks import FixedTasks, preset, preset_names
 from ..errors import UserError
 from .cosafety import CoSafetyCheck, warn_if_not_cosafe
 from .myopic import myopic_vector
+from .reward import outcome, task_over, task_reward, timed_out
 from .spaces import FormulaSpace
 
 __all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "resolve_sampler",
@@ -202,20 +203,13 @@ class TaskableEnv(gym.Wrapper):
             )
         formula = self._formula = progress(self._formula, events)
         self._steps += 1
-        reward = float(reward)
-        if formula is TRUE:
-            reward += 1.0
-            terminated = True
-        elif formula is FALSE:
-            reward -= 1.0
-            terminated = True
-        if self.max_steps is not None and self._steps >= self.max_steps and not terminated:
-            truncated = True
+        reward = float(reward) + task_reward(formula)
+        terminated = terminated or task_over(formula)
+        truncated = truncated or (not terminated and timed_out(self._steps, self.max_steps))
         info = dict(info)
         info.update(task=self._task, progressed=formula, events=events)
         if terminated or truncated:
-            info["satisfied"] = formula is TRUE
-            info["falsified"] = formula is FALSE
+            info.update(outcome(formula))
         return self._observe(obs), reward, bool(terminated), bool(truncated), info
 
     def _check_action(self, action: Any) -> None:

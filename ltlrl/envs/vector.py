@@ -18,7 +18,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ltlcore.formula import FALSE, TRUE, Formula
+from ltlcore.formula import TRUE, Formula
 from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
@@ -40,6 +40,7 @@ from .letterworld import (
 from .cosafety import CoSafetyCheck, warn_if_not_cosafe
 from .myopic import myopic_vector
 from .registry import WORLDS, find_world
+from .reward import OUTCOME_KEYS, batch_outcome, timed_out
 from .spaces import FormulaSpace
 from .taskable import TASK_OBSERVATIONS, resolve_sampler
 
@@ -187,21 +188,17 @@ class BatchedTaskableEnv(VectorEnv):
         if not self._ready:
             raise RuntimeError("call reset() before step()")
         events = self._step_world(self._check_actions(actions)).tolist()
-        n, event_sets = self.num_envs, self._event_sets
+        event_sets = self._event_sets
         formulas = self._formulas = self._progress_all(events)
-        satisfied = np.fromiter((f is TRUE for f in formulas), bool, n)
-        falsified = np.fromiter((f is FALSE for f in formulas), bool, n)
-        rewards = satisfied.astype(np.float64) - falsified
+        rewards, satisfied, falsified = batch_outcome(formulas)
         terminated = satisfied | falsified
         self._steps += 1
-        if self.max_steps is None:
-            truncated = np.zeros(n, dtype=bool)
-        else:
-            truncated = (self._steps >= self.max_steps) & ~terminated
+        truncated = np.logical_and(timed_out(self._steps, self.max_steps), ~terminated)
         done = terminated | truncated
         step_events = tuple(map(event_sets.__getitem__, events))
-        infos = {"task": tuple(self._tasks), "progressed": tuple(formulas), "events": step_events,
-                 "satisfied": satisfied, "_satisfied": done, "falsified": falsified, "_falsified": done}
+        infos = {"task": tuple(self._tasks), "progressed": tuple(formulas), "events": step_events}
+        for key, values in zip(OUTCOME_KEYS, (satisfied, falsified)):
+            infos[key], infos[f"_{key}"] = values, done
         if done.any():
             self._finish(infos, done, step_events)
             # as in SyncVectorEnv, an ended sub-env's infos are those of its reset
@@ -239,7 +236,7 @@ class BatchedTaskableEnv(VectorEnv):
             for i in ended:
                 column[i] = values[i]
             final_info[key], final_info[f"_{key}"] = column, done
-        for key in ("satisfied", "falsified"):
+        for key in OUTCOME_KEYS:
             final_info[key], final_info[f"_{key}"] = infos[key] & done, done
         infos["final_obs"], infos["_final_obs"] = final_obs, done
         infos["final_info"], infos["_final_info"] = final_info, done
@@ -262,9 +259,11 @@ class BatchedTaskableEnv(VectorEnv):
     def _reset_infos(self) -> dict:
         """The infos of a reset: tasks, progressed formulas (the same), no events, nothing ended."""
         none = np.zeros(self.num_envs, dtype=bool)
-        return {"task": tuple(self._tasks), "progressed": tuple(self._formulas),
-                "events": (frozenset(),) * self.num_envs, "satisfied": none, "_satisfied": none,
-                "falsified": none, "_falsified": none}
+        infos: dict[str, Any] = {"task": tuple(self._tasks), "progressed": tuple(self._formulas),
+                                 "events": (frozenset(),) * self.num_envs}
+        for key in OUTCOME_KEYS:
+            infos[key], infos[f"_{key}"] = none, none
+        return infos
 
     def _observe(self) -> dict:
         """The batched Dict observation."""
@@ -409,7 +408,7 @@ class TaskSyncVectorEnv(SyncVectorEnv):
         obs, rewards, terminated, truncated, infos = super().step(actions)
         done = np.asarray(terminated) | np.asarray(truncated)
         final = infos.get("final_info", {})
-        for key in ("satisfied", "falsified"):
+        for key in OUTCOME_KEYS:
             values = np.zeros(self.num_envs, dtype=bool)
             if key in final:
                 values[:] = np.asarray(final[key], dtype=bool) & done
