@@ -21,7 +21,7 @@ Trainer-facing API (all take ``state``/``done_mask`` and ignore them when not re
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
-from typing import Any, Mapping, NamedTuple, Sequence
+from typing import Any, Literal, Mapping, NamedTuple, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -50,31 +50,57 @@ INITS = ("unit-rows", "torch")
 class ModelConfig:
     """Architecture choices; the defaults are the authors' code (Appendix B.2; docs/fidelity.md)."""
 
-    encoder: str = "gnn"  # gnn | gru | lstm | none (No LTL) | myopic
-    recurrent: bool = False  # memory cell after the env module (GRU and No-LTL baselines)
-    memory: str = "lstm"  # lstm | gru: the memory cell when recurrent
+    encoder: Literal["gnn", "gru", "lstm", "none", "myopic"] = "gnn"
+    """The LTL module: graph network, GRU or LSTM over the formula's tokens, none (No LTL), or
+    the Myopic baseline's progress vector. Set by the training method."""
+    recurrent: bool = False
+    """A memory cell after the env module (the GRU and No-LTL baselines)."""
+    memory: Literal["lstm", "gru"] = "lstm"
+    """The memory cell when ``recurrent``."""
     memory_size: int = 128
-    env_module: str = "auto"  # auto | conv | mlp | none
-    heads: str = "auto"  # auto (linear without env observation, i.e. Bootcamp) | mlp | linear
-    proposition_encoding: str = "onehot"  # onehot | random (Appendix C.1)
+    """Width of the memory cell's state."""
+    env_module: Literal["auto", "conv", "mlp", "none"] = "auto"
+    """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without."""
+    heads: Literal["auto", "mlp", "linear"] = "auto"
+    """Actor and critic heads: ``auto`` is linear without an env observation (Bootcamp), else MLP."""
+    proposition_encoding: Literal["onehot", "random"] = "onehot"
+    """Token features of propositions: one-hot, or random unit vectors (Appendix C.1)."""
     random_dim: int = 3
+    """Dimension of the random proposition vectors."""
     random_seed: int = 0
-    nesting: str = "left"  # n-ary &/| binarized to the left (authors' code, via Spot) | right
+    """Seed of the random proposition vectors (shared with the env's projection)."""
+    nesting: Literal["left", "right"] = "left"
+    """How n-ary ``&``/``|`` are binarized: to the left (the authors' code, via Spot) or right."""
     gnn_hidden: int = 32
+    """Width of the graph network's node states."""
     gnn_steps: int = 8
-    gnn_input: str = "linear"  # linear | pad: how token features become 32-dim x^0
-    gnn_bias: bool = True  # bias after the sum over edges (DGL's RelGraphConv)
-    gnn_output: bool = True  # the root's x^T through an output Linear(32, 32)
+    """Message-passing rounds of the graph network (T in Eq. 2)."""
+    gnn_input: Literal["linear", "pad"] = "linear"
+    """How token features become the 32-dim x^0: a linear layer, or zero padding."""
+    gnn_bias: bool = True
+    """A bias after the sum over edges (DGL's ``RelGraphConv``)."""
+    gnn_output: bool = True
+    """The root's x^T through an output ``Linear(32, 32)``."""
     rnn_hidden: int = 16
+    """Hidden width of the GRU/LSTM formula encoders."""
     rnn_layers: int = 2
-    rnn_variant: str = "padded-last"  # padded-last (authors' code) | exact (packed-equivalent)
-    rnn_embedding: int = 32  # token embedding width of the padded-last variant
-    myopic_hidden: tuple[int, ...] = (64, 32)  # Linear+tanh layers over the progress vector
-    env_mlp_hidden: tuple[int, ...] = (128, 64)  # ZoneEnv's env module (the code's; text: 128, 128)
+    """Layers of the GRU/LSTM formula encoders."""
+    rnn_variant: Literal["padded-last", "exact"] = "padded-last"
+    """``padded-last``: the authors' code (last padded output); ``exact``: as packed sequences."""
+    rnn_embedding: int = 32
+    """Token embedding width of the padded-last variant."""
+    myopic_hidden: tuple[int, ...] = (64, 32)
+    """Linear+tanh layers over the Myopic progress vector (empty: the vector as is)."""
+    env_mlp_hidden: tuple[int, ...] = (128, 64)
+    """ZoneEnv's env module layers (the authors' code; the paper's text says 128, 128)."""
     actor_hidden: tuple[int, ...] = (64, 64, 64)
+    """Hidden layers of the actor head."""
     critic_hidden: tuple[int, ...] = (64, 64)
-    init: str = "unit-rows"  # unit-rows: every nn.Linear re-initialised as torch-ac's code | torch
+    """Hidden layers of the critic head."""
+    init: Literal["unit-rows", "torch"] = "unit-rows"
+    """Weight init: every ``nn.Linear`` re-initialised as torch-ac's code does, or torch's own."""
     cache_size: int = 100_000
+    """Formula embeddings kept between steps (cleared when the weights change)."""
 
     def __post_init__(self) -> None:
         for name in ("actor_hidden", "critic_hidden", "myopic_hidden", "env_mlp_hidden"):

@@ -5,30 +5,66 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+from typing import Any, Literal, get_args, get_origin, get_type_hints
 
 from ..errors import UserError
-from ..training.config import ENVS, METHODS, TASK_FAMILIES, TASK_STREAMS, PPOConfig
+from ..fielddocs import field_docs
+from ..training.config import ENVS, PPOConfig, TrainConfig
+
+_FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
+_HINTS = get_type_hints(TrainConfig)
+
+
+# The TrainConfig fields that `train` and `pretrain` take as options: each option's type, help
+# and default come from its field (docstring included); only what differs is written here.
+COMMON_FIELDS = ("tasks", "method", "frames", "seed", "out", "num_envs", "threads", "device",
+                 "checkpoint_every", "progress_bar", "tensorboard", "task_streams")
+TRAIN_FIELDS = ("env", "pretrained", "freeze_ltl")
+# switches for the fields that default to True
+_OFF_SWITCHES = {"progress_bar": "--no-progress", "tensorboard": "--no-tensorboard"}
+# fields whose values argparse checks; the others are checked by TrainConfig.validate()
+_CHECKED_CHOICES = ("task_streams",)
+# defaults the CLI computes later: the run directory's name and the world's env count
+_LATER = {"out": "runs/<env>-<tasks>-<method>-s<seed>", "num_envs": "the world's, 16"}
+_METAVARS = {"pretrained": "PATH"}
+
+
+def add_field_option(parser: argparse.ArgumentParser, name: str, **overrides: Any) -> None:
+    """Add the option of ``TrainConfig`` field ``name``: ``--name-with-dashes``, with the type,
+    default, choices and help its field declares (``overrides`` replace any of them)."""
+    f = _FIELDS[name]
+    doc = field_docs(TrainConfig).get(name, "").replace("``", "`")
+    default = overrides.pop("default", f.default)
+    if isinstance(default, bool):
+        flag = _OFF_SWITCHES.get(name) if default else "--" + name.replace("_", "-")
+        if flag is None:
+            raise ValueError(f"field {name} defaults to True and has no switch")
+        parser.add_argument(flag, dest=name, action="store_false" if default else "store_true",
+                            help=doc, **overrides)
+        return
+    hint = _HINTS[name]
+    choices = get_args(hint) if get_origin(hint) is Literal else ()
+    options: dict[str, Any] = {"default": None if name in _LATER else default}
+    if type(default) in (int, float):
+        options["type"] = type(default)
+    if name in _CHECKED_CHOICES:
+        options["choices"] = choices
+    elif choices:
+        doc += f" One of {', '.join(choices)}."
+    if name in _METAVARS:
+        options["metavar"] = _METAVARS[name]
+    shown = _LATER.get(name, f"{default:,}" if type(default) is int else default)
+    options["help"] = f"{doc} (default: {shown})"
+    options.update(overrides)
+    parser.add_argument("--" + name.replace("_", "-"), **options)
 
 
 def add_common_arguments(parser: argparse.ArgumentParser, default_frames: int) -> None:
     """Options shared by ``train`` and ``pretrain``."""
-    parser.add_argument("--tasks", default="avoidance",
-                        help=f"task family ({', '.join(TASK_FAMILIES)}) or another "
-                             "ltlcore.tasks preset name (default: avoidance)")
-    parser.add_argument("--method", default="gnn", help=f"one of {', '.join(METHODS)} (default: gnn)")
-    parser.add_argument("--frames", type=int, default=default_frames,
-                        help=f"environment frames to train for (default: {default_frames:,})")
-    parser.add_argument("--seed", type=int, default=1, help="random seed (default: 1)")
-    parser.add_argument("--out", default=None, help="run directory (default: runs/<env>-<tasks>-<method>-s<seed>)")
-    parser.add_argument("--num-envs", type=int, default=None,
-                        help="parallel environments (default: 16, as torch-ac's procs)")
-    parser.add_argument("--threads", type=int, default=1, help="torch threads (default: 1)")
-    parser.add_argument("--device", default="cpu", help="torch device (default: cpu)")
-    parser.add_argument("--checkpoint-every", type=int, default=10, help="updates between checkpoints")
+    for name in COMMON_FIELDS:
+        add_field_option(parser, name, **({"default": default_frames} if name == "frames" else {}))
     parser.add_argument("--resume", action="store_true",
                         help="continue the run in --out from its last checkpoint")
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    parser.add_argument("--no-tensorboard", action="store_true", help="skip TensorBoard logs")
     parser.add_argument("--ppo", action="append", default=[], metavar="KEY=VALUE",
                         help="override a PPO hyperparameter, e.g. --ppo lr=1e-3 (repeatable); "
                              f"keys: {', '.join(f.name for f in dataclasses.fields(PPOConfig))}")
@@ -37,9 +73,6 @@ def add_common_arguments(parser: argparse.ArgumentParser, default_frames: int) -
     parser.add_argument("--model", action="append", default=[], metavar="KEY=VALUE",
                         help="override a ModelConfig field (JSON value), e.g. --model "
                              "nesting=right (repeatable; docs/models.md lists the fields)")
-    parser.add_argument("--task-streams", choices=TASK_STREAMS, default="shared",
-                        help="shared (default, as the authors' runs): every parallel env draws the "
-                             "same task sequence; independent: one task stream per env")
 
 
 def parse_overrides(items: list[str], what: str, types: dict[str, type] | None = None) -> dict:
@@ -77,24 +110,21 @@ def config_from_args(args: argparse.Namespace, env: str):
         ModelConfig.from_dict(model)  # names and values checked now, with ModelConfig's message
         extra["model"] = model
     out = args.out or f"runs/{env}-{args.tasks}-{args.method}-s{args.seed}"
-    return make_config(
-        env, args.tasks, args.method, ppo_overrides=ppo, frames=args.frames, seed=args.seed,
-        out=out, pretrained=getattr(args, "pretrained", None),
-        freeze_ltl=getattr(args, "freeze_ltl", False), device=args.device, threads=args.threads,
-        checkpoint_every=args.checkpoint_every, progress_bar=not args.no_progress,
-        tensorboard=not args.no_tensorboard, task_streams=args.task_streams,
-        env_kwargs=parse_overrides(args.env_option, "--env-option"), **extra)
+    fields = {name: getattr(args, name) for name in COMMON_FIELDS + TRAIN_FIELDS
+              if hasattr(args, name) and name not in ("out", "num_envs", "env")}
+    return make_config(env, ppo_overrides=ppo, out=out,
+                       env_kwargs=parse_overrides(args.env_option, "--env-option"),
+                       **fields, **extra)
 
 
 def register(subparsers) -> None:
     """Add ``ltlrl train``."""
     parser = subparsers.add_parser("train", help="train an agent with PPO (paper presets)",
                                    description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="letterworld", help=f"one of {', '.join(ENVS)}")
-    add_common_arguments(parser, default_frames=20_000_000)
-    parser.add_argument("--pretrained", default=None, metavar="PATH",
-                        help="LTL module saved by `ltlrl pretrain` (ltl_module.pt)")
-    parser.add_argument("--freeze-ltl", action="store_true", help="keep the pretrained LTL module fixed")
+    add_field_option(parser, "env", help=f"one of {', '.join(ENVS)} (default: letterworld)")
+    add_common_arguments(parser, default_frames=_FIELDS["frames"].default)
+    for name in TRAIN_FIELDS[1:]:
+        add_field_option(parser, name)
     parser.set_defaults(func=run)
 
 

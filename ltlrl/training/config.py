@@ -10,15 +10,18 @@ from __future__ import annotations
 import dataclasses
 import json
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, Literal, get_args
 
 from ..envs.registry import WORLDS
 from ..errors import UserError
 
+Method = Literal["gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic"]
+TaskStreams = Literal["shared", "independent"]
+
 ENVS = tuple(WORLDS)
 TASK_FAMILIES = ("avoidance", "partially-ordered")
-METHODS = ("gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic")
-TASK_STREAMS = ("shared", "independent")
+METHODS: tuple[str, ...] = get_args(Method)
+TASK_STREAMS: tuple[str, ...] = get_args(TaskStreams)
 
 
 @dataclass(frozen=True)
@@ -48,21 +51,36 @@ METHOD_SPECS: dict[str, MethodSpec] = {
 class PPOConfig:
     """PPO hyperparameters (names follow the paper's tables)."""
 
-    steps_per_update: int = 2048      # env steps per update, all envs together
+    steps_per_update: int = 2048
+    """Env steps per update, all envs together."""
     epochs: int = 4
+    """Passes over each rollout."""
     minibatch_size: int = 256
+    """Steps per gradient step."""
     discount: float = 0.94
+    """Discount factor gamma."""
     lr: float = 3e-4
+    """Adam learning rate."""
     gae_lambda: float = 0.95
+    """GAE's lambda."""
     entropy_coef: float = 0.01
+    """Weight of the entropy bonus."""
     value_coef: float = 0.5
+    """Weight of the value loss."""
     max_grad_norm: float = 0.5
+    """Gradients are clipped to this global norm."""
     clip: float = 0.2
+    """PPO's clip range epsilon."""
     adam_eps: float = 1e-8
-    clip_value: bool = True           # torch-ac clips the value loss with the same ε
-    normalize_advantages: bool = False  # torch-ac does not
-    recurrence: int = 1               # BPTT length: 4 for the recurrent baselines
-    truncation_bootstrap: bool = False  # False = time-outs terminal (value 0), as torch-ac did
+    """Adam's epsilon."""
+    clip_value: bool = True
+    """Clip the value loss with the same epsilon (torch-ac does)."""
+    normalize_advantages: bool = False
+    """Normalise advantages per minibatch (torch-ac does not)."""
+    recurrence: int = 1
+    """BPTT length in steps: 4 for the recurrent baselines."""
+    truncation_bootstrap: bool = False
+    """Bootstrap time-outs from the value; False treats them as terminal (value 0), as torch-ac."""
 
 
 @dataclass
@@ -70,30 +88,50 @@ class TrainConfig:
     """Everything one training run needs; saved as ``config.json`` in the run directory."""
 
     env: str = "letterworld"
+    """The world: a short name of ``ltlrl.envs.registry.WORLDS``."""
     tasks: str = "avoidance"
-    method: str = "gnn"
+    """Task family (avoidance, partially-ordered) or another ``ltlcore.tasks`` preset name."""
+    method: Method = "gnn"
+    """The paper's method: which LTL module, task observation and memory the agent has."""
     frames: int = 20_000_000
+    """Environment frames to train for."""
     seed: int = 1
+    """Random seed of the model, the envs and the tasks."""
     num_envs: int = 16
+    """Parallel environments (the world's default, as torch-ac's procs)."""
     out: str = "runs/default"
+    """The run directory."""
     pretrained: str | None = None
+    """LTL module saved by ``ltlrl pretrain`` (``ltl_module.pt``), for the ``-pre`` methods."""
     freeze_ltl: bool = False
+    """Keep the pretrained LTL module fixed."""
     device: str = "cpu"
+    """Torch device (``cpu``, ``cuda``, ``cuda:1``, ...)."""
     threads: int = 1
-    checkpoint_every: int = 10          # updates between checkpoints (and at the end)
-    log_every: int = 1                  # updates between log rows
+    """Torch threads."""
+    checkpoint_every: int = 10
+    """Updates between checkpoints (and one at the end)."""
+    log_every: int = 1
+    """Updates between log rows."""
     progress_bar: bool = True
+    """Show a progress bar (the CLI's ``--no-progress`` hides it)."""
     tensorboard: bool = True
-    # "shared": every sub-env draws the same task sequence, as the authors' forked workers did
-    # (their copies of Python's `random` were identical); "independent": one stream per sub-env
-    task_streams: str = "shared"
+    """Write TensorBoard logs (the CLI's ``--no-tensorboard`` skips them)."""
+    task_streams: TaskStreams = "shared"
+    """``shared``: every parallel env draws the same task sequence, as the authors' forked
+    workers did (their copies of Python's ``random`` were identical); ``independent``: one task
+    stream per env."""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
-    model: dict[str, Any] = field(default_factory=dict)   # extra ModelConfig fields
+    """Extra keyword arguments for the env."""
+    model: dict[str, Any] = field(default_factory=dict)
+    """Extra ``ModelConfig`` fields (``encoder`` and ``recurrent`` follow the method)."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
-    preset: str = ""                    # which table column the PPO part came from
-    # 2: ModelConfig defaults as of 2026-12-15 (n-ary operators nested to the left); a
-    # config.json without this field (1) is read with the defaults of its time
+    """The PPO hyperparameters (the paper's preset unless overridden)."""
+    preset: str = ""
+    """Which table column the PPO part came from."""
     config_version: int = 2
+    """2: ModelConfig defaults as of 2026-12-15 (n-ary operators nested to the left); a
+    config.json without this field (1) is read with the defaults of its time."""
 
     @property
     def env_tasks(self) -> str | None:
