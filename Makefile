@@ -1,4 +1,5 @@
-# Two entry points: `make demo` (set up + short end-to-end demo) and `make test` (set up + tests).
+# Two entry points: `make demo` (set up + short end-to-end demo) and `make test` (set up, then
+# ruff, mypy and the tests).
 PY ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
@@ -16,7 +17,11 @@ $(VENV)/.installed: pyproject.toml
 demo: setup
 	$(BIN)/ltlrl demo --out runs/demo
 
+LINTED := ltlcore ltlrl tests bench
+
 test: setup
+	$(BIN)/ruff check $(LINTED)
+	$(BIN)/mypy
 	$(BIN)/python -m pytest -q -n 2
 
 test-slow: setup

@@ -242,8 +242,11 @@ def speed() -> None:
     print(f"  {'same 199 sequences, conjuncts already cached (top & only)':58s} "
           f"{'':22s}{(time.perf_counter() - t0) * 1000:9.2f} ms")
     timed("conjunction of 200 distinct atoms", lambda: And(*[Atom(f"p{i}") for i in range(200)]))
-    timed("conjunction of 50,000 distinct atoms", lambda: And(*[Atom(f"p{i}") for i in range(50_000)]),
-          repeat=1)
+    timed(
+        "conjunction of 50,000 distinct atoms",
+        lambda: And(*[Atom(f"p{i}") for i in range(50_000)]),
+        repeat=1,
+    )
 
     def nested(build, n):
         f = Atom("a")

@@ -17,7 +17,7 @@ import argparse
 import random
 import statistics
 import time
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import torch
 
@@ -129,11 +129,16 @@ def main(argv: list[str] | None = None) -> None:
                 union_nodes = enc.builder.build(batch).num_nodes
                 for mode in ("fwd", "train"):
                     tu = t[f"union_{mode}"]
-                    print(f"{family:18} {kind + ' ' + str(size):>11} "
-                          f"{tree_nodes:>8}/{union_nodes:<8} {mode:>5} "
-                          + " ".join(f"{t[f'{p}_{mode}']:7.2f}" for p in ("tree", "forest", "gather", "union"))
-                          + f" {t[f'tree_{mode}'] / tu:7.1f} {t[f'forest_{mode}'] / tu:8.1f}"
-                          f" {t[f'gather_{mode}'] / tu:8.2f}")
+                    print(
+                        f"{family:18} {kind + ' ' + str(size):>11} "
+                        f"{tree_nodes:>8}/{union_nodes:<8} {mode:>5} "
+                        + " ".join(
+                            f"{t[f'{p}_{mode}']:7.2f}"
+                            for p in ("tree", "forest", "gather", "union")
+                        )
+                        + f" {t[f'tree_{mode}'] / tu:7.1f} {t[f'forest_{mode}'] / tu:8.1f}"
+                        f" {t[f'gather_{mode}'] / tu:8.2f}"
+                    )
     for kind in ("gru", "lstm"):
         seq = build_encoder(kind, vocab)
         batch = sample_tasks("partially-ordered", 64, args.seed)
@@ -143,7 +148,9 @@ def main(argv: list[str] | None = None) -> None:
               f"train {timeit(lambda: seq(batch).sum().backward(), args.reps):.2f} ms")
     cached = sample_tasks("partially-ordered", 64, args.seed)
     enc.embed_formulas(cached)
-    print(f"cached embed_formulas (all hits), 64: {timeit(lambda: enc.embed_formulas(cached), args.reps):.3f} ms")
+    print(
+        f"cached embed_formulas (all hits), 64: {timeit(lambda: enc.embed_formulas(cached), args.reps):.3f} ms"
+    )
 
 
 if __name__ == "__main__":

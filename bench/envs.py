@@ -14,7 +14,7 @@ import platform
 import random
 import time
 from collections import deque
-from typing import Callable
+from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
@@ -82,8 +82,10 @@ def rate_vector(venv, seconds: float, seed: int = 0) -> float:
     if isinstance(space, gym.spaces.Discrete):
         batches = [rng.integers(0, space.n, venv.num_envs) for _ in range(64)]
     else:
-        batches = [rng.uniform(space.low, space.high, (venv.num_envs, *space.shape)).astype(space.dtype)
-                   for _ in range(64)]
+        batches = [
+            rng.uniform(space.low, space.high, (venv.num_envs, *space.shape)).astype(space.dtype)
+            for _ in range(64)
+        ]
 
     def chunk() -> int:
         for a in batches:
@@ -119,12 +121,21 @@ def map_time(generate: Callable, seconds: float, seed: int = 0) -> float:
 def map_statistics(maps: np.ndarray) -> dict[str, float]:
     """Summary statistics of a stack of 7x7 maps (letter index or -1), start square (0, 0)."""
     letter = maps >= 0
-    pairs = (letter & np.roll(letter, 1, 1)).sum((1, 2)) + (letter & np.roll(letter, 1, 2)).sum((1, 2))
+    pairs = (letter & np.roll(letter, 1, 1)).sum((1, 2)) + (letter & np.roll(letter, 1, 2)).sum(
+        (1, 2)
+    )
     square_rate = letter.reshape(len(maps), -1)[:, 1:].mean(0)
-    return {"letter-letter neighbour pairs": float(pairs.mean()),
-            "steps from the start to a letter (mean)": float(np.mean([_mean_letter_distance(g) for g in maps])),
-            "letter rate of the least / most lettered square": (float(square_rate.min()), float(square_rate.max())),
-            "letter rate next to the start": float(letter[:, [0, 0, 1, -1], [1, -1, 0, 0]].mean())}
+    return {
+        "letter-letter neighbour pairs": float(pairs.mean()),
+        "steps from the start to a letter (mean)": float(
+            np.mean([_mean_letter_distance(g) for g in maps])
+        ),
+        "letter rate of the least / most lettered square": (
+            float(square_rate.min()),
+            float(square_rate.max()),
+        ),
+        "letter rate next to the start": float(letter[:, [0, 0, 1, -1], [1, -1, 0, 0]].mean()),
+    }
 
 
 def _mean_letter_distance(grid: np.ndarray) -> float:
@@ -166,7 +177,12 @@ def measure(seconds: float, names: list[str]) -> list[tuple[str, str, float]]:
             ("wrapped, single env", lambda: rate_single(gym.make(env_id), seconds)),
         ]
         for n in ((8,) if zones else (16, 64)):
-            cases.append((f"wrapped, make_vec x{n}", lambda n=n: rate_vector(envs.make_vec(env_id, n), seconds)))
+            cases.append(
+                (
+                    f"wrapped, make_vec x{n}",
+                    lambda n=n: rate_vector(envs.make_vec(env_id, n), seconds),
+                )
+            )
         if name in ("letterworld", "bootcamp"):
             cases.append(("wrapped, SyncVectorEnv x16", lambda: rate_vector(
                 envs.make_vec(env_id, 16, native=False), seconds)))
@@ -178,10 +194,18 @@ def measure(seconds: float, names: list[str]) -> list[tuple[str, str, float]]:
             cases.append(("wrapped, make_vec x64, fresh map per episode", lambda: rate_vector(
                 envs.make_vec(env_id, 64, map_mode="random"), seconds)))
             warm = _fixed_tasks("avoidance", 200)
-            cases.append(("wrapped, single env, 200 fixed tasks (warm progression)", lambda: rate_single(
-                gym.make(env_id, tasks=warm), seconds)))
-            cases.append(("wrapped, make_vec x64, 200 fixed tasks (warm progression)", lambda: rate_vector(
-                envs.make_vec(env_id, 64, tasks=warm), seconds)))
+            cases.append(
+                (
+                    "wrapped, single env, 200 fixed tasks (warm progression)",
+                    lambda: rate_single(gym.make(env_id, tasks=warm), seconds),
+                )
+            )
+            cases.append(
+                (
+                    "wrapped, make_vec x64, 200 fixed tasks (warm progression)",
+                    lambda: rate_vector(envs.make_vec(env_id, 64, tasks=warm), seconds),
+                )
+            )
         for label, fn in cases:
             progress.clear_cache()  # each case starts cold, whatever ran before it
             value = fn()
@@ -190,7 +214,9 @@ def measure(seconds: float, names: list[str]) -> list[tuple[str, str, float]]:
     return rows
 
 
-def section(rows: list[tuple[str, str, float]], maps: tuple[list[tuple[str, float]], dict], seconds: float) -> str:
+def section(
+    rows: list[tuple[str, str, float]], maps: tuple[list[tuple[str, float]], dict], seconds: float
+) -> str:
     """The markdown section for docs/performance.md."""
     times, stats = maps
     lines = [
@@ -201,10 +227,10 @@ def section(rows: list[tuple[str, str, float]], maps: tuple[list[tuple[str, floa
         f"with ltlcore's progression cache emptied before each row; {platform.processor() or platform.machine()} "
         f"({os.cpu_count()} cores, shared with other jobs), Python {platform.python_version()}, "
         f"{time.strftime('%Y-%m-%d')}. "
-        "\"wrapped\" = Taskable env (progression, rewards, infos); make_vec = native numpy batched env "
+        '"wrapped" = Taskable env (progression, rewards, infos); make_vec = native numpy batched env '
         "for LetterWorld/Bootcamp, SyncVectorEnv otherwise. Every new task costs uncached "
         "`ltlcore.progress` calls, so tasks with many distinct progressions (partially-ordered) are slower; "
-        "the \"200 fixed tasks\" rows keep progression warm and show the env + wrapper cost alone.",
+        'the "200 fixed tasks" rows keep progression warm and show the env + wrapper cost alone.',
         "",
         "Reproduce: `.venv/bin/python bench/envs.py`",
         "",
@@ -216,9 +242,14 @@ def section(rows: list[tuple[str, str, float]], maps: tuple[list[tuple[str, floa
               "| generator | us/map |", "|---|---:|"]
     lines += [f"| {label} | {value:,.1f} |" for label, value in times]
     names = list(stats)
-    lines += ["", f"Statistics of {MAP_COUNT} maps from each generator (the sequential one is not uniform "
-              "over valid maps, but close on these):", "",
-              "| statistic | " + " | ".join(names) + " |", "|---|" + "---:|" * len(names)]
+    lines += [
+        "",
+        f"Statistics of {MAP_COUNT} maps from each generator (the sequential one is not uniform "
+        "over valid maps, but close on these):",
+        "",
+        "| statistic | " + " | ".join(names) + " |",
+        "|---|" + "---:|" * len(names),
+    ]
     for key in stats[names[0]]:
         cells = [_fmt(stats[name][key]) for name in names]
         lines.append(f"| {key} | " + " | ".join(cells) + " |")
@@ -235,10 +266,15 @@ def _fmt(value: float | tuple[float, ...]) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=1.5, help="time per measurement")
-    parser.add_argument("--envs", default=",".join(envs.ENV_IDS),
-                        help="comma-separated short names to measure (a subset is printed, not written)")
+    parser.add_argument(
+        "--envs",
+        default=",".join(envs.ENV_IDS),
+        help="comma-separated short names to measure (a subset is printed, not written)",
+    )
     parser.add_argument("--no-maps", action="store_true", help="skip the map generation figures")
-    parser.add_argument("--no-write", action="store_true", help="print only; leave docs/performance.md")
+    parser.add_argument(
+        "--no-write", action="store_true", help="print only; leave docs/performance.md"
+    )
     args = parser.parse_args()
     names = [n for n in args.envs.split(",") if n]
     unknown = sorted(set(names) - set(envs.ENV_IDS))

@@ -31,6 +31,7 @@ sys.path.insert(0, str(ROOT))
 from ltlrl.evaluation import mean_ci  # noqa: E402
 from ltlrl.report import reference_points as figure_points  # noqa: E402
 from ltlrl.report import window_mean  # noqa: E402
+
 RUNS = ROOT / "runs" / "parity"
 RESULTS = ROOT / "results" / "parity"
 REFERENCE = ROOT / "results" / "reference" / "ltl2action-learning-curves.csv"
@@ -88,7 +89,9 @@ class Job:
         return bool(rows) and rows[-1]["frames"] >= self.frames
 
     def ready(self) -> bool:
-        return self.pretrained_from is None or (RUNS / self.pretrained_from / "ltl_module.pt").exists()
+        return (
+            self.pretrained_from is None or (RUNS / self.pretrained_from / "ltl_module.pt").exists()
+        )
 
 
 # Section 2 of issue 7, by ablation. "indep-seqmaps": the preset before the last two fixes,
@@ -279,13 +282,18 @@ def _done(job: Job, todo: list[Job]) -> bool:
     checkout has results but no ``runs/``: such a pretraining is run again, same seed)."""
     if not (job.recorded() and _evaluated(job)):
         return False
-    needed = any(j.pretrained_from == job.name and not (j.recorded() and _evaluated(j)) for j in todo)
+    needed = any(
+        j.pretrained_from == job.name and not (j.recorded() and _evaluated(j)) for j in todo
+    )
     return not needed or (job.out / "ltl_module.pt").exists()
 
 
 def _evaluated(job: Job) -> bool:
     return job.env != "letterworld" or all(
-        (RESULTS / job.name / f"eval-{s}-{m}.json").exists() for s in EVAL_SPLITS for m in ("train", "fresh"))
+        (RESULTS / job.name / f"eval-{s}-{m}.json").exists()
+        for s in EVAL_SPLITS
+        for m in ("train", "fresh")
+    )
 
 
 def status() -> None:
@@ -317,23 +325,34 @@ def runs_of(env: str, tasks: str, method: str) -> list[Path]:
 
 def parity_table() -> str:
     """The markdown parity table: ours (mean ± 90% CI over seeds), reference, difference."""
-    lines = ["| curve | at | ours (mean ± 90% CI) | seeds | reference | difference | must hold | holds |",
-             "|---|---:|---:|---:|---:|---:|---|---|"]
+    lines = [
+        "| curve | at | ours (mean ± 90% CI) | seeds | reference | difference | must hold | holds |",
+        "|---|---:|---:|---:|---:|---:|---|---|",
+    ]
     for c in CHECKS:
-        values = [window_mean(read_log(p / "log.csv"), c.at, c.metric) for p in runs_of(c.env, c.tasks, c.method)]
+        values = [
+            window_mean(read_log(p / "log.csv"), c.at, c.metric)
+            for p in runs_of(c.env, c.tasks, c.method)
+        ]
         values = [v for v in values if not math.isnan(v)]
-        label = f"{c.env} {c.tasks}, `{c.method}`" + (" (total reward)" if c.metric == "return_mean" else "")
+        label = f"{c.env} {c.tasks}, `{c.method}`" + (
+            " (total reward)" if c.metric == "return_mean" else ""
+        )
         need = f"{'≥' if c.higher else '≤'} {c.bound:.2f}"
         if not values:
-            lines.append(f"| {label} | {c.at:g}M | not run yet | 0 | {c.reference:.2f} | – | {need} | – |")
+            lines.append(
+                f"| {label} | {c.at:g}M | not run yet | 0 | {c.reference:.2f} | – | {need} | – |"
+            )
             continue
         mean, ci = mean_ci(values)
         ok = mean >= c.bound if c.higher else mean <= c.bound
         verdict = ("yes" if ok else "no") if len(values) >= MIN_SEEDS else \
             f"– (needs {MIN_SEEDS} seeds)"
         ci_text = f" ± {ci:.2f}" if not math.isnan(ci) else ""
-        lines.append(f"| {label} | {c.at:g}M | {mean:.2f}{ci_text} | {len(values)} | {c.reference:.2f} | "
-                     f"{mean - c.reference:+.2f} | {need} | {verdict} |")
+        lines.append(
+            f"| {label} | {c.at:g}M | {mean:.2f}{ci_text} | {len(values)} | {c.reference:.2f} | "
+            f"{mean - c.reference:+.2f} | {need} | {verdict} |"
+        )
     return "\n".join(lines)
 
 
@@ -369,7 +388,9 @@ def ablation_table(tasks: str, reference: str) -> str:
         folders = runs_of("letterworld", tasks, method)
         cells = []
         for x in points:
-            vals = [window_mean(read_log(p / "log.csv"), x, "discounted_return_mean") for p in folders]
+            vals = [
+                window_mean(read_log(p / "log.csv"), x, "discounted_return_mean") for p in folders
+            ]
             vals = [v for v in vals if not math.isnan(v)]
             cells.append(f"{mean_ci(vals)[0]:.2f} ({len(vals)})" if vals else "–")
         lines.append(f"| {label} | {len(folders)} | " + " | ".join(cells) + " |")
@@ -383,9 +404,15 @@ TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru", "gnn-right-nesting", "gnn-pr
 def evaluation_table() -> str:
     """Table 1's format from the committed evaluation JSON: total reward (discounted return),
     mean over seeds ± 90% CI, per split, on the training map and on fresh maps."""
-    header = ["method", "frames", "seeds", "maps"] + [f"{s} reward (disc.)" for s in EVAL_SPLITS] + \
-        ["success (iid)"]
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * 3 + "---|" + "---:|" * (len(EVAL_SPLITS) + 1)]
+    header = (
+        ["method", "frames", "seeds", "maps"]
+        + [f"{s} reward (disc.)" for s in EVAL_SPLITS]
+        + ["success (iid)"]
+    )
+    lines = [
+        "| " + " | ".join(header) + " |",
+        "|" + "---|" * 3 + "---|" + "---:|" * (len(EVAL_SPLITS) + 1),
+    ]
     for tasks in ("avoidance", "partially-ordered"):
         rows = [(f"{m} ({tasks})", m, "eval") for m in TABLE_METHODS]
         # the same seeds play the same maps, so one set of random-policy rows covers both
@@ -424,7 +451,9 @@ def _evaluation_row(label: str, folders: list[Path], prefix: str, maps: str) -> 
             frames.add(int(log[-1]["frames"]))
     if not seeds:
         return None
-    trained = "–" if prefix == "eval-random" else "/".join(f"{f / 1e6:.2g}M" for f in sorted(frames))
+    trained = (
+        "–" if prefix == "eval-random" else "/".join(f"{f / 1e6:.2g}M" for f in sorted(frames))
+    )
     return (f"| {label} | {trained} | {seeds} | {maps} | " + " | ".join(cells) +
             f" | {success:.2f} |")
 
@@ -488,10 +517,14 @@ def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
         color = f"C{k}"
         curves = []
         for p in runs_of(env, tasks, method):
-            rows = [r for r in read_log(p / "log.csv") if not math.isnan(r["discounted_return_mean"])]
+            rows = [
+                r for r in read_log(p / "log.csv") if not math.isnan(r["discounted_return_mean"])
+            ]
             if rows:
                 frames = np.array([r["frames"] for r in rows]) / 1e6
-                curves.append((frames, smooth(np.array([r["discounted_return_mean"] for r in rows]), 10)))
+                curves.append(
+                    (frames, smooth(np.array([r["discounted_return_mean"] for r in rows]), 10))
+                )
         if curves:
             end = min(c[0][-1] for c in curves)
             grid = np.linspace(0, end, 200)
@@ -504,7 +537,9 @@ def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
             ax.plot(grid, mean, color=color, label=f"{method} (ours, {len(ys)} seeds)")
         ref = [(x, y) for x, y in reference_points(env, tasks, method) if x <= right]
         if ref:
-            ax.plot(*zip(*ref), "o--", color=color, alpha=0.7, label=f"{method} (authors, 30 seeds)")
+            ax.plot(
+                *zip(*ref), "o--", color=color, alpha=0.7, label=f"{method} (authors, 30 seeds)"
+            )
     ax.set_xlim(0, right)
     ax.set_xlabel("frames (millions)")
     ax.set_ylabel("training discounted return")
@@ -607,11 +642,15 @@ def map_report() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="train the parity runs (resumable)")
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--only", nargs="*", default=[], help="run only jobs whose name contains one of these")
+    p.add_argument(
+        "--only", nargs="*", default=[], help="run only jobs whose name contains one of these"
+    )
     sub.add_parser("status", help="where each job stands")
     sub.add_parser("maps", help="how far apart the letters of each run's map are")
     e = sub.add_parser("evaluate", help="evaluate one finished job (the run command does this)")

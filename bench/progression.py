@@ -30,8 +30,9 @@ import random
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -259,7 +260,8 @@ def render(results: dict[str, dict[str, float]], checks: dict[str, tuple[int, fl
         lines.append(
             f"| {name} | {r['calls']:,} | {r['cold']:,.0f} | {r['warm']:,.0f} | {r['baseline']:,.0f} "
             f"| {r['warm'] / r['baseline']:.1f}x | {r['cold'] / r['baseline']:.2f}x "
-            f"| {ours:.1f} / {theirs:.1f} | {mism} |")
+            f"| {ours:.1f} / {theirs:.1f} | {mism} |"
+        )
     total = results["all"]
     ok = lambda b: "met" if b else "**missed**"  # noqa: E731
     lines += [

@@ -54,8 +54,12 @@ def main() -> None:
             model.clear_cache()
             fps[name].append(cfg.ppo.steps_per_update / (time.perf_counter() - start))
     for name, values in fps.items():
-        print(f"{name:9s} {statistics.median(values):7.0f} frames/s  ({', '.join(f'{v:.0f}' for v in values)})")
-    print(f"ratio ltlrl / torch.nn: {statistics.median(fps['ltlrl']) / statistics.median(fps['torch.nn']):.2f}")
+        print(
+            f"{name:9s} {statistics.median(values):7.0f} frames/s  ({', '.join(f'{v:.0f}' for v in values)})"
+        )
+    print(
+        f"ratio ltlrl / torch.nn: {statistics.median(fps['ltlrl']) / statistics.median(fps['torch.nn']):.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -108,16 +108,25 @@ def table(rows: list[dict], before: dict[str, float] | None = None) -> str:
             f"PPO update (all) | rollout rest |\n|---|---:|{'---:|' if before else ''}"
             "---:|---:|---:|---:|---:|\n")
     def old(r: dict) -> str:
-        return (f" {before[r['method']]:,.0f} |" if r["method"] in before else " – |") if before else ""
+        return (
+            (f" {before[r['method']]:,.0f} |" if r["method"] in before else " – |")
+            if before
+            else ""
+        )
+
     body = "".join(
         f"| {r['method']} | {r['fps']:,.0f} |{old(r)} {r['env']:.0%} | {r['progression']:.0%} | "
-        f"{r['encoding']:.0%} | {r['update']:.0%} | {max(r['rollout_other'], 0):.0%} |\n" for r in rows)
+        f"{r['encoding']:.0%} | {r['update']:.0%} | {max(r['rollout_other'], 0):.0%} |\n"
+        for r in rows
+    )
     return head + body
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--methods", nargs="+", default=["gnn", "gru", "lstm", "myopic", "gru-noprog", "no-ltl"])
+    parser.add_argument(
+        "--methods", nargs="+", default=["gnn", "gru", "lstm", "myopic", "gru-noprog", "no-ltl"]
+    )
     parser.add_argument("--updates", type=int, default=4)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--no-baseline", action="store_true", help="skip the tree-by-tree GNN")
@@ -143,17 +152,23 @@ def main() -> None:
         tmp.write_text(json.dumps(rows, indent=1))
         os.replace(tmp, args.json)
     load = os.getloadavg()[0]
-    text = (f"### Training (bench/training.py)\n\nLetterWorld, Avoidance tasks, the paper's presets "
-            f"(2048 frames/update = 16 envs x 128 steps), {args.updates} updates after one warm-up, "
-            f"torch threads={args.threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
-            f"load average at the end {load:.1f}.\n"
-            f"Command: `.venv/bin/python bench/training.py --updates {args.updates} --threads {args.threads}`\n\n"
-            + table(rows, before) +
-            "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
-            "(its rollout part uses the per-formula embedding cache), env step excludes progression.\n"
-            + (f"\n\"frames/s before\": rows of `--before {args.before}`, i.e. the same benchmark run "
-               "on an earlier checkout just before this one, in the same session (the machine is "
-               "shared: repeated runs vary by about ±15%).\n" if before else ""))
+    text = (
+        f"### Training (bench/training.py)\n\nLetterWorld, Avoidance tasks, the paper's presets "
+        f"(2048 frames/update = 16 envs x 128 steps), {args.updates} updates after one warm-up, "
+        f"torch threads={args.threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
+        f"load average at the end {load:.1f}.\n"
+        f"Command: `.venv/bin/python bench/training.py --updates {args.updates} --threads {args.threads}`\n\n"
+        + table(rows, before)
+        + "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
+        "(its rollout part uses the per-formula embedding cache), env step excludes progression.\n"
+        + (
+            f'\n"frames/s before": rows of `--before {args.before}`, i.e. the same benchmark run '
+            "on an earlier checkout just before this one, in the same session (the machine is "
+            "shared: repeated runs vary by about ±15%).\n"
+            if before
+            else ""
+        )
+    )
     print(text)
     if args.write_docs:
         replace_section("training", text)

@@ -65,14 +65,22 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--profile", action="store_true")
     args = parser.parse_args()
-    print(f"bare ZoneEnv, random actions:        {max(bare_rate(args.steps) for _ in range(3)):8.0f} steps/s")
+    print(
+        f"bare ZoneEnv, random actions:        {max(bare_rate(args.steps) for _ in range(3)):8.0f} steps/s"
+    )
     rates = [wrapped_rate(args.steps, False) for _ in range(3)]
-    print(f"TaskableEnv(ZoneEnv), random actions: {max(r for r, _ in rates):8.0f} steps/s ({rates[0][1]} episodes)")
+    print(
+        f"TaskableEnv(ZoneEnv), random actions: {max(r for r, _ in rates):8.0f} steps/s ({rates[0][1]} episodes)"
+    )
     rates = [wrapped_rate(args.steps, True) for _ in range(3)]
-    print(f"TaskableEnv(ZoneEnv), scripted policy: {max(r for r, _ in rates):8.0f} steps/s incl. policy "
-          f"({rates[0][1]} episodes)")
+    print(
+        f"TaskableEnv(ZoneEnv), scripted policy: {max(r for r, _ in rates):8.0f} steps/s incl. policy "
+        f"({rates[0][1]} episodes)"
+    )
     if args.profile:
-        cProfile.runctx("wrapped_rate(args.steps, False)", globals(), {"args": args}, "/tmp/zones.prof")
+        cProfile.runctx(
+            "wrapped_rate(args.steps, False)", globals(), {"args": args}, "/tmp/zones.prof"
+        )
         pstats.Stats("/tmp/zones.prof").sort_stats("tottime").print_stats(12)
 
 

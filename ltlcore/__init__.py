@@ -2,8 +2,9 @@
 
 Parser for Spot's infix syntax, hash-consed formulas, automaton-free semantics on lasso words
 and finite traces, Bacchus–Kabanza progression for full LTL, a rewrite-rule simplifier and the
-LTL2Action task samplers; syntactic Manna–Pnueli classes, progression DFAs, Büchi automata, satisfiability and equivalence
-with witness words, and a seeded random-formula generator. Depends only on lark.
+LTL2Action task samplers; syntactic Manna–Pnueli classes, progression DFAs, Büchi automata,
+satisfiability and equivalence with witness words, and a seeded random-formula generator.
+Depends only on lark.
 """
 
 from . import printer, tasks  # noqa: F401  (printer first: it installs str(formula))

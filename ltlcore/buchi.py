@@ -104,7 +104,7 @@ class Buchi:
             succ.append(out)
         return accepting_lasso(succ, 0, self.all_marks) is not None
 
-    def degeneralize(self) -> "Buchi":
+    def degeneralize(self) -> Buchi:
         """An equivalent state-based Büchi automaton (one set; a level counter per state)."""
         m = len(self.acceptance)
         ids = {(self.initial, 0): 0}

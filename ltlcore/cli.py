@@ -12,7 +12,8 @@ from __future__ import annotations
 import argparse
 import functools
 import sys
-from typing import Callable, NoReturn, Sequence, TextIO
+from collections.abc import Callable, Sequence
+from typing import NoReturn, TextIO
 
 from .formula import OPS, Formula, Op
 

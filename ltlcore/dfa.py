@@ -144,7 +144,7 @@ class DFA:
         """States all of whose moves stay in the state."""
         return frozenset(q for q, m in enumerate(self.moves) if set(m.values()) == {q})
 
-    def minimize(self) -> "DFA":
+    def minimize(self) -> DFA:
         """The minimal equivalent DFA (Moore), states numbered breadth-first."""
         return _minimize(self)
 

@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import hashlib
 import weakref
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import Callable, Iterable, Iterator, Literal, Mapping, TypeVar
+from typing import Literal, TypeVar
 
 T = TypeVar("T")
 
@@ -70,10 +71,11 @@ class Formula:
     __slots__ = ("op", "children", "name", "size", "height", "_atoms", "digest", "__weakref__")
 
     op: Op
-    children: tuple["Formula", ...]
+    children: tuple[Formula, ...]
     name: str | None
     size: int
     height: int
+    _atoms: frozenset[str] | None
     digest: int
 
     def __init__(self, *_args: object) -> None:
@@ -86,26 +88,26 @@ class Formula:
     def __reduce__(self):  # pickling re-interns on load
         return (_rebuild, (int(self.op), self.name, self.children))
 
-    def __copy__(self) -> "Formula":
+    def __copy__(self) -> Formula:
         return self
 
-    def __deepcopy__(self, memo: dict) -> "Formula":
+    def __deepcopy__(self, memo: dict) -> Formula:
         return self
 
     # --- convenience operators -------------------------------------------------
-    def __and__(self, other: "Formula") -> "Formula":
+    def __and__(self, other: Formula) -> Formula:
         return And(self, other)
 
-    def __or__(self, other: "Formula") -> "Formula":
+    def __or__(self, other: Formula) -> Formula:
         return Or(self, other)
 
-    def __invert__(self) -> "Formula":
+    def __invert__(self) -> Formula:
         return Not(self)
 
-    def __xor__(self, other: "Formula") -> "Formula":
+    def __xor__(self, other: Formula) -> Formula:
         return Xor(self, other)
 
-    def __rshift__(self, other: "Formula") -> "Formula":
+    def __rshift__(self, other: Formula) -> Formula:
         return Implies(self, other)
 
     # --- queries -------------------------------------------------------------
@@ -141,7 +143,7 @@ class Formula:
         """Run-independent total order used to sort the operands of ``&`` and ``|``."""
         return (self.size, int(self.op), self.name or "", self.digest)
 
-    def subformulas(self) -> Iterator["Formula"]:
+    def subformulas(self) -> Iterator[Formula]:
         """Each distinct subformula once, children before parents (iterative)."""
         seen: set[int] = set()
         stack: list[tuple[Formula, bool]] = [(self, False)]
@@ -158,7 +160,7 @@ class Formula:
                     if id(child) not in seen:
                         stack.append((child, False))
 
-    def fold(self, fn: Callable[["Formula", tuple[T, ...]], T]) -> T:
+    def fold(self, fn: Callable[[Formula, tuple[T, ...]], T]) -> T:
         """Bottom-up fold over the DAG without recursion: ``fn(node, child_results)``.
 
         Each distinct subformula is visited once, so shared subterms cost nothing extra.
@@ -168,7 +170,7 @@ class Formula:
             results[id(node)] = fn(node, tuple(results[id(c)] for c in node.children))
         return results[id(self)]
 
-    def substitute(self, mapping: Mapping["Formula", "Formula"]) -> "Formula":
+    def substitute(self, mapping: Mapping[Formula, Formula]) -> Formula:
         """Replace subformulas (e.g. atoms) by formulas, simultaneously."""
         return self.fold(lambda node, kids: mapping.get(node) or rebuild(node, kids))
 
@@ -199,7 +201,7 @@ def install_spot_printer(printer: Callable[[Formula], str]) -> None:
     _spot_printer = printer
 
 
-_table: "weakref.WeakValueDictionary[tuple, Formula]" = weakref.WeakValueDictionary()
+_table: weakref.WeakValueDictionary[tuple, Formula] = weakref.WeakValueDictionary()
 
 
 def _make(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formula:
@@ -211,7 +213,7 @@ def _make(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formula:
     node.op = op
     node.name = name
     node.children = children
-    if op is Op.AP:
+    if name is not None:  # an atom: the only node with a name
         node.size, node.height, node._atoms = 1, 1, frozenset((name,))
         node.digest = _name_digest(name)
     elif not children:
@@ -293,10 +295,11 @@ def _binary(op: Op) -> Callable[[Formula, Formula], Formula]:
 
 def _nary(op: Op, unit: Formula) -> Callable[..., Formula]:
     def build(*operands: Formula | Iterable[Formula]) -> Formula:
+        items: tuple[Formula, ...] = operands  # type: ignore[assignment]
         if len(operands) == 1 and not isinstance(operands[0], Formula):
-            operands = tuple(operands[0])  # type: ignore[arg-type]
+            items = tuple(operands[0])
         flat: list[Formula] = []
-        for f in operands:
+        for f in items:
             if _check(f).op is op:
                 flat.extend(f.children)
             else:

@@ -25,7 +25,7 @@ _ALL = _S | _G | _R | _P
 
 
 def _dual(mask: int) -> int:
-    """The classes of ``!f`` given those of ``f``: safety <-> guarantee, recurrence <-> persistence."""
+    """Classes of ``!f`` from those of ``f``: safety <-> guarantee, recurrence <-> persistence."""
     return ((mask & _S) << 1) | ((mask & _G) >> 1) | ((mask & _R) << 1) | ((mask & _P) >> 1)
 
 

@@ -55,7 +55,7 @@ def _marks(marks: int) -> str:
     return " {" + " ".join(bits) + "}" if bits else ""
 
 
-def buchi_to_hoa(a: "Buchi", name: str | None = None) -> str:
+def buchi_to_hoa(a: Buchi, name: str | None = None) -> str:
     """The (generalised) Büchi automaton in HOA; edges with equal target and marks merged."""
     numbers = [str(i) for i in range(len(a.atoms))]
     acceptance, acc_name = _acceptance(len(a.acceptance))
@@ -82,7 +82,7 @@ def buchi_to_hoa(a: "Buchi", name: str | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def dfa_to_hoa(d: "DFA", name: str | None = None) -> str:
+def dfa_to_hoa(d: DFA, name: str | None = None) -> str:
     """The DFA in HOA (state-based Büchi, deterministic, complete; see the module doc)."""
     numbers = [str(i) for i in range(len(d.atoms))]
     complete = " complete" if d.alphabet is None else ""
@@ -107,7 +107,7 @@ def _state_text(label: object) -> str:
     return str(label)
 
 
-def dfa_to_dot(d: "DFA") -> str:
+def dfa_to_dot(d: DFA) -> str:
     """Graphviz DOT: states show their residual formula, final states are double circles."""
     lines = [f"digraph {_quote(str(d.formula))} {{", "  rankdir=LR;",
              "  node [shape=circle];", '  init [shape=point, label=""];',
@@ -122,7 +122,7 @@ def dfa_to_dot(d: "DFA") -> str:
     return "\n".join(lines) + "\n"
 
 
-def dfa_to_reward_machine(d: "DFA") -> str:
+def dfa_to_reward_machine(d: DFA) -> str:
     """A reward machine in the text style of Toro Icarte et al.'s code.
 
     Line 1: the initial state; line 2: the terminal states (the sinks); then one line

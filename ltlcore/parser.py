@@ -8,10 +8,10 @@ input nested tens of thousands of levels deep parses without recursion. Every er
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Iterable, Iterator
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import (

@@ -8,8 +8,8 @@ Importing this module installs ``to_spot`` as ``str(formula)``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from .formula import OPS, PREC_AND, PREC_OR, PREC_UNARY, Formula, Op, install_spot_printer
 from .lexer import is_plain_name
@@ -76,13 +76,15 @@ def _render(f: Formula, style: _Style) -> str:
         if isinstance(item, str):
             emit(item)
             continue
+        node: Formula
+        paren: bool
         node, paren = item  # type: ignore[misc]
         if paren:
             emit("(")
             push(")")
         op = node.op
         if op is Op.AP:
-            emit(style.atom(node.name))
+            emit(style.atom(node.name))  # type: ignore[arg-type]  # atoms have names
         elif op is Op.TRUE:
             emit(style.true)
         elif op is Op.FALSE:

@@ -11,9 +11,8 @@ See docs/ltlcore.md for the conventions.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Callable
 
 from .formula import Formula, Op
 
@@ -81,7 +80,7 @@ class Lasso:
 
     @classmethod
     def _trusted(cls, prefix: tuple[frozenset[str], ...], loop: tuple[frozenset[str], ...],
-                 ) -> "Lasso":
+                 ) -> Lasso:
         """Build from already-validated tuples of frozensets (no checks; internal use)."""
         word = object.__new__(cls)
         object.__setattr__(word, "prefix", prefix)
@@ -97,11 +96,11 @@ class Lasso:
         p = len(self.prefix)
         return self.prefix[i] if i < p else self.loop[(i - p) % len(self.loop)]
 
-    def tail(self) -> "Lasso":
+    def tail(self) -> Lasso:
         """The suffix ``sigma[1:]``, again as a lasso."""
         return self.suffix(1)
 
-    def suffix(self, i: int) -> "Lasso":
+    def suffix(self, i: int) -> Lasso:
         """The suffix from position ``i``, again as a lasso."""
         p, m = len(self.prefix), len(self.loop)
         if i <= p:

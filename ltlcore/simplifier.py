@@ -14,7 +14,7 @@ recursion depth or on what is cached: the output is deterministic.
 
 from __future__ import annotations
 
-from typing import Callable, Iterable
+from collections.abc import Callable, Iterable
 
 from .formula import (
     FALSE,
@@ -54,7 +54,8 @@ CACHE_LIMIT = 400_000
 
 # negation pushed through & | F G U R W M by the table's duals; X, X[!], xor, <-> and -> have
 # rules of their own (see _Simplifier.negate)
-_DUAL = {op: OPS[op].dual for op in (NARY | TEMPORAL) - {Op.NEXT, Op.STRONG_NEXT}}
+_DUAL: dict[Op, Op] = {op: dual for op in (NARY | TEMPORAL) - {Op.NEXT, Op.STRONG_NEXT}
+                       if (dual := OPS[op].dual) is not None}
 _BUILD: dict[Op, Callable[..., Formula]] = {
     op: info.builder for op, info in OPS.items() if info.arity > 0}
 # (wrapper, partner op, partner side equal to the wrapped operand, fused op)
@@ -619,7 +620,7 @@ class _Simplifier:
         return kept
 
     def _merge(self, op: Op, ordered: list[Formula]) -> list[Formula]:
-        """Merge operands sharing an operator: ``G a & G b = G(a & b)``, ``F a | F b = F(a | b)``..."""
+        """Merge operands sharing an operator: ``G a & G b = G(a & b)``, ``F a | F b = F(a|b)``."""
         if len({x.op for x in ordered}) == len(ordered):
             return ordered  # every merge key includes the operator
         is_and = op is Op.AND
@@ -720,7 +721,9 @@ class _Simplifier:
 
     # ------------------------------------------------------------ unary
     def rules_next(self, x: Formula) -> Formula:
-        if x is TRUE or (not self.finite and (x is FALSE or (self.eventual(x) and self.universal(x)))):
+        if x is TRUE or (
+            not self.finite and (x is FALSE or (self.eventual(x) and self.universal(x)))
+        ):
             return x
         return Next(x)
 
@@ -754,7 +757,9 @@ class _Simplifier:
         if not self.finite:
             if op is Op.NEXT:  # G X a = X G a
                 return self.norm(Op.NEXT, (self.norm(Op.ALWAYS, x.children),))
-            if op is Op.EVENTUALLY and self._has_next(x.children[0], Op.OR):  # GF(a | X b) = GF(a | b)
+            if op is Op.EVENTUALLY and self._has_next(
+                x.children[0], Op.OR
+            ):  # GF(a | X b) = GF(a | b)
                 return self.norm(Op.ALWAYS, (self._strip_next(x, Op.OR),))
         if op is Op.RELEASE:  # G(a R b) = G b
             return self.norm(Op.ALWAYS, (x.children[1],))
@@ -845,7 +850,9 @@ class _Simplifier:
             return self.norm(Op.ALWAYS, (b,))
         if self.universal(b) or self.implies(b, a):  # a R u = u ; a R b = b if b -> a
             return b
-        if b.op in (Op.RELEASE, Op.STRONG_RELEASE) and b.children[0] is a:  # a R (a R b), a R (a M b)
+        if (
+            b.op in (Op.RELEASE, Op.STRONG_RELEASE) and b.children[0] is a
+        ):  # a R (a R b), a R (a M b)
             return b
         if a.op is Op.RELEASE and a.children[1] is b:  # (a R b) R b = a R b
             return a

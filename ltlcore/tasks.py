@@ -1,7 +1,7 @@
-"""The paper's task spaces (Appendix B.1) as seeded samplers, exact task counts, presets
-and the myopic baseline's reasoning vector.
+"""The paper's task spaces (Appendix B.1) as seeded samplers, exact task counts and presets.
 
-Samplers are frozen dataclasses (picklable) with ``sample(rng) -> Formula``; ``rng`` is an
+Samplers are frozen dataclasses (picklable) with ``sample(rng) -> Formula`` (the
+``TaskSampler`` protocol, which any other task source may follow too); ``rng`` is an
 int seed, a ``random.Random`` or a numpy ``Generator``/``RandomState`` (duck-typed, numpy
 is never imported here). ``count(convention)`` is computed combinatorially, never by
 sampling; see docs/ltlcore.md for the conventions.
@@ -10,16 +10,17 @@ sampling; see docs/ltlcore.md for the conventions.
 from __future__ import annotations
 
 import random
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from math import comb, factorial, perm
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Protocol, runtime_checkable
 
 from .formula import And, Atom, Eventually, Formula, Not, Op, Or, Until, rebuild
 from .parser import as_formula
 
 __all__ = [
     "LETTERS", "CONVENTIONS", "PRESETS", "PartiallyOrdered", "Avoidance", "FixedTasks",
-    "preset", "preset_names", "canonical", "TaskSpecError",
+    "preset", "preset_names", "canonical", "TaskSpecError", "TaskSampler",
 ]
 
 LETTERS: tuple[str, ...] = tuple("abcdefghijkl")
@@ -28,6 +29,20 @@ CONVENTIONS = ("syntax", "commutative", "set")
 
 class TaskSpecError(ValueError):
     """A task distribution asked for with bad parameters (unknown preset, bad propositions...)."""
+
+
+@runtime_checkable
+class TaskSampler(Protocol):
+    """A source of tasks: ``sample(rng)`` draws one formula.
+
+    ``rng`` is an int seed, a ``random.Random`` or a numpy ``Generator``/``RandomState``. The
+    samplers here also have ``propositions`` (the atoms their tasks may use) and ``count``;
+    a task source needs neither.
+    """
+
+    def sample(self, rng: Any) -> Formula:
+        """One task drawn with ``rng``."""
+        ...
 
 
 # --------------------------------------------------------------------------- random numbers
@@ -291,7 +306,7 @@ def _compositions(k: int, low: int, high: int) -> dict[int, int]:
 class FixedTasks:
     """Uniform choice from a given list of formulas (or formula strings)."""
 
-    formulas: tuple[Formula, ...]
+    formulas: tuple[Formula, ...]  # strings and lists are accepted and converted
     propositions: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:

@@ -14,13 +14,14 @@ Both directions are iterative, so deeply nested formulas convert without recursi
 
 from __future__ import annotations
 
-from typing import Any, Callable, Union
+from collections.abc import Callable
+from typing import Any
 
 from .formula import FALSE, OPS, TRUE, Atom, Formula, Op
 
 __all__ = ["from_tuple", "to_tuple", "TUPLE_NAMES"]
 
-Tuple = Union[str, tuple]
+Tuple = str | tuple
 
 #: tuple operator name of each operator
 TUPLE_NAMES: dict[Op, str] = {op: info.word for op, info in OPS.items() if info.arity > 0}

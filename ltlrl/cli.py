@@ -14,7 +14,7 @@ import importlib
 import pkgutil
 import sys
 import warnings
-from typing import Callable
+from collections.abc import Callable
 
 from ltlcore.cli import OneLineParser
 from ltlcore.parser import ParseError

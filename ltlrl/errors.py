@@ -30,7 +30,9 @@ def brief(exc: BaseException, limit: int = 160) -> str:
     sentence (torch's messages run to a paragraph)."""
     text = one_line(str(exc))
     cut = text.find(". ")
-    text = text[:cut + 1] if 0 < cut < limit else text[:limit] + ("..." if len(text) > limit else "")
+    text = (
+        text[: cut + 1] if 0 < cut < limit else text[:limit] + ("..." if len(text) > limit else "")
+    )
     return f"{type(exc).__name__}: {text}"
 
 
@@ -40,7 +42,7 @@ def one_line(text: str) -> str:
 
 
 class RunMigrated(UserWarning):
-    """A run file from an older run format was read and upgraded in memory (the file is unchanged)."""
+    """A run file of an older run format was read and upgraded in memory (the file is unchanged)."""
 
 
 class TaskWarning(UserWarning):

@@ -10,16 +10,22 @@ from __future__ import annotations
 import dataclasses
 import math
 import pickle
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
+import gymnasium as gym
 import numpy as np
 import torch
 
 from ltlcore import tasks as ltl_tasks
 
+from .agents.policy import Actor, ActResult
 from .errors import UserError
+
+if TYPE_CHECKING:
+    from .training.trainer import Run
 
 SPLITS = ("iid", "depth", "conjuncts")
 MAP_SPLITS = ("train", "fresh")
@@ -152,18 +158,22 @@ def map_options(run: Any, maps: str) -> dict[str, Any]:
     if maps == "fresh":
         return {"map_mode": "fresh", "map_seed": None, "pinned_map": None,
                 "exclude_maps": training_maps(run)}
-    pinned = config.env_kwargs.get("map_seed") is not None or config.env_kwargs.get("pinned_map") is not None
+    pinned = (
+        config.env_kwargs.get("map_seed") is not None
+        or config.env_kwargs.get("pinned_map") is not None
+    )
     if config.env_kwargs.get("map_mode", "fixed") == "fixed" and not pinned:
         return {"pinned_map": training_maps(run)[0]}
     return {}
 
 
-def _play(run: Any, envs: Any, quotas: np.ndarray, split: str, seed: int, deterministic: bool,
+def _play(run: Run, envs: Any, quotas: np.ndarray, split: str, seed: int, deterministic: bool,
           recorder: Any) -> EpisodeStats:
     """Step ``envs`` until every env has finished its quota of episodes."""
-    model, gamma = run.model, run.config.ppo.discount
+    model: Actor = run.model
+    gamma = run.config.ppo.discount
     n = len(quotas)
-    label = "random policy" if isinstance(run.model, RandomPolicy) else str(getattr(run, "path", ""))
+    label = "random policy" if isinstance(run.model, RandomPolicy) else str(run.path)
     stats = EpisodeStats(label, split, [], [], [], [], [])
     obs, _ = envs.reset(seed=seed)
     state, start = model.initial_state(n), np.ones(n, dtype=bool)
@@ -181,7 +191,7 @@ def _play(run: Any, envs: Any, quotas: np.ndarray, split: str, seed: int, determ
         ended = np.asarray(term) | np.asarray(trunc)
         for i in np.flatnonzero(ended):
             if done_count[i] < quotas[i]:
-                sat, fal = _outcome(infos, i)
+                sat, fal = _outcome(infos, int(i))
                 stats.rewards.append(float(ret[i]))
                 stats.discounted.append(float(disc[i]))
                 stats.lengths.append(int(length[i]))
@@ -195,29 +205,27 @@ def _play(run: Any, envs: Any, quotas: np.ndarray, split: str, seed: int, determ
 
 
 class RandomPolicy:
-    """Uniformly random actions: the reference row of the paper's Table 6."""
+    """Uniformly random actions: the reference row of the paper's Table 6 (an ``Actor``)."""
 
-    def __init__(self, action_space: Any, seed: int = 0):
+    def __init__(self, action_space: gym.Space, seed: int = 0):
         self.space = action_space
         self.space.seed(seed)
 
     def initial_state(self, batch: int) -> None:
+        """No memory."""
         return None
 
-    def act(self, obs: Any, state: Any = None, done_mask: Any = None,
-            deterministic: bool = False) -> Any:
-        batch = len(obs["task"]) if isinstance(obs, dict) and "task" in obs else len(obs["obs"])
+    def act(self, obs: Mapping[str, Any], state: torch.Tensor | None = None,
+            done_mask: Any = None, deterministic: bool = False) -> ActResult:
+        """One uniformly drawn action per observation (log-probs and values are zeros)."""
+        batch = len(obs["task"]) if "task" in obs else len(obs["obs"])
         actions = np.stack([self.space.sample() for _ in range(batch)])
-        return _Act(actions)
+        zeros = np.zeros(batch, dtype=np.float32)
+        return ActResult(actions, zeros, zeros, None)
 
     def clip_actions(self, actions: np.ndarray) -> np.ndarray:
+        """Drawn from the space, so already valid."""
         return actions
-
-
-@dataclass
-class _Act:
-    actions: np.ndarray
-    state: Any = None
 
 
 def random_run(run: Any) -> Any:

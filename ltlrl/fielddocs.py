@@ -9,12 +9,12 @@ from __future__ import annotations
 import ast
 import inspect
 import textwrap
-from functools import lru_cache
+from functools import cache
 
 __all__ = ["field_docs"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def field_docs(cls: type) -> dict[str, str]:
     """``{field name: its docstring, whitespace collapsed}`` for every documented field."""
     try:

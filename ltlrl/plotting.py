@@ -7,8 +7,8 @@ curve is smoothed, interpolated onto a shared frame grid, and the seeds are pool
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 

@@ -15,9 +15,10 @@ import json
 import math
 import os
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .atomic import atomic_output
 from .errors import UserError
@@ -235,7 +236,7 @@ class ReportBuilder:
         for m in maps:
             lines = ["| method | seeds | " + " | ".join(name for _, name in TABLE1_SPLITS) + " |",
                      "|---|---:|" + "---:|" * len(TABLE1_SPLITS)]
-            for (env, tasks), groups in self.panels().items():
+            for (_env, tasks), groups in self.panels().items():
                 rows = []
                 for label, trials in groups.items():
                     rows += self._table1_rows(tasks, label, trials, m, paper)

@@ -12,8 +12,9 @@ docs/training.md.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 from .errors import RunFileError, RunMigrated
 

@@ -18,10 +18,11 @@ import os
 import sys
 import time
 import traceback
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator, Protocol
+from typing import Any, Protocol
 
 import torch
 
@@ -66,7 +67,7 @@ class SweepPaths:
     results: Path
 
     @classmethod
-    def of(cls, experiment: Experiment, root: str | Path = ".") -> "SweepPaths":
+    def of(cls, experiment: Experiment, root: str | Path = ".") -> SweepPaths:
         root = Path(root)
         return cls(root / "runs" / experiment.name, root / "results" / experiment.name)
 

@@ -37,7 +37,7 @@ def test_resume_after_kill_equals_uninterrupted_run(tmp_path, method):
 def test_resume_drops_log_rows_written_after_the_checkpoint(tmp_path):
     cfg = cfg_for(tmp_path / "r")
     cfg.checkpoint_every = 2
-    train(cfg, max_updates=3)                       # checkpoint at 2, log row 3 written, then killed
+    train(cfg, max_updates=3)  # checkpoint at 2, log row 3 written, then killed
     assert len(read_log(tmp_path / "r")) == 3
     run = train(cfg, resume=True)
     assert [r["update"] for r in run.log] == [1, 2, 3, 4]

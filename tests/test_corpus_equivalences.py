@@ -55,7 +55,7 @@ def random_lassos(atoms: list[str], rng: random.Random, count: int) -> list[Lass
     ]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def batches(n_atoms: int) -> tuple[LassoBatch, LassoBatch]:
     """Exhaustive and random lassos over the atoms x0..x{n-1} (shared by all pairs)."""
     names = [f"x{i}" for i in range(n_atoms)]
@@ -102,7 +102,7 @@ RAW = Progressor(simplify=False)
 def test_progression_theorem_on_corpus_formulas():
     """sigma |= f iff sigma[1:] |= prog(f, sigma[0]) for every corpus formula."""
     failures = []
-    for line, (source, text) in enumerate(FORMULAS):
+    for line, (_source, text) in enumerate(FORMULAS):
         f = parse(text)
         rng = random.Random(1000 + line)
         for word in random_lassos(sorted(f.atoms), rng, 4):

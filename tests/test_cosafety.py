@@ -10,8 +10,7 @@ import pytest
 import ltlrl.envs  # noqa: F401  (registers the ids)
 from ltlcore import parse
 from ltlcore.tasks import FixedTasks, preset
-from ltlrl.envs import LTLBootcamp, TaskableEnv, events_labeller
-from ltlrl.envs import cosafety
+from ltlrl.envs import LTLBootcamp, TaskableEnv, cosafety, events_labeller
 from ltlrl.envs.vector import make_vec
 from ltlrl.errors import TaskWarning
 

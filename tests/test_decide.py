@@ -4,11 +4,10 @@ lasso satisfies the formula)."""
 
 from __future__ import annotations
 
+import pytest
 from corpus import CORPUS, needs_corpus
 from hypothesis import given, settings
 from strategies import formulas, lassos
-
-import pytest
 
 from ltlcore import classify, parse
 from ltlcore.buchi import AutomatonTooLarge, to_buchi
@@ -42,7 +41,7 @@ def test_equivalent_agrees_with_every_corpus_verdict():
 @needs_corpus
 def test_every_corpus_formula_is_decided_or_reported_too_large():
     classes = {"safety", "guarantee", "obligation", "recurrence", "persistence", "reactivity"}
-    for source, text in read_tsv("formulas.tsv"):
+    for _source, text in read_tsv("formulas.tsv"):
         f = parse(text)
         assert classify(f) in classes
         try:

@@ -41,7 +41,11 @@ def test_optimal_policy_solves_both_tasks():
 
 def test_myopic_policy_wins_about_half():
     env = gym.make("ltlrl/Doors-v0")
-    wins = sum(walk(env, room_plan("left"))[4].get("satisfied", False) for s in range(200) if env.reset(seed=s))
+    wins = sum(
+        walk(env, room_plan("left"))[4].get("satisfied", False)
+        for s in range(200)
+        if env.reset(seed=s)
+    )
     assert 60 < wins < 140
 
 

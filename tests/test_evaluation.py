@@ -174,7 +174,9 @@ def test_evaluation_plays_on_the_training_map_and_fresh_maps_avoid_it(runs):
 def test_evaluation_draws_independent_tasks_for_a_shared_stream_run(runs):
     assert runs[0].config.task_streams == "shared"
     tasks: list = []
-    evaluate(runs[0], episodes=8, num_envs=4, recorder=lambda envs, infos: tasks.append(infos["task"]))
+    evaluate(
+        runs[0], episodes=8, num_envs=4, recorder=lambda envs, infos: tasks.append(infos["task"])
+    )
     assert len(set(tasks[0])) > 1
 
 
@@ -188,7 +190,9 @@ def test_the_training_map_comes_from_the_checkpoint_not_from_todays_generator(ru
     envs.reset()
     trained_on = envs.maps()[0]
     # a run whose seed would now draw another map (as after a change of the map generator)
-    moved = dataclasses.replace(run, config=dataclasses.replace(run.config, seed=run.config.seed + 1))
+    moved = dataclasses.replace(
+        run, config=dataclasses.replace(run.config, seed=run.config.seed + 1)
+    )
     assert np.array_equal(training_maps(moved)[0], trained_on)
     elsewhere = dataclasses.replace(moved, path=run.path.parent / "no-such-run")
     assert not np.array_equal(training_maps(elsewhere)[0], trained_on)  # no checkpoint: redrawn

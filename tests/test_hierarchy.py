@@ -6,12 +6,22 @@ from __future__ import annotations
 
 import pytest
 from hypothesis import given, settings
+from strategies import formulas, lassos
 
-from ltlcore import FALSE, TRUE, Always, Eventually, Not, classify, evaluate, is_cosafe, parse, progress
+from ltlcore import (
+    FALSE,
+    TRUE,
+    Always,
+    Eventually,
+    Not,
+    classify,
+    evaluate,
+    is_cosafe,
+    parse,
+    progress,
+)
 from ltlcore.cli import main
 from ltlcore.hierarchy import CLASSES, syntactic_classes
-
-from strategies import formulas, lassos
 
 HAND_CHECKED = [
     ("a", "guarantee"), ("true", "guarantee"), ("X !a", "guarantee"),

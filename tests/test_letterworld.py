@@ -33,7 +33,9 @@ def test_generated_maps_are_valid(seed):
     seen = reachable_by_bfs(grid)
     assert seen == {tuple(x) for x in np.argwhere(grid < 0)}
     for r, c in np.argwhere(grid >= 0):
-        assert any(((r + dr) % 7, (c + dc) % 7) in seen for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)))
+        assert any(
+            ((r + dr) % 7, (c + dc) % 7) in seen for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))
+        )
 
 
 @pytest.mark.parametrize("size, letters, copies, start", [
@@ -43,7 +45,9 @@ def test_generated_maps_are_valid_for_other_sizes_and_starts(size, letters, copi
     rng = np.random.default_rng(size)
     maps = np.stack([generate_map(rng, size, letters, copies, start) for _ in range(100)])
     assert valid_maps(maps, start).all() and (maps[:, start[0], start[1]] == -1).all()
-    assert all(sorted(np.bincount(m[m >= 0], minlength=letters)) == [copies] * letters for m in maps)
+    assert all(
+        sorted(np.bincount(m[m >= 0], minlength=letters)) == [copies] * letters for m in maps
+    )
 
 
 def test_generation_is_seeded_and_varied_and_close_to_uniform():
@@ -99,7 +103,9 @@ def test_fixed_and_random_map_modes():
     assert np.array_equal(fixed.grid, m1)  # a map per seed
     fresh = LetterWorld(map_mode="random")
     fresh.reset(seed=1)
-    maps = [fresh.grid.copy()] + [fresh.reset()[0] is not None and fresh.grid.copy() for _ in range(3)]
+    maps = [fresh.grid.copy()] + [
+        fresh.reset()[0] is not None and fresh.grid.copy() for _ in range(3)
+    ]
     assert not all(np.array_equal(maps[0], m) for m in maps[1:])
     pinned = [LetterWorld(map_seed=9) for _ in range(2)]
     pinned[0].reset(seed=1)
@@ -130,7 +136,9 @@ def test_render_modes():
     env = gym.make("ltlrl/LetterWorld-v0", render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[0] > frame.shape[1]  # caption below
+    assert (
+        frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[0] > frame.shape[1]
+    )  # caption below
     text = gym.make("ltlrl/LetterWorld-v0", render_mode="ansi")
     text.reset(seed=0)
     out = text.render()

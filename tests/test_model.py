@@ -94,7 +94,9 @@ def test_bootcamp_model_has_linear_heads_and_no_env_module() -> None:
     assert model.logits.in_features == 32 and len(model.actor) == 0 and len(model.critic) == 0
     res = model.act({"task": TASKS})
     assert res.actions.shape == (len(TASKS),)
-    empty = gym.spaces.Dict({"obs": gym.spaces.Box(0, 1, (0,), np.float32), "task": formula_space()})
+    empty = gym.spaces.Dict(
+        {"obs": gym.spaces.Box(0, 1, (0,), np.float32), "task": formula_space()}
+    )
     model = build_model(empty, gym.spaces.Discrete(12), LETTERS)
     assert isinstance(model.env_module, NoEnvModule) and model.heads_kind == "linear"
     assert model.act({"obs": np.zeros((2, 0), np.float32), "task": TASKS[:2]}).actions.shape == (2,)

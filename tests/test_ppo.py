@@ -84,9 +84,15 @@ def test_value_loss_clipped_and_unclipped():
 
 
 def test_total_loss_combines_parts():
-    batch = Minibatch(obs={}, actions=torch.zeros(2), log_probs=torch.log(torch.tensor([0.5, 0.5])),
-                      values=torch.tensor([0.0, 0.0]), advantages=torch.tensor([1.0, 2.0]),
-                      returns=torch.tensor([1.0, 0.0]), episode_start=torch.zeros(2, dtype=torch.bool))
+    batch = Minibatch(
+        obs={},
+        actions=torch.zeros(2),
+        log_probs=torch.log(torch.tensor([0.5, 0.5])),
+        values=torch.tensor([0.0, 0.0]),
+        advantages=torch.tensor([1.0, 2.0]),
+        returns=torch.tensor([1.0, 0.0]),
+        episode_start=torch.zeros(2, dtype=torch.bool),
+    )
     cfg = PPOSettings(clip=0.2, entropy_coef=0.01, value_coef=0.5, clip_value=False)
     total, parts = ppo_loss(torch.log(torch.tensor([0.5, 0.5])), torch.tensor([1.0, 2.0]),
                             torch.tensor([0.5, 0.0]), batch, cfg)
@@ -141,15 +147,30 @@ def test_gradient_clipping_bounds_the_step():
     w = torch.nn.Parameter(torch.zeros(1))
     opt = torch.optim.SGD([w], lr=1.0)
     n = 4
-    ro = Rollout(obs={"x": np.zeros((n, 1))}, actions=torch.zeros(n), log_probs=torch.zeros(n),
-                 values=torch.zeros(n), advantages=torch.zeros(n), returns=torch.full((n,), 100.0),
-                 episode_start=torch.ones(n, dtype=torch.bool), states=None, num_envs=n, num_steps=1)
+    ro = Rollout(
+        obs={"x": np.zeros((n, 1))},
+        actions=torch.zeros(n),
+        log_probs=torch.zeros(n),
+        values=torch.zeros(n),
+        advantages=torch.zeros(n),
+        returns=torch.full((n,), 100.0),
+        episode_start=torch.ones(n, dtype=torch.bool),
+        states=None,
+        num_envs=n,
+        num_steps=1,
+    )
 
     def evaluate(obs, actions, state, start):
         return torch.zeros(n), torch.zeros(n), w.expand(n), None
 
-    parts = ppo_update(evaluate, [w], opt, ro, PPOSettings(epochs=1, minibatch_size=4,
-                                                           max_grad_norm=0.5, clip_value=False), np.random.default_rng(0))
+    parts = ppo_update(
+        evaluate,
+        [w],
+        opt,
+        ro,
+        PPOSettings(epochs=1, minibatch_size=4, max_grad_norm=0.5, clip_value=False),
+        np.random.default_rng(0),
+    )
     assert parts["grad_norm"] == pytest.approx(100.0)   # reported before clipping
     assert w.item() == pytest.approx(0.5)                # step limited to the clip norm
 

@@ -139,31 +139,55 @@ def test_a_nonsense_run_format_is_refused(copy):
 # --------------------------------------------------------------------------- damaged files
 
 
-@pytest.mark.parametrize("damage, message", [
-    (lambda r: (r / "model.pt").write_bytes((r / "model.pt").read_bytes()[:4000]),
-     r"model.pt: corrupt or truncated model file: torch cannot read it \(RuntimeError"),
-    (lambda r: (r / "model.pt").write_bytes(b""), r"model.pt: corrupt or truncated"),
-    (lambda r: torch.save({"weights": 1}, r / "model.pt"), r"model.pt: not an ltlrl model file"),
-    (lambda r: _rewrite_model(r, frames=None), r"model.pt: incomplete ltlrl model file: lacks"),
-    (lambda r: _rewrite_model(r, model={"a": 1}), r"model.pt: damaged ltlrl model file"),
-    (lambda r: (r / "config.json").write_text('{"env": "letterworld"\n "x": 1}'),
-     r"config.json: not valid JSON: Expecting ',' delimiter at line 2, column 2"),
-    (lambda r: (r / "config.json").write_bytes(b"\xff\xfe\x00"), r"config.json: not a text file"),
-    (lambda r: (r / "config.json").write_text("[1, 2]"), r"config.json: holds a JSON list"),
-    (lambda r: _rewrite_config(r, num_envs="four"),
-     r"config.json: invalid run config: config field 'num_envs' must be int, got 'four'"),
-    (lambda r: _rewrite_config(r, colour="blue"),
-     r"config.json: invalid run config: unknown config field\(s\) \['colour'\]"),
-    (lambda r: _rewrite_config(r, method="nope"), r"config.json: invalid run config: unknown method"),
-    (lambda r: _rewrite_config(r, ppo={"lr": "fast"}), r"ppo field 'lr' must be int or float"),
-    (lambda r: (r / "config.json").unlink(), r"run: not a run directory \(no config.json\)"),
-    (lambda r: [(r / n).unlink() for n in ("model.pt", "checkpoint.pt")],
-     r"run: has config.json but neither model.pt nor checkpoint.pt"),
-    (lambda r: [(r / "model.pt").unlink(), (r / "checkpoint.pt").write_bytes(b"junk")],
-     r"checkpoint.pt: checkpoint is corrupt or truncated"),
-    (lambda r: shutil.rmtree(r), r"run: no such run directory"),
-    (lambda r: [shutil.rmtree(r), r.write_text("x")], r"run: not a run directory \(a file"),
-])
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (
+            lambda r: (r / "model.pt").write_bytes((r / "model.pt").read_bytes()[:4000]),
+            r"model.pt: corrupt or truncated model file: torch cannot read it \(RuntimeError",
+        ),
+        (lambda r: (r / "model.pt").write_bytes(b""), r"model.pt: corrupt or truncated"),
+        (
+            lambda r: torch.save({"weights": 1}, r / "model.pt"),
+            r"model.pt: not an ltlrl model file",
+        ),
+        (lambda r: _rewrite_model(r, frames=None), r"model.pt: incomplete ltlrl model file: lacks"),
+        (lambda r: _rewrite_model(r, model={"a": 1}), r"model.pt: damaged ltlrl model file"),
+        (
+            lambda r: (r / "config.json").write_text('{"env": "letterworld"\n "x": 1}'),
+            r"config.json: not valid JSON: Expecting ',' delimiter at line 2, column 2",
+        ),
+        (
+            lambda r: (r / "config.json").write_bytes(b"\xff\xfe\x00"),
+            r"config.json: not a text file",
+        ),
+        (lambda r: (r / "config.json").write_text("[1, 2]"), r"config.json: holds a JSON list"),
+        (
+            lambda r: _rewrite_config(r, num_envs="four"),
+            r"config.json: invalid run config: config field 'num_envs' must be int, got 'four'",
+        ),
+        (
+            lambda r: _rewrite_config(r, colour="blue"),
+            r"config.json: invalid run config: unknown config field\(s\) \['colour'\]",
+        ),
+        (
+            lambda r: _rewrite_config(r, method="nope"),
+            r"config.json: invalid run config: unknown method",
+        ),
+        (lambda r: _rewrite_config(r, ppo={"lr": "fast"}), r"ppo field 'lr' must be int or float"),
+        (lambda r: (r / "config.json").unlink(), r"run: not a run directory \(no config.json\)"),
+        (
+            lambda r: [(r / n).unlink() for n in ("model.pt", "checkpoint.pt")],
+            r"run: has config.json but neither model.pt nor checkpoint.pt",
+        ),
+        (
+            lambda r: [(r / "model.pt").unlink(), (r / "checkpoint.pt").write_bytes(b"junk")],
+            r"checkpoint.pt: checkpoint is corrupt or truncated",
+        ),
+        (lambda r: shutil.rmtree(r), r"run: no such run directory"),
+        (lambda r: [shutil.rmtree(r), r.write_text("x")], r"run: not a run directory \(a file"),
+    ],
+)
 def test_damaged_runs_give_one_line_naming_the_file(copy, capsys, damage, message):
     run = copy()
     damage(run)
@@ -200,7 +224,9 @@ def test_weights_of_another_architecture_name_the_parameters_and_the_option(copy
             load_run(run)
     text = str(info.value)
     assert "model.pt: its weights do not fit the gnn model" in text
-    assert "missing parameters [ltl_module.output_layer.bias, ltl_module.output_layer.weight]" in text
+    assert (
+        "missing parameters [ltl_module.output_layer.bias, ltl_module.output_layer.weight]" in text
+    )
     assert 'it loads with the model option {"gnn_output": false}' in text
     code, err = _cli(capsys, "evaluate", run)
     assert code == 2 and err.splitlines()[-1].startswith("ltlrl evaluate: error:")

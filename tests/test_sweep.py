@@ -16,8 +16,14 @@ import pytest
 from sweep_fixtures import log_updates, tiny_experiment
 
 from ltlrl.experiment import expand, load_experiment
-from ltlrl.sweep import LocalExecutor, SweepLocked, execute_trial, run_sweep, sweep_lock, \
-    sweep_status
+from ltlrl.sweep import (
+    LocalExecutor,
+    SweepLocked,
+    execute_trial,
+    run_sweep,
+    sweep_lock,
+    sweep_status,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 

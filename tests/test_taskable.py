@@ -54,7 +54,7 @@ def test_falsification_gives_minus_one():
 def test_timeout_truncates():
     env = bootcamp(Always(Not(c)), max_steps=3)
     env.reset(seed=0)
-    for t in range(3):
+    for _ in range(3):
         _, r, term, trunc, info = env.step(0)
     assert (r, term, trunc) == (0.0, False, True)
     assert info["satisfied"] is False and info["falsified"] is False
@@ -128,7 +128,9 @@ def test_bad_input_messages():
         bootcamp(Eventually(a), "myopic")
     bad = TaskableEnv(LTLBootcamp(("a", "b")), lambda e, act: {"q"}, FixedTasks([Eventually(a)]))
     bad.reset(seed=0)
-    with pytest.raises(ValueError, match=r"labelling function returned unknown propositions \['q'\]"):
+    with pytest.raises(
+        ValueError, match=r"labelling function returned unknown propositions \['q'\]"
+    ):
         bad.step(0)
     with pytest.raises(ValueError, match=r"unknown option\(s\) \['colour'\].*allowed"):
         gym.make("ltlrl/LetterWorld-v0", colour="red")

@@ -36,7 +36,7 @@ a, b, c, d = (Atom(x) for x in "abcd")
 
 
 # ----------------------------------------------------------------- brute-force enumerators
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def enumerate_partially_ordered(props, min_depth, max_depth, min_conj, max_conj):
     """Every formula the Partially-Ordered grammar yields under our constraints."""
     terms = [(frozenset([p]), Atom(p)) for p in props]
@@ -60,7 +60,7 @@ def enumerate_partially_ordered(props, min_depth, max_depth, min_conj, max_conj)
     return frozenset(out)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def enumerate_avoidance(props, min_depth, max_depth, min_conj, max_conj):
     """Every formula the Avoidance grammar yields with no proposition used twice."""
 
@@ -98,7 +98,9 @@ AV_TINY = [("abcd", 1, 2, 1, 1), ("abcdef", 1, 1, 1, 3),
 def test_partially_ordered_count_matches_enumeration(config, convention):
     props, *bounds = config
     enumerated = enumerate_partially_ordered(tuple(props), *bounds)
-    assert PartiallyOrdered(tuple(props), *bounds).count(convention) == distinct(enumerated, convention)
+    assert PartiallyOrdered(tuple(props), *bounds).count(convention) == distinct(
+        enumerated, convention
+    )
 
 
 @pytest.mark.parametrize("config", AV_TINY)
@@ -320,7 +322,9 @@ def test_fixed_tasks():
 
 
 def test_canonical_sorts_and_dedupes():
-    assert canonical(And(Eventually(b), Eventually(a))) is canonical(And(Eventually(a), Eventually(b)))
+    assert canonical(And(Eventually(b), Eventually(a))) is canonical(
+        And(Eventually(a), Eventually(b))
+    )
     assert canonical(And(a, a)) is And(a, a)
     assert canonical(And(a, a), dedupe=True) is a
     assert canonical(Until(Not(Or(b, a)), c)) is Until(Not(Or(a, b)), c)

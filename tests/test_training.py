@@ -25,9 +25,16 @@ def tiny(tmp_path, method="gnn", env="letterworld", tasks="avoidance", frames=12
 # --------------------------------------------------------------------------- presets
 
 def test_letterworld_presets_match_table_3():
-    expect = {"gnn-pre": (4, 256, 3e-4), "gru-pre": (8, 256, 3e-4), "gnn": (4, 256, 3e-4),
-              "gru": (8, 256, 3e-4), "lstm": (8, 256, 3e-4), "myopic": (8, 256, 1e-3),  # the authors' Myopic command
-              "gru-noprog": (4, 1024, 3e-4), "no-ltl": (4, 1024, 3e-4)}
+    expect = {
+        "gnn-pre": (4, 256, 3e-4),
+        "gru-pre": (8, 256, 3e-4),
+        "gnn": (4, 256, 3e-4),
+        "gru": (8, 256, 3e-4),
+        "lstm": (8, 256, 3e-4),
+        "myopic": (8, 256, 1e-3),  # the authors' Myopic command
+        "gru-noprog": (4, 1024, 3e-4),
+        "no-ltl": (4, 1024, 3e-4),
+    }
     assert set(expect) == set(METHODS)
     for tasks in ("avoidance", "partially-ordered"):
         for method, (epochs, mb, lr) in expect.items():
@@ -165,7 +172,10 @@ def test_recurrent_state_is_reset_at_episode_boundaries(tmp_path):
     rows = np.flatnonzero(starts[4:]) + 4
     assert len(rows) > 0, "some episode must end within 100 steps (time-out is 75)"
     # a row that starts an episode carries the old episode's memory, but the model must ignore it
-    sel = {k: (v[rows] if isinstance(v, np.ndarray) else [v[i] for i in rows]) for k, v in ro.obs.items()}
+    sel = {
+        k: (v[rows] if isinstance(v, np.ndarray) else [v[i] for i in rows])
+        for k, v in ro.obs.items()
+    }
     with torch.no_grad():
         carried = model.act(sel, ro.states[rows], np.ones(len(rows), bool), deterministic=True)
         fresh = model.act(sel, model.initial_state(len(rows)), None, deterministic=True)
@@ -174,8 +184,9 @@ def test_recurrent_state_is_reset_at_episode_boundaries(tmp_path):
 
 
 def test_final_obs_rows_handles_gymnasium_and_batched_forms():
-    per_env = np.array([None, {"obs": np.ones(2), "task": "f1"}, {"obs": np.zeros(2), "task": "f2"}],
-                       dtype=object)
+    per_env = np.array(
+        [None, {"obs": np.ones(2), "task": "f1"}, {"obs": np.zeros(2), "task": "f2"}], dtype=object
+    )
     got = T.final_obs_rows({"final_obs": per_env}, np.array([1, 2]))
     assert got["task"] == ("f1", "f2") and got["obs"].shape == (2, 2)
     batched = {"obs": np.arange(6).reshape(3, 2), "task": ("a", "b", "c")}

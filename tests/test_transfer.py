@@ -87,7 +87,9 @@ def test_mismatched_vocabulary_is_refused_with_differences(tmp_path) -> None:
     other = tuple("abcdefghijkm")
     with pytest.raises(TransferError, match=r"propositions: saved \[.*'l'\], target \[.*'m'\]"):
         load_ltl_module(letterworld(other), path)
-    with pytest.raises(TransferError, match="proposition encoding: saved 'onehot', target 'random'"):
+    with pytest.raises(
+        TransferError, match="proposition encoding: saved 'onehot', target 'random'"
+    ):
         load_ltl_module(letterworld(proposition_encoding="random"), path)
 
 
@@ -96,7 +98,9 @@ def test_modules_and_models_saved_before_nesting_was_recorded_load_right_nested(
     payload = torch.load(path, weights_only=True)
     del payload["vocabulary"]["nesting"]  # as written before 2026-12-15
     torch.save(payload, path)
-    with pytest.raises(TransferError, match="nesting: saved 'right', target 'left'.*--model nesting=right"):
+    with pytest.raises(
+        TransferError, match="nesting: saved 'right', target 'left'.*--model nesting=right"
+    ):
         load_ltl_module(letterworld(), path)
     assert load_ltl_module(letterworld(nesting="right"), path).vocab.nesting == "right"
     whole = save_model(letterworld(nesting="right"), tmp_path / "model.pt")
@@ -109,7 +113,9 @@ def test_modules_and_models_saved_before_nesting_was_recorded_load_right_nested(
 
 def test_mismatched_sizes_are_refused_with_differences(tmp_path) -> None:
     path = save_ltl_module(bootcamp(), tmp_path / "ltl.pt")
-    with pytest.raises(TransferError, match=r"hidden: saved 32, target 64.*steps: saved 8, target 4"):
+    with pytest.raises(
+        TransferError, match=r"hidden: saved 32, target 64.*steps: saved 8, target 4"
+    ):
         load_ltl_module(letterworld(gnn_hidden=64, gnn_steps=4), path)
     with pytest.raises(TransferError, match="kind: saved 'gnn', target 'gru'"):
         load_ltl_module(letterworld(encoder="gru"), path)

@@ -6,8 +6,8 @@ import pytest
 from gymnasium.vector import AsyncVectorEnv, AutoresetMode
 
 import ltlrl.envs as envs
-from ltlrl.errors import UserError
 from ltlcore.formula import TRUE
+from ltlrl.errors import UserError
 
 
 def run_pair(env_id, n, steps, n_actions, **kw):
@@ -37,7 +37,10 @@ def run_pair(env_id, n, steps, n_actions, **kw):
         for k in np.flatnonzero(done):
             assert i1["final_info"]["progressed"][k] is i2["final_info"]["progressed"][k]
             assert i1["final_info"]["satisfied"][k] == (i1["final_info"]["progressed"][k] is TRUE)
-            assert np.array_equal(i1["final_obs"][k]["obs"] if "obs" in o1 else 0, i2["final_obs"][k]["obs"] if "obs" in o1 else 0)
+            assert np.array_equal(
+                i1["final_obs"][k]["obs"] if "obs" in o1 else 0,
+                i2["final_obs"][k]["obs"] if "obs" in o1 else 0,
+            )
     assert ended > 0
     return native
 
@@ -88,8 +91,11 @@ def test_bootcamp_native_equals_single_envs():
 
 
 def test_async_vector_env_runs():
-    venv = AsyncVectorEnv([lambda: gym.make("ltlrl/Doors-v0") for _ in range(2)], shared_memory=False,
-                          autoreset_mode=AutoresetMode.SAME_STEP)
+    venv = AsyncVectorEnv(
+        [lambda: gym.make("ltlrl/Doors-v0") for _ in range(2)],
+        shared_memory=False,
+        autoreset_mode=AutoresetMode.SAME_STEP,
+    )
     try:
         obs, _ = venv.reset(seed=3)
         assert obs["obs"].shape == (2, 5, 11, 7) and len(obs["task"]) == 2
@@ -104,7 +110,9 @@ def test_make_vec_bad_input():
         envs.make_vec("mars", 2)
     venv = envs.make_vec("letterworld", 2, seed=0)
     venv.reset()
-    with pytest.raises(ValueError, match=r"action\(s\) \[9\] outside the action space Discrete\(4\)"):
+    with pytest.raises(
+        ValueError, match=r"action\(s\) \[9\] outside the action space Discrete\(4\)"
+    ):
         venv.step(np.array([0, 9]))
     with pytest.raises(ValueError, match=r"unknown option\(s\) \['speed'\]"):
         envs.make_vec("letterworld", 2, speed=3)

@@ -63,12 +63,20 @@ def test_configurable_colours_zone_count_and_bins():
     assert sorted(c for *_, c in env.zones) == sorted(["red", "cyan", "orange"] * 3)
 
 
-@pytest.mark.parametrize("kwargs, word", [
-    ({"colours": ()}, "colours"), ({"colours": ("a", "a")}, "distinct"), ({"colours": "blue"}, "string"),
-    ({"zones_per_colour": 0}, "zones_per_colour"), ({"zone_radius": -1.0}, "zone_radius"),
-    ({"render_mode": "human"}, "render_mode"), ({"timeout": 0}, "timeout"),
-    ({"placement_extent": 3.0}, "placement_extent"), ({"substeps": 0}, "substeps"),
-])
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        ({"colours": ()}, "colours"),
+        ({"colours": ("a", "a")}, "distinct"),
+        ({"colours": "blue"}, "string"),
+        ({"zones_per_colour": 0}, "zones_per_colour"),
+        ({"zone_radius": -1.0}, "zone_radius"),
+        ({"render_mode": "human"}, "render_mode"),
+        ({"timeout": 0}, "timeout"),
+        ({"placement_extent": 3.0}, "placement_extent"),
+        ({"substeps": 0}, "substeps"),
+    ],
+)
 def test_bad_configuration_is_a_clear_error(kwargs, word):
     with pytest.raises(ValueError, match=word):
         ZoneEnv(**kwargs)
@@ -162,7 +170,9 @@ def test_lidar_bins_are_relative_to_heading_with_exponential_decay():
     assert np.count_nonzero(obs[:16]) == 0 and np.count_nonzero(obs[32:64]) == 0
     obs, _ = env.reset(seed=0, options={"zones": [(0.0, 1.0, "green")], "robot": (0.0, 0.0, 0.1)})
     # zone at +90° in the world, heading 0.1 rad: relative angle ~84°, bin 3 of 16 (22.5° each)
-    assert int(np.argmax(obs[16:32])) == 3 and obs[16 + 3] == pytest.approx(math.exp(-1.0), rel=1e-6)
+    assert int(np.argmax(obs[16:32])) == 3 and obs[16 + 3] == pytest.approx(
+        math.exp(-1.0), rel=1e-6
+    )
 
 
 def test_lidar_nearer_zone_gives_larger_value_and_aliasing_spreads():
@@ -185,7 +195,9 @@ def test_forward_action_accelerates_along_heading_and_sensors_report_it():
         obs, *_ = env.step([1.0, 0.0])
     x, y, heading = env.robot_pose
     assert y > 0.8 and abs(x) < 1e-6 and heading == pytest.approx(math.pi / 2)
-    assert obs[-3] == pytest.approx(env.max_force / env.robot_mass / env.linear_damping, rel=0.05)  # terminal speed
+    assert obs[-3] == pytest.approx(
+        env.max_force / env.robot_mass / env.linear_damping, rel=0.05
+    )  # terminal speed
     obs, *_ = env.step([0.0, 1.0])
     assert obs[-1] > 0  # gyro: turning left
     for _ in range(20):
@@ -219,15 +231,22 @@ def test_timeout_truncates_and_default_is_1000():
 
 def test_rgb_picture_shows_zones_robot_and_caption():
     env = ZoneEnv(render_mode="rgb_array", render_size=200)
-    env.reset(seed=0, options={"zones": [(1.0, 1.0, "blue"), (-1.0, 1.0, "yellow")], "robot": (0.0, -1.0, 0.0)})
+    env.reset(
+        seed=0,
+        options={"zones": [(1.0, 1.0, "blue"), (-1.0, 1.0, "yellow")], "robot": (0.0, -1.0, 0.0)},
+    )
     plain = env.render()
     env.set_caption("F blue & F yellow")
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.shape[1] == 200 and frame.shape[2] == 3
     scale = 200 / 5.0
     assert tuple(frame[int((2.5 - 1.0) * scale), int((2.5 + 1.0) * scale)]) == colour_rgb("blue", 0)
-    assert tuple(frame[int((2.5 - 1.0) * scale), int((2.5 - 1.0) * scale)]) == colour_rgb("yellow", 2)
-    robot = frame[int(3.5 * scale) - 2: int(3.5 * scale) + 3, int(2.5 * scale) - 2: int(2.5 * scale) + 3]
+    assert tuple(frame[int((2.5 - 1.0) * scale), int((2.5 - 1.0) * scale)]) == colour_rgb(
+        "yellow", 2
+    )
+    robot = frame[
+        int(3.5 * scale) - 2 : int(3.5 * scale) + 3, int(2.5 * scale) - 2 : int(2.5 * scale) + 3
+    ]
     assert (robot[..., 0] > 150).any() and (robot[..., 2] < 100).any()
     assert frame.shape[0] > plain.shape[0] and frame[200:].min() < 100  # caption text drawn
     env.set_caption("G (" * 60 + "blue" + ")" * 60)
@@ -305,14 +324,20 @@ def test_registered_id_builds_zone_env():
 
 def test_scripted_policy_solves_sequence_and_avoidance_tasks():
     from ltlrl.commands import render
-    tasks = [Eventually(And(BLUE, Eventually(GREEN))), Until(Not(YELLOW), And(MAGENTA, Eventually(BLUE)))]
+
+    tasks = [
+        Eventually(And(BLUE, Eventually(GREEN))),
+        Until(Not(YELLOW), And(MAGENTA, Eventually(BLUE))),
+    ]
     for task in tasks:
         for seed in range(3):
             env = render.make_zone_env(task, 64, 1000)
             policy = render.scripted_policy(env, DEFAULT_COLOURS, seed)
             _, summary = render.record_episode(env, policy, seed, 1000, every=1000)
             assert summary["satisfied"], (str(task), seed, summary)
-            assert env.unwrapped.caption == f"{TRUE}   (was: {task})"  # the progressed task is shown
+            assert (
+                env.unwrapped.caption == f"{TRUE}   (was: {task})"
+            )  # the progressed task is shown
 
 
 def test_target_colours_by_progression():
@@ -365,5 +390,8 @@ def test_render_command_other_world_with_random_policy(tmp_path, capsys):
                  "--every", "1", "--policy", "random"]) == 0
     with Image.open(out) as gif:
         assert gif.format == "GIF"
-    assert main(["render", "letterworld", "--task", "F a", "--out", str(out), "--policy", "scripted"]) == 2
+    assert (
+        main(["render", "letterworld", "--task", "F a", "--out", str(out), "--policy", "scripted"])
+        == 2
+    )
     assert "scripted policy drives ZoneEnv only" in capsys.readouterr().err

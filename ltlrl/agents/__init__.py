@@ -8,13 +8,8 @@ from .encoders import (
     build_encoder,
     count_parameters,
 )
-from .model import (
-    ActorCritic,
-    ActResult,
-    EvalResult,
-    ModelConfig,
-    build_model,
-)
+from .model import ActorCritic, ModelConfig, build_model
+from .policy import Actor, ActResult, EvalResult, Policy
 from .transfer import (
     TransferError,
     load_ltl_module,
@@ -26,7 +21,7 @@ from .transfer import (
 from .vocabulary import Vocabulary, binary_children
 
 __all__ = [
-    "ActResult", "ActorCritic", "EvalResult", "FormulaEncoder", "ModelConfig",
+    "ActResult", "Actor", "ActorCritic", "EvalResult", "FormulaEncoder", "ModelConfig", "Policy",
     "ProgressVectorEncoder", "RGCNEncoder", "SequenceEncoder", "TransferError", "Vocabulary",
     "binary_children", "build_encoder", "build_model", "count_parameters",
     "load_ltl_module", "load_model", "save_ltl_module", "save_model", "set_frozen",

@@ -11,17 +11,17 @@ Every formula encoder maps a sequence of ``ltlcore.Formula`` to a (B, output_dim
 Design decisions (see docs/models.md and docs/fidelity.md): n-ary ``&``/``|`` are binarized
 right-nested. The R-GCN follows the authors' ``RGCN_8x32_ROOT_SHARED``: the node input x^0 is a
 linear embedding (with bias) of the token's feature vector (``input="linear"``, default; ``"pad"``
-zero-pads the features instead); one W_r in R^{64x32} per edge type acting on [x^t; x^0], shared over
-the T=8 steps, plus a bias after the sum over edges (``bias=True``); the root's x^T goes through an
-output ``Linear(32, 32)`` (``output=True``). The sequence encoders come in two variants:
-``"padded-last"`` (the authors' code: token embeddings, a batch padded at the end with id 0, the
-output layer applied at the last padded position) and ``"exact"`` (one-hot token features, the
-final states of both directions at each formula's own length).
+zero-pads the features instead); one W_r in R^{64x32} per edge type acting on [x^t; x^0],
+shared over the T=8 steps, plus a bias after the sum over edges (``bias=True``); the root's
+x^T goes through an output ``Linear(32, 32)`` (``output=True``). The sequence encoders come in
+two variants: ``"padded-last"`` (the authors' code: token embeddings, a batch padded at the end
+with id 0, the output layer applied at the last padded position) and ``"exact"`` (one-hot token
+features, the final states of both directions at each formula's own length).
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import torch
 from torch import nn
@@ -92,7 +92,7 @@ class FormulaEncoder(nn.Module):
         return emb[pos]
 
     def embed_formulas(self, formulas: Sequence[Formula]) -> torch.Tensor:
-        """Like ``forward`` but without gradients, reusing cached embeddings while weights are fixed."""
+        """``forward`` without gradients, reusing cached embeddings while the weights are fixed."""
         formulas = _check_formulas(formulas)
         self._check_cache()
         missing = list(dict.fromkeys(f for f in formulas if f not in self._cache))
@@ -152,7 +152,9 @@ class RGCNEncoder(FormulaEncoder):
                 f"use input='linear' or a larger hidden size"
             )
         if steps < 1 or hidden < 1:
-            raise UserError(f"gnn steps and hidden must be >= 1, got steps={steps}, hidden={hidden}")
+            raise UserError(
+                f"gnn steps and hidden must be >= 1, got steps={steps}, hidden={hidden}"
+            )
         self.hidden, self.steps, self.input_mode = hidden, steps, input
         self.input_layer = nn.Linear(vocab.feature_dim, hidden) if input == "linear" else None
         # W_r for r in EDGE_TYPES, acting on [x^t; x^0] (2*hidden) -> hidden; initialised as DGL's
@@ -282,7 +284,9 @@ class SequenceEncoder(FormulaEncoder):
         if cell not in rnn_types:
             raise UserError(f"sequence encoder cell must be 'gru' or 'lstm', got {cell!r}")
         if variant not in RNN_VARIANTS:
-            raise UserError(f"sequence encoder variant must be one of {RNN_VARIANTS}, got {variant!r}")
+            raise UserError(
+                f"sequence encoder variant must be one of {RNN_VARIANTS}, got {variant!r}"
+            )
         if hidden < 1 or layers < 1 or embedding < 1:
             raise UserError(f"rnn hidden, layers and embedding must be >= 1, got {hidden}, "
                              f"{layers}, {embedding}")

@@ -14,8 +14,8 @@ self-loops and edges child -> parent typed ``self``, ``unary``, ``binary_left``,
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import torch
@@ -96,14 +96,14 @@ class UnionGraph:
     def num_nodes(self) -> int:
         return int(self.tokens.shape[0])
 
-    def to(self, device: torch.device | str) -> "UnionGraph":
+    def to(self, device: torch.device | str) -> UnionGraph:
         """The same graph with its index tensors on ``device``."""
         return UnionGraph(*(t.to(device) for t in
                             (self.tokens, self.unary, self.left, self.right, self.roots)))
 
 
 def forest_as_gather(forest: TreeGraph, roots: torch.Tensor) -> UnionGraph:
-    """An expanded forest in the gather layout of :class:`UnionGraph` (no sharing; for benchmarks)."""
+    """An expanded forest in :class:`UnionGraph`'s gather layout (no sharing; for benchmarks)."""
     n = int(forest.tokens.shape[0])
     slots = [torch.full((n,), n, dtype=torch.long) for _ in range(3)]
     for slot, rel in zip(slots, (UNARY, LEFT, RIGHT)):

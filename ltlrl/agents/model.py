@@ -5,23 +5,16 @@
 ``{"obs": array (N, ...), "task": tuple[Formula, ...] | array (N, P)}`` ("obs" absent for
 LTLBootcamp, "task" absent for the No-LTL baseline); numpy is converted to torch here.
 
-Trainer-facing API (all take ``state``/``done_mask`` and ignore them when not recurrent):
-
-* ``initial_state(batch)`` -> zeros (batch, state_size), or None when not recurrent.
-* ``forward(obs, state, done_mask)`` -> ``(dist, value, new_state)``; ``done_mask[i]`` true means
-  ``obs[i]`` starts a new episode, so the state of row i is reset to zero before the step.
-* ``act(obs, state, done_mask, deterministic)`` -> :class:`ActResult` (numpy actions, log-probs,
-  values; the new state as a tensor), without gradients and with cached formula embeddings.
-* ``evaluate_actions(obs, actions, state, done_mask)`` -> :class:`EvalResult` (tensors with
-  gradients) for PPO.
-* ``ltl_module`` (the formula encoder, for transfer/freezing; None for No-LTL) and
-  ``clear_cache()`` (drop cached formula embeddings; also automatic when weights change).
+``ActorCritic`` implements ``ltlrl.agents.policy.Policy`` (what the trainer and the evaluation
+call); besides, ``forward(obs, state, done_mask)`` gives ``(dist, value, new_state)``, and
+``ltl_module`` is the formula encoder (for transfer and freezing; None for No-LTL).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
-from typing import Any, Literal, Mapping, NamedTuple, Sequence
+from typing import Any, Literal, get_args
 
 import gymnasium as gym
 import numpy as np
@@ -38,9 +31,11 @@ from .encoders import (
     count_parameters,
 )
 from .env_modules import build_env_module, resolve_env_module
+from .policy import ActResult, EvalResult
 from .vocabulary import ENCODINGS, NESTINGS, Vocabulary
 
-ENCODERS = ("gnn", "gru", "lstm", "none", "myopic")
+Encoder = Literal["gnn", "gru", "lstm", "none", "myopic"]
+ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
 INITS = ("unit-rows", "torch")
@@ -50,7 +45,7 @@ INITS = ("unit-rows", "torch")
 class ModelConfig:
     """Architecture choices; the defaults are the authors' code (Appendix B.2; docs/fidelity.md)."""
 
-    encoder: Literal["gnn", "gru", "lstm", "none", "myopic"] = "gnn"
+    encoder: Encoder = "gnn"
     """The LTL module: graph network, GRU or LSTM over the formula's tokens, none (No LTL), or
     the Myopic baseline's progress vector. Set by the training method."""
     recurrent: bool = False
@@ -62,7 +57,7 @@ class ModelConfig:
     env_module: Literal["auto", "conv", "mlp", "none"] = "auto"
     """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without."""
     heads: Literal["auto", "mlp", "linear"] = "auto"
-    """Actor and critic heads: ``auto`` is linear without an env observation (Bootcamp), else MLP."""
+    """Actor and critic heads: ``auto`` is linear without env observation (Bootcamp), else MLP."""
     proposition_encoding: Literal["onehot", "random"] = "onehot"
     """Token features of propositions: one-hot, or random unit vectors (Appendix C.1)."""
     random_dim: int = 3
@@ -126,7 +121,7 @@ class ModelConfig:
         return out
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "ModelConfig":
+    def from_dict(cls, data: Mapping[str, Any]) -> ModelConfig:
         """Inverse of ``to_dict``; unknown keys are an error naming them."""
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
@@ -138,24 +133,6 @@ class ModelConfig:
 def _choice(name: str, value: object, allowed: Sequence[str]) -> None:
     if value not in allowed:
         raise UserError(f"ModelConfig.{name} must be one of {tuple(allowed)}, got {value!r}")
-
-
-class ActResult(NamedTuple):
-    """Output of ``ActorCritic.act`` (numpy, batch first)."""
-
-    actions: np.ndarray  # as sampled, unclipped for Box spaces (see ``clip_actions``)
-    log_probs: np.ndarray
-    values: np.ndarray
-    state: torch.Tensor | None
-
-
-class EvalResult(NamedTuple):
-    """Output of ``ActorCritic.evaluate_actions`` (tensors with gradients)."""
-
-    log_probs: torch.Tensor
-    entropy: torch.Tensor
-    values: torch.Tensor
-    state: torch.Tensor | None
 
 
 def init_unit_rows(module: nn.Module) -> None:
@@ -249,8 +226,10 @@ class ActorCritic(nn.Module):
         if cfg.encoder == "myopic":
             want = (len(self.propositions),)
             if not isinstance(task_space, gym.spaces.Box) or task_space.shape != want:
-                raise UserError(f"encoder='myopic' needs task_observation='partial' (a Box of shape "
-                                 f"{want}), got {task_space!r}")
+                raise UserError(
+                    f"encoder='myopic' needs task_observation='partial' (a Box of shape "
+                    f"{want}), got {task_space!r}"
+                )
             return ProgressVectorEncoder(len(self.propositions), cfg.myopic_hidden)
         if isinstance(task_space, gym.spaces.Box):
             raise UserError(f"encoder={cfg.encoder!r} needs formula tasks (task_observation "
@@ -328,7 +307,9 @@ class ActorCritic(nn.Module):
 
     def _env_input(self, obs: Mapping[str, Any]) -> tuple[torch.Tensor, int]:
         if not isinstance(obs, Mapping):
-            raise TypeError(f"observations must be a dict with 'obs'/'task', got {type(obs).__name__}")
+            raise TypeError(
+                f"observations must be a dict with 'obs'/'task', got {type(obs).__name__}"
+            )
         if self.has_env_obs:
             if "obs" not in obs:
                 raise ValueError(f"observation lacks 'obs' (has {sorted(obs)})")

@@ -11,8 +11,9 @@ knows nothing about formulas or environments.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 import torch
@@ -54,7 +55,9 @@ def compute_gae(
         ended = terminated[t] | truncated[t]
         bootstrap = np.where(ended, 0.0, next_value)
         if truncation_bootstrap and final_values is not None:
-            bootstrap = np.where(truncated[t], np.asarray(final_values[t], dtype=np.float64), bootstrap)
+            bootstrap = np.where(
+                truncated[t], np.asarray(final_values[t], dtype=np.float64), bootstrap
+            )
         delta = rewards[t] + gamma * bootstrap - values[t]
         next_adv = delta + gamma * lam * np.where(ended, 0.0, next_adv)
         advantages[t] = next_adv
@@ -84,7 +87,7 @@ def value_loss(values: torch.Tensor, old_values: torch.Tensor, returns: torch.Te
 
 
 def ppo_loss(log_probs: torch.Tensor, entropy: torch.Tensor, values: torch.Tensor,
-             batch: "Minibatch", cfg: "PPOSettings") -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+             batch: Minibatch, cfg: PPOSettings) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Total loss = policy − entropy_coef·entropy + value_coef·value, plus its parts."""
     adv = batch.advantages
     if cfg.normalize_advantages and adv.numel() > 1:
@@ -98,7 +101,7 @@ def ppo_loss(log_probs: torch.Tensor, entropy: torch.Tensor, values: torch.Tenso
 
 @dataclass(frozen=True)
 class PPOSettings:
-    """The PPO knobs :func:`ppo_update` needs (a subset of :class:`ltlrl.training.config.PPOConfig`)."""
+    """The PPO knobs :func:`ppo_update` needs (part of :class:`ltlrl.training.config.PPOConfig`)."""
 
     epochs: int = 4
     minibatch_size: int = 256
@@ -180,7 +183,9 @@ def minibatch(rollout: Rollout, idx: np.ndarray) -> Minibatch:
 def sequence_starts(num_steps: int, num_envs: int, recurrence: int) -> np.ndarray:
     """Flat indices where the length-``recurrence`` sequences of each env begin."""
     if num_steps % recurrence:
-        raise ValueError(f"steps per env ({num_steps}) must be a multiple of recurrence ({recurrence})")
+        raise ValueError(
+            f"steps per env ({num_steps}) must be a multiple of recurrence ({recurrence})"
+        )
     starts_t = np.arange(0, num_steps, recurrence)
     return (starts_t[:, None] * num_envs + np.arange(num_envs)[None, :]).reshape(-1)
 

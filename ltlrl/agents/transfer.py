@@ -11,8 +11,9 @@ one-hot position means a token); with random proposition encodings only the enco
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import gymnasium as gym
 import torch
@@ -100,8 +101,10 @@ def _vocabulary_differences(saved: dict, target: dict) -> list[str]:
         return [f"proposition encoding: saved {saved['encoding']!r}, target {target['encoding']!r}"]
     if saved["encoding"] == "onehot":
         if saved["propositions"] != target["propositions"]:
-            diffs.append(f"propositions: saved {saved['propositions']}, "
-                         f"target {target['propositions']} (one-hot vocabularies must be identical)")
+            diffs.append(
+                f"propositions: saved {saved['propositions']}, "
+                f"target {target['propositions']} (one-hot vocabularies must be identical)"
+            )
         elif saved["tokens"] != target["tokens"]:
             diffs.append(f"tokens: saved {saved['tokens']}, target {target['tokens']}")
     else:
@@ -126,7 +129,9 @@ def _differences(payload: dict, module: FormulaEncoder) -> list[str]:
     saved_sd = payload["state_dict"]
     for key in sorted(set(own) | set(saved_sd)):
         if key not in own or key not in saved_sd:
-            diffs.append(f"weight {key!r} only in the {'saved' if key in saved_sd else 'target'} module")
+            diffs.append(
+                f"weight {key!r} only in the {'saved' if key in saved_sd else 'target'} module"
+            )
         elif tuple(own[key].shape) != tuple(saved_sd[key].shape):
             diffs.append(f"weight {key!r}: saved shape {tuple(saved_sd[key].shape)}, "
                          f"target {tuple(own[key].shape)}")
@@ -175,7 +180,7 @@ def load_model(
     action_space: gym.Space,
     propositions: Sequence[str] | None = None,
 ) -> ActorCritic:
-    """Rebuild a model saved by ``save_model`` for the given spaces (propositions default to saved)."""
+    """Rebuild a model saved by ``save_model`` for the given spaces (propositions: the saved)."""
     payload = _load(path, MODEL_FORMAT)
     props = payload["propositions"] if propositions is None else list(propositions)
     model = ActorCritic(observation_space, action_space, props,

@@ -18,7 +18,7 @@ the authors' code read back Spot's prefix output ``& & a b c``; ``nesting="right
 from __future__ import annotations
 
 import hashlib
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import torch
@@ -53,7 +53,7 @@ def binary_children(node: Formula, nesting: str = "left") -> tuple[Formula, ...]
 
 def proposition_vector(name: str, dim: int, seed: int = 0) -> np.ndarray:
     """A fixed random unit vector in R^dim for proposition ``name`` (same in every run)."""
-    digest = hashlib.blake2b(f"{seed}:{name}".encode("utf-8"), digest_size=8).digest()
+    digest = hashlib.blake2b(f"{seed}:{name}".encode(), digest_size=8).digest()
     rng = np.random.default_rng(int.from_bytes(digest, "big"))
     vec = rng.standard_normal(dim)
     return (vec / np.linalg.norm(vec)).astype(np.float32)

@@ -17,8 +17,11 @@ MOVE_KEYS = {"w": 0, "up": 0, "d": 1, "right": 1, "s": 2, "down": 2, "a": 3, "le
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``play`` sub-command."""
-    p = subparsers.add_parser("play", help="play a Taskable env by hand (keys read from stdin lines)",
-                              description=__doc__.splitlines()[0])
+    p = subparsers.add_parser(
+        "play",
+        help="play a Taskable env by hand (keys read from stdin lines)",
+        description=__doc__.splitlines()[0],
+    )
     p.add_argument("world", choices=PLAYABLE, help="which world to play")
     p.add_argument("--seed", type=int, default=None, help="seed of the map and task draw")
     p.add_argument("--task", default=None, help="the task, in ltlcore syntax (default: drawn)")
@@ -42,7 +45,8 @@ def _make(world: str, tasks: str | None) -> Any:
 def _key_help(world: str, propositions: tuple[str, ...]) -> str:
     """The keys line shown before every move."""
     if world == "bootcamp":
-        return f"keys: one of {' '.join(propositions)} (or 0..{len(propositions) - 1}) to make it true, q to quit"
+        return (f"keys: one of {' '.join(propositions)} (or 0..{len(propositions) - 1}) "
+                "to make it true, q to quit")
     return "keys: w=up a=left s=down d=right, q to quit"
 
 
@@ -58,8 +62,15 @@ def _parse_key(world: str, line: str, propositions: tuple[str, ...]) -> int | No
     return MOVE_KEYS.get(key)
 
 
-def play(world: str, stdin: TextIO, stdout: TextIO, seed: int | None = None, task: str | None = None,
-         tasks: str | None = None, episodes: int = 1) -> float:
+def play(
+    world: str,
+    stdin: TextIO,
+    stdout: TextIO,
+    seed: int | None = None,
+    task: str | None = None,
+    tasks: str | None = None,
+    episodes: int = 1,
+) -> float:
     """Run interactive episodes; return the total reward."""
     env = _make(world, tasks)
     props = env.propositions

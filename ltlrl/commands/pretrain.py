@@ -20,7 +20,9 @@ def run(args: argparse.Namespace) -> int:
     """Pretrain, then write ``ltl_module.pt`` into the run directory."""
     from ..training import pretrain
     if args.method not in ("gnn", "gru", "lstm"):
-        raise UserError(f"pretraining needs an LTL encoder method (gnn, gru, lstm), got {args.method!r}")
+        raise UserError(
+            f"pretraining needs an LTL encoder method (gnn, gru, lstm), got {args.method!r}"
+        )
     if args.out is None:
         args.out = f"runs/pretrain-{args.tasks}-{args.method}-s{args.seed}"
     config = config_from_args(args, "bootcamp")

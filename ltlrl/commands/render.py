@@ -1,16 +1,17 @@
-"""``ltlrl render zones``: a GIF (or PNG) of ZoneEnv following an LTL task under a random or scripted policy.
+"""``ltlrl render zones``: a GIF (or PNG) of ZoneEnv following an LTL task (random or scripted).
 
 The task progresses each step through the Taskable wrapper of the registered env; frames come
 from the wrapper's ``render()``, which captions them with the progressed task at a fixed size.
-The other registered worlds (``letterworld``, ``doors``, ...) render the same way under random actions.
+The other registered worlds (``letterworld``, ``doors``, ...) render alike under random actions.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -32,14 +33,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--task", default=None,
                    help='LTL task in Spot syntax, e.g. "F blue & F (green & F yellow)" '
                         "(default: one drawn from the world's default task distribution)")
-    p.add_argument("--out", required=True, type=Path, help="output file (.gif animation or .png final frame)")
+    p.add_argument(
+        "--out", required=True, type=Path, help="output file (.gif animation or .png final frame)"
+    )
     p.add_argument("--policy", choices=("random", "scripted"), default="scripted",
                    help="random actions, or steer to the zone the task needs next (default)")
     p.add_argument("--seed", type=int, default=0, help="seed for the layout and the random policy")
     p.add_argument("--steps", type=_positive_int, default=1000, help="maximum steps (default 1000)")
-    p.add_argument("--every", type=_positive_int, default=2, help="keep every K-th frame (default 2)")
-    p.add_argument("--fps", type=_positive_int, default=25, help="GIF frames per second (default 25)")
-    p.add_argument("--size", type=_positive_int, default=384, help="picture width in pixels (default 384)")
+    p.add_argument(
+        "--every", type=_positive_int, default=2, help="keep every K-th frame (default 2)"
+    )
+    p.add_argument(
+        "--fps", type=_positive_int, default=25, help="GIF frames per second (default 25)"
+    )
+    p.add_argument(
+        "--size", type=_positive_int, default=384, help="picture width in pixels (default 384)"
+    )
     p.set_defaults(func=run)
 
 
@@ -86,7 +95,9 @@ def make_env(name: str, task_text: str | None, max_steps: int, size: int | None 
     if task_text is not None:
         formula = parse_task(task_text, env.propositions, world=name)
         env.close()
-        env = gym.make(WORLDS[name].env_id, tasks=FixedTasks([formula], env.propositions), **options)
+        env = gym.make(
+            WORLDS[name].env_id, tasks=FixedTasks([formula], env.propositions), **options
+        )
     return env
 
 
@@ -120,7 +131,10 @@ def steer(env: Any, goal: tuple[float, float] | None, avoid: list[tuple[float, f
     """A (force, turn) action that heads for ``goal`` while pushing away from zones in ``avoid``."""
     x, y, heading = env.robot_pose
     if goal is None:
-        dx, dy = math.cos(heading) + 0.3 * rng.standard_normal(), math.sin(heading) + 0.3 * rng.standard_normal()
+        dx, dy = (
+            math.cos(heading) + 0.3 * rng.standard_normal(),
+            math.sin(heading) + 0.3 * rng.standard_normal(),
+        )
     else:
         dx, dy = goal[0] - x, goal[1] - y
         norm = math.hypot(dx, dy) or 1.0
@@ -141,8 +155,10 @@ def steer(env: Any, goal: tuple[float, float] | None, avoid: list[tuple[float, f
     return np.array([forward, turn], dtype=np.float32)
 
 
-def scripted_policy(env: Any, propositions: tuple[str, ...], seed: int) -> Callable[[Any], np.ndarray]:
-    """Steer toward the nearest zone of a colour that advances the task, avoiding falsifying ones."""
+def scripted_policy(
+    env: Any, propositions: tuple[str, ...], seed: int
+) -> Callable[[Any], np.ndarray]:
+    """Steer to the nearest zone of a colour that advances the task, avoiding falsifying ones."""
     rng = np.random.default_rng(seed)
     bare = env.unwrapped
 
@@ -168,7 +184,7 @@ def random_policy(env: Any, seed: int) -> Callable[[Any], np.ndarray]:
 
 def record_episode(env: Any, policy: Callable[[Any], np.ndarray], seed: int, steps: int,
                    every: int) -> tuple[list[np.ndarray], dict]:
-    """Run one episode, keeping every ``every``-th frame and the last; return frames and a summary."""
+    """Run one episode, keeping every ``every``-th frame and the last; return frames, summary."""
     _, info = env.reset(seed=seed)
     frames = [env.render()]
     total, t, last_info = 0.0, 0, info
@@ -179,9 +195,14 @@ def record_episode(env: Any, policy: Callable[[Any], np.ndarray], seed: int, ste
         t += 1
         if t % every == 0 or terminated or truncated or t == steps:
             frames.append(env.render())
-    summary = {"steps": t, "return": total, "task": str(info["task"]), "progressed": str(last_info["progressed"]),
-               "satisfied": bool(last_info.get("satisfied", False)),
-               "falsified": bool(last_info.get("falsified", False))}
+    summary = {
+        "steps": t,
+        "return": total,
+        "task": str(info["task"]),
+        "progressed": str(last_info["progressed"]),
+        "satisfied": bool(last_info.get("satisfied", False)),
+        "falsified": bool(last_info.get("falsified", False)),
+    }
     return frames, summary
 
 
@@ -212,7 +233,9 @@ def run(args: argparse.Namespace) -> int:
     """Render one episode as asked on the command line."""
     _check_out(args.out)
     if args.policy == "scripted" and args.env != "zones":
-        raise UserError(f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}")
+        raise UserError(
+            f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}"
+        )
     env = make_env(args.env, args.task, args.steps, args.size)
     if args.policy == "scripted":
         policy = scripted_policy(env, env.propositions, args.seed)
@@ -220,7 +243,9 @@ def run(args: argparse.Namespace) -> int:
         policy = random_policy(env, args.seed)
     frames, summary = record_episode(env, policy, args.seed, args.steps, args.every)
     if not isinstance(frames[0], np.ndarray):
-        raise UserError(f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})")
+        raise UserError(
+            f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})"
+        )
     write_frames(frames, args.out, args.fps)
     outcome = ("satisfied" if summary["satisfied"] else "falsified" if summary["falsified"]
                else f"unfinished (now: {summary['progressed']})")

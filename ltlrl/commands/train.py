@@ -122,7 +122,7 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser("train", help="train an agent with PPO (paper presets)",
                                    description=__doc__.splitlines()[0])
     add_field_option(parser, "env", help=f"one of {', '.join(ENVS)} (default: letterworld)")
-    add_common_arguments(parser, default_frames=_FIELDS["frames"].default)
+    add_common_arguments(parser, default_frames=TrainConfig.frames)
     for name in TRAIN_FIELDS[1:]:
         add_field_option(parser, name)
     parser.set_defaults(func=run)

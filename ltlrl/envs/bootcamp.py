@@ -3,7 +3,8 @@ made true, used to pretrain the LTL module. It has no observation of its own."""
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -21,12 +22,16 @@ class LTLBootcamp(gym.Env):
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
     has_observation = False
 
-    def __init__(self, propositions: Sequence[str] | str = LETTERS, render_mode: str | None = None) -> None:
+    def __init__(
+        self, propositions: Sequence[str] | str = LETTERS, render_mode: str | None = None
+    ) -> None:
         props = tuple(propositions)
         if not props or len(set(props)) != len(props):
             raise UserError(f"propositions must be distinct and non-empty, got {props!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise UserError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+            raise UserError(
+                f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}"
+            )
         self.propositions: tuple[str, ...] = props
         self.render_mode = render_mode
         self.observation_space = spaces.Box(0.0, 1.0, (0,), np.float32)
@@ -34,7 +39,9 @@ class LTLBootcamp(gym.Env):
         self._event_sets = tuple(frozenset((p,)) for p in props) + (frozenset(),)
         self.last = len(props)
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
         """Back to the single state; nothing is true yet."""
         if options:
             raise UserError(f"unknown reset options {sorted(options)}; LTLBootcamp takes none "
@@ -50,8 +57,10 @@ class LTLBootcamp(gym.Env):
             raise ValueError(f"action {action!r} is outside the action space Discrete({n})")
         a = int(action)
         if not 0 <= a < n:
-            raise ValueError(f"action {action!r} is outside the action space Discrete({n}): "
-                             f"0..{n - 1} make {self.propositions[0]!r}..{self.propositions[-1]!r} true")
+            raise ValueError(
+                f"action {action!r} is outside the action space Discrete({n}): "
+                f"0..{n - 1} make {self.propositions[0]!r}..{self.propositions[-1]!r} true"
+            )
         self.last = a
         return np.zeros((0,), np.float32), 0.0, False, False, {}
 
@@ -66,7 +75,9 @@ class LTLBootcamp(gym.Env):
     def render(self) -> np.ndarray | str | None:
         """The propositions in a row, the one made true last highlighted."""
         if self.render_mode == "ansi":
-            return " ".join(f"[{p}]" if i == self.last else f" {p} " for i, p in enumerate(self.propositions))
+            return " ".join(
+                f"[{p}]" if i == self.last else f" {p} " for i, p in enumerate(self.propositions)
+            )
         if self.render_mode == "rgb_array":
             cell = 40
             img, d = draw.grid_canvas(1, len(self.propositions), cell)

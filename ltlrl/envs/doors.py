@@ -54,24 +54,37 @@ class LockingDoors(gym.Env):
 
     def __init__(self, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise UserError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+            raise UserError(
+                f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}"
+            )
         self.render_mode = render_mode
         self.propositions: tuple[str, ...] = PROPOSITIONS
         self.height, self.width = len(LAYOUT), len(LAYOUT[0])
-        self.observation_space = spaces.Box(0.0, 1.0, (self.height, self.width, len(CHANNELS)), np.float32)
+        self.observation_space = spaces.Box(
+            0.0, 1.0, (self.height, self.width, len(CHANNELS)), np.float32
+        )
         self.action_space = spaces.Discrete(4)
         cells = {(r, c): ch for r, row in enumerate(LAYOUT) for c, ch in enumerate(row)}
         self.walls = {rc for rc, ch in cells.items() if ch == "#"}
         self.doors = tuple(sorted(rc for rc, ch in cells.items() if ch == "D"))
         self.start = next(rc for rc, ch in cells.items() if ch == "S")
         self.blue = tuple(sorted(rc for rc, ch in cells.items() if ch == "B"))
-        self.slots = (next(rc for rc, ch in cells.items() if ch == "X"), next(rc for rc, ch in cells.items() if ch == "Y"))
-        self.hall = {rc for rc, ch in cells.items() if ch not in "#" and self.doors[0][1] < rc[1] < self.doors[1][1]}
+        self.slots = (
+            next(rc for rc, ch in cells.items() if ch == "X"),
+            next(rc for rc, ch in cells.items() if ch == "Y"),
+        )
+        self.hall = {
+            rc
+            for rc, ch in cells.items()
+            if ch not in "#" and self.doors[0][1] < rc[1] < self.doors[1][1]
+        }
         self.colours: dict[tuple[int, int], str] = {}
         self.locked: set[tuple[int, int]] = set()
         self.pos = self.start
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
         """Agent to the start, doors open, red and green assigned to the rooms at random."""
         if options:
             raise UserError(f"unknown reset options {sorted(options)}; LockingDoors takes none "
@@ -87,7 +100,7 @@ class LockingDoors(gym.Env):
         return self._observe(), {}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """Move one square unless a wall or locked door is in the way; lock a door passed through."""
+        """Move one square unless a wall or locked door is in the way; lock doors passed through."""
         if not isinstance(action, (int, np.integer)) and np.ndim(action) != 0:
             raise ValueError(f"action {action!r} is outside the action space Discrete(4)")
         a = int(action)

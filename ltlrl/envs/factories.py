@@ -28,7 +28,9 @@ _LETTERWORLD, _BOOTCAMP, _DOORS, _ZONES = (WORLDS[n] for n in
 
 def _taskable(spec: WorldSpec, world: Any, o: dict[str, Any], tasks: Any = None) -> TaskableEnv:
     """``world`` with the task options ``o`` (``tasks`` overrides the world's default tasks)."""
-    return TaskableEnv(world, events_labeller, o["tasks"] or tasks or spec.default_tasks,
+    source = o["tasks"] or tasks or spec.default_tasks
+    assert source is not None, f"{spec.name} has no default tasks"
+    return TaskableEnv(world, events_labeller, source,
                        task_observation=o["task_observation"],
                        max_steps=o["timeout"] or spec.timeout, task_seed=o["task_seed"])
 

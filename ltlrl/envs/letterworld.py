@@ -7,8 +7,9 @@ one channel per letter plus one for the agent. The event of a step is the letter
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import lru_cache
-from typing import Any, Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -29,7 +30,13 @@ def _flood_reach(empty: np.ndarray, start: tuple[int, int]) -> np.ndarray:
     reach = np.zeros_like(empty)
     reach[:, start[0], start[1]] = True
     while True:
-        grown = reach | np.roll(reach, 1, 1) | np.roll(reach, -1, 1) | np.roll(reach, 1, 2) | np.roll(reach, -1, 2)
+        grown = (
+            reach
+            | np.roll(reach, 1, 1)
+            | np.roll(reach, -1, 1)
+            | np.roll(reach, 1, 2)
+            | np.roll(reach, -1, 2)
+        )
         grown &= empty
         if (grown == reach).all():
             return reach
@@ -42,7 +49,13 @@ def valid_maps(grids: np.ndarray, start: tuple[int, int] = (0, 0)) -> np.ndarray
     reached without stepping on another letter first)."""
     empty = grids == EMPTY
     reach = _flood_reach(empty, start)
-    near = reach | np.roll(reach, 1, 1) | np.roll(reach, -1, 1) | np.roll(reach, 1, 2) | np.roll(reach, -1, 2)
+    near = (
+        reach
+        | np.roll(reach, 1, 1)
+        | np.roll(reach, -1, 1)
+        | np.roll(reach, 1, 2)
+        | np.roll(reach, -1, 2)
+    )
     flat = lambda a: a.reshape(len(a), -1)  # noqa: E731
     return (flat(reach) == flat(empty)).all(1) & (flat(near) | flat(empty)).all(1)
 
@@ -54,8 +67,15 @@ def _check_fits(size: int, n_letters: int, copies: int) -> None:
                          f"(at most {size * size - 1} letter squares)")
 
 
-def uniform_map(rng: np.random.Generator, size: int, n_letters: int, copies: int,
-                start: tuple[int, int] = (0, 0), batch: int = 64, max_batches: int = 2000) -> np.ndarray:
+def uniform_map(
+    rng: np.random.Generator,
+    size: int,
+    n_letters: int,
+    copies: int,
+    start: tuple[int, int] = (0, 0),
+    batch: int = 64,
+    max_batches: int = 2000,
+) -> np.ndarray:
     """A map drawn uniformly among valid ones, by rejection (slow: ~1% of 7x7 layouts are valid)."""
     _check_fits(size, n_letters, copies)
     cells = size * size
@@ -71,13 +91,24 @@ def uniform_map(rng: np.random.Generator, size: int, n_letters: int, copies: int
         ok = np.flatnonzero(valid_maps(grids, start))
         if ok.size:
             return grids[ok[0]].copy()
-    raise UserError(f"could not place {placed} letters on a {size}x{size} grid so that every square "
-                     f"stays reachable; use fewer letters or copies")
+    raise UserError(
+        f"could not place {placed} letters on a {size}x{size} grid so that every square "
+        f"stays reachable; use fewer letters or copies"
+    )
 
 
 # --- fast map generation: letters placed one at a time, keeping the map valid ----------------
 # Squares are indexed r*size+c; a set of squares is a Python int bitboard (bit i = square i).
-_RING = ((-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1))  # N NE E SE S SW W NW
+_RING = (
+    (-1, 0),
+    (-1, 1),
+    (0, 1),
+    (1, 1),
+    (1, 0),
+    (1, -1),
+    (0, -1),
+    (-1, -1),
+)  # N NE E SE S SW W NW
 
 
 def _ring_keeps_connected(pattern: int) -> bool:
@@ -104,15 +135,21 @@ class _Torus:
     def __init__(self, size: int) -> None:
         n = self.size = size
         self.cells = cells = n * n
-        ring = [tuple((s // n + dr) % n * n + (s % n + dc) % n for dr, dc in _RING) for s in range(cells)]
+        ring = [
+            tuple((s // n + dr) % n * n + (s % n + dc) % n for dr, dc in _RING)
+            for s in range(cells)
+        ]
         self.orth = [tuple(sorted({ring[s][k] for k in (0, 2, 4, 6)})) for s in range(cells)]
         self.orth_mask = [sum(1 << u for u in o) for o in self.orth]
         self.ring_mask = [sum(1 << u for u in set(r)) for r in ring]
         # per square: {its ring's empty squares (bitboard): safe by the local test}; for n < 3
         # the ring squares are not distinct, so the local test is off (always the global one)
         self.locally_safe = [
-            {sum(1 << ring[s][k] for k in range(8) if p >> k & 1): n >= 3 and _ring_keeps_connected(p)
-             for p in range(256)}
+            {
+                sum(1 << ring[s][k] for k in range(8) if p >> k & 1): n >= 3
+                and _ring_keeps_connected(p)
+                for p in range(256)
+            }
             for s in range(cells)
         ]
         self.full = (1 << cells) - 1
@@ -120,20 +157,27 @@ class _Torus:
         self.col0, self.coln = col0, col0 << (n - 1)
         self.not_col0, self.not_coln = self.full & ~col0, self.full & ~(col0 << (n - 1))
 
-    @lru_cache(maxsize=4)
+    @lru_cache(maxsize=4)  # noqa: B019 - one instance per map size, alive for the process
     def others(self, start: int) -> np.ndarray:
         """Every square but ``start``, in index order."""
         return np.array([i for i in range(self.cells) if i != start])
 
     def joined(self, empty: int, seed: int, targets: int) -> bool:
-        """Whether flooding ``empty`` from the square ``seed`` (a bit) reaches all of ``targets``."""
+        """Whether flooding ``empty`` from square ``seed`` (a bit) reaches all of ``targets``."""
         n, full, last, m = self.size, self.full, self.size * (self.size - 1), self.size - 1
         col0, coln, ncol0, ncoln = self.col0, self.coln, self.not_col0, self.not_coln
         reach = seed
         while True:
-            grown = (reach | (((reach << n) | (reach << last)) & full) | (reach >> n) | (reach >> last)
-                     | ((reach << 1) & ncol0) | ((reach >> 1) & ncoln)
-                     | ((reach >> m) & col0) | ((reach << m) & coln)) & empty
+            grown = (
+                reach
+                | (((reach << n) | (reach << last)) & full)
+                | (reach >> n)
+                | (reach >> last)
+                | ((reach << 1) & ncol0)
+                | ((reach >> 1) & ncoln)
+                | ((reach >> m) & col0)
+                | ((reach << m) & coln)
+            ) & empty
             if grown & targets == targets:
                 return True
             if grown == reach:
@@ -155,7 +199,13 @@ def _place_letters(t: _Torus, order: list[int], count: int) -> list[int] | None:
     accepts only squares whose 3x3 surroundings prove that (a table look-up); later passes also
     those that a flood fill over the whole board proves it for.
     """
-    orth, orth_mask, ring_mask, locally_safe, joined = t.orth, t.orth_mask, t.ring_mask, t.locally_safe, t.joined
+    orth, orth_mask, ring_mask, locally_safe, joined = (
+        t.orth,
+        t.orth_mask,
+        t.ring_mask,
+        t.locally_safe,
+        t.joined,
+    )
     free_nb = [len(o) for o in orth]  # empty 4-neighbours of each square
     blocked = [False] * t.cells
     empty = t.full
@@ -219,7 +269,7 @@ def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: in
 
 def check_exclusions(map_mode: str, exclude_maps: Sequence[np.ndarray] | None,
                      size: int) -> tuple[np.ndarray, ...]:
-    """``exclude_maps`` as a tuple of ``(size, size)`` int8 grids; only for maps drawn per episode."""
+    """``exclude_maps`` as a tuple of ``(size, size)`` int8 grids; only for per-episode maps."""
     if not exclude_maps:
         return ()
     if map_mode == "fixed":
@@ -228,7 +278,9 @@ def check_exclusions(map_mode: str, exclude_maps: Sequence[np.ndarray] | None,
     grids = tuple(np.asarray(g, dtype=np.int8) for g in exclude_maps)
     for g in grids:
         if g.shape != (size, size):
-            raise UserError(f"exclude_maps holds a map of shape {g.shape}; maps are ({size}, {size})")
+            raise UserError(
+                f"exclude_maps holds a map of shape {g.shape}; maps are ({size}, {size})"
+            )
     return grids
 
 
@@ -335,7 +387,9 @@ class LetterWorld(gym.Env):
         if map_mode not in MAP_MODES:
             raise UserError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise UserError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+            raise UserError(
+                f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}"
+            )
         if not isinstance(size, (int, np.integer)) or size < 2:
             raise UserError(f"size must be an integer >= 2, got {size!r}")
         letters = tuple(letters)
@@ -343,7 +397,12 @@ class LetterWorld(gym.Env):
             raise UserError(f"letters must be distinct and non-empty, got {letters!r}")
         if copies < 1:
             raise UserError(f"copies must be >= 1, got {copies!r}")
-        self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
+        self.size, self.copies, self.map_mode, self.map_seed = (
+            int(size),
+            int(copies),
+            map_mode,
+            map_seed,
+        )
         self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
         self.propositions: tuple[str, ...] = letters
         self.render_mode = render_mode
@@ -377,7 +436,9 @@ class LetterWorld(gym.Env):
         among valid maps, as the authors did; maps drawn per episode with the fast generator,
         none of ``exclude_maps``."""
         if self.map_mode == "fixed":
-            return uniform_map(self.np_random, self.size, len(self.propositions), self.copies, self.start)
+            return uniform_map(
+                self.np_random, self.size, len(self.propositions), self.copies, self.start
+            )
         return draw_map(self.np_random, self.size, len(self.propositions), self.copies,
                         self.exclude_maps, self.start)
 
@@ -386,7 +447,9 @@ class LetterWorld(gym.Env):
         self._set_map(checked_map(grid, self.size, len(self.propositions), self.start))
 
     # --- gymnasium API -----------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
         """Put the agent at the start corner; draw a map as the map mode says."""
         if options:
             raise UserError(f"unknown reset options {sorted(options)}; LetterWorld takes none "

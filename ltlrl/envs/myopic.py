@@ -7,7 +7,7 @@ falsifies it, 0 if it does the same as a step where nothing is true.
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 from ltlcore.formula import Formula, Op
 from ltlcore.progression import progress

@@ -9,9 +9,10 @@ imports no world, so every other module of the package may import it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 from gymnasium.envs.registration import load_env_creator, register, registry
 
@@ -133,7 +134,8 @@ class _NativeVectorEntry:
         opts = world.options(kwargs)
         opts["tasks"] = opts["tasks"] or world.default_tasks
         opts["timeout"] = opts["timeout"] or world.timeout
-        return load_env_creator(world.vector_class)(num_envs, seed=seed, **opts)
+        vector_class: Any = load_env_creator(str(world.vector_class))
+        return vector_class(num_envs, seed=seed, **opts)
 
 
 def register_worlds() -> None:

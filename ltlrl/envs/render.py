@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import textwrap
+from collections.abc import Sequence
 from functools import lru_cache
-from typing import Sequence
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
@@ -18,8 +18,14 @@ LIGHT: RGB = (235, 235, 235)
 WALL: RGB = (70, 70, 70)
 AGENT: RGB = (220, 60, 40)
 COLOURS: dict[str, RGB] = {
-    "red": (220, 50, 50), "green": (40, 170, 60), "blue": (50, 90, 220), "yellow": (230, 200, 40),
-    "white": (250, 250, 250), "black": (20, 20, 20), "magenta": (200, 60, 200), "cyan": (40, 190, 200),
+    "red": (220, 50, 50),
+    "green": (40, 170, 60),
+    "blue": (50, 90, 220),
+    "yellow": (230, 200, 40),
+    "white": (250, 250, 250),
+    "black": (20, 20, 20),
+    "magenta": (200, 60, 200),
+    "cyan": (40, 190, 200),
 }
 
 
@@ -56,7 +62,9 @@ def grid_canvas(rows: int, cols: int, cell: int) -> tuple[Image.Image, ImageDraw
 
 def fill_cell(draw: ImageDraw.ImageDraw, row: int, col: int, cell: int, colour: RGB) -> None:
     """Paint one square of the board."""
-    draw.rectangle([col * cell + 1, row * cell + 1, (col + 1) * cell - 1, (row + 1) * cell - 1], fill=colour)
+    draw.rectangle(
+        [col * cell + 1, row * cell + 1, (col + 1) * cell - 1, (row + 1) * cell - 1], fill=colour
+    )
 
 
 def letter_cell(draw: ImageDraw.ImageDraw, row: int, col: int, cell: int, text: str,
@@ -66,11 +74,16 @@ def letter_cell(draw: ImageDraw.ImageDraw, row: int, col: int, cell: int, text: 
                        int(cell * 0.6), fill)
 
 
-def agent_marker(draw: ImageDraw.ImageDraw, row: int, col: int, cell: int, colour: RGB = AGENT) -> None:
+def agent_marker(
+    draw: ImageDraw.ImageDraw, row: int, col: int, cell: int, colour: RGB = AGENT
+) -> None:
     """Draw the agent as a ring around its square (so a letter beneath stays readable)."""
     pad = max(2, cell // 10)
-    draw.ellipse([col * cell + pad, row * cell + pad, (col + 1) * cell - pad, (row + 1) * cell - pad],
-                 outline=colour, width=max(2, cell // 12))
+    draw.ellipse(
+        [col * cell + pad, row * cell + pad, (col + 1) * cell - pad, (row + 1) * cell - pad],
+        outline=colour,
+        width=max(2, cell // 12),
+    )
 
 
 def add_caption(frame: np.ndarray, text: str, size: int = 14, lines: int = 3) -> np.ndarray:

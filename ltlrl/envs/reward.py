@@ -9,7 +9,7 @@ says which of the two ended it, under ``OUTCOME_KEYS``.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -49,7 +49,7 @@ def outcome(progressed: Formula) -> dict[str, bool]:
 
 
 def batch_outcome(progressed: Sequence[Formula]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rewards (float64), satisfied and falsified (bool) of N progressed tasks, by the rule above."""
+    """Rewards (float64), satisfied and falsified (bool) of N progressed tasks, by this rule."""
     n = len(progressed)
     satisfied = np.fromiter((f is TRUE for f in progressed), bool, n)
     falsified = np.fromiter((f is FALSE for f in progressed), bool, n)

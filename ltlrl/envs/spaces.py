@@ -9,7 +9,8 @@ into a ``Graph`` observation of its syntax tree or into padded prefix-token ids.
 from __future__ import annotations
 
 import random
-from typing import Any, Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -197,7 +198,9 @@ def _binarised_children(node: Formula) -> list[tuple[Formula | tuple, int]]:
     return [(kids[0], EDGE_LEFT), (kids[1], EDGE_RIGHT)]
 
 
-def _prefix_nodes(f: Formula, vocab: TaskVocabulary) -> tuple[list[int], list[tuple[int, int, int]]]:
+def _prefix_nodes(
+    f: Formula, vocab: TaskVocabulary
+) -> tuple[list[int], list[tuple[int, int, int]]]:
     """Prefix-order token ids of the (binarised) syntax tree and its parent->child edges."""
     tokens: list[int] = []
     edges: list[tuple[int, int, int]] = []
@@ -208,7 +211,10 @@ def _prefix_nodes(f: Formula, vocab: TaskVocabulary) -> tuple[list[int], list[tu
         if isinstance(item, tuple):  # a partial n-ary node (op, remaining children)
             op, rest = item
             tokens.append(vocab._op_ids[op])
-            node_kids = [(rest[0], EDGE_LEFT), ((op, rest[1:]) if len(rest) > 2 else rest[1], EDGE_RIGHT)]
+            node_kids = [
+                (rest[0], EDGE_LEFT),
+                ((op, rest[1:]) if len(rest) > 2 else rest[1], EDGE_RIGHT),
+            ]
         else:
             tokens.append(vocab.token_id(item))
             node_kids = _binarised_children(item)
@@ -260,7 +266,9 @@ class _TaskAdapter(gym.ObservationWrapper):
     def __init__(self, env: gym.Env, task_space: spaces.Space) -> None:
         super().__init__(env)
         inner = env.observation_space
-        if not isinstance(inner, spaces.Dict) or not isinstance(inner.spaces.get("task"), FormulaSpace):
+        if not isinstance(inner, spaces.Dict) or not isinstance(
+            inner.spaces.get("task"), FormulaSpace
+        ):
             raise UserError(
                 f"expected an env whose observation is a Dict with a FormulaSpace 'task' "
                 f"(task_observation 'full' or 'none'), got {inner}"

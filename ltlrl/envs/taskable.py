@@ -9,7 +9,8 @@ the state the action led to, as the paper's event detectors do.
 from __future__ import annotations
 
 import random
-from typing import Any, Callable, Iterable, Mapping, SupportsFloat
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -20,7 +21,7 @@ from ltlcore.formula import TRUE, Formula
 from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
-from ltlcore.tasks import FixedTasks, preset, preset_names
+from ltlcore.tasks import FixedTasks, TaskSampler, preset, preset_names
 
 from ..errors import UserError
 from .cosafety import CoSafetyCheck, warn_if_not_cosafe
@@ -38,26 +39,33 @@ Labeller = Callable[[gym.Env, Any], frozenset]
 
 def events_labeller(env: gym.Env, action: Any) -> frozenset:
     """Labelling function of the built-in worlds: the bare world's own ``events()``."""
-    return env.unwrapped.events()
+    return env.unwrapped.events()  # type: ignore[attr-defined]  # the worlds' own method
 
 
-def resolve_sampler(tasks: Any, propositions: tuple[str, ...]) -> Any:
-    """A task sampler from: a sampler object (``.sample(rng)``), a preset name of
+def resolve_sampler(tasks: TaskSampler | str | Formula | Sequence[Formula | str],
+                    propositions: tuple[str, ...]) -> TaskSampler:
+    """A task sampler from: a ``TaskSampler`` (``.sample(rng)``), a preset name of
     ``ltlcore.tasks.preset``, one formula (``Formula`` or text) or a list of formulas (uniform)."""
-    if hasattr(tasks, "sample"):
+    if isinstance(tasks, TaskSampler):
         return tasks
     if isinstance(tasks, str) and tasks in preset_names():
         return preset(tasks, propositions=propositions)
     if isinstance(tasks, (Formula, str)):
         tasks = [tasks]
-    if isinstance(tasks, (list, tuple)) and tasks and all(isinstance(t, (Formula, str)) for t in tasks):
+    if (
+        isinstance(tasks, (list, tuple))
+        and tasks
+        and all(isinstance(t, (Formula, str)) for t in tasks)
+    ):
         formulas = tuple(_formula_or_preset(t, propositions) for t in tasks)
         if len(formulas) == 1 and not isinstance(formulas[0], Formula):
             return formulas[0]
         if all(isinstance(f, Formula) for f in formulas):
             return FixedTasks(formulas, propositions=propositions)
-    raise UserError(f"tasks must be a preset name ({', '.join(preset_names())}), a formula, a list of "
-                     f"formulas or a sampler with .sample(rng), got {tasks!r}")
+    raise UserError(
+        f"tasks must be a preset name ({', '.join(preset_names())}), a formula, a list of "
+        f"formulas or a sampler with .sample(rng), got {tasks!r}"
+    )
 
 
 def _formula_or_preset(task: Formula | str, propositions: tuple[str, ...]) -> Any:
@@ -67,8 +75,14 @@ def _formula_or_preset(task: Formula | str, propositions: tuple[str, ...]) -> An
         return task
     try:
         f = parse(task)
-        problem = (f"uses propositions {sorted(f.atoms - set(propositions))} that the env cannot "
-                   f"produce (allowed: {list(propositions)})") if not f.atoms <= set(propositions) else ""
+        problem = (
+            (
+                f"uses propositions {sorted(f.atoms - set(propositions))} that the env cannot "
+                f"produce (allowed: {list(propositions)})"
+            )
+            if not f.atoms <= set(propositions)
+            else ""
+        )
     except ParseError as exc:
         problem = f"does not parse: {exc}"
     if not problem:
@@ -95,7 +109,7 @@ class TaskableEnv(gym.Wrapper):
         self,
         env: gym.Env,
         labeller: Labeller,
-        sampler: Any,
+        sampler: TaskSampler | str | Formula | Sequence[Formula | str],
         task_observation: str = "full",
         propositions: Iterable[str] | None = None,
         max_steps: int | None = None,
@@ -129,11 +143,15 @@ class TaskableEnv(gym.Wrapper):
         self._myopic_cache: dict[Formula, np.ndarray] = {}
         self._has_env_obs = getattr(env.unwrapped, "has_observation", True)
         if not self._has_env_obs and task_observation == "drop":
-            raise UserError(f"{type(env.unwrapped).__name__} has no observation of its own, so "
-                             "task_observation='drop' would leave nothing to observe; allowed here: "
-                             f"{[m for m in TASK_OBSERVATIONS if m != 'drop']}")
+            raise UserError(
+                f"{type(env.unwrapped).__name__} has no observation of its own, so "
+                "task_observation='drop' would leave nothing to observe; allowed here: "
+                f"{[m for m in TASK_OBSERVATIONS if m != 'drop']}"
+            )
         self.observation_space = self._build_observation_space(env.observation_space)
-        self._discrete_n = env.action_space.n if isinstance(env.action_space, spaces.Discrete) else None
+        self._discrete_n = (
+            env.action_space.n if isinstance(env.action_space, spaces.Discrete) else None
+        )
         self._task_rng = random.Random()
         self._task: Formula = TRUE
         self._formula: Formula = TRUE
@@ -190,7 +208,9 @@ class TaskableEnv(gym.Wrapper):
         """Step the world, progress the task with the step's events, add the task reward."""
         if not self._was_reset:
             raise RuntimeError("call reset() before step()")
-        if not (type(action) is int and self._discrete_n is not None and 0 <= action < self._discrete_n):
+        if not (
+            type(action) is int and self._discrete_n is not None and 0 <= action < self._discrete_n
+        ):
             self._check_action(action)
         obs, reward, terminated, truncated, info = self.env.step(action)
         events = self.labeller(self.env, action)
@@ -198,14 +218,15 @@ class TaskableEnv(gym.Wrapper):
             events = frozenset(events)
         if not events <= self._prop_set:
             raise ValueError(
-                f"the labelling function returned unknown propositions {sorted(events - self._prop_set)}; "
+                "the labelling function returned unknown propositions "
+                f"{sorted(events - self._prop_set)}; "
                 f"allowed: {list(self.propositions)}"
             )
         formula = self._formula = progress(self._formula, events)
         self._steps += 1
         reward = float(reward) + task_reward(formula)
         terminated = terminated or task_over(formula)
-        truncated = truncated or (not terminated and timed_out(self._steps, self.max_steps))
+        truncated = truncated or bool(not terminated and timed_out(self._steps, self.max_steps))
         info = dict(info)
         info.update(task=self._task, progressed=formula, events=events)
         if terminated or truncated:

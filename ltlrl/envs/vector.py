@@ -9,7 +9,8 @@ sub-env, the trajectories of the single Taskable env seeded alike (sub-env ``i``
 from __future__ import annotations
 
 import random
-from typing import Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -24,6 +25,7 @@ from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
 
 from ..errors import UserError
+from .cosafety import CoSafetyCheck, warn_if_not_cosafe
 from .letterworld import (
     EMPTY,
     LETTERS,
@@ -37,7 +39,6 @@ from .letterworld import (
     pinned_grid,
     uniform_map,
 )
-from .cosafety import CoSafetyCheck, warn_if_not_cosafe
 from .myopic import myopic_vector
 from .registry import WORLDS, find_world
 from .reward import OUTCOME_KEYS, batch_outcome, timed_out
@@ -54,13 +55,23 @@ class BatchedTaskableEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int, propositions: Sequence[str], tasks: Any, task_observation: str,
-                 max_steps: int | None, env_space: spaces.Space | None, seed: int | None,
-                 task_seed: int | None = None) -> None:
+    def __init__(
+        self,
+        num_envs: int,
+        propositions: Sequence[str],
+        tasks: Any,
+        task_observation: str,
+        max_steps: int | None,
+        env_space: spaces.Space | None,
+        seed: int | None,
+        task_seed: int | None = None,
+    ) -> None:
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise UserError(f"num_envs must be a positive integer, got {num_envs!r}")
         if task_observation not in TASK_OBSERVATIONS:
-            raise UserError(f"unknown task_observation {task_observation!r}; allowed: {list(TASK_OBSERVATIONS)}")
+            raise UserError(
+                f"unknown task_observation {task_observation!r}; allowed: {list(TASK_OBSERVATIONS)}"
+            )
         if max_steps is not None and max_steps <= 0:
             raise UserError(f"max_steps must be positive or None, got {max_steps!r}")
         self.num_envs = int(num_envs)
@@ -69,8 +80,10 @@ class BatchedTaskableEnv(VectorEnv):
         self._cosafety = CoSafetyCheck(self.sampler)
         extra = set(getattr(self.sampler, "propositions", ())) - set(self.propositions)
         if extra:
-            raise UserError(f"the task sampler uses propositions {sorted(extra)} that the env cannot "
-                             f"produce; allowed: {list(self.propositions)}")
+            raise UserError(
+                f"the task sampler uses propositions {sorted(extra)} that the env cannot "
+                f"produce; allowed: {list(self.propositions)}"
+            )
         self.task_observation = task_observation
         self.max_steps = max_steps
         self.task_seed = task_seed
@@ -86,8 +99,11 @@ class BatchedTaskableEnv(VectorEnv):
         self._myopic: dict[Formula, np.ndarray] = {}
         entries: dict[str, spaces.Space] = {}
         if env_space is None and task_observation == "drop":
-            raise UserError("this env has no observation of its own, so task_observation='drop' would "
-                             f"leave nothing to observe; allowed here: {[m for m in TASK_OBSERVATIONS if m != 'drop']}")
+            raise UserError(
+                "this env has no observation of its own, so task_observation='drop' would "
+                "leave nothing to observe; allowed here: "
+                f"{[m for m in TASK_OBSERVATIONS if m != 'drop']}"
+            )
         if env_space is not None:
             entries["obs"] = env_space
         if task_observation in ("full", "none"):
@@ -164,8 +180,10 @@ class BatchedTaskableEnv(VectorEnv):
         allowed = frozenset(self.propositions)
         for f in tasks:
             if not f.atoms <= allowed:
-                raise UserError(f"task {f} uses propositions {sorted(f.atoms - allowed)} that the env "
-                                 f"cannot produce; allowed: {list(self.propositions)}")
+                raise UserError(
+                    f"task {f} uses propositions {sorted(f.atoms - allowed)} that the env "
+                    f"cannot produce; allowed: {list(self.propositions)}"
+                )
         return tasks
 
     def _reset_one(self, i: int, seed: int | None, task: Formula | None = None) -> None:
@@ -184,7 +202,7 @@ class BatchedTaskableEnv(VectorEnv):
         self._steps[i] = 0
 
     def step(self, actions: Any) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
-        """Step all sub-envs; ended ones are reset within the step (``final_obs``/``final_info``)."""
+        """Step all sub-envs; ended ones reset within the step (``final_obs``/``final_info``)."""
         if not self._ready:
             raise RuntimeError("call reset() before step()")
         events = self._step_world(self._check_actions(actions)).tolist()
@@ -203,7 +221,9 @@ class BatchedTaskableEnv(VectorEnv):
             self._finish(infos, done, step_events)
             # as in SyncVectorEnv, an ended sub-env's infos are those of its reset
             infos["task"], infos["progressed"] = tuple(self._tasks), tuple(self._formulas)
-            infos["events"] = tuple(frozenset() if d else e for d, e in zip(done.tolist(), step_events))
+            infos["events"] = tuple(
+                frozenset() if d else e for d, e in zip(done.tolist(), step_events)
+            )
         return self._observe(), rewards, terminated, truncated, infos
 
     def _progress_all(self, events: list[int]) -> list[Formula]:
@@ -224,14 +244,18 @@ class BatchedTaskableEnv(VectorEnv):
         return out
 
     def _finish(self, infos: dict, done: np.ndarray, step_events: tuple) -> None:
-        """Fill ``final_obs``/``final_info`` of the ended sub-envs (as ``SyncVectorEnv`` does), then reset them."""
+        """Set ended sub-envs' ``final_obs``/``final_info`` (as SyncVectorEnv), then reset them."""
         ended = np.flatnonzero(done).tolist()
         last = self._observe()
         final_obs = np.full(self.num_envs, None, dtype=object)
         for i in ended:
             final_obs[i] = {key: value[i] for key, value in last.items()}
         final_info: dict[str, Any] = {}
-        for key, values in (("task", self._tasks), ("progressed", self._formulas), ("events", step_events)):
+        for key, values in (
+            ("task", self._tasks),
+            ("progressed", self._formulas),
+            ("events", step_events),
+        ):
             column = np.full(self.num_envs, None, dtype=object)
             for i in ended:
                 column[i] = values[i]
@@ -252,8 +276,10 @@ class BatchedTaskableEnv(VectorEnv):
                              f"(action space {self.action_space}), got {actions!r}")
         if acts.min() < 0 or acts.max() >= n_actions:
             bad = acts[(acts < 0) | (acts >= n_actions)]
-            raise ValueError(f"action(s) {bad.tolist()} outside the action space Discrete({n_actions}) "
-                             f"of each sub-env (allowed 0..{n_actions - 1})")
+            raise ValueError(
+                f"action(s) {bad.tolist()} outside the action space Discrete({n_actions}) "
+                f"of each sub-env (allowed 0..{n_actions - 1})"
+            )
         return acts.astype(np.int64, copy=False)
 
     def _reset_infos(self) -> dict:
@@ -281,7 +307,9 @@ class BatchedTaskableEnv(VectorEnv):
             for f in self._formulas:
                 vec = self._myopic.get(f)
                 if vec is None:
-                    vec = self._myopic[f] = np.array(myopic_vector(f, self.propositions), dtype=np.float32)
+                    vec = self._myopic[f] = np.array(
+                        myopic_vector(f, self.propositions), dtype=np.float32
+                    )
                 rows.append(vec)
             out["task"] = np.stack(rows)
         return out
@@ -303,24 +331,36 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
         if map_mode not in MAP_MODES:
             raise UserError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None:
-            raise UserError(f"the batched LetterWorld does not render (render_mode={render_mode!r}); "
-                             "use gym.make('ltlrl/LetterWorld-v0', render_mode=...)")
+            raise UserError(
+                f"the batched LetterWorld does not render (render_mode={render_mode!r}); "
+                "use gym.make('ltlrl/LetterWorld-v0', render_mode=...)"
+            )
         letters = tuple(letters)
-        self.size, self.copies, self.map_mode, self.map_seed = int(size), int(copies), map_mode, map_seed
+        self.size, self.copies, self.map_mode, self.map_seed = (
+            int(size),
+            int(copies),
+            map_mode,
+            map_seed,
+        )
         self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
         pinned = pinned_grid(map_seed, pinned_map, self.size, len(letters), self.copies)
         self._pinned = pinned is not None
         self.single_action_space = spaces.Discrete(4)
         n_ch = len(letters) + 1
         env_space = spaces.Box(0.0, 1.0, (self.size, self.size, n_ch), np.float32)
-        super().__init__(num_envs, letters, tasks, task_observation, timeout, env_space, seed, task_seed)
+        super().__init__(
+            num_envs, letters, tasks, task_observation, timeout, env_space, seed, task_seed
+        )
         cells = self.size * self.size
         self._maps = np.full((self.num_envs, cells), EMPTY, dtype=np.int64)
         self._onehot = np.zeros((self.num_envs, cells, n_ch), dtype=np.float32)
         # Maps that stay (fixed mode) get all their views precomputed, ~3x faster to gather per
         # step (8 MB for 64 sub-envs); fresh maps per episode are gathered from the one-hot rows.
-        self._views = (np.zeros((self.num_envs, cells, self.size, self.size, n_ch), dtype=np.float32)
-                       if map_mode == "fixed" or self._pinned else None)
+        self._views = (
+            np.zeros((self.num_envs, cells, self.size, self.size, n_ch), dtype=np.float32)
+            if map_mode == "fixed" or self._pinned
+            else None
+        )
         self._has_map = np.zeros(self.num_envs, dtype=bool)
         self._pos = np.zeros(self.num_envs, dtype=np.int64)
         self._moves = MOVES
@@ -374,7 +414,9 @@ class BootcampVectorEnv(BatchedTaskableEnv):
                  seed: int | None = None, render_mode: str | None = None,
                  task_seed: int | None = None) -> None:
         if render_mode is not None:
-            raise UserError(f"the batched LTLBootcamp does not render (render_mode={render_mode!r})")
+            raise UserError(
+                f"the batched LTLBootcamp does not render (render_mode={render_mode!r})"
+            )
         props = tuple(propositions)
         self.single_action_space = spaces.Discrete(len(props))
         super().__init__(num_envs, props, tasks, task_observation, timeout, None, seed, task_seed)
@@ -392,7 +434,8 @@ class BootcampVectorEnv(BatchedTaskableEnv):
 
 class TaskSyncVectorEnv(SyncVectorEnv):
     """``SyncVectorEnv`` (same-step autoreset) that seeds its first reset and lifts
-    ``satisfied``/``falsified`` of ended episodes to top-level (N,) arrays, as the native envs do."""
+    ``satisfied``/``falsified`` of ended episodes to top-level (N,) arrays, as the native envs
+    do."""
 
     def __init__(self, env_fns: Iterable, seed: int | None = None) -> None:
         super().__init__(list(env_fns), autoreset_mode=AutoresetMode.SAME_STEP)

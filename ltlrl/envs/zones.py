@@ -8,7 +8,8 @@ and sizes are documented in ``docs/zones.md``.
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -95,7 +96,9 @@ class ZoneEnv(gym.Env):
     ) -> None:
         self.propositions: tuple[str, ...] = self._check_colours(colours)
         if not isinstance(zones_per_colour, int) or zones_per_colour < 1:
-            raise UserError(f"ZoneEnv: zones_per_colour must be an int >= 1, got {zones_per_colour!r}")
+            raise UserError(
+                f"ZoneEnv: zones_per_colour must be an int >= 1, got {zones_per_colour!r}"
+            )
         if not isinstance(lidar_bins, int) or lidar_bins < 1:
             raise UserError(f"ZoneEnv: lidar_bins must be an int >= 1, got {lidar_bins!r}")
         if not isinstance(substeps, int) or substeps < 1:
@@ -116,7 +119,9 @@ class ZoneEnv(gym.Env):
             raise UserError("ZoneEnv: placement_extent + robot_radius must not exceed half_size "
                              f"(got {placement_extent} + {robot_radius} > {half_size})")
         self.lidar_bins = lidar_bins
-        self.lidar_max_dist = None if lidar_max_dist is None else _positive("lidar_max_dist", lidar_max_dist)
+        self.lidar_max_dist = (
+            None if lidar_max_dist is None else _positive("lidar_max_dist", lidar_max_dist)
+        )
         self.lidar_exp_gain = _positive("lidar_exp_gain", lidar_exp_gain)
         self.lidar_alias = bool(lidar_alias)
         self.robot_mass = _positive("robot_mass", robot_mass)
@@ -133,8 +138,9 @@ class ZoneEnv(gym.Env):
         self.caption = ""
 
         n_lidar = len(self.propositions) * lidar_bins
-        # Sensor bounds: twice the terminal speed F/(m k); an env step cannot change the velocity by more
-        # than twice that; the yaw rate never exceeds the commanded maximum. Readings are clipped to them.
+        # Sensor bounds: twice the terminal speed F/(m k); an env step cannot change the velocity
+        # by more than twice that; the yaw rate never exceeds the commanded maximum. Readings are
+        # clipped to them.
         self._v_lim = 2.0 * self.max_force / (self.robot_mass * self.linear_damping)
         self._a_lim = 2.0 * self._v_lim / self.dt
         sensor_high = [self._a_lim, self._a_lim, self._v_lim, self._v_lim, self.max_turn_rate]
@@ -159,10 +165,14 @@ class ZoneEnv(gym.Env):
     def _check_colours(colours: Iterable[str]) -> tuple[str, ...]:
         """Validate the colour names: non-empty, distinct strings."""
         if isinstance(colours, str):
-            raise UserError(f"ZoneEnv: colours must be a sequence of names, got the string {colours!r}")
+            raise UserError(
+                f"ZoneEnv: colours must be a sequence of names, got the string {colours!r}"
+            )
         names = tuple(colours)
         if not names or not all(isinstance(c, str) and c.strip() == c and c for c in names):
-            raise UserError(f"ZoneEnv: colours must be non-empty names without spaces, got {names!r}")
+            raise UserError(
+                f"ZoneEnv: colours must be non-empty names without spaces, got {names!r}"
+            )
         if len(set(names)) != len(names):
             raise UserError(f"ZoneEnv: colours must be distinct, got {names!r}")
         return names
@@ -202,7 +212,7 @@ class ZoneEnv(gym.Env):
     # ------------------------------------------------------------------ layout
 
     def _sample_layout(self) -> tuple[list[tuple[float, float, int]], tuple[float, float, float]]:
-        """Zones and robot pose at uniform random, keep-out circles disjoint (rejection sampling)."""
+        """Zones and robot pose uniformly at random, keep-out circles disjoint (by rejection)."""
         rng = self.np_random
         e = self.placement_extent
         for _ in range(10):  # restarts; each object gets 1000 tries per restart
@@ -214,7 +224,9 @@ class ZoneEnv(gym.Env):
                 keep = self.robot_keepout if c < 0 else self.zone_keepout
                 for _ in range(1000):
                     x, y = (float(v) for v in rng.uniform(-e, e, 2))
-                    if all((x - px) ** 2 + (y - py) ** 2 >= (keep + pk) ** 2 for px, py, pk in placed):
+                    if all(
+                        (x - px) ** 2 + (y - py) ** 2 >= (keep + pk) ** 2 for px, py, pk in placed
+                    ):
                         break
                 else:
                     ok = False
@@ -228,34 +240,47 @@ class ZoneEnv(gym.Env):
         raise UserError("ZoneEnv: could not place the zones and robot without overlap; use fewer "
                          "zones, smaller keep-outs or a larger placement_extent")
 
-    def _layout_from_options(self, options: dict) -> tuple[list[tuple[float, float, int]], tuple[float, float, float]]:
-        """A layout given in reset options: {'zones': [(x, y, colour), ...], 'robot': (x, y, heading)}."""
+    def _layout_from_options(
+        self, options: dict
+    ) -> tuple[list[tuple[float, float, int]], tuple[float, float, float]]:
+        """Layout from reset options: {'zones': [(x, y, colour), ...], 'robot': (x, y, heading)}."""
         unknown = set(options) - {"zones", "robot"}
         if unknown:
-            raise UserError(f"ZoneEnv.reset: unknown options {sorted(unknown)}; allowed: 'zones', 'robot'")
+            raise UserError(
+                f"ZoneEnv.reset: unknown options {sorted(unknown)}; allowed: 'zones', 'robot'"
+            )
         zones, robot = self._sample_layout()
         if "zones" in options:
             zones = []
             for item in options["zones"]:
                 x, y, colour = item
                 if colour not in self.propositions:
-                    raise UserError(f"ZoneEnv.reset: zone colour {colour!r} is not one of {self.propositions}")
+                    raise UserError(
+                        f"ZoneEnv.reset: zone colour {colour!r} is not one of {self.propositions}"
+                    )
                 zones.append((float(x), float(y), self.propositions.index(colour)))
         if "robot" in options:
             x, y, heading = (float(v) for v in options["robot"])
             lim = self.half_size - self.robot_radius
             if not (abs(x) <= lim and abs(y) <= lim and math.isfinite(heading)):
-                raise UserError(f"ZoneEnv.reset: robot pose {options['robot']!r} must lie within ±{lim}")
+                raise UserError(
+                    f"ZoneEnv.reset: robot pose {options['robot']!r} must lie within ±{lim}"
+                )
             robot = (x, y, heading)
         return zones, robot
 
     def _build_space(self, robot: tuple[float, float, float]) -> None:
-        """A fresh pymunk space (so episodes never share solver caches): walls and the robot disc."""
+        """A fresh pymunk space (episodes never share solver caches): walls and the robot disc."""
         space = pymunk.Space()
         space.damping = math.exp(-self.linear_damping)  # fraction of velocity kept per second
         space.collision_slop = 0.001
         h, thick = self.half_size, 0.05
-        corners = [(-h - thick, -h - thick), (h + thick, -h - thick), (h + thick, h + thick), (-h - thick, h + thick)]
+        corners = [
+            (-h - thick, -h - thick),
+            (h + thick, -h - thick),
+            (h + thick, h + thick),
+            (-h - thick, h + thick),
+        ]
         for a, b in zip(corners, corners[1:] + corners[:1]):
             wall = pymunk.Segment(space.static_body, a, b, thick)
             wall.friction = 0.0
@@ -288,7 +313,7 @@ class ZoneEnv(gym.Env):
     # ------------------------------------------------------------------ dynamics
 
     def step(self, action):
-        """Apply (force, turn) for ``substeps`` pymunk steps; return obs, 0.0, False, truncated, {}."""
+        """Apply (force, turn) for ``substeps`` pymunk steps: obs, 0.0, False, truncated, {}."""
         self._require_reset()
         if len(action) != 2:
             raise ValueError(f"ZoneEnv.step: action must have 2 components, got {action!r}")
@@ -319,19 +344,28 @@ class ZoneEnv(gym.Env):
         truncated = self.timeout is not None and self._t >= self.timeout
         return obs, 0.0, False, truncated, {}
 
-    def _observe(self, x: float, y: float, vx: float, vy: float, ax: float, ay: float) -> np.ndarray:
+    def _observe(
+        self, x: float, y: float, vx: float, vy: float, ax: float, ay: float
+    ) -> np.ndarray:
         """Lidar per colour plus robot-frame sensors; also updates the current events."""
         bins = self.lidar_bins
         lidar = [0.0] * (len(self.propositions) * bins)
         heading = self._heading
         r2 = self.zone_radius * self.zone_radius
-        max_dist, gain, scale, alias = self.lidar_max_dist, self.lidar_exp_gain, self._bin_scale, self.lidar_alias
+        max_dist, gain, scale, alias = (
+            self.lidar_max_dist,
+            self.lidar_exp_gain,
+            self._bin_scale,
+            self.lidar_alias,
+        )
         inside = None
         for zx, zy, c in self._zones:
             dx, dy = zx - x, zy - y
             d2 = dx * dx + dy * dy
             if d2 <= r2:
-                inside = c if inside is None else (inside if isinstance(inside, set) else {inside}) | {c}
+                inside = (
+                    c if inside is None else (inside if isinstance(inside, set) else {inside}) | {c}
+                )
             dist = math.sqrt(d2)
             if max_dist is None:
                 value = math.exp(-gain * dist)
@@ -375,7 +409,10 @@ class ZoneEnv(gym.Env):
     def render(self):
         """A top-down picture (rgb_array) or a character map (ansi), with the caption."""
         if self.render_mode is None:
-            gym.logger.warn("ZoneEnv.render called without a render_mode; pass render_mode='rgb_array' or 'ansi'")
+            gym.logger.warn(
+                "ZoneEnv.render called without a render_mode; "
+                "pass render_mode='rgb_array' or 'ansi'"
+            )
             return None
         self._require_reset()
         if self.render_mode == "ansi":
@@ -418,7 +455,7 @@ def _font(size: int) -> Any:
 
 
 def render_rgb(env: ZoneEnv) -> np.ndarray:
-    """Top-down RGB picture: walls, zone disks, the robot with a heading line, task caption below."""
+    """Top-down RGB picture: walls, zone disks, the robot with a heading line, caption below."""
     from PIL import Image, ImageDraw
 
     size = env.render_size
@@ -440,7 +477,12 @@ def render_rgb(env: ZoneEnv) -> np.ndarray:
     def px(x: float, y: float) -> tuple[float, float]:
         return (x + env.half_size) * scale, (env.half_size - y) * scale
 
-    draw.rectangle([0, 0, size - 1, size - 1], fill=(236, 236, 230), outline=(60, 60, 60), width=max(2, size // 96))
+    draw.rectangle(
+        [0, 0, size - 1, size - 1],
+        fill=(236, 236, 230),
+        outline=(60, 60, 60),
+        width=max(2, size // 96),
+    )
     grid = max(1, int(env.half_size))
     for g in range(-grid, grid + 1):  # 1 m grid lines
         gx, _ = px(g, 0)
@@ -451,11 +493,18 @@ def render_rgb(env: ZoneEnv) -> np.ndarray:
     for x, y, c in env._zones:
         cx, cy = px(x, y)
         rgb = colour_rgb(env.propositions[c], c)
-        draw.ellipse([cx - zr, cy - zr, cx + zr, cy + zr], fill=rgb, outline=tuple(v // 2 for v in rgb), width=2)
+        draw.ellipse(
+            [cx - zr, cy - zr, cx + zr, cy + zr],
+            fill=rgb,
+            outline=tuple(v // 2 for v in rgb),
+            width=2,
+        )
     rx, ry, heading = env.robot_pose
     cx, cy = px(rx, ry)
     rr = max(3.0, env.robot_radius * scale)
-    draw.ellipse([cx - rr, cy - rr, cx + rr, cy + rr], fill=(230, 60, 30), outline=(20, 20, 20), width=2)
+    draw.ellipse(
+        [cx - rr, cy - rr, cx + rr, cy + rr], fill=(230, 60, 30), outline=(20, 20, 20), width=2
+    )
     tip = (cx + 2.2 * rr * math.cos(heading), cy - 2.2 * rr * math.sin(heading))
     draw.line([cx, cy, tip[0], tip[1]], fill=(20, 20, 20), width=max(2, size // 128))
     y0 = size + 5
@@ -470,14 +519,17 @@ CAPTION_LINES = 3
 
 
 def render_ansi(env: ZoneEnv, cols: int = 41, rows: int = 21) -> str:
-    """A character map: '#' walls, zone cells by colour initial, the robot as an arrow, then the caption."""
+    """A character map: '#' walls, zone cells by colour initial, the robot as an arrow, caption."""
     initials = {}
     for i, name in enumerate(env.propositions):
         letter = name[0].lower()
         initials[i] = letter if letter not in initials.values() else str(i % 10)
     h = env.half_size
     rx, ry, heading = env.robot_pose
-    robot_cell = (min(cols - 1, int((rx + h) / (2 * h) * cols)), min(rows - 1, int((h - ry) / (2 * h) * rows)))
+    robot_cell = (
+        min(cols - 1, int((rx + h) / (2 * h) * cols)),
+        min(rows - 1, int((h - ry) / (2 * h) * rows)),
+    )
     arrow = _ARROWS[int(((heading + math.pi / 4) % TWO_PI) // (math.pi / 2))]
     r2 = env.zone_radius ** 2
     out = ["#" * (cols + 2)]

@@ -10,9 +10,12 @@ from __future__ import annotations
 import dataclasses
 import json
 from dataclasses import asdict, dataclass, field
-from typing import Any, Literal, get_args
+from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 
 from ..envs.registry import WORLDS
+
+if TYPE_CHECKING:
+    from ..agents.model import Encoder
 from ..errors import UserError
 
 Method = Literal["gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic"]
@@ -28,7 +31,7 @@ TASK_STREAMS: tuple[str, ...] = get_args(TaskStreams)
 class MethodSpec:
     """How a method name maps onto a model and an observation mode."""
 
-    encoder: str            # model's LTL module: gnn | gru | lstm | none | myopic
+    encoder: Encoder        # model's LTL module: gnn | gru | lstm | none | myopic
     task_observation: str   # env's task observation: full | none | partial | drop
     recurrent: bool         # memory after the env module (GRU baseline, No LTL)
     pretrained: bool        # the "pre" variants: the LTL module comes from `ltlrl pretrain`
@@ -152,7 +155,7 @@ class TrainConfig:
         """Rollout length per env (steps_per_update / num_envs)."""
         return self.ppo.steps_per_update // self.num_envs
 
-    def validate(self) -> "TrainConfig":
+    def validate(self) -> TrainConfig:
         """Check names and sizes; raise ValueError naming what is wrong and what is allowed."""
         check_name("env", self.env, ENVS)
         check_name("tasks", self.tasks, TASK_FAMILIES, allow_other=True)
@@ -191,7 +194,7 @@ class TrainConfig:
         return json.dumps(self.to_dict(), indent=2, sort_keys=True)
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "TrainConfig":
+    def from_dict(cls, data: dict[str, Any]) -> TrainConfig:
         """Rebuild from :meth:`to_dict` output (or a whole ``config.json``: its run-format
         stamp is ignored here, ``ltlrl.training.runfiles.read_config`` checks it); unknown
         keys and values of the wrong type are a :class:`UserError` naming them."""
@@ -220,7 +223,7 @@ def _expected_types(field: dataclasses.Field) -> tuple[type, ...]:
     if field.default is None:
         return (str, type(None))
     if field.default is dataclasses.MISSING:
-        return (type(field.default_factory()),)  # type: ignore[misc]
+        return (type(field.default_factory()),)  # type: ignore[misc,operator]
     if isinstance(field.default, float):
         return (int, float)
     return (type(field.default),)
@@ -259,7 +262,7 @@ _LETTER_COLUMNS = {
 _ZONE_COLUMNS = {"gnn-pre": 2048, "gnn": 2048, "myopic": 1024}   # minibatch sizes
 
 # Table 5 (LTLBootcamp pretraining): (a) Avoidance, (b) Partially-Ordered; GNN_prog, GRU_prog.
-_BOOTCAMP = {
+_BOOTCAMP: dict[tuple[str, str], dict[str, Any]] = {
     ("avoidance", "gnn"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
     ("avoidance", "gru"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
     ("partially-ordered", "gnn"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
@@ -286,9 +289,16 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
         source = f"Table 4 (ZoneEnv), column {METHOD_SPECS[column].preset_column}"
         if column != method:
             source += f" (the paper has no ZoneEnv column for {spec.preset_column})"
-        return PPOConfig(steps_per_update=65536, epochs=10, minibatch_size=_ZONE_COLUMNS[column],
-                         discount=WORLDS[env].discount, lr=3e-4, gae_lambda=0.95, entropy_coef=0.003,
-                         recurrence=recurrence), source
+        return PPOConfig(
+            steps_per_update=65536,
+            epochs=10,
+            minibatch_size=_ZONE_COLUMNS[column],
+            discount=WORLDS[env].discount,
+            lr=3e-4,
+            gae_lambda=0.95,
+            entropy_coef=0.003,
+            recurrence=recurrence,
+        ), source
     family = tasks if tasks in TASK_FAMILIES else "avoidance"
     encoder = "gru" if spec.encoder in ("gru", "lstm") else "gnn"
     row = _BOOTCAMP[(family, encoder)]
@@ -312,5 +322,5 @@ def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str 
     # steps per update split as num_envs x steps_per_env, as torch-ac's procs x frames_per_proc
     overrides.setdefault("num_envs", WORLDS[env].num_envs)
     _known(TrainConfig, overrides, "config")
-    return TrainConfig(env=env, tasks=tasks, method=method, ppo=ppo, preset=source,
+    return TrainConfig(env=env, tasks=tasks, method=cast(Method, method), ppo=ppo, preset=source,
                        **overrides).validate()

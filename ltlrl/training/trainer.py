@@ -7,7 +7,8 @@ unless factories are passed in (tests and experiments can plug in their own).
 The model is driven through four methods (the contract with ``ltlrl/agents/model.py``):
 ``initial_state(n)`` (None for feed-forward models), ``act(obs, state, done_mask,
 deterministic)`` → a result with ``actions``, ``log_probs``, ``values``, ``state`` (and
-``clip_actions(actions)`` for what is sent to a Box-action env); ``evaluate_actions(obs, actions, state, done_mask)`` →
+``clip_actions(actions)`` for what is sent to a Box-action env);
+``evaluate_actions(obs, actions, state, done_mask)`` →
 (log_probs, entropy, values, new_state); and ``clear_cache()`` (drop formula embeddings computed
 with the previous weights). Recurrent states are batch-first tensors; ``done_mask[i]`` (here:
 "row i starts a new episode") tells the model to zero row i's state before using it.
@@ -18,13 +19,15 @@ from __future__ import annotations
 import math
 import random
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
 
+from ..agents.policy import Actor, ActResult, Policy
 from ..agents.ppo import (
     PPOSettings,
     Rollout,
@@ -38,6 +41,9 @@ from ..runformat import note_migrated
 from . import checkpoint as ckpt
 from .config import TrainConfig
 from .logging import TrainLogger, read_log
+
+if TYPE_CHECKING:
+    from ..agents.model import ActorCritic
 from .runfiles import (
     load_weights,
     model_config_of,
@@ -57,7 +63,7 @@ class Run:
     """A trained (or loaded) run: its config, model, directory, counters and log rows."""
 
     config: TrainConfig
-    model: Any
+    model: Actor  # the trained Policy, or a stand-in such as evaluation.RandomPolicy
     path: Path
     frames: int = 0
     updates: int = 0
@@ -113,7 +119,9 @@ def resolve_device(name: str) -> torch.device:
     try:
         device = torch.device(name)
     except (RuntimeError, TypeError) as exc:
-        raise UserError(f"unknown device {name!r} ({exc}); use e.g. 'cpu', 'cuda', 'cuda:0'") from None
+        raise UserError(
+            f"unknown device {name!r} ({exc}); use e.g. 'cpu', 'cuda', 'cuda:0'"
+        ) from None
     if device.type == "cuda":
         if not torch.cuda.is_available():
             raise UserError(f"device {name!r} requested but CUDA is not available here; use 'cpu'")
@@ -221,7 +229,7 @@ def _satisfied(infos: dict, i: int) -> float:
     return math.nan
 
 
-def collect_rollout(model, live: Live, steps: int, cfg, stats: dict[str, list]) -> Rollout:
+def collect_rollout(model: Policy, live: Live, steps: int, cfg, stats: dict[str, list]) -> Rollout:
     """Step all envs ``steps`` times with ``model`` and return the rollout with GAE filled in."""
     n = live.episode_start.shape[0]
     obs_steps, actions, log_probs, values, starts, states = [], [], [], [], [], []
@@ -261,19 +269,15 @@ def collect_rollout(model, live: Live, steps: int, cfg, stats: dict[str, list]) 
         states=_cat_states(states), num_envs=n, num_steps=steps)
 
 
-def _device_of(model) -> torch.device:
-    """The device of the model's parameters (CPU for parameterless test doubles)."""
-    dev = getattr(model, "device", None)
-    if isinstance(dev, torch.device):
-        return dev
-    first = next(iter(model.parameters()), None) if hasattr(model, "parameters") else None
+def _device_of(model: Policy) -> torch.device:
+    """The device of the policy's parameters (CPU for a policy without any)."""
+    first = next(iter(model.parameters()), None)
     return first.device if first is not None else torch.device("cpu")
 
 
-def _env_actions(model, res) -> np.ndarray:
+def _env_actions(model: Policy, res: ActResult) -> np.ndarray:
     """The actions to send to the env: sampled ones, clipped into a Box action space."""
-    clip = getattr(model, "clip_actions", None)
-    return clip(_np(res.actions)) if callable(clip) else _np(res.actions)
+    return model.clip_actions(_np(res.actions))
 
 
 def _copy_obs(obs: Any) -> Any:
@@ -293,7 +297,7 @@ def _track(live: Live, reward: np.ndarray, done: np.ndarray, gamma: float, infos
         stats["return"].append(float(live.ep_return[i]))
         stats["disc"].append(float(live.ep_disc[i]))
         stats["len"].append(float(live.ep_len[i]))
-        stats["sat"].append(_satisfied(infos, i))
+        stats["sat"].append(_satisfied(infos, int(i)))
         live.ep_return[i] = live.ep_disc[i] = 0.0
         live.ep_len[i] = 0
 
@@ -321,7 +325,7 @@ def _cat_states(states: list) -> Any:
     return type(states[0])(_cat_states([s[k] for s in states]) for k in range(len(states[0])))
 
 
-def evaluate_fn(model) -> Callable:
+def evaluate_fn(model: Policy) -> Callable:
     """``(obs, actions, state, episode_start) -> (log_probs, entropy, values, state)`` for PPO."""
     def evaluate(obs, actions, state, episode_start):
         if "__array__" in obs and len(obs) == 1:
@@ -366,7 +370,9 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     env_factory = env_factory or make_envs
     model_factory = model_factory or make_model
     torch.set_num_threads(config.threads)
-    data = _checked_resume(config, out) if resume else _check_fresh(out)
+    data = _checked_resume(config, out) if resume else None
+    if not resume:
+        _check_fresh(out)
     rng = seed_everything(config.seed)
     envs = env_factory(config, config.seed)
     model = model_factory(config, envs)
@@ -416,21 +422,17 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     return Run(config, model, out, frames, updates, read_log(out))
 
 
-def describe_parameters(model) -> str:
+def describe_parameters(model: ActorCritic) -> str:
     """One line with the model's trainable parameter counts per module (the paper's ~10^4 LTL)."""
-    counts = getattr(model, "parameter_counts", None)
-    if counts is None:
-        return "model parameters: " + f"{sum(p.numel() for p in model.parameters()):,}"
+    counts = model.parameter_counts
     names = {"env": "env module", "ltl": "LTL module", "memory": "memory", "rl": "RL module",
              "total": "total"}
     return "model parameters: " + ", ".join(f"{names.get(k, k)} {v:,}" for k, v in counts().items())
 
 
-def _clear_cache(model) -> None:
+def _clear_cache(model: Policy) -> None:
     """Tell the model its weights changed (drop cached formula embeddings)."""
-    hook = getattr(model, "clear_cache", None)
-    if callable(hook):
-        hook()
+    model.clear_cache()
 
 
 _RUN_FILES = ("checkpoint.pt", ckpt.PREVIOUS, "model.pt")
@@ -464,7 +466,8 @@ def _load_resumable(out: Path) -> dict[str, Any]:
         good = ckpt.last_good(out)
         if good is None:
             raise ckpt.CheckpointError(path, f"{exc.problem}; cannot resume, and there is no "
-                                             "earlier good checkpoint (nothing was changed)")
+                                             "earlier good checkpoint (nothing was changed)"
+                                       ) from None
         prev, data = good
         raise ckpt.CheckpointError(path, f"{exc.problem}; cannot resume from it. The last good "
                                          f"checkpoint is {prev} (update {data['updates']}, "
@@ -569,5 +572,6 @@ def pretrain(config: TrainConfig, resume: bool = False, **kwargs: Any) -> tuple[
         raise UserError(f"pretraining runs on bootcamp, not {config.env!r}")
     run = train(config, resume=resume, **kwargs)
     path = Path(config.out) / "ltl_module.pt"
+    assert isinstance(run.model, transfer.ActorCritic)  # train() returns the trained model
     transfer.save_ltl_module(run.model, path)
     return run, path
