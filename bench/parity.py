@@ -507,7 +507,7 @@ def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ltlrl.atomic import atomic_output
+    from ltlrl.atomic_write import atomic_output
     from ltlrl.plotting import smooth
     fig, ax = plt.subplots(figsize=(6, 4))
     logs = [read_log(p / "log.csv") for m in methods for p in runs_of(env, tasks, m)]

@@ -15,6 +15,7 @@ recursion depth or on what is cached: the output is deterministic.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
+from typing import NamedTuple
 
 from .formula import (
     FALSE,
@@ -67,9 +68,16 @@ _BINARY_TEMPORAL = frozenset({Op.UNTIL, Op.RELEASE, Op.WEAK_UNTIL, Op.STRONG_REL
 
 
 _NO_ATOMS: frozenset[str] = frozenset()
-# (eventual, universal, constant-free, needed atoms, the node itself (keeps its id valid),
-#  value on the all-true word, value on the all-false word)
-_Flags = tuple[bool, bool, bool, frozenset[str], Formula, bool, bool]
+class _Flags(NamedTuple):
+    """What the simplifier knows of a node, computed once (see ``_Simplifier._flags_one``)."""
+
+    eventual: bool
+    universal: bool
+    constant_free: bool
+    need: frozenset[str]  # atoms an implied formula must share (see ``implies``)
+    node: Formula  # the node itself, which keeps its id valid while cached
+    all_true: bool  # the value on the word where every atom is always true
+    all_false: bool  # the value on the word where every atom is always false
 
 
 def _sort_key(f: Formula) -> tuple[int, int, str, int]:
@@ -229,12 +237,12 @@ class _Simplifier:
     def eventual(self, f: Formula) -> bool:
         """Purely eventual: ``F f`` is equivalent to ``f`` (syntactic sufficient test)."""
         hit = self.flags.get(id(f))
-        return (hit if hit is not None else self._flags(f))[0]
+        return (hit if hit is not None else self._flags(f)).eventual
 
     def universal(self, f: Formula) -> bool:
         """Purely universal: ``G f`` is equivalent to ``f`` (syntactic sufficient test)."""
         hit = self.flags.get(id(f))
-        return (hit if hit is not None else self._flags(f))[1]
+        return (hit if hit is not None else self._flags(f)).universal
 
     def _flags(self, f: Formula) -> _Flags:
         """``f``'s flags, computing those of its subformulas bottom-up (iteratively)."""
@@ -266,55 +274,56 @@ class _Simplifier:
         kids = [memo[id(c)] for c in node.children]
         if op is Op.TRUE or op is Op.FALSE:
             v = op is Op.TRUE
-            return True, True, False, _NO_ATOMS, node, v, v
+            return _Flags(True, True, False, _NO_ATOMS, node, v, v)
         if op is Op.AP:
-            return False, False, True, node.atoms, node, True, False
-        free = all(k[2] for k in kids)
+            return _Flags(False, False, True, node.atoms, node, True, False)
+        free = all(k.constant_free for k in kids)
         if op is Op.AND or op is Op.OR:
             if op is Op.AND:
-                need = frozenset().union(*(k[3] for k in kids))
-                vt, vf = all(k[5] for k in kids), all(k[6] for k in kids)
+                need = frozenset().union(*(k.need for k in kids))
+                vt, vf = all(k.all_true for k in kids), all(k.all_false for k in kids)
             else:
-                need = kids[0][3].intersection(*(k[3] for k in kids[1:]))
-                vt, vf = any(k[5] for k in kids), any(k[6] for k in kids)
-            return all(k[0] for k in kids), all(k[1] for k in kids), free, need, node, vt, vf
+                need = kids[0].need.intersection(*(k.need for k in kids[1:]))
+                vt, vf = any(k.all_true for k in kids), any(k.all_false for k in kids)
+            return _Flags(all(k.eventual for k in kids), all(k.universal for k in kids), free, need,
+                          node, vt, vf)
         ev = un = False
         need = _NO_ATOMS
         a = kids[0]
         b = kids[1] if len(kids) > 1 else a
-        vt, vf = b[5], b[6]  # U, R and their right operand on a one-letter loop
+        vt, vf = b.all_true, b.all_false  # U, R and their right operand on a one-letter loop
         if op is Op.EVENTUALLY:
-            ev, un, need = True, a[1], a[3]
+            ev, un, need = True, a.universal, a.need
         elif op is Op.ALWAYS:
-            ev, un, need = a[0], True, a[3]
+            ev, un, need = a.eventual, True, a.need
         elif op is Op.NEXT or op is Op.STRONG_NEXT:
             if self.finite:  # the one-letter trace has no next position
                 vt = vf = op is Op.NEXT
             elif op is Op.NEXT:
-                ev, un = a[0], a[1]
-            need = a[3]
+                ev, un = a.eventual, a.universal
+            need = a.need
         elif op is Op.UNTIL:
-            ev, need = b[0], b[3]
+            ev, need = b.eventual, b.need
         elif op is Op.RELEASE:
-            un, need = b[1], b[3]
+            un, need = b.universal, b.need
         elif op is Op.STRONG_RELEASE:
-            ev, need = a[0] and b[0], a[3] | b[3]
-            vt, vf = a[5] and b[5], a[6] and b[6]
+            ev, need = a.eventual and b.eventual, a.need | b.need
+            vt, vf = a.all_true and b.all_true, a.all_false and b.all_false
         elif op is Op.WEAK_UNTIL:
-            need = a[3] & b[3]
-            vt, vf = a[5] or b[5], a[6] or b[6]
+            need = a.need & b.need
+            vt, vf = a.all_true or b.all_true, a.all_false or b.all_false
         elif op is Op.NOT:
             need = node.atoms if node.children[0].op is Op.AP else _NO_ATOMS
-            vt, vf = not a[5], not a[6]
+            vt, vf = not a.all_true, not a.all_false
         else:  # xor, ->, <->: only reached as themselves
             need = node.atoms
             if op is Op.XOR:
-                vt, vf = a[5] != b[5], a[6] != b[6]
+                vt, vf = a.all_true != b.all_true, a.all_false != b.all_false
             elif op is Op.IFF:
-                vt, vf = a[5] == b[5], a[6] == b[6]
+                vt, vf = a.all_true == b.all_true, a.all_false == b.all_false
             else:
-                vt, vf = not a[5] or b[5], not a[6] or b[6]
-        return ev, un, free, need, node, vt, vf
+                vt, vf = not a.all_true or b.all_true, not a.all_false or b.all_false
+        return _Flags(ev, un, free, need, node, vt, vf)
 
     # ------------------------------------------------------ syntactic implication
     def implies(self, f: Formula, g: Formula) -> bool:
@@ -344,9 +353,13 @@ class _Simplifier:
         if not self.prefilter:
             implied[key] = False  # cycle guard; overwritten below
             hit = self._implies(f, g)
-        elif (ff[5] and not fg[5]) or (ff[6] and not fg[6]):
+        elif (ff.all_true and not fg.all_true) or (ff.all_false and not fg.all_false):
             hit = False  # a word satisfies f but not g
-        elif ff[2] and fg[2] and (fatoms.isdisjoint(g.atoms) or not fg[3] <= fatoms):
+        elif (
+            ff.constant_free
+            and fg.constant_free
+            and (fatoms.isdisjoint(g.atoms) or not fg.need <= fatoms)
+        ):
             hit = False
         else:
             implied[key] = False  # cycle guard; overwritten below
@@ -583,8 +596,11 @@ class _Simplifier:
                 y, fy = small[j], flags[j]
                 if x.atoms.isdisjoint(y.atoms):
                     continue
-                if self.prefilter and ((fx[5] and fy[5]) or (fx[6] and fy[6]) if is_and else (
-                        not (fx[5] or fy[5]) or not (fx[6] or fy[6]))):
+                if self.prefilter and (
+                    (fx.all_true and fy.all_true) or (fx.all_false and fy.all_false)
+                    if is_and
+                    else (not (fx.all_true or fy.all_true) or not (fx.all_false or fy.all_false))
+                ):
                     continue
                 if is_and and (self.implies(x, self.negate(y)) or self.implies(y, self.negate(x))):
                     return True
@@ -610,7 +626,9 @@ class _Simplifier:
                 # strong => weak must hold on the all-true and all-false words (as in implies)
                 strong, weak = (fy, fx) if is_and else (fx, fy)
                 if self.prefilter and (
-                        (strong[5] and not weak[5]) or (strong[6] and not weak[6])):
+                    (strong.all_true and not weak.all_true)
+                    or (strong.all_false and not weak.all_false)
+                ):
                     continue
                 if implies(y, x) if is_and else implies(x, y):
                     del kept[i]

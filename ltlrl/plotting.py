@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 from .errors import RunFileError, UserError
 from .evaluation import t_quantile_90
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 from .errors import UserError
 from .evaluation import mean_ci
 from .training.config import METHOD_SPECS

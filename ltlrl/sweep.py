@@ -26,7 +26,7 @@ from typing import Any, Protocol
 
 import torch
 
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 from .errors import UserError
 from .experiment import Experiment, Trial, expand
 

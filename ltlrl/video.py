@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 
 
 def _batched(obs: Any) -> Any:

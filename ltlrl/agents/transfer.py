@@ -19,7 +19,7 @@ import gymnasium as gym
 import torch
 from torch import nn
 
-from ..atomic import atomic_output
+from ..atomic_write import atomic_output
 from ..errors import RunFileError, UserError, brief
 from ..runformat import file_format, note_migrated, stamp
 from .encoders import FormulaEncoder, count_parameters

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..atomic import atomic_output
+from ..atomic_write import atomic_output
 from ..envs.registry import WORLDS
 from ..errors import UserError
 

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from ..atomic import atomic_output
+from ..atomic_write import atomic_output
 from ..errors import RunFileError, brief
 from ..runformat import stamp
 

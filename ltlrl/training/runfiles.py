@@ -16,7 +16,7 @@ from typing import Any
 
 import torch
 
-from ..atomic import atomic_output
+from ..atomic_write import atomic_output
 from ..errors import RunFileError, UserError, brief
 from ..runformat import file_format, package_version, stamp, strip_stamp, written_by
 from .config import TrainConfig

@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from ltlrl.atomic import atomic_output
+from ltlrl.atomic_write import atomic_output
 
 
 def test_success_replaces_the_target_with_ordinary_permissions(tmp_path):
