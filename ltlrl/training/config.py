@@ -13,10 +13,11 @@ from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 
 from ..envs.registry import WORLDS
+from ..errors import UserError
+from ..shipped import MODULE_ENVS, default_module, shipped_modules
 
 if TYPE_CHECKING:
     from ..agents.model import Encoder
-from ..errors import UserError
 
 Method = Literal["gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic"]
 TaskStreams = Literal["shared", "independent"]
@@ -163,7 +164,10 @@ class TrainConfig:
         check_name("task_streams", self.task_streams, TASK_STREAMS)
         if self.spec.pretrained and not self.pretrained:
             raise UserError(f"method {self.method!r} needs --pretrained PATH (an LTL module "
-                             "saved by `ltlrl pretrain`)")
+                             f"saved by `ltlrl pretrain`): no shipped module fits env "
+                             f"{self.env!r} with {self.tasks!r} tasks "
+                             f"(shipped: {', '.join(shipped_modules()) or 'none'}, for "
+                             f"{', '.join(MODULE_ENVS)})")
         fixed = sorted(set(self.model) & {"encoder", "recurrent"})
         if fixed:
             raise UserError(f"model fields {fixed} follow the method; choose another --method")
@@ -321,6 +325,9 @@ def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str 
     ppo = dataclasses.replace(ppo, **(ppo_overrides or {}))
     # steps per update split as num_envs x steps_per_env, as torch-ac's procs x frames_per_proc
     overrides.setdefault("num_envs", WORLDS[env].num_envs)
+    if method in METHOD_SPECS and METHOD_SPECS[method].pretrained \
+            and overrides.get("pretrained") is None:
+        overrides["pretrained"] = default_module(env, tasks, METHOD_SPECS[method].encoder)
     _known(TrainConfig, overrides, "config")
     return TrainConfig(env=env, tasks=tasks, method=cast(Method, method), ppo=ppo, preset=source,
                        **overrides).validate()
