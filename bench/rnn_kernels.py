@@ -21,7 +21,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import ltlrl.agents.encoders as encoders  # noqa: E402
 from ltlrl.agents.ppo import ppo_update  # noqa: E402
 from ltlrl.training import make_config  # noqa: E402
-from ltlrl.training import trainer as T  # noqa: E402
+
+try:  # the trainer's pieces since issue 9; older checkouts (--json baselines) had them in trainer
+    from ltlrl.training import factories as F
+    from ltlrl.training import rollout as R
+except ImportError:
+    from ltlrl.training import trainer as F
+    R = F
 
 KERNELS = {"ltlrl": encoders.bidirectional_outputs, "torch.nn": lambda rnn, x: rnn(x)[0]}
 
@@ -34,13 +40,13 @@ def main() -> None:
     torch.set_num_threads(1)
     cfg = make_config("letterworld", "avoidance", args.method, frames=10**9, out="/tmp/rnn-kernels",
                       progress_bar=False, tensorboard=False)
-    rng = T.seed_everything(cfg.seed)
-    envs = T.make_envs(cfg, cfg.seed)
-    model = T.make_model(cfg, envs)
-    live = T.fresh_live(envs, model, cfg.num_envs, cfg.seed)
+    rng = F.seed_everything(cfg.seed)
+    envs = F.make_envs(cfg, cfg.seed)
+    model = F.make_model(cfg, envs)
+    live = R.fresh_live(envs, model, cfg.num_envs, cfg.seed)
     params = [p for p in model.parameters() if p.requires_grad]
-    optimizer = T.make_optimizer(params, cfg.ppo)
-    evaluate, settings = T.evaluate_fn(model), T._ppo_settings(cfg)
+    optimizer = F.make_optimizer(params, cfg.ppo)
+    evaluate, settings = R.evaluate_fn(model), cfg.ppo
     fps: dict[str, list[float]] = {name: [] for name in KERNELS}
     for _ in range(args.updates):
         for name, kernel in KERNELS.items():
@@ -48,7 +54,7 @@ def main() -> None:
             stats: dict[str, list] = {"return": [], "disc": [], "len": [], "sat": []}
             start = time.perf_counter()
             model.eval()
-            rollout = T.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
+            rollout = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
             model.train()
             ppo_update(evaluate, params, optimizer, rollout, settings, rng)
             model.clear_cache()

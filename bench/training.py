@@ -26,7 +26,13 @@ from report import replace_section  # noqa: E402
 
 from ltlrl.agents.ppo import ppo_update  # noqa: E402
 from ltlrl.training import make_config  # noqa: E402
-from ltlrl.training import trainer as T  # noqa: E402
+
+try:  # the trainer's pieces since issue 9; older checkouts (--json baselines) had them in trainer
+    from ltlrl.training import factories as F
+    from ltlrl.training import rollout as R
+except ImportError:
+    from ltlrl.training import trainer as F
+    R = F
 
 
 class Timers:
@@ -53,18 +59,18 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
     cfg = make_config("letterworld", "avoidance", method, frames=10**9, out="/tmp/bench-training",
                       threads=threads, progress_bar=False, tensorboard=False)
     torch.set_num_threads(threads)
-    rng = T.seed_everything(cfg.seed)
-    envs = T.make_envs(cfg, cfg.seed)
-    model = T.make_model(cfg, envs)
+    rng = F.seed_everything(cfg.seed)
+    envs = F.make_envs(cfg, cfg.seed)
+    model = F.make_model(cfg, envs)
     enc = model.ltl_module
     if tree_by_tree:
         enc.encode_distinct = enc.encode_tree_by_tree
     params = [p for p in model.parameters() if p.requires_grad]
-    make_opt = getattr(T, "make_optimizer", None)  # absent in older checkouts (--json baselines)
+    make_opt = getattr(F, "make_optimizer", None)  # absent in older checkouts (--json baselines)
     opt = (make_opt(params, cfg.ppo) if make_opt else
            torch.optim.Adam(params, lr=cfg.ppo.lr, eps=cfg.ppo.adam_eps))
-    live = T.fresh_live(envs, model, cfg.num_envs, cfg.seed)
-    evaluate, settings = T.evaluate_fn(model), T._ppo_settings(cfg)
+    live = R.fresh_live(envs, model, cfg.num_envs, cfg.seed)
+    evaluate, settings = R.evaluate_fn(model), cfg.ppo
     timers = Timers()
     timers.wrap(envs, "step", "env")
     import ltlrl.envs.vector as vec
@@ -78,11 +84,11 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
         stats = {"return": [], "disc": [], "len": [], "sat": []}
         t0 = time.perf_counter()
         model.eval()
-        ro = T.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
+        ro = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
         t1 = time.perf_counter()
         model.train()
         ppo_update(evaluate, params, opt, ro, settings, rng)
-        T._clear_cache(model)
+        model.clear_cache()
         return t1 - t0, time.perf_counter() - t1
 
     one_update()

@@ -25,7 +25,7 @@ from .agents.policy import Actor, ActResult
 from .errors import UserError
 
 if TYPE_CHECKING:
-    from .training.trainer import Run
+    from .training.checkpoint import Run
 
 SPLITS = ("iid", "depth", "conjuncts")
 MAP_SPLITS = ("train", "fresh")
@@ -93,7 +93,7 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     from the run's seed, whatever ``seed`` is), ``"fresh"`` on a new map every episode that is
     not the training map. ``seed`` defaults to the run's own seed.
     """
-    from .training.trainer import make_envs, propositions_of
+    from .training.factories import make_envs, propositions_of
 
     if episodes <= 0:
         raise UserError(f"episodes must be positive, got {episodes}")
@@ -129,7 +129,7 @@ def training_maps(run: Any) -> list[np.ndarray]:
     """The LetterWorld map a fixed-map run trained on (empty when maps were drawn per episode):
     read from the environments saved in its checkpoint, else drawn again from its seed."""
     from .training import checkpoint as ckpt
-    from .training.trainer import make_envs
+    from .training.factories import make_envs
 
     config = run.config
     if config.env != "letterworld" or config.env_kwargs.get("map_mode", "fixed") != "fixed":
@@ -231,7 +231,7 @@ class RandomPolicy:
 def random_run(run: Any) -> Any:
     """A copy of ``run`` whose policy acts uniformly at random (same env, map, tasks and
     discount: the run's path is kept so that evaluation finds its training map)."""
-    from .training.trainer import make_envs
+    from .training.factories import make_envs
 
     probe = make_envs(dataclasses.replace(run.config, num_envs=1), run.config.seed)
     policy = RandomPolicy(probe.single_action_space, run.config.seed)

@@ -170,8 +170,8 @@ def ship_policy(run: Path, name: str | None = None) -> Path:
     as a shipped policy, re-saved in the current file format, with its card."""
     import dataclasses
 
+    from .training.checkpoint import load_run
     from .training.runfiles import save_model, write_config
-    from .training.trainer import load_run
 
     config = _run_config(run)
     name = name or f"{config['env']}-{config['tasks']}-{config['method']}"

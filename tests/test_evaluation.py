@@ -154,7 +154,7 @@ def test_plot_rejects_unknown_metric(runs, tmp_path):
 
 
 def test_evaluation_plays_on_the_training_map_and_fresh_maps_avoid_it(runs):
-    from ltlrl.training.trainer import make_envs
+    from ltlrl.training.factories import make_envs
     run = runs[0]
     train_envs = make_envs(run.config, run.config.seed)
     train_envs.reset()
@@ -184,7 +184,7 @@ def test_the_training_map_comes_from_the_checkpoint_not_from_todays_generator(ru
     import dataclasses
 
     from ltlrl.evaluation import training_maps
-    from ltlrl.training.trainer import make_envs
+    from ltlrl.training.factories import make_envs
     run = runs[0]
     envs = make_envs(run.config, run.config.seed)
     envs.reset()

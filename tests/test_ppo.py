@@ -8,7 +8,6 @@ import torch
 
 from ltlrl.agents.ppo import (
     Minibatch,
-    PPOSettings,
     Rollout,
     clipped_surrogate,
     compute_gae,
@@ -17,6 +16,7 @@ from ltlrl.agents.ppo import (
     sequence_starts,
     value_loss,
 )
+from ltlrl.training.config import PPOConfig
 
 V = np.array([[0.5], [0.6], [0.7]])
 NO = np.zeros((3, 1), bool)
@@ -93,7 +93,7 @@ def test_total_loss_combines_parts():
         returns=torch.tensor([1.0, 0.0]),
         episode_start=torch.zeros(2, dtype=torch.bool),
     )
-    cfg = PPOSettings(clip=0.2, entropy_coef=0.01, value_coef=0.5, clip_value=False)
+    cfg = PPOConfig(clip=0.2, entropy_coef=0.01, value_coef=0.5, clip_value=False)
     total, parts = ppo_loss(torch.log(torch.tensor([0.5, 0.5])), torch.tensor([1.0, 2.0]),
                             torch.tensor([0.5, 0.0]), batch, cfg)
     assert parts["policy_loss"].item() == pytest.approx(-1.5)
@@ -136,7 +136,7 @@ def test_ppo_update_learns_a_bandit_and_reports_parts():
 
     rng = np.random.default_rng(0)
     for _ in range(30):
-        parts = ppo_update(evaluate, [logits, value], opt, _bandit_rollout(logits), PPOSettings(
+        parts = ppo_update(evaluate, [logits, value], opt, _bandit_rollout(logits), PPOConfig(
             epochs=4, minibatch_size=16), rng)
     assert torch.softmax(logits, 0)[2] > 0.9
     assert set(parts) >= {"policy_loss", "value_loss", "entropy", "grad_norm", "approx_kl"}
@@ -168,7 +168,7 @@ def test_gradient_clipping_bounds_the_step():
         [w],
         opt,
         ro,
-        PPOSettings(epochs=1, minibatch_size=4, max_grad_norm=0.5, clip_value=False),
+        PPOConfig(epochs=1, minibatch_size=4, max_grad_norm=0.5, clip_value=False),
         np.random.default_rng(0),
     )
     assert parts["grad_norm"] == pytest.approx(100.0)   # reported before clipping
@@ -193,7 +193,7 @@ def test_recurrent_update_unrolls_from_stored_state_and_resets_at_episode_start(
                  advantages=torch.zeros(steps * n), returns=torch.zeros(steps * n),
                  episode_start=start, states=states, num_envs=n, num_steps=steps)
     opt = torch.optim.SGD([w], lr=0.0)
-    ppo_update(evaluate, [w], opt, ro, PPOSettings(epochs=1, minibatch_size=8, recurrence=rec),
+    ppo_update(evaluate, [w], opt, ro, PPOConfig(epochs=1, minibatch_size=8, recurrence=rec),
                np.random.default_rng(0))
     by_rows = {tuple(c[0]): c for c in calls}
     first = [c for c in calls if 0 in c[0]][0]

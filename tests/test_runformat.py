@@ -20,8 +20,8 @@ from ltlrl.errors import RunFileError, RunMigrated
 from ltlrl.runformat import RUN_FORMAT, package_version
 from ltlrl.training import load_run, make_config, train
 from ltlrl.training.checkpoint import PREVIOUS, CheckpointError, load_checkpoint
+from ltlrl.training.factories import make_envs, make_model
 from ltlrl.training.runfiles import read_config
-from ltlrl.training.trainer import make_envs, make_model
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -270,7 +270,7 @@ def test_resume_on_a_damaged_checkpoint_names_the_last_good_one(tmp_path, capsys
 
 
 def test_bugs_keep_their_traceback(monkeypatch):
-    import ltlrl.training.trainer as trainer
+    import ltlrl.training.checkpoint as trainer
 
     def buggy(path, *args, **kwargs):
         raise ValueError("an internal invariant broke")

@@ -15,8 +15,9 @@ from ltlrl.agents.encoders import RGCNEncoder, SequenceEncoder
 from ltlrl.agents.transfer import read_ltl_module, save_ltl_module
 from ltlrl.cli import main
 from ltlrl.errors import UserError
+from ltlrl.training.checkpoint import load_run
 from ltlrl.training.config import make_config
-from ltlrl.training.trainer import load_run, make_envs, make_model
+from ltlrl.training.factories import make_envs, make_model
 
 FORMULAS = [parse(f) for f in ("!a U (b & F c)", "F a", "(!c U d) & (!e U f)", "G !a & F b")]
 POLICY = "shipped:letterworld-avoidance-gnn"

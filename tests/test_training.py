@@ -10,6 +10,8 @@ import torch
 from ltlrl.cli import main as cli_main
 from ltlrl.commands.train import add_common_arguments
 from ltlrl.training import METHODS, TrainConfig, load_run, make_config, preset, train
+from ltlrl.training import factories as F
+from ltlrl.training import rollout as R
 from ltlrl.training import trainer as T
 from ltlrl.training.logging import COLUMNS, read_log
 
@@ -61,7 +63,7 @@ def test_zone_and_bootcamp_presets_match_tables_4_and_5():
 
 
 def test_task_streams_are_shared_by_default_and_old_configs_read_as_independent(tmp_path):
-    from ltlrl.training.trainer import make_envs
+    from ltlrl.training.factories import make_envs
     shared = tiny(tmp_path)
     assert shared.task_streams == "shared"
     assert len(set(make_envs(shared, 5).reset()[0]["task"])) == 1
@@ -138,7 +140,7 @@ def test_run_directory_layout_and_load_run_gives_identical_actions(tmp_path):
         assert fh.readline().strip().split(",")[:len(COLUMNS)] == list(COLUMNS)
     loaded = load_run(out)
     assert loaded.config == cfg and loaded.frames == 128
-    envs = T.make_envs(cfg, 123)
+    envs = F.make_envs(cfg, 123)
     obs, _ = envs.reset(seed=123)
     run.model.eval()
     a = run.model.act(obs, None, None, deterministic=True)
@@ -160,12 +162,12 @@ def test_bootcamp_runs(tmp_path):
 
 def test_recurrent_state_is_reset_at_episode_boundaries(tmp_path):
     cfg = tiny(tmp_path, "no-ltl", ppo={"steps_per_update": 400, "minibatch_size": 32})
-    T.seed_everything(0)
-    envs = T.make_envs(cfg, 0)
-    model = T.make_model(cfg, envs)
-    live = T.fresh_live(envs, model, cfg.num_envs, 0)
+    F.seed_everything(0)
+    envs = F.make_envs(cfg, 0)
+    model = F.make_model(cfg, envs)
+    live = R.fresh_live(envs, model, cfg.num_envs, 0)
     stats = {"return": [], "disc": [], "len": [], "sat": []}
-    ro = T.collect_rollout(model, live, 100, cfg.ppo, stats)
+    ro = R.collect_rollout(model, live, 100, cfg.ppo, stats)
     starts = ro.episode_start.numpy()
     assert starts[:4].all()                           # the first step starts every episode
     assert starts[4:].sum() == len(stats["return"]) - live.episode_start.sum()
@@ -187,10 +189,10 @@ def test_final_obs_rows_handles_gymnasium_and_batched_forms():
     per_env = np.array(
         [None, {"obs": np.ones(2), "task": "f1"}, {"obs": np.zeros(2), "task": "f2"}], dtype=object
     )
-    got = T.final_obs_rows({"final_obs": per_env}, np.array([1, 2]))
+    got = R.final_obs_rows({"final_obs": per_env}, np.array([1, 2]))
     assert got["task"] == ("f1", "f2") and got["obs"].shape == (2, 2)
     batched = {"obs": np.arange(6).reshape(3, 2), "task": ("a", "b", "c")}
-    got = T.final_obs_rows({"final_obs": batched}, np.array([2]))
+    got = R.final_obs_rows({"final_obs": batched}, np.array([2]))
     assert got["task"] == ("c",) and got["obs"].tolist() == [[4, 5]]
 
 
@@ -202,9 +204,9 @@ def test_pretrain_then_train_with_pretrained_changes_only_the_ltl_module(tmp_pat
     saved = torch.load(path, weights_only=False)
     cfg = tiny(tmp_path, "gnn-pre", pretrained=str(path), freeze_ltl=True, frames=64)
     plain = tiny(tmp_path, "gnn", frames=64)
-    envs = T.make_envs(cfg, 0)
-    torch.manual_seed(5); with_pre = T.make_model(cfg, envs)
-    torch.manual_seed(5); without = T.make_model(plain, envs)
+    envs = F.make_envs(cfg, 0)
+    torch.manual_seed(5); with_pre = F.make_model(cfg, envs)
+    torch.manual_seed(5); without = F.make_model(plain, envs)
     ltl_names = {"ltl_module." + k for k in with_pre.ltl_module.state_dict()}
     a, b = with_pre.state_dict(), without.state_dict()
     changed = {k for k in a if not torch.equal(a[k], b[k])}
@@ -219,9 +221,9 @@ def test_pretrain_then_train_with_pretrained_changes_only_the_ltl_module(tmp_pat
 # --------------------------------------------------------------------------- devices
 
 def test_device_option_is_checked_and_applied(tmp_path):
-    assert T.resolve_device("cpu") == torch.device("cpu")
+    assert F.resolve_device("cpu") == torch.device("cpu")
     with pytest.raises(ValueError, match="unknown device 'gpu0'"):
-        T.resolve_device("gpu0")
+        F.resolve_device("gpu0")
     if not torch.cuda.is_available():
         with pytest.raises(ValueError, match="CUDA is not available"):
             train(tiny(tmp_path, device="cuda"))

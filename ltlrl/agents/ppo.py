@@ -6,18 +6,22 @@ models truncated back-propagation through ``recurrence`` consecutive steps of on
 
 The model is used through one call, ``model.evaluate_actions(obs, actions, state, episode_start)``
 returning ``(log_probs, entropy, values, new_state)`` (see :func:`evaluate`), so this module
-knows nothing about formulas or environments.
+knows nothing about formulas or environments. ``ppo_update`` reads its knobs from the run's
+``ltlrl.training.config.PPOConfig`` itself.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
 from torch import nn
+
+if TYPE_CHECKING:  # the knobs read here: epochs, minibatch_size, clip, the loss weights, ...
+    from ..training.config import PPOConfig
 
 # --------------------------------------------------------------------------- advantages
 
@@ -87,7 +91,7 @@ def value_loss(values: torch.Tensor, old_values: torch.Tensor, returns: torch.Te
 
 
 def ppo_loss(log_probs: torch.Tensor, entropy: torch.Tensor, values: torch.Tensor,
-             batch: Minibatch, cfg: PPOSettings) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+             batch: Minibatch, cfg: PPOConfig) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Total loss = policy − entropy_coef·entropy + value_coef·value, plus its parts."""
     adv = batch.advantages
     if cfg.normalize_advantages and adv.numel() > 1:
@@ -97,21 +101,6 @@ def ppo_loss(log_probs: torch.Tensor, entropy: torch.Tensor, values: torch.Tenso
     ent = entropy.mean()
     total = policy - cfg.entropy_coef * ent + cfg.value_coef * value
     return total, {"policy_loss": policy, "value_loss": value, "entropy": ent}
-
-
-@dataclass(frozen=True)
-class PPOSettings:
-    """The PPO knobs :func:`ppo_update` needs (part of :class:`ltlrl.training.config.PPOConfig`)."""
-
-    epochs: int = 4
-    minibatch_size: int = 256
-    clip: float = 0.2
-    entropy_coef: float = 0.01
-    value_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    clip_value: bool = True
-    normalize_advantages: bool = False
-    recurrence: int = 1
 
 
 # --------------------------------------------------------------------------- rollout data
@@ -201,7 +190,7 @@ def ppo_update(
     parameters: Sequence[nn.Parameter],
     optimizer: torch.optim.Optimizer,
     rollout: Rollout,
-    cfg: PPOSettings,
+    cfg: PPOConfig,
     rng: np.random.Generator,
 ) -> dict[str, float]:
     """Run ``cfg.epochs`` epochs of minibatch PPO on ``rollout``; return the mean loss parts.
@@ -234,7 +223,7 @@ def ppo_update(
 
 
 def _sequence_loss(evaluate: EvaluateFn, rollout: Rollout, starts: np.ndarray, rec: int,
-                   cfg: PPOSettings) -> tuple[torch.Tensor, dict[str, float]]:
+                   cfg: PPOConfig) -> tuple[torch.Tensor, dict[str, float]]:
     """Loss averaged over the ``rec`` steps of the sequences beginning at ``starts``."""
     state = select_state(rollout.states, starts)
     total = torch.zeros((), device=rollout.log_probs.device)

@@ -34,7 +34,7 @@ def _group_label(run) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..training.trainer import load_run
+    from ..training.checkpoint import load_run
 
     runs = [load_run(Path(p)) for p in args.runs]
     per_run, groups = {}, defaultdict(list)

@@ -191,7 +191,7 @@ def watch(run: Any, stdout: TextIO, seed: int | None = None, task: str | None = 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``ltlrl play``."""
     if args.agent:
-        from ..training.trainer import load_run
+        from ..training.checkpoint import load_run
 
         loaded = load_run(args.agent)
         if args.world and args.world != loaded.config.env:

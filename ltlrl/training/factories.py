@@ -1,0 +1,128 @@
+"""Building a run's pieces: its vector env, model, optimiser and device, and the seeding.
+
+``train`` and ``load_run`` call these unless they are given factories of their own (tests and
+experiments plug in theirs through ``EnvFactory``/``ModelFactory``).
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import torch
+
+from .. import shipped
+from ..errors import RunFileError, UserError
+from .config import TrainConfig
+
+if TYPE_CHECKING:
+    from ..agents.model import ActorCritic
+
+__all__ = ["EnvFactory", "ModelFactory", "make_envs", "propositions_of", "model_config",
+           "make_model", "resolve_device", "make_optimizer", "load_pretrained",
+           "seed_everything", "describe_parameters"]
+
+EnvFactory = Callable[[TrainConfig, int], Any]        # (config, seed) -> VectorEnv
+
+
+ModelFactory = Callable[[TrainConfig, Any], Any]      # (config, envs) -> model
+
+
+def make_envs(config: TrainConfig, seed: int):
+    """The run's vector env from ``ltlrl.envs.make_vec`` (short env names mapped to ids)."""
+    from ..envs import WORLDS, make_vec
+
+    kwargs: dict[str, Any] = dict(tasks=config.env_tasks,
+                                  task_observation=config.spec.task_observation)
+    if config.task_streams == "shared":
+        kwargs["task_seed"] = seed
+    kwargs.update(config.env_kwargs)
+    return make_vec(WORLDS[config.env].env_id, config.num_envs, seed=seed, **kwargs)
+
+
+def propositions_of(envs) -> tuple[str, ...]:
+    """The env's propositions, from the vector env or its first sub-env."""
+    props = getattr(envs, "propositions", None)
+    if props is None and hasattr(envs, "get_attr"):
+        props = envs.get_attr("propositions")[0]
+    if props is None:
+        raise ValueError("the environment does not expose `propositions`")
+    return tuple(props)
+
+
+def model_config(config: TrainConfig):
+    """The ``ModelConfig`` for the run's method (plus ``config.model`` overrides)."""
+    from ..agents.model import ModelConfig
+    spec = config.spec
+    return ModelConfig(encoder=spec.encoder, recurrent=spec.recurrent, **config.model)
+
+
+def make_model(config: TrainConfig, envs):
+    """The run's actor-critic via ``build_model`` (+ the pretrained LTL module if given), on
+    ``config.device``."""
+    from ..agents.model import build_model
+    device = resolve_device(config.device)
+    model = build_model(envs.single_observation_space, envs.single_action_space,
+                        propositions_of(envs), model_config(config))
+    if config.pretrained:
+        load_pretrained(model, config.pretrained, config.freeze_ltl)
+    return model.to(device)
+
+
+def resolve_device(name: str) -> torch.device:
+    """``torch.device(name)``, refusing names torch does not know and unavailable devices."""
+    try:
+        device = torch.device(name)
+    except (RuntimeError, TypeError) as exc:
+        raise UserError(
+            f"unknown device {name!r} ({exc}); use e.g. 'cpu', 'cuda', 'cuda:0'"
+        ) from None
+    if device.type == "cuda":
+        if not torch.cuda.is_available():
+            raise UserError(f"device {name!r} requested but CUDA is not available here; use 'cpu'")
+        if device.index is not None and device.index >= torch.cuda.device_count():
+            raise UserError(f"device {name!r} requested but only {torch.cuda.device_count()} "
+                             "CUDA device(s) exist")
+    elif device.type == "mps":
+        if not (hasattr(torch.backends, "mps") and torch.backends.mps.is_available()):
+            raise UserError(f"device {name!r} requested but MPS is not available here; use 'cpu'")
+    elif device.type != "cpu":
+        raise UserError(f"device {name!r} is not supported; use 'cpu', 'cuda[:N]' or 'mps'")
+    return device
+
+
+def make_optimizer(params, ppo) -> torch.optim.Adam:
+    """Adam with the run's lr/eps; the fused implementation where torch has one (same update
+    rule, one kernel for all parameters instead of a dozen small ops per tensor)."""
+    try:
+        return torch.optim.Adam(params, lr=ppo.lr, eps=ppo.adam_eps, fused=True)
+    except (RuntimeError, TypeError, ValueError):  # fused unsupported for this device/dtype
+        return torch.optim.Adam(params, lr=ppo.lr, eps=ppo.adam_eps)
+
+
+def load_pretrained(model, path: str, freeze: bool) -> None:
+    """Load an LTL module saved by ``ltlrl pretrain`` (or a shipped one, ``shipped:<name>``)
+    into ``model``, optionally frozen."""
+    from ..agents import transfer
+    file = shipped.resolve(path)
+    if not file.is_file():
+        raise RunFileError(path, "no such file (the --pretrained LTL module)")
+    transfer.load_ltl_module(model, file, freeze=freeze)
+
+
+def seed_everything(seed: int) -> np.random.Generator:
+    """Seed torch, numpy and python; return the trainer's own minibatch generator."""
+    torch.manual_seed(seed)
+    np.random.seed(seed % 2**32)
+    random.seed(seed)
+    return np.random.default_rng(seed)
+
+
+def describe_parameters(model: ActorCritic) -> str:
+    """One line with the model's trainable parameter counts per module (the paper's ~10^4 LTL)."""
+    counts = model.parameter_counts
+    names = {"env": "env module", "ltl": "LTL module", "memory": "memory", "rl": "RL module",
+             "total": "total"}
+    return "model parameters: " + ", ".join(f"{names.get(k, k)} {v:,}" for k, v in counts().items())
