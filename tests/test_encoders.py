@@ -154,13 +154,13 @@ def test_rgcn_parameter_count_and_shape() -> None:
     # W_r for 4 edge types + its bias + linear input + output layer
     expected = 4 * (32 + 32) * 32 + 32 + (28 * 32 + 32) + (32 * 32 + 32)
     assert count_parameters(enc) == expected
-    padded = RGCNEncoder(vocab, input="pad", bias=False, output=False)
+    padded = RGCNEncoder(vocab, input_mode="pad", bias=False, output=False)
     assert count_parameters(padded) == 4 * 64 * 32
     print(f"\nR-GCN parameters (12 letters): linear input {expected}, padded input "
           f"{count_parameters(padded)}")
     assert enc(paper_batch()).shape == (len(paper_batch()), 32)
     with pytest.raises(ValueError, match="feature_dim <= hidden"):
-        RGCNEncoder(Vocabulary([f"p{i}" for i in range(20)]), input="pad")
+        RGCNEncoder(Vocabulary([f"p{i}" for i in range(20)]), input_mode="pad")
 
 
 def test_rgcn_init_is_dgl_xavier_with_relu_gain() -> None:
@@ -214,7 +214,7 @@ def test_rgcn_equals_literal_per_tree_computation() -> None:
 @pytest.mark.parametrize("mode", ["linear", "pad"])
 def test_rgcn_union_equals_tree_by_tree(mode: str) -> None:
     torch.manual_seed(0)
-    enc = RGCNEncoder(Vocabulary(LETTERS), input=mode)
+    enc = RGCNEncoder(Vocabulary(LETTERS), input_mode=mode)
     with torch.no_grad():
         enc.bias.normal_()
     batch = paper_batch()

@@ -10,8 +10,8 @@ Every formula encoder maps a sequence of ``ltlcore.Formula`` to a (B, output_dim
 
 Design decisions (see docs/models.md and docs/fidelity.md): n-ary ``&``/``|`` are binarized
 right-nested. The R-GCN follows the authors' ``RGCN_8x32_ROOT_SHARED``: the node input x^0 is a
-linear embedding (with bias) of the token's feature vector (``input="linear"``, default; ``"pad"``
-zero-pads the features instead); one W_r in R^{64x32} per edge type acting on [x^t; x^0],
+linear embedding (with bias) of the token's feature vector (``input_mode="linear"``, default;
+``"pad"`` zero-pads the features instead); one W_r in R^{64x32} per edge type acting on [x^t; x^0],
 shared over the T=8 steps, plus a bias after the sum over edges (``bias=True``); the root's
 x^T goes through an output ``Linear(32, 32)`` (``output=True``). The sequence encoders come in
 two variants: ``"padded-last"`` (the authors' code: token embeddings, a batch padded at the end
@@ -129,7 +129,33 @@ def _check_formulas(formulas: Sequence[Formula]) -> list[Formula]:
 
 
 class RGCNEncoder(FormulaEncoder):
-    """R-GCN over the formula graph (self/unary/left/right edges, children -> parents)."""
+    r"""The R-GCN of LTL2Action (Section 4.2, Eq. 2) over a formula's syntax DAG.
+
+    Every subformula is a node; edges of four types :math:`\mathcal{R}` (self, unary operand,
+    left operand, right operand) run from children to parents, and :math:`T` rounds of
+
+    .. math::
+        \mathbf{x}^{(t+1)}_v = \tanh\Big(\mathbf{b} + \sum_{r \in \mathcal{R}}
+            \sum_{u \in \mathcal{N}^r(v)} \frac{1}{|\mathcal{N}^r(v)|}
+            \mathbf{W}_r \big[\mathbf{x}^{(t)}_u ; \mathbf{x}^{(0)}_u\big]\Big)
+
+    carry information bottom-up; the root's :math:`\mathbf{x}^{(T)}` (through an output
+    layer) embeds the formula. This is the paper's Eq. 2 with :math:`\sigma = \tanh`, the
+    input features concatenated to every message and a bias after the sum, as the authors'
+    ``RGCN_8x32_ROOT_SHARED`` code has it; in a syntax DAG each relation gives a node at most
+    one neighbour, so the normalisation is 1. Shared subformulas are computed once.
+
+    Args:
+        vocab: the token vocabulary (operators, constants, propositions) and its features.
+        hidden: width of the node states :math:`\mathbf{x}^{(t)}` (32 in the paper).
+        steps: message-passing rounds :math:`T` (8 in the paper).
+        input_mode: how token features become :math:`\mathbf{x}^{(0)}`: ``"linear"`` (a
+            learned ``Linear`` with bias, the authors' code) or ``"pad"`` (zero padding).
+        bias: add the bias :math:`\mathbf{b}` after the sum over edges (DGL's
+            ``RelGraphConv``).
+        output: pass the root's state through an output ``Linear(hidden, hidden)``.
+        cache_size: formula embeddings and syntax trees kept between calls.
+    """
 
     kind = "gnn"
 
@@ -138,15 +164,15 @@ class RGCNEncoder(FormulaEncoder):
         vocab: Vocabulary,
         hidden: int = 32,
         steps: int = 8,
-        input: str = "linear",
+        input_mode: str = "linear",
         bias: bool = True,
         output: bool = True,
         cache_size: int = 100_000,
     ) -> None:
         super().__init__(vocab, hidden, cache_size)
-        if input not in ("linear", "pad"):
-            raise UserError(f"gnn input must be 'linear' or 'pad', got {input!r}")
-        if input == "pad" and vocab.feature_dim > hidden:
+        if input_mode not in ("linear", "pad"):
+            raise UserError(f"gnn input must be 'linear' or 'pad', got {input_mode!r}")
+        if input_mode == "pad" and vocab.feature_dim > hidden:
             raise UserError(
                 f"gnn input='pad' needs feature_dim <= hidden ({vocab.feature_dim} > {hidden}); "
                 f"use input='linear' or a larger hidden size"
@@ -155,8 +181,8 @@ class RGCNEncoder(FormulaEncoder):
             raise UserError(
                 f"gnn steps and hidden must be >= 1, got steps={steps}, hidden={hidden}"
             )
-        self.hidden, self.steps, self.input_mode = hidden, steps, input
-        self.input_layer = nn.Linear(vocab.feature_dim, hidden) if input == "linear" else None
+        self.hidden, self.steps, self.input_mode = hidden, steps, input_mode
+        self.input_layer = nn.Linear(vocab.feature_dim, hidden) if input_mode == "linear" else None
         # W_r for r in EDGE_TYPES, acting on [x^t; x^0] (2*hidden) -> hidden; initialised as DGL's
         # RelGraphConv does: Xavier-uniform, gain sqrt(2), fans as torch computes them in 3-d
         self.weight = nn.Parameter(torch.empty(len(EDGE_TYPES), 2 * hidden, hidden))

@@ -237,7 +237,7 @@ class ActorCritic(nn.Module):
                              "use encoder='myopic'")
         if cfg.encoder == "gnn":
             return build_encoder("gnn", self.vocab, hidden=cfg.gnn_hidden, steps=cfg.gnn_steps,
-                                 input=cfg.gnn_input, bias=cfg.gnn_bias, output=cfg.gnn_output,
+                                 input_mode=cfg.gnn_input, bias=cfg.gnn_bias, output=cfg.gnn_output,
                                  cache_size=cfg.cache_size)
         return build_encoder(cfg.encoder, self.vocab, hidden=cfg.rnn_hidden,
                              layers=cfg.rnn_layers, variant=cfg.rnn_variant,

@@ -166,7 +166,7 @@ def read_ltl_module(path: str | os.PathLike) -> FormulaEncoder:
                        nesting=vocab_saved.get("nesting", LEGACY_MODEL_FIELDS["nesting"]))
     kind = hp.pop("kind")
     if kind == "gnn":
-        kwargs = {"hidden": hp["hidden"], "steps": hp["steps"], "input": hp["input"],
+        kwargs = {"hidden": hp["hidden"], "steps": hp["steps"], "input_mode": hp["input"],
                   "bias": hp["bias"], "output": hp["output"]}
     elif kind in ("gru", "lstm"):
         kwargs = {"hidden": hp["hidden"], "layers": hp["layers"],

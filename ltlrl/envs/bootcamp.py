@@ -17,7 +17,39 @@ LETTERS = tuple("abcdefghijkl")
 
 
 class LTLBootcamp(gym.Env):
-    """The bare single-state world: action ``i`` makes proposition ``i`` true (A = P, no no-op)."""
+    """The bare single-state world: action ``i`` makes proposition ``i`` true (A = P, no no-op).
+
+    ## Description
+    LTLBootcamp (Section 5.1.3) has one state; all that matters is the task, so an LTL module
+    pretrained here transfers to the other worlds. ``gym.make("ltlrl/LTLBootcamp-v0")`` wraps
+    it in a ``TaskableEnv``.
+
+    ## Action space
+    ``Discrete(P)``: action ``i`` makes ``propositions[i]`` (alone) true for the step.
+
+    ## Observation space
+    ``Box(0, 1, (0,))``: nothing (``has_observation = False``); the Taskable env observes the
+    task only.
+
+    ## Rewards
+    Always 0 here; the Taskable env adds +1 / -1 when the task is satisfied / falsified.
+
+    ## Starting state
+    The single state, with nothing true.
+
+    ## Episode end
+    Never by itself; the Taskable env ends it with the task or after 76 steps.
+
+    ## Arguments
+    ``propositions`` (default the 12 letters a..l) and ``render_mode`` (``rgb_array``, ``ansi``).
+
+    ## Example
+    >>> import gymnasium as gym, ltlrl.envs
+    >>> env = gym.make("ltlrl/LTLBootcamp-v0", tasks="F(a & F b)", propositions="abc")
+    >>> obs, info = env.reset(seed=0)
+    >>> info["task"], env.step(0)[1], env.step(1)[1:3]
+    (parse('F(a & F b)'), 0.0, (1.0, True))
+    """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
     has_observation = False

@@ -48,7 +48,40 @@ def default_tasks():
 
 
 class LockingDoors(gym.Env):
-    """The bare locking-door grid world (no task, no reward)."""
+    """The bare locking-door grid world (no task, no reward).
+
+    ## Description
+    The grid of the paper's Section 3.4 figure: a start room between two rooms behind doors
+    that lock once passed, with blue, green and red squares. ``F(blue & F green)`` and
+    ``F(blue & F red)`` need the agent to pick the blue room that leads on to the right colour,
+    which a policy without the task cannot know. ``gym.make("ltlrl/Doors-v0")`` wraps it in a
+    ``TaskableEnv`` with those two tasks.
+
+    ## Action space
+    ``Discrete(4)``: up, right, down, left.
+
+    ## Observation space
+    ``Box(0, 1, (5, 11, 7))``: one channel each for walls, doors, locked doors, the three
+    colours and the agent.
+
+    ## Rewards
+    Always 0 here; the Taskable env adds +1 / -1 when the task is satisfied / falsified.
+
+    ## Starting state
+    The agent on the start square ``S``, every door open.
+
+    ## Episode end
+    Never by itself; the Taskable env ends it with the task or after 50 steps.
+
+    ## Arguments
+    ``render_mode`` (``rgb_array``, ``ansi``).
+
+    ## Example
+    >>> env = LockingDoors()
+    >>> obs, _ = env.reset(seed=0)
+    >>> obs.shape, env.propositions, env.events()
+    ((5, 11, 7), ('blue', 'green', 'red'), frozenset())
+    """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
 

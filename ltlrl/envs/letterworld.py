@@ -368,6 +368,31 @@ def egocentric_batch(rows: np.ndarray, agents: np.ndarray, size: int) -> np.ndar
 class LetterWorld(gym.Env):
     """The bare LetterWorld (no task, no reward): use ``TaskableEnv`` or ``gym.make`` for tasks.
 
+    ## Description
+    A 7x7 toroidal grid with two copies of each of 12 letters (Section 5.1.1); being on a
+    letter makes that proposition true. ``gym.make("ltlrl/LetterWorld-v0")`` wraps it in a
+    ``TaskableEnv`` with the Avoidance tasks.
+
+    ## Action space
+    ``Discrete(4)``: up, right, down, left (the grid wraps around).
+
+    ## Observation space
+    ``Box(0, 1, (size, size, P + 1))``: the grid centred on the agent, one channel per letter
+    and one for the agent's own square.
+
+    ## Rewards
+    Always 0 here; the Taskable env adds +1 / -1 when the task is satisfied / falsified.
+
+    ## Starting state
+    The agent on square (0, 0), which holds no letter; the map as ``map_mode`` says.
+
+    ## Episode end
+    Never by itself; the Taskable env ends it with the task or after 76 steps.
+
+    ## Arguments
+    ``size``, ``letters``, ``copies``, ``map_mode``, ``map_seed``, ``pinned_map``,
+    ``exclude_maps``, ``render_mode``; the maps:
+
     ``map_mode="fixed"``: the map is drawn uniformly among valid maps (``uniform_map``) from the
     seed of a seeded ``reset`` and kept across unseeded resets, as in the authors' runs (the
     vector env shares sub-env 0's map with all sub-envs: one map per run); ``map_seed`` or
@@ -375,6 +400,12 @@ class LetterWorld(gym.Env):
     ``map_mode="random"``: a new map every episode (as in DeepLTL's LetterWorld);
     ``map_mode="fresh"``: a new map every episode that is none of ``exclude_maps`` (the training
     maps), to measure generalisation to unseen maps.
+
+    ## Example
+    >>> env = LetterWorld()
+    >>> obs, _ = env.reset(seed=0)
+    >>> obs.shape, env.action_space, env.events()
+    ((7, 7, 13), Discrete(4), frozenset())
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}

@@ -101,8 +101,42 @@ def task_caption(task: Formula, progressed: Formula) -> str:
 class TaskableEnv(gym.Wrapper):
     """The paper's Taskable MDP: observations carry the task, rewards come from progression.
 
-    Tasks are drawn from a stream seeded by each seeded ``reset``, or by ``task_seed`` when given
-    (then envs seeded alike draw the same task sequence whatever their reset seeds).
+    ## Description
+    Wraps a bare world with ``propositions`` (Definition 3.2): each episode draws a task from
+    ``sampler``, and each step progresses it through the events the ``labeller`` reports.
+    Tasks are drawn from a stream seeded by each seeded ``reset``, or by ``task_seed`` when
+    given (then envs seeded alike draw the same task sequence whatever their reset seeds).
+
+    ## Action space
+    The world's.
+
+    ## Observation space
+    ``Dict``: ``"obs"`` the world's observation (absent for worlds without one), ``"task"``
+    per ``task_observation``: ``full`` the progressed formula, ``none`` the original task,
+    ``partial`` the Myopic vector, ``drop`` no task.
+
+    ## Rewards
+    The world's reward plus the task's: +1 when it progresses to true, -1 to false
+    (``ltlrl/envs/reward.py``).
+
+    ## Starting state
+    The world's reset, a fresh task (or ``reset(options={"task": ...})``), simplified.
+
+    ## Episode end
+    Terminated when the task is satisfied or falsified (or the world terminates); truncated
+    after ``max_steps`` steps. The last info says which under ``satisfied``/``falsified``.
+
+    ## Arguments
+    ``env``, ``labeller`` (``events_labeller`` for the built-in worlds), ``sampler`` (a
+    ``TaskSampler``, a preset name, a formula or a list of them), ``task_observation``,
+    ``propositions`` (default: the world's), ``max_steps``, ``task_seed``.
+
+    ## Example
+    >>> from ltlrl.envs import LTLBootcamp
+    >>> env = TaskableEnv(LTLBootcamp("ab"), events_labeller, "F b", max_steps=5)
+    >>> obs, info = env.reset(seed=0)
+    >>> obs["task"], env.step(1)[1:3], env.progressed
+    (parse('F b'), (1.0, True), parse('1'))
     """
 
     def __init__(

@@ -60,10 +60,39 @@ def _wrap_angle(a: float) -> float:
 class ZoneEnv(gym.Env):
     """The bare ZoneEnv world: point robot, walls, coloured zones; observations are a flat Box.
 
-    Observation (float32): for each colour (in ``propositions`` order) ``lidar_bins`` pseudo-lidar
-    values in [0, 1], then accelerometer (2: forward, left; m/s^2), velocimeter (2: forward, left;
-    m/s) and gyro (1: yaw rate, rad/s), all in the robot's frame. Action: Box(-1, 1, (2,)) =
-    (forward/backward force, turn command). Reward 0; never terminates; truncates at ``timeout``.
+    ## Description
+    A walled plane with two zones of each of four colours and a Safety-Gym-style point robot
+    (Section 5.1.2, docs/zones.md); being inside a zone makes its colour true.
+    ``gym.make("ltlrl/ZoneEnv-v0")`` wraps it in a ``TaskableEnv``.
+
+    ## Action space
+    ``Box(-1, 1, (2,))``: (forward/backward force, turn command).
+
+    ## Observation space
+    float32: for each colour (in ``propositions`` order) ``lidar_bins`` pseudo-lidar values in
+    [0, 1], then accelerometer (2: forward, left; m/s^2), velocimeter (2: forward, left; m/s)
+    and gyro (1: yaw rate, rad/s), all in the robot's frame.
+
+    ## Rewards
+    Always 0 here; the Taskable env adds +1 / -1 when the task is satisfied / falsified.
+
+    ## Starting state
+    Zones and robot placed uniformly at random with keep-out distances (or as
+    ``reset(options={"zones": ..., "robot": ...})`` says).
+
+    ## Episode end
+    Never terminates; truncates after ``timeout`` steps (the Taskable env: 1000).
+
+    ## Arguments
+    ``colours``, ``zones_per_colour`` and the keyword-only geometry, sensor and physics
+    parameters below (docs/zones.md gives their meaning and defaults), ``render_mode``
+    (``rgb_array``, ``ansi``) and ``render_size``.
+
+    ## Example
+    >>> env = ZoneEnv()
+    >>> obs, _ = env.reset(seed=0)
+    >>> obs.shape, env.action_space.shape, env.propositions
+    ((69,), (2,), ('blue', 'green', 'yellow', 'magenta'))
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 25}
