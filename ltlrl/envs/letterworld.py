@@ -25,18 +25,18 @@ MAP_MODES = ("fixed", "fresh", "random")
 EMPTY = -1
 
 
+def _with_neighbours(mask: np.ndarray) -> np.ndarray:
+    """A batch of boolean grids, each square or'ed with its four neighbours on the torus."""
+    return (mask | np.roll(mask, 1, 1) | np.roll(mask, -1, 1)
+            | np.roll(mask, 1, 2) | np.roll(mask, -1, 2))
+
+
 def _flood_reach(empty: np.ndarray, start: tuple[int, int]) -> np.ndarray:
     """Squares reachable from ``start`` through empty squares on the torus, for a batch of maps."""
     reach = np.zeros_like(empty)
     reach[:, start[0], start[1]] = True
     while True:
-        grown = (
-            reach
-            | np.roll(reach, 1, 1)
-            | np.roll(reach, -1, 1)
-            | np.roll(reach, 1, 2)
-            | np.roll(reach, -1, 2)
-        )
+        grown = _with_neighbours(reach)
         grown &= empty
         if (grown == reach).all():
             return reach
@@ -49,13 +49,7 @@ def valid_maps(grids: np.ndarray, start: tuple[int, int] = (0, 0)) -> np.ndarray
     reached without stepping on another letter first)."""
     empty = grids == EMPTY
     reach = _flood_reach(empty, start)
-    near = (
-        reach
-        | np.roll(reach, 1, 1)
-        | np.roll(reach, -1, 1)
-        | np.roll(reach, 1, 2)
-        | np.roll(reach, -1, 2)
-    )
+    near = _with_neighbours(reach)
     flat = lambda a: a.reshape(len(a), -1)  # noqa: E731
     return (flat(reach) == flat(empty)).all(1) & (flat(near) | flat(empty)).all(1)
 
