@@ -46,7 +46,7 @@ def wrapped_rate(steps: int, scripted: bool, seed: int = 0) -> tuple[float, int]
     actions = np.random.default_rng(seed).uniform(-1, 1, (steps, 2)).astype(np.float32)
     policy = None
     if scripted:
-        from ltlrl.commands.render import scripted_policy
+        from ltlrl.agents.scripted import scripted_policy
         policy = scripted_policy(env, env.unwrapped.propositions, seed)
     episodes = 0
     start = time.perf_counter()

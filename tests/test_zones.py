@@ -323,6 +323,7 @@ def test_registered_id_builds_zone_env():
 
 
 def test_scripted_policy_solves_sequence_and_avoidance_tasks():
+    from ltlrl.agents import scripted
     from ltlrl.commands import render
 
     tasks = [
@@ -332,7 +333,7 @@ def test_scripted_policy_solves_sequence_and_avoidance_tasks():
     for task in tasks:
         for seed in range(3):
             env = render.make_zone_env(task, 64, 1000)
-            policy = render.scripted_policy(env, DEFAULT_COLOURS, seed)
+            policy = scripted.scripted_policy(env, DEFAULT_COLOURS, seed)
             _, summary = render.record_episode(env, policy, seed, 1000, every=1000)
             assert summary["satisfied"], (str(task), seed, summary)
             assert (
@@ -341,7 +342,7 @@ def test_scripted_policy_solves_sequence_and_avoidance_tasks():
 
 
 def test_target_colours_by_progression():
-    from ltlrl.commands.render import target_colours
+    from ltlrl.agents.scripted import target_colours
     wanted, bad = target_colours(Until(Not(YELLOW), And(BLUE, Eventually(GREEN))), DEFAULT_COLOURS)
     assert wanted == ["blue"] and bad == {"yellow"}
     wanted, bad = target_colours(Eventually(GREEN), DEFAULT_COLOURS)
