@@ -11,7 +11,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from ltlcore import TRUE, Always, And, Atom, Eventually, Not, Until
-from ltlrl.envs.zones import DEFAULT_COLOURS, ZoneEnv, colour_rgb, labeller
+from ltlrl.envs.render import colour_rgb
+from ltlrl.envs.zones import DEFAULT_COLOURS, ZoneEnv, labeller
 
 BLUE, GREEN, YELLOW, MAGENTA = (Atom(c) for c in DEFAULT_COLOURS)
 N_OBS = 4 * 16 + 5
