@@ -30,8 +30,9 @@ import random
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -40,6 +41,7 @@ from report import PERFORMANCE, replace_section  # noqa: E402
 
 from ltlcore import progression, simplifier, tasks  # noqa: E402
 from ltlcore.formula import Formula, Op  # noqa: E402
+from ltlrl.envs.myopic import myopic_vector  # noqa: E402
 
 FAMILIES = ("partially-ordered", "avoidance")
 MAX_STEPS = 75
@@ -64,7 +66,7 @@ def letterworld_trace(task: Formula, letters: tuple[str, ...], rng: random.Rando
         if rng.random() < idle:
             step = EMPTY
         else:
-            helpful = [p for p, v in zip(letters, tasks.myopic_vector(f, letters)) if v > 0]
+            helpful = [p for p, v in zip(letters, myopic_vector(f, letters)) if v > 0]
             pick = rng.choice(helpful) if helpful and rng.random() < greedy else rng.choice(letters)
             step = singles[pick]
         steps.append(step)
@@ -258,7 +260,8 @@ def render(results: dict[str, dict[str, float]], checks: dict[str, tuple[int, fl
         lines.append(
             f"| {name} | {r['calls']:,} | {r['cold']:,.0f} | {r['warm']:,.0f} | {r['baseline']:,.0f} "
             f"| {r['warm'] / r['baseline']:.1f}x | {r['cold'] / r['baseline']:.2f}x "
-            f"| {ours:.1f} / {theirs:.1f} | {mism} |")
+            f"| {ours:.1f} / {theirs:.1f} | {mism} |"
+        )
     total = results["all"]
     ok = lambda b: "met" if b else "**missed**"  # noqa: E731
     lines += [

@@ -46,7 +46,7 @@ def wrapped_rate(steps: int, scripted: bool, seed: int = 0) -> tuple[float, int]
     actions = np.random.default_rng(seed).uniform(-1, 1, (steps, 2)).astype(np.float32)
     policy = None
     if scripted:
-        from ltlrl.commands.render import scripted_policy
+        from ltlrl.agents.scripted import scripted_policy
         policy = scripted_policy(env, env.unwrapped.propositions, seed)
     episodes = 0
     start = time.perf_counter()
@@ -65,14 +65,22 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--profile", action="store_true")
     args = parser.parse_args()
-    print(f"bare ZoneEnv, random actions:        {max(bare_rate(args.steps) for _ in range(3)):8.0f} steps/s")
+    print(
+        f"bare ZoneEnv, random actions:        {max(bare_rate(args.steps) for _ in range(3)):8.0f} steps/s"
+    )
     rates = [wrapped_rate(args.steps, False) for _ in range(3)]
-    print(f"TaskableEnv(ZoneEnv), random actions: {max(r for r, _ in rates):8.0f} steps/s ({rates[0][1]} episodes)")
+    print(
+        f"TaskableEnv(ZoneEnv), random actions: {max(r for r, _ in rates):8.0f} steps/s ({rates[0][1]} episodes)"
+    )
     rates = [wrapped_rate(args.steps, True) for _ in range(3)]
-    print(f"TaskableEnv(ZoneEnv), scripted policy: {max(r for r, _ in rates):8.0f} steps/s incl. policy "
-          f"({rates[0][1]} episodes)")
+    print(
+        f"TaskableEnv(ZoneEnv), scripted policy: {max(r for r, _ in rates):8.0f} steps/s incl. policy "
+        f"({rates[0][1]} episodes)"
+    )
     if args.profile:
-        cProfile.runctx("wrapped_rate(args.steps, False)", globals(), {"args": args}, "/tmp/zones.prof")
+        cProfile.runctx(
+            "wrapped_rate(args.steps, False)", globals(), {"args": args}, "/tmp/zones.prof"
+        )
         pstats.Stats("/tmp/zones.prof").sort_stats("tottime").print_stats(12)
 
 

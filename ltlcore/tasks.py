@@ -1,7 +1,7 @@
-"""The paper's task spaces (Appendix B.1) as seeded samplers, exact task counts, presets
-and the myopic baseline's reasoning vector.
+"""The paper's task spaces (Appendix B.1) as seeded samplers, exact task counts and presets.
 
-Samplers are frozen dataclasses (picklable) with ``sample(rng) -> Formula``; ``rng`` is an
+Samplers are frozen dataclasses (picklable) with ``sample(rng) -> Formula`` (the
+``TaskSampler`` protocol, which any other task source may follow too); ``rng`` is an
 int seed, a ``random.Random`` or a numpy ``Generator``/``RandomState`` (duck-typed, numpy
 is never imported here). ``count(convention)`` is computed combinatorially, never by
 sampling; see docs/ltlcore.md for the conventions.
@@ -10,16 +10,17 @@ sampling; see docs/ltlcore.md for the conventions.
 from __future__ import annotations
 
 import random
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from math import comb, factorial, perm
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Protocol, runtime_checkable
 
 from .formula import And, Atom, Eventually, Formula, Not, Op, Or, Until, rebuild
 from .parser import as_formula
 
 __all__ = [
     "LETTERS", "CONVENTIONS", "PRESETS", "PartiallyOrdered", "Avoidance", "FixedTasks",
-    "preset", "preset_names", "myopic_vector", "canonical", "TaskSpecError",
+    "preset", "preset_names", "canonical", "TaskSpecError", "TaskSampler",
 ]
 
 LETTERS: tuple[str, ...] = tuple("abcdefghijkl")
@@ -28,6 +29,20 @@ CONVENTIONS = ("syntax", "commutative", "set")
 
 class TaskSpecError(ValueError):
     """A task distribution asked for with bad parameters (unknown preset, bad propositions...)."""
+
+
+@runtime_checkable
+class TaskSampler(Protocol):
+    """A source of tasks: ``sample(rng)`` draws one formula.
+
+    ``rng`` is an int seed, a ``random.Random`` or a numpy ``Generator``/``RandomState``. The
+    samplers here also have ``propositions`` (the atoms their tasks may use) and ``count``;
+    a task source needs neither.
+    """
+
+    def sample(self, rng: Any) -> Formula:
+        """One task drawn with ``rng``."""
+        ...
 
 
 # --------------------------------------------------------------------------- random numbers
@@ -291,7 +306,7 @@ def _compositions(k: int, low: int, high: int) -> dict[int, int]:
 class FixedTasks:
     """Uniform choice from a given list of formulas (or formula strings)."""
 
-    formulas: tuple[Formula, ...]
+    formulas: tuple[Formula, ...]  # strings and lists are accepted and converted
     propositions: tuple[str, ...] = field(default=())
 
     def __post_init__(self) -> None:
@@ -397,27 +412,3 @@ def _legacy(name: str, props: tuple[str, ...]) -> Any:
     lo_d, hi_d, lo_c, hi_c = (int(p) for p in parts[1:])
     cls = PartiallyOrdered if parts[0] == "Eventually" else Avoidance
     return cls(props, lo_d, hi_d, lo_c, hi_c)
-
-
-# --------------------------------------------------------------------------- myopic reasoning
-PROGRESSES, NO_EFFECT, FALSIFIES = 1, 0, -1
-
-
-def myopic_vector(f: Formula, propositions: Iterable[str]) -> tuple[int, ...]:
-    """For each proposition p, the effect of a step where only p is true, versus a step where
-    nothing is: -1 if it progresses ``f`` to FALSE, 0 if the result is the same as with
-    nothing true, +1 otherwise (see docs/ltlcore.md)."""
-    from .progression import progress
-
-    idle = progress(f, frozenset())
-    out = []
-    for p in propositions:
-        after = progress(f, frozenset((p,)))
-        if after.op is Op.FALSE:
-            out.append(FALSIFIES)
-        elif after is idle:
-            out.append(NO_EFFECT)
-        else:
-            out.append(PROGRESSES)
-    return tuple(out)
-

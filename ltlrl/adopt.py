@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 
 ADOPTED_FILE = "adopted.json"
 RUN_FILES = ("config.json", "log.csv", "checkpoint.pt", "checkpoint.prev.pt", "model.pt",

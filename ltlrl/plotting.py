@@ -7,12 +7,12 @@ curve is smoothed, interpolated onto a shared frame grid, and the seeds are pool
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 from .errors import RunFileError, UserError
 from .evaluation import t_quantile_90
 

@@ -18,7 +18,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 from .errors import UserError
 
 DATA = Path(__file__).parent / "data"
@@ -170,8 +170,8 @@ def ship_policy(run: Path, name: str | None = None) -> Path:
     as a shipped policy, re-saved in the current file format, with its card."""
     import dataclasses
 
+    from .training.checkpoint import load_run
     from .training.runfiles import save_model, write_config
-    from .training.trainer import load_run
 
     config = _run_config(run)
     name = name or f"{config['env']}-{config['tasks']}-{config['method']}"

@@ -18,15 +18,16 @@ import os
 import sys
 import time
 import traceback
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterator, Protocol, Sequence
+from typing import Any, Protocol
 
 import torch
 
 from .adopt import adopt_runs, adopted_from
-from .atomic import atomic_output
+from .atomic_write import atomic_output
 from .errors import UserError
 from .experiment import Experiment, Trial, expand
 
@@ -67,7 +68,7 @@ class SweepPaths:
     results: Path
 
     @classmethod
-    def of(cls, experiment: Experiment, root: str | Path = ".") -> "SweepPaths":
+    def of(cls, experiment: Experiment, root: str | Path = ".") -> SweepPaths:
         root = Path(root)
         return cls(root / "runs" / experiment.name, root / "results" / experiment.name)
 

@@ -154,7 +154,7 @@ def test_plot_rejects_unknown_metric(runs, tmp_path):
 
 
 def test_evaluation_plays_on_the_training_map_and_fresh_maps_avoid_it(runs):
-    from ltlrl.training.trainer import make_envs
+    from ltlrl.training.factories import make_envs
     run = runs[0]
     train_envs = make_envs(run.config, run.config.seed)
     train_envs.reset()
@@ -174,7 +174,9 @@ def test_evaluation_plays_on_the_training_map_and_fresh_maps_avoid_it(runs):
 def test_evaluation_draws_independent_tasks_for_a_shared_stream_run(runs):
     assert runs[0].config.task_streams == "shared"
     tasks: list = []
-    evaluate(runs[0], episodes=8, num_envs=4, recorder=lambda envs, infos: tasks.append(infos["task"]))
+    evaluate(
+        runs[0], episodes=8, num_envs=4, recorder=lambda envs, infos: tasks.append(infos["task"])
+    )
     assert len(set(tasks[0])) > 1
 
 
@@ -182,13 +184,15 @@ def test_the_training_map_comes_from_the_checkpoint_not_from_todays_generator(ru
     import dataclasses
 
     from ltlrl.evaluation import training_maps
-    from ltlrl.training.trainer import make_envs
+    from ltlrl.training.factories import make_envs
     run = runs[0]
     envs = make_envs(run.config, run.config.seed)
     envs.reset()
     trained_on = envs.maps()[0]
     # a run whose seed would now draw another map (as after a change of the map generator)
-    moved = dataclasses.replace(run, config=dataclasses.replace(run.config, seed=run.config.seed + 1))
+    moved = dataclasses.replace(
+        run, config=dataclasses.replace(run.config, seed=run.config.seed + 1)
+    )
     assert np.array_equal(training_maps(moved)[0], trained_on)
     elsewhere = dataclasses.replace(moved, path=run.path.parent / "no-such-run")
     assert not np.array_equal(training_maps(elsewhere)[0], trained_on)  # no checkpoint: redrawn

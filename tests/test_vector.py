@@ -7,6 +7,7 @@ from gymnasium.vector import AsyncVectorEnv, AutoresetMode
 
 import ltlrl.envs as envs
 from ltlcore.formula import TRUE
+from ltlrl.errors import UserError
 
 
 def run_pair(env_id, n, steps, n_actions, **kw):
@@ -36,7 +37,10 @@ def run_pair(env_id, n, steps, n_actions, **kw):
         for k in np.flatnonzero(done):
             assert i1["final_info"]["progressed"][k] is i2["final_info"]["progressed"][k]
             assert i1["final_info"]["satisfied"][k] == (i1["final_info"]["progressed"][k] is TRUE)
-            assert np.array_equal(i1["final_obs"][k]["obs"] if "obs" in o1 else 0, i2["final_obs"][k]["obs"] if "obs" in o1 else 0)
+            assert np.array_equal(
+                i1["final_obs"][k]["obs"] if "obs" in o1 else 0,
+                i2["final_obs"][k]["obs"] if "obs" in o1 else 0,
+            )
     assert ended > 0
     return native
 
@@ -87,8 +91,11 @@ def test_bootcamp_native_equals_single_envs():
 
 
 def test_async_vector_env_runs():
-    venv = AsyncVectorEnv([lambda: gym.make("ltlrl/Doors-v0") for _ in range(2)], shared_memory=False,
-                          autoreset_mode=AutoresetMode.SAME_STEP)
+    venv = AsyncVectorEnv(
+        [lambda: gym.make("ltlrl/Doors-v0") for _ in range(2)],
+        shared_memory=False,
+        autoreset_mode=AutoresetMode.SAME_STEP,
+    )
     try:
         obs, _ = venv.reset(seed=3)
         assert obs["obs"].shape == (2, 5, 11, 7) and len(obs["task"]) == 2
@@ -103,7 +110,9 @@ def test_make_vec_bad_input():
         envs.make_vec("mars", 2)
     venv = envs.make_vec("letterworld", 2, seed=0)
     venv.reset()
-    with pytest.raises(ValueError, match=r"action\(s\) \[9\] outside the action space Discrete\(4\)"):
+    with pytest.raises(
+        ValueError, match=r"action\(s\) \[9\] outside the action space Discrete\(4\)"
+    ):
         venv.step(np.array([0, 9]))
     with pytest.raises(ValueError, match=r"unknown option\(s\) \['speed'\]"):
         envs.make_vec("letterworld", 2, speed=3)
@@ -141,3 +150,23 @@ def test_pinned_map_plays_every_episode_on_that_map_and_is_checked():
     walled[0, 1] = walled[1, 0] = walled[0, 6] = walled[6, 0] = 0  # the start is walled in
     with pytest.raises(ValueError, match="invalid map"):
         envs.make_vec("letterworld", 2, pinned_map=walled)
+
+
+@pytest.mark.parametrize("name, cls", [("letterworld", "LetterWorldVectorEnv"),
+                                       ("bootcamp", "BootcampVectorEnv")])
+def test_gym_make_vec_gives_the_native_vector_env(name, cls):
+    """Each world's registered vector_entry_point is its numpy env, with the registry's defaults."""
+    world = envs.WORLDS[name]
+    vec = gym.make_vec(world.env_id, 3, seed=5)
+    assert type(vec).__name__ == cls and vec.num_envs == 3 and vec.max_steps == world.timeout
+    ours = envs.make_vec(name, 3, seed=5)
+    o1, _ = vec.reset()
+    o2, _ = ours.reset()
+    assert o1["task"] == o2["task"]
+    with pytest.raises(UserError, match="unknown option"):
+        gym.make_vec(world.env_id, 2, colour=1)
+
+
+def test_worlds_without_a_native_class_vectorise_with_sync():
+    assert envs.WORLDS["zones"].vector_class is None and envs.WORLDS["doors"].vector_class is None
+    assert type(envs.make_vec("doors", 2, seed=0)).__name__ == "TaskSyncVectorEnv"

@@ -5,24 +5,17 @@
 ``{"obs": array (N, ...), "task": tuple[Formula, ...] | array (N, P)}`` ("obs" absent for
 LTLBootcamp, "task" absent for the No-LTL baseline); numpy is converted to torch here.
 
-Trainer-facing API (all take ``state``/``done_mask`` and ignore them when not recurrent):
-
-* ``initial_state(batch)`` -> zeros (batch, state_size), or None when not recurrent.
-* ``forward(obs, state, done_mask)`` -> ``(dist, value, new_state)``; ``done_mask[i]`` true means
-  ``obs[i]`` starts a new episode, so the state of row i is reset to zero before the step.
-* ``act(obs, state, done_mask, deterministic)`` -> :class:`ActResult` (numpy actions, log-probs,
-  values; the new state as a tensor), without gradients and with cached formula embeddings.
-* ``evaluate_actions(obs, actions, state, done_mask)`` -> :class:`EvalResult` (tensors with
-  gradients) for PPO.
-* ``ltl_module`` (the formula encoder, for transfer/freezing; None for No-LTL) and
-  ``clear_cache()`` (drop cached formula embeddings; also automatic when weights change).
+``ActorCritic`` implements ``ltlrl.agents.policy.Policy`` (what the trainer and the evaluation
+call); besides, ``forward(obs, state, done_mask)`` gives ``(dist, value, new_state)``, and
+``ltl_module`` is the formula encoder (for transfer and freezing; None for No-LTL).
 """
 
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
-from typing import Any, Mapping, NamedTuple, Sequence
+from typing import Any, Literal, get_args
 
 import gymnasium as gym
 import numpy as np
@@ -39,9 +32,11 @@ from .encoders import (
     count_parameters,
 )
 from .env_modules import build_env_module, resolve_env_module
+from .policy import ActResult, EvalResult
 from .vocabulary import ENCODINGS, NESTINGS, Vocabulary
 
-ENCODERS = ("gnn", "gru", "lstm", "none", "myopic")
+Encoder = Literal["gnn", "gru", "lstm", "none", "myopic"]
+ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
 INITS = ("unit-rows", "torch")
@@ -51,31 +46,57 @@ INITS = ("unit-rows", "torch")
 class ModelConfig:
     """Architecture choices; the defaults are the authors' code (Appendix B.2; docs/fidelity.md)."""
 
-    encoder: str = "gnn"  # gnn | gru | lstm | none (No LTL) | myopic
-    recurrent: bool = False  # memory cell after the env module (GRU and No-LTL baselines)
-    memory: str = "lstm"  # lstm | gru: the memory cell when recurrent
+    encoder: Encoder = "gnn"
+    """The LTL module: graph network, GRU or LSTM over the formula's tokens, none (No LTL), or
+    the Myopic baseline's progress vector. Set by the training method."""
+    recurrent: bool = False
+    """A memory cell after the env module (the GRU and No-LTL baselines)."""
+    memory: Literal["lstm", "gru"] = "lstm"
+    """The memory cell when ``recurrent``."""
     memory_size: int = 128
-    env_module: str = "auto"  # auto | conv | mlp | none
-    heads: str = "auto"  # auto (linear without env observation, i.e. Bootcamp) | mlp | linear
-    proposition_encoding: str = "onehot"  # onehot | random (Appendix C.1)
+    """Width of the memory cell's state."""
+    env_module: Literal["auto", "conv", "mlp", "none"] = "auto"
+    """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without."""
+    heads: Literal["auto", "mlp", "linear"] = "auto"
+    """Actor and critic heads: ``auto`` is linear without env observation (Bootcamp), else MLP."""
+    proposition_encoding: Literal["onehot", "random"] = "onehot"
+    """Token features of propositions: one-hot, or random unit vectors (Appendix C.1)."""
     random_dim: int = 3
+    """Dimension of the random proposition vectors."""
     random_seed: int = 0
-    nesting: str = "left"  # n-ary &/| binarized to the left (authors' code, via Spot) | right
+    """Seed of the random proposition vectors (shared with the env's projection)."""
+    nesting: Literal["left", "right"] = "left"
+    """How n-ary ``&``/``|`` are binarized: to the left (the authors' code, via Spot) or right."""
     gnn_hidden: int = 32
+    """Width of the graph network's node states."""
     gnn_steps: int = 8
-    gnn_input: str = "linear"  # linear | pad: how token features become 32-dim x^0
-    gnn_bias: bool = True  # bias after the sum over edges (DGL's RelGraphConv)
-    gnn_output: bool = True  # the root's x^T through an output Linear(32, 32)
+    """Message-passing rounds of the graph network (T in Eq. 2)."""
+    gnn_input: Literal["linear", "pad"] = "linear"
+    """How token features become the 32-dim x^0: a linear layer, or zero padding."""
+    gnn_bias: bool = True
+    """A bias after the sum over edges (DGL's ``RelGraphConv``)."""
+    gnn_output: bool = True
+    """The root's x^T through an output ``Linear(32, 32)``."""
     rnn_hidden: int = 16
+    """Hidden width of the GRU/LSTM formula encoders."""
     rnn_layers: int = 2
-    rnn_variant: str = "padded-last"  # padded-last (authors' code) | exact (packed-equivalent)
-    rnn_embedding: int = 32  # token embedding width of the padded-last variant
-    myopic_hidden: tuple[int, ...] = (64, 32)  # Linear+tanh layers over the progress vector
-    env_mlp_hidden: tuple[int, ...] = (128, 64)  # ZoneEnv's env module (the code's; text: 128, 128)
+    """Layers of the GRU/LSTM formula encoders."""
+    rnn_variant: Literal["padded-last", "exact"] = "padded-last"
+    """``padded-last``: the authors' code (last padded output); ``exact``: as packed sequences."""
+    rnn_embedding: int = 32
+    """Token embedding width of the padded-last variant."""
+    myopic_hidden: tuple[int, ...] = (64, 32)
+    """Linear+tanh layers over the Myopic progress vector (empty: the vector as is)."""
+    env_mlp_hidden: tuple[int, ...] = (128, 64)
+    """ZoneEnv's env module layers (the authors' code; the paper's text says 128, 128)."""
     actor_hidden: tuple[int, ...] = (64, 64, 64)
+    """Hidden layers of the actor head."""
     critic_hidden: tuple[int, ...] = (64, 64)
-    init: str = "unit-rows"  # unit-rows: every nn.Linear re-initialised as torch-ac's code | torch
+    """Hidden layers of the critic head."""
+    init: Literal["unit-rows", "torch"] = "unit-rows"
+    """Weight init: every ``nn.Linear`` re-initialised as torch-ac's code does, or torch's own."""
     cache_size: int = 100_000
+    """Formula embeddings kept between steps (cleared when the weights change)."""
 
     def __post_init__(self) -> None:
         for name in ("actor_hidden", "critic_hidden", "myopic_hidden", "env_mlp_hidden"):
@@ -101,7 +122,7 @@ class ModelConfig:
         return out
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "ModelConfig":
+    def from_dict(cls, data: Mapping[str, Any]) -> ModelConfig:
         """Inverse of ``to_dict``; unknown keys are an error naming them."""
         known = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - known)
@@ -113,24 +134,6 @@ class ModelConfig:
 def _choice(name: str, value: object, allowed: Sequence[str]) -> None:
     if value not in allowed:
         raise UserError(f"ModelConfig.{name} must be one of {tuple(allowed)}, got {value!r}")
-
-
-class ActResult(NamedTuple):
-    """Output of ``ActorCritic.act`` (numpy, batch first)."""
-
-    actions: np.ndarray  # as sampled, unclipped for Box spaces (see ``clip_actions``)
-    log_probs: np.ndarray
-    values: np.ndarray
-    state: torch.Tensor | None
-
-
-class EvalResult(NamedTuple):
-    """Output of ``ActorCritic.evaluate_actions`` (tensors with gradients)."""
-
-    log_probs: torch.Tensor
-    entropy: torch.Tensor
-    values: torch.Tensor
-    state: torch.Tensor | None
 
 
 def unique_rows(x: torch.Tensor, max_share: float = 0.75
@@ -244,8 +247,10 @@ class ActorCritic(nn.Module):
         if cfg.encoder == "myopic":
             want = (len(self.propositions),)
             if not isinstance(task_space, gym.spaces.Box) or task_space.shape != want:
-                raise UserError(f"encoder='myopic' needs task_observation='partial' (a Box of shape "
-                                 f"{want}), got {task_space!r}")
+                raise UserError(
+                    f"encoder='myopic' needs task_observation='partial' (a Box of shape "
+                    f"{want}), got {task_space!r}"
+                )
             return ProgressVectorEncoder(len(self.propositions), cfg.myopic_hidden)
         if isinstance(task_space, gym.spaces.Box):
             raise UserError(f"encoder={cfg.encoder!r} needs formula tasks (task_observation "
@@ -253,7 +258,7 @@ class ActorCritic(nn.Module):
                              "use encoder='myopic'")
         if cfg.encoder == "gnn":
             return build_encoder("gnn", self.vocab, hidden=cfg.gnn_hidden, steps=cfg.gnn_steps,
-                                 input=cfg.gnn_input, bias=cfg.gnn_bias, output=cfg.gnn_output,
+                                 input_mode=cfg.gnn_input, bias=cfg.gnn_bias, output=cfg.gnn_output,
                                  cache_size=cfg.cache_size)
         return build_encoder(cfg.encoder, self.vocab, hidden=cfg.rnn_hidden,
                              layers=cfg.rnn_layers, variant=cfg.rnn_variant,
@@ -333,7 +338,9 @@ class ActorCritic(nn.Module):
 
     def _env_input(self, obs: Mapping[str, Any]) -> tuple[torch.Tensor, int]:
         if not isinstance(obs, Mapping):
-            raise TypeError(f"observations must be a dict with 'obs'/'task', got {type(obs).__name__}")
+            raise TypeError(
+                f"observations must be a dict with 'obs'/'task', got {type(obs).__name__}"
+            )
         if self.has_env_obs:
             if "obs" not in obs:
                 raise ValueError(f"observation lacks 'obs' (has {sorted(obs)})")

@@ -18,12 +18,12 @@ the authors' code read back Spot's prefix output ``& & a b c``; ``nesting="right
 from __future__ import annotations
 
 import hashlib
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import torch
 
-from ltlcore.formula import NARY, Formula, Op, rebuild_op
+from ltlcore.formula import NARY, OPS, Formula, Op, rebuild_op
 
 from ..errors import UserError
 
@@ -33,13 +33,7 @@ OPERATOR_TOKENS: tuple[str, ...] = (
     "true", "false",
 )
 
-OP_TOKEN: dict[Op, str] = {
-    Op.NOT: "not", Op.AND: "and", Op.OR: "or", Op.NEXT: "next", Op.UNTIL: "until",
-    Op.EVENTUALLY: "eventually", Op.ALWAYS: "always", Op.RELEASE: "release",
-    Op.WEAK_UNTIL: "weak_until", Op.STRONG_RELEASE: "strong_release", Op.IMPLIES: "implies",
-    Op.IFF: "iff", Op.XOR: "xor", Op.STRONG_NEXT: "strong_next", Op.TRUE: "true",
-    Op.FALSE: "false",
-}
+OP_TOKEN: dict[Op, str] = {op: info.word for op, info in OPS.items() if op is not Op.AP}
 
 ENCODINGS = ("onehot", "random")
 NESTINGS = ("left", "right")
@@ -59,7 +53,7 @@ def binary_children(node: Formula, nesting: str = "left") -> tuple[Formula, ...]
 
 def proposition_vector(name: str, dim: int, seed: int = 0) -> np.ndarray:
     """A fixed random unit vector in R^dim for proposition ``name`` (same in every run)."""
-    digest = hashlib.blake2b(f"{seed}:{name}".encode("utf-8"), digest_size=8).digest()
+    digest = hashlib.blake2b(f"{seed}:{name}".encode(), digest_size=8).digest()
     rng = np.random.default_rng(int.from_bytes(digest, "big"))
     vec = rng.standard_normal(dim)
     return (vec / np.linalg.norm(vec)).astype(np.float32)

@@ -12,7 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from typing import Any, Callable, TextIO
+from collections.abc import Callable
+from typing import Any, TextIO
 
 from ..errors import UserError
 
@@ -25,8 +26,11 @@ MOVE_KEYS = {"w": 0, "up": 0, "d": 1, "right": 1, "s": 2, "down": 2, "a": 3, "le
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``play`` sub-command."""
-    p = subparsers.add_parser("play", help="play a Taskable env by hand (keys read from stdin lines)",
-                              description=__doc__.splitlines()[0])
+    p = subparsers.add_parser(
+        "play",
+        help="play a Taskable env by hand (keys read from stdin lines)",
+        description=__doc__.splitlines()[0],
+    )
     p.add_argument("world", nargs="?", choices=WORLDS,
                    help="which world to play (with --agent: the run's own world)")
     p.add_argument("--seed", type=int, default=None, help="seed of the map and task draw")
@@ -45,17 +49,18 @@ def _make(world: str, tasks: str | None, **kwargs: Any) -> Any:
     """The Taskable env for ``world`` with text rendering."""
     import gymnasium as gym
 
-    from ltlrl.envs import ENV_IDS
+    from ltlrl.envs import WORLDS as REGISTRY
 
     if tasks:
         kwargs["tasks"] = tasks
-    return gym.make(ENV_IDS[world], render_mode="ansi", **kwargs)
+    return gym.make(REGISTRY[world].env_id, render_mode="ansi", **kwargs)
 
 
 def _key_help(world: str, propositions: tuple[str, ...]) -> str:
     """The keys line shown before every move."""
     if world == "bootcamp":
-        return f"keys: one of {' '.join(propositions)} (or 0..{len(propositions) - 1}) to make it true, q to quit"
+        return (f"keys: one of {' '.join(propositions)} (or 0..{len(propositions) - 1}) "
+                "to make it true, q to quit")
     return "keys: w=up a=left s=down d=right, q to quit"
 
 
@@ -154,8 +159,15 @@ def play_episodes(env: Any, actor: Actor, stdout: TextIO, seed: int | None = Non
     return total
 
 
-def play(world: str, stdin: TextIO, stdout: TextIO, seed: int | None = None, task: str | None = None,
-         tasks: str | None = None, episodes: int = 1) -> float:
+def play(
+    world: str,
+    stdin: TextIO,
+    stdout: TextIO,
+    seed: int | None = None,
+    task: str | None = None,
+    tasks: str | None = None,
+    episodes: int = 1,
+) -> float:
     """Play episodes by hand (keys from ``stdin``); return the total reward."""
     env = _make(world, tasks)
     say = lambda *a: print(*a, file=stdout, flush=True)  # noqa: E731
@@ -179,7 +191,7 @@ def watch(run: Any, stdout: TextIO, seed: int | None = None, task: str | None = 
 def run(args: argparse.Namespace) -> int:
     """Entry point of ``ltlrl play``."""
     if args.agent:
-        from ..training.trainer import load_run
+        from ..training.checkpoint import load_run
 
         loaded = load_run(args.agent)
         if args.world and args.world != loaded.config.env:

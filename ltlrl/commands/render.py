@@ -1,23 +1,24 @@
-"""``ltlrl render zones``: a GIF (or PNG) of ZoneEnv following an LTL task under a random or scripted policy.
+"""``ltlrl render zones``: a GIF (or PNG) of ZoneEnv following an LTL task (random or scripted).
 
 The task progresses each step through the Taskable wrapper of the registered env; frames come
 from the wrapper's ``render()``, which captions them with the progressed task at a fixed size.
-The other registered worlds (``letterworld``, ``doors``, ...) render the same way under random actions.
+The other registered worlds (``letterworld``, ``doors``, ...) render alike under random actions.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-from ..atomic import atomic_output
+from ..atomic_write import atomic_output
+from ..envs.registry import WORLDS
 from ..errors import UserError
 
-ENVS = ("zones", "letterworld", "doors", "bootcamp")
+ENVS = ("zones", *(name for name in WORLDS if name != "zones"))  # zones first: it has a script
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -31,14 +32,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--task", default=None,
                    help='LTL task in Spot syntax, e.g. "F blue & F (green & F yellow)" '
                         "(default: one drawn from the world's default task distribution)")
-    p.add_argument("--out", required=True, type=Path, help="output file (.gif animation or .png final frame)")
+    p.add_argument(
+        "--out", required=True, type=Path, help="output file (.gif animation or .png final frame)"
+    )
     p.add_argument("--policy", choices=("random", "scripted"), default="scripted",
                    help="random actions, or steer to the zone the task needs next (default)")
     p.add_argument("--seed", type=int, default=0, help="seed for the layout and the random policy")
     p.add_argument("--steps", type=_positive_int, default=1000, help="maximum steps (default 1000)")
-    p.add_argument("--every", type=_positive_int, default=2, help="keep every K-th frame (default 2)")
-    p.add_argument("--fps", type=_positive_int, default=25, help="GIF frames per second (default 25)")
-    p.add_argument("--size", type=_positive_int, default=384, help="picture width in pixels (default 384)")
+    p.add_argument(
+        "--every", type=_positive_int, default=2, help="keep every K-th frame (default 2)"
+    )
+    p.add_argument(
+        "--fps", type=_positive_int, default=25, help="GIF frames per second (default 25)"
+    )
+    p.add_argument(
+        "--size", type=_positive_int, default=384, help="picture width in pixels (default 384)"
+    )
     p.set_defaults(func=run)
 
 
@@ -74,18 +83,20 @@ def make_env(name: str, task_text: str | None, max_steps: int, size: int | None 
     import gymnasium as gym
 
     from ltlcore.tasks import FixedTasks
-    from ltlrl.envs import ENV_IDS
+    from ltlrl.envs import WORLDS
 
-    if name not in ENV_IDS:
-        raise UserError(f"unknown world {name!r}; registered: {', '.join(sorted(ENV_IDS))}")
+    if name not in WORLDS:
+        raise UserError(f"unknown world {name!r}; registered: {', '.join(sorted(WORLDS))}")
     options: dict[str, Any] = {"render_mode": "rgb_array", "timeout": max_steps}
     if name == "zones" and size is not None:
         options["render_size"] = size
-    env = gym.make(ENV_IDS[name], **options)
+    env = gym.make(WORLDS[name].env_id, **options)
     if task_text is not None:
         formula = parse_task(task_text, env.propositions, world=name)
         env.close()
-        env = gym.make(ENV_IDS[name], tasks=FixedTasks([formula], env.propositions), **options)
+        env = gym.make(
+            WORLDS[name].env_id, tasks=FixedTasks([formula], env.propositions), **options
+        )
     return env
 
 
@@ -94,80 +105,12 @@ def make_zone_env(formula: Any, size: int, max_steps: int) -> Any:
     return make_env("zones", None if formula is None else str(formula), max_steps, size)
 
 
-# ---------------------------------------------------------------------- policies
-
-
-def target_colours(formula: Any, propositions: tuple[str, ...]) -> tuple[list[str], set[str]]:
-    """Colours worth visiting next (best first) and colours to avoid, by one-step progression."""
-    from ltlcore import FALSE, TRUE, progress
-    good: list[tuple[int, str]] = []
-    bad: set[str] = set()
-    for colour in propositions:
-        nxt = progress(formula, frozenset((colour,)))
-        if nxt is FALSE:
-            bad.add(colour)
-        elif nxt is TRUE:
-            good.append((0, colour))
-        elif nxt is not formula:
-            good.append((nxt.size, colour))
-    good.sort()
-    return [c for s, c in good if s == good[0][0]] if good else [], bad
-
-
-def steer(env: Any, goal: tuple[float, float] | None, avoid: list[tuple[float, float]],
-          rng: np.random.Generator) -> np.ndarray:
-    """A (force, turn) action that heads for ``goal`` while pushing away from zones in ``avoid``."""
-    x, y, heading = env.robot_pose
-    if goal is None:
-        dx, dy = math.cos(heading) + 0.3 * rng.standard_normal(), math.sin(heading) + 0.3 * rng.standard_normal()
-    else:
-        dx, dy = goal[0] - x, goal[1] - y
-        norm = math.hypot(dx, dy) or 1.0
-        dx, dy = dx / norm, dy / norm
-    margin = env.zone_radius + env.robot_radius + 0.35
-    for ax, ay in avoid:
-        ox, oy = x - ax, y - ay
-        d = math.hypot(ox, oy) or 1e-6
-        if d < margin:
-            push = 2.5 * (margin - d) / margin
-            dx, dy = dx + push * ox / d, dy + push * oy / d
-    lim = env.half_size - 0.3
-    dx += 1.5 * max(0.0, -lim - x) - 1.5 * max(0.0, x - lim)  # keep off the walls
-    dy += 1.5 * max(0.0, -lim - y) - 1.5 * max(0.0, y - lim)
-    error = (math.atan2(dy, dx) - heading + math.pi) % (2 * math.pi) - math.pi
-    turn = max(-1.0, min(1.0, 2.0 * error))
-    forward = max(-0.2, math.cos(error)) * (0.6 if goal is None else 1.0)
-    return np.array([forward, turn], dtype=np.float32)
-
-
-def scripted_policy(env: Any, propositions: tuple[str, ...], seed: int) -> Callable[[Any], np.ndarray]:
-    """Steer toward the nearest zone of a colour that advances the task, avoiding falsifying ones."""
-    rng = np.random.default_rng(seed)
-    bare = env.unwrapped
-
-    def act(progressed: Any) -> np.ndarray:
-        wanted, bad = target_colours(progressed, propositions)
-        x, y, _ = bare.robot_pose
-        goals = [(zx, zy) for zx, zy, c in bare.zones if c in wanted]
-        goal = min(goals, key=lambda g: (g[0] - x) ** 2 + (g[1] - y) ** 2) if goals else None
-        avoid = [(zx, zy) for zx, zy, c in bare.zones if c in bad]
-        return steer(bare, goal, avoid, rng)
-
-    return act
-
-
-def random_policy(env: Any, seed: int) -> Callable[[Any], np.ndarray]:
-    """Uniform random actions from the env's action space, seeded."""
-    env.action_space.seed(seed)
-    return lambda progressed: env.action_space.sample()
-
-
 # ---------------------------------------------------------------------- episode and output
 
 
 def record_episode(env: Any, policy: Callable[[Any], np.ndarray], seed: int, steps: int,
                    every: int) -> tuple[list[np.ndarray], dict]:
-    """Run one episode, keeping every ``every``-th frame and the last; return frames and a summary."""
+    """Run one episode, keeping every ``every``-th frame and the last; return frames, summary."""
     _, info = env.reset(seed=seed)
     frames = [env.render()]
     total, t, last_info = 0.0, 0, info
@@ -178,9 +121,14 @@ def record_episode(env: Any, policy: Callable[[Any], np.ndarray], seed: int, ste
         t += 1
         if t % every == 0 or terminated or truncated or t == steps:
             frames.append(env.render())
-    summary = {"steps": t, "return": total, "task": str(info["task"]), "progressed": str(last_info["progressed"]),
-               "satisfied": bool(last_info.get("satisfied", False)),
-               "falsified": bool(last_info.get("falsified", False))}
+    summary = {
+        "steps": t,
+        "return": total,
+        "task": str(info["task"]),
+        "progressed": str(last_info["progressed"]),
+        "satisfied": bool(last_info.get("satisfied", False)),
+        "falsified": bool(last_info.get("falsified", False)),
+    }
     return frames, summary
 
 
@@ -209,9 +157,13 @@ def write_frames(frames: list[np.ndarray], out: Path, fps: int) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Render one episode as asked on the command line."""
+    from ..agents.scripted import random_policy, scripted_policy
+
     _check_out(args.out)
     if args.policy == "scripted" and args.env != "zones":
-        raise UserError(f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}")
+        raise UserError(
+            f"the scripted policy drives ZoneEnv only; use --policy random for {args.env}"
+        )
     env = make_env(args.env, args.task, args.steps, args.size)
     if args.policy == "scripted":
         policy = scripted_policy(env, env.propositions, args.seed)
@@ -219,7 +171,9 @@ def run(args: argparse.Namespace) -> int:
         policy = random_policy(env, args.seed)
     frames, summary = record_episode(env, policy, args.seed, args.steps, args.every)
     if not isinstance(frames[0], np.ndarray):
-        raise UserError(f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})")
+        raise UserError(
+            f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})"
+        )
     write_frames(frames, args.out, args.fps)
     outcome = ("satisfied" if summary["satisfied"] else "falsified" if summary["falsified"]
                else f"unfinished (now: {summary['progressed']})")

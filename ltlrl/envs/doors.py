@@ -48,30 +48,76 @@ def default_tasks():
 
 
 class LockingDoors(gym.Env):
-    """The bare locking-door grid world (no task, no reward)."""
+    """The bare locking-door grid world (no task, no reward).
+
+    ## Description
+    The grid of the paper's Section 3.4 figure: a start room between two rooms behind doors
+    that lock once passed, with blue, green and red squares. ``F(blue & F green)`` and
+    ``F(blue & F red)`` need the agent to pick the blue room that leads on to the right colour,
+    which a policy without the task cannot know. ``gym.make("ltlrl/Doors-v0")`` wraps it in a
+    ``TaskableEnv`` with those two tasks.
+
+    ## Action space
+    ``Discrete(4)``: up, right, down, left.
+
+    ## Observation space
+    ``Box(0, 1, (5, 11, 7))``: one channel each for walls, doors, locked doors, the three
+    colours and the agent.
+
+    ## Rewards
+    Always 0 here; the Taskable env adds +1 / -1 when the task is satisfied / falsified.
+
+    ## Starting state
+    The agent on the start square ``S``, every door open.
+
+    ## Episode end
+    Never by itself; the Taskable env ends it with the task or after 50 steps.
+
+    ## Arguments
+    ``render_mode`` (``rgb_array``, ``ansi``).
+
+    ## Example
+    >>> env = LockingDoors()
+    >>> obs, _ = env.reset(seed=0)
+    >>> obs.shape, env.propositions, env.events()
+    ((5, 11, 7), ('blue', 'green', 'red'), frozenset())
+    """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
 
     def __init__(self, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise UserError(f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}")
+            raise UserError(
+                f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}"
+            )
         self.render_mode = render_mode
         self.propositions: tuple[str, ...] = PROPOSITIONS
         self.height, self.width = len(LAYOUT), len(LAYOUT[0])
-        self.observation_space = spaces.Box(0.0, 1.0, (self.height, self.width, len(CHANNELS)), np.float32)
+        self.observation_space = spaces.Box(
+            0.0, 1.0, (self.height, self.width, len(CHANNELS)), np.float32
+        )
         self.action_space = spaces.Discrete(4)
         cells = {(r, c): ch for r, row in enumerate(LAYOUT) for c, ch in enumerate(row)}
         self.walls = {rc for rc, ch in cells.items() if ch == "#"}
         self.doors = tuple(sorted(rc for rc, ch in cells.items() if ch == "D"))
         self.start = next(rc for rc, ch in cells.items() if ch == "S")
         self.blue = tuple(sorted(rc for rc, ch in cells.items() if ch == "B"))
-        self.slots = (next(rc for rc, ch in cells.items() if ch == "X"), next(rc for rc, ch in cells.items() if ch == "Y"))
-        self.hall = {rc for rc, ch in cells.items() if ch not in "#" and self.doors[0][1] < rc[1] < self.doors[1][1]}
+        self.slots = (
+            next(rc for rc, ch in cells.items() if ch == "X"),
+            next(rc for rc, ch in cells.items() if ch == "Y"),
+        )
+        self.hall = {
+            rc
+            for rc, ch in cells.items()
+            if ch not in "#" and self.doors[0][1] < rc[1] < self.doors[1][1]
+        }
         self.colours: dict[tuple[int, int], str] = {}
         self.locked: set[tuple[int, int]] = set()
         self.pos = self.start
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
         """Agent to the start, doors open, red and green assigned to the rooms at random."""
         if options:
             raise UserError(f"unknown reset options {sorted(options)}; LockingDoors takes none "
@@ -87,7 +133,7 @@ class LockingDoors(gym.Env):
         return self._observe(), {}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """Move one square unless a wall or locked door is in the way; lock a door passed through."""
+        """Move one square unless a wall or locked door is in the way; lock doors passed through."""
         if not isinstance(action, (int, np.integer)) and np.ndim(action) != 0:
             raise ValueError(f"action {action!r} is outside the action space Discrete(4)")
         a = int(action)

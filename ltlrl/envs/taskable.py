@@ -9,21 +9,24 @@ the state the action led to, as the paper's event detectors do.
 from __future__ import annotations
 
 import random
-from typing import Any, Callable, Iterable, Mapping, SupportsFloat
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from ltlcore import ParseError, parse
-from ltlcore.formula import FALSE, TRUE, Formula
+from ltlcore.formula import TRUE, Formula
 from ltlcore.parser import as_formula
 from ltlcore.progression import progress
 from ltlcore.simplifier import simplify
-from ltlcore.tasks import FixedTasks, myopic_vector, preset, preset_names
+from ltlcore.tasks import FixedTasks, TaskSampler, preset, preset_names
 
 from ..errors import UserError
 from .cosafety import CoSafetyCheck, warn_if_not_cosafe
+from .myopic import myopic_vector
+from .reward import outcome, task_over, task_reward, timed_out
 from .spaces import FormulaSpace
 
 __all__ = ["TaskableEnv", "TASK_OBSERVATIONS", "events_labeller", "resolve_sampler",
@@ -36,26 +39,33 @@ Labeller = Callable[[gym.Env, Any], frozenset]
 
 def events_labeller(env: gym.Env, action: Any) -> frozenset:
     """Labelling function of the built-in worlds: the bare world's own ``events()``."""
-    return env.unwrapped.events()
+    return env.unwrapped.events()  # type: ignore[attr-defined]  # the worlds' own method
 
 
-def resolve_sampler(tasks: Any, propositions: tuple[str, ...]) -> Any:
-    """A task sampler from: a sampler object (``.sample(rng)``), a preset name of
+def resolve_sampler(tasks: TaskSampler | str | Formula | Sequence[Formula | str],
+                    propositions: tuple[str, ...]) -> TaskSampler:
+    """A task sampler from: a ``TaskSampler`` (``.sample(rng)``), a preset name of
     ``ltlcore.tasks.preset``, one formula (``Formula`` or text) or a list of formulas (uniform)."""
-    if hasattr(tasks, "sample"):
+    if isinstance(tasks, TaskSampler):
         return tasks
     if isinstance(tasks, str) and tasks in preset_names():
         return preset(tasks, propositions=propositions)
     if isinstance(tasks, (Formula, str)):
         tasks = [tasks]
-    if isinstance(tasks, (list, tuple)) and tasks and all(isinstance(t, (Formula, str)) for t in tasks):
+    if (
+        isinstance(tasks, (list, tuple))
+        and tasks
+        and all(isinstance(t, (Formula, str)) for t in tasks)
+    ):
         formulas = tuple(_formula_or_preset(t, propositions) for t in tasks)
         if len(formulas) == 1 and not isinstance(formulas[0], Formula):
             return formulas[0]
         if all(isinstance(f, Formula) for f in formulas):
             return FixedTasks(formulas, propositions=propositions)
-    raise UserError(f"tasks must be a preset name ({', '.join(preset_names())}), a formula, a list of "
-                     f"formulas or a sampler with .sample(rng), got {tasks!r}")
+    raise UserError(
+        f"tasks must be a preset name ({', '.join(preset_names())}), a formula, a list of "
+        f"formulas or a sampler with .sample(rng), got {tasks!r}"
+    )
 
 
 def _formula_or_preset(task: Formula | str, propositions: tuple[str, ...]) -> Any:
@@ -65,8 +75,14 @@ def _formula_or_preset(task: Formula | str, propositions: tuple[str, ...]) -> An
         return task
     try:
         f = parse(task)
-        problem = (f"uses propositions {sorted(f.atoms - set(propositions))} that the env cannot "
-                   f"produce (allowed: {list(propositions)})") if not f.atoms <= set(propositions) else ""
+        problem = (
+            (
+                f"uses propositions {sorted(f.atoms - set(propositions))} that the env cannot "
+                f"produce (allowed: {list(propositions)})"
+            )
+            if not f.atoms <= set(propositions)
+            else ""
+        )
     except ParseError as exc:
         problem = f"does not parse: {exc}"
     if not problem:
@@ -85,15 +101,49 @@ def task_caption(task: Formula, progressed: Formula) -> str:
 class TaskableEnv(gym.Wrapper):
     """The paper's Taskable MDP: observations carry the task, rewards come from progression.
 
-    Tasks are drawn from a stream seeded by each seeded ``reset``, or by ``task_seed`` when given
-    (then envs seeded alike draw the same task sequence whatever their reset seeds).
+    ## Description
+    Wraps a bare world with ``propositions`` (Definition 3.2): each episode draws a task from
+    ``sampler``, and each step progresses it through the events the ``labeller`` reports.
+    Tasks are drawn from a stream seeded by each seeded ``reset``, or by ``task_seed`` when
+    given (then envs seeded alike draw the same task sequence whatever their reset seeds).
+
+    ## Action space
+    The world's.
+
+    ## Observation space
+    ``Dict``: ``"obs"`` the world's observation (absent for worlds without one), ``"task"``
+    per ``task_observation``: ``full`` the progressed formula, ``none`` the original task,
+    ``partial`` the Myopic vector, ``drop`` no task.
+
+    ## Rewards
+    The world's reward plus the task's: +1 when it progresses to true, -1 to false
+    (``ltlrl/envs/reward.py``).
+
+    ## Starting state
+    The world's reset, a fresh task (or ``reset(options={"task": ...})``), simplified.
+
+    ## Episode end
+    Terminated when the task is satisfied or falsified (or the world terminates); truncated
+    after ``max_steps`` steps. The last info says which under ``satisfied``/``falsified``.
+
+    ## Arguments
+    ``env``, ``labeller`` (``events_labeller`` for the built-in worlds), ``sampler`` (a
+    ``TaskSampler``, a preset name, a formula or a list of them), ``task_observation``,
+    ``propositions`` (default: the world's), ``max_steps``, ``task_seed``.
+
+    ## Example
+    >>> from ltlrl.envs import LTLBootcamp
+    >>> env = TaskableEnv(LTLBootcamp("ab"), events_labeller, "F b", max_steps=5)
+    >>> obs, info = env.reset(seed=0)
+    >>> obs["task"], env.step(1)[1:3], env.progressed
+    (parse('F b'), (1.0, True), parse('1'))
     """
 
     def __init__(
         self,
         env: gym.Env,
         labeller: Labeller,
-        sampler: Any,
+        sampler: TaskSampler | str | Formula | Sequence[Formula | str],
         task_observation: str = "full",
         propositions: Iterable[str] | None = None,
         max_steps: int | None = None,
@@ -127,11 +177,15 @@ class TaskableEnv(gym.Wrapper):
         self._myopic_cache: dict[Formula, np.ndarray] = {}
         self._has_env_obs = getattr(env.unwrapped, "has_observation", True)
         if not self._has_env_obs and task_observation == "drop":
-            raise UserError(f"{type(env.unwrapped).__name__} has no observation of its own, so "
-                             "task_observation='drop' would leave nothing to observe; allowed here: "
-                             f"{[m for m in TASK_OBSERVATIONS if m != 'drop']}")
+            raise UserError(
+                f"{type(env.unwrapped).__name__} has no observation of its own, so "
+                "task_observation='drop' would leave nothing to observe; allowed here: "
+                f"{[m for m in TASK_OBSERVATIONS if m != 'drop']}"
+            )
         self.observation_space = self._build_observation_space(env.observation_space)
-        self._discrete_n = env.action_space.n if isinstance(env.action_space, spaces.Discrete) else None
+        self._discrete_n = (
+            env.action_space.n if isinstance(env.action_space, spaces.Discrete) else None
+        )
         self._task_rng = random.Random()
         self._task: Formula = TRUE
         self._formula: Formula = TRUE
@@ -188,7 +242,9 @@ class TaskableEnv(gym.Wrapper):
         """Step the world, progress the task with the step's events, add the task reward."""
         if not self._was_reset:
             raise RuntimeError("call reset() before step()")
-        if not (type(action) is int and self._discrete_n is not None and 0 <= action < self._discrete_n):
+        if not (
+            type(action) is int and self._discrete_n is not None and 0 <= action < self._discrete_n
+        ):
             self._check_action(action)
         obs, reward, terminated, truncated, info = self.env.step(action)
         events = self.labeller(self.env, action)
@@ -196,25 +252,19 @@ class TaskableEnv(gym.Wrapper):
             events = frozenset(events)
         if not events <= self._prop_set:
             raise ValueError(
-                f"the labelling function returned unknown propositions {sorted(events - self._prop_set)}; "
+                "the labelling function returned unknown propositions "
+                f"{sorted(events - self._prop_set)}; "
                 f"allowed: {list(self.propositions)}"
             )
         formula = self._formula = progress(self._formula, events)
         self._steps += 1
-        reward = float(reward)
-        if formula is TRUE:
-            reward += 1.0
-            terminated = True
-        elif formula is FALSE:
-            reward -= 1.0
-            terminated = True
-        if self.max_steps is not None and self._steps >= self.max_steps and not terminated:
-            truncated = True
+        reward = float(reward) + task_reward(formula)
+        terminated = terminated or task_over(formula)
+        truncated = truncated or bool(not terminated and timed_out(self._steps, self.max_steps))
         info = dict(info)
         info.update(task=self._task, progressed=formula, events=events)
         if terminated or truncated:
-            info["satisfied"] = formula is TRUE
-            info["falsified"] = formula is FALSE
+            info.update(outcome(formula))
         return self._observe(obs), reward, bool(terminated), bool(truncated), info
 
     def _check_action(self, action: Any) -> None:

@@ -10,22 +10,29 @@ from __future__ import annotations
 import dataclasses
 import json
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 
+from ..envs.registry import WORLDS
 from ..errors import UserError
 from ..shipped import MODULE_ENVS, default_module, shipped_modules
 
-ENVS = ("letterworld", "zones", "doors", "bootcamp")
+if TYPE_CHECKING:
+    from ..agents.model import Encoder
+
+Method = Literal["gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic"]
+TaskStreams = Literal["shared", "independent"]
+
+ENVS = tuple(WORLDS)
 TASK_FAMILIES = ("avoidance", "partially-ordered")
-METHODS = ("gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic")
-TASK_STREAMS = ("shared", "independent")
+METHODS: tuple[str, ...] = get_args(Method)
+TASK_STREAMS: tuple[str, ...] = get_args(TaskStreams)
 
 
 @dataclass(frozen=True)
 class MethodSpec:
     """How a method name maps onto a model and an observation mode."""
 
-    encoder: str            # model's LTL module: gnn | gru | lstm | none | myopic
+    encoder: Encoder        # model's LTL module: gnn | gru | lstm | none | myopic
     task_observation: str   # env's task observation: full | none | partial | drop
     recurrent: bool         # memory after the env module (GRU baseline, No LTL)
     pretrained: bool        # the "pre" variants: the LTL module comes from `ltlrl pretrain`
@@ -48,21 +55,36 @@ METHOD_SPECS: dict[str, MethodSpec] = {
 class PPOConfig:
     """PPO hyperparameters (names follow the paper's tables)."""
 
-    steps_per_update: int = 2048      # env steps per update, all envs together
+    steps_per_update: int = 2048
+    """Env steps per update, all envs together."""
     epochs: int = 4
+    """Passes over each rollout."""
     minibatch_size: int = 256
+    """Steps per gradient step."""
     discount: float = 0.94
+    """Discount factor gamma."""
     lr: float = 3e-4
+    """Adam learning rate."""
     gae_lambda: float = 0.95
+    """GAE's lambda."""
     entropy_coef: float = 0.01
+    """Weight of the entropy bonus."""
     value_coef: float = 0.5
+    """Weight of the value loss."""
     max_grad_norm: float = 0.5
+    """Gradients are clipped to this global norm."""
     clip: float = 0.2
+    """PPO's clip range epsilon."""
     adam_eps: float = 1e-8
-    clip_value: bool = True           # torch-ac clips the value loss with the same ε
-    normalize_advantages: bool = False  # torch-ac does not
-    recurrence: int = 1               # BPTT length: 4 for the recurrent baselines
-    truncation_bootstrap: bool = False  # False = time-outs terminal (value 0), as torch-ac did
+    """Adam's epsilon."""
+    clip_value: bool = True
+    """Clip the value loss with the same epsilon (torch-ac does)."""
+    normalize_advantages: bool = False
+    """Normalise advantages per minibatch (torch-ac does not)."""
+    recurrence: int = 1
+    """BPTT length in steps: 4 for the recurrent baselines."""
+    truncation_bootstrap: bool = False
+    """Bootstrap time-outs from the value; False treats them as terminal (value 0), as torch-ac."""
 
 
 @dataclass
@@ -70,44 +92,59 @@ class TrainConfig:
     """Everything one training run needs; saved as ``config.json`` in the run directory."""
 
     env: str = "letterworld"
+    """The world: a short name of ``ltlrl.envs.registry.WORLDS``."""
     tasks: str = "avoidance"
-    method: str = "gnn"
+    """Task family (avoidance, partially-ordered) or another ``ltlcore.tasks`` preset name."""
+    method: Method = "gnn"
+    """The paper's method: which LTL module, task observation and memory the agent has."""
     frames: int = 20_000_000
+    """Environment frames to train for."""
     seed: int = 1
+    """Random seed of the model, the envs and the tasks."""
     num_envs: int = 16
+    """Parallel environments (the world's default, as torch-ac's procs)."""
     out: str = "runs/default"
+    """The run directory."""
     pretrained: str | None = None
+    """LTL module saved by ``ltlrl pretrain`` (``ltl_module.pt``), for the ``-pre`` methods."""
     freeze_ltl: bool = False
+    """Keep the pretrained LTL module fixed."""
     device: str = "cpu"
+    """Torch device (``cpu``, ``cuda``, ``cuda:1``, ...)."""
     threads: int = 1
-    checkpoint_every: int = 10          # updates between checkpoints (and at the end)
-    log_every: int = 1                  # updates between log rows
+    """Torch threads."""
+    checkpoint_every: int = 10
+    """Updates between checkpoints (and one at the end)."""
+    log_every: int = 1
+    """Updates between log rows."""
     progress_bar: bool = True
+    """Show a progress bar (the CLI's ``--no-progress`` hides it)."""
     tensorboard: bool = True
-    # "shared": every sub-env draws the same task sequence, as the authors' forked workers did
-    # (their copies of Python's `random` were identical); "independent": one stream per sub-env
-    task_streams: str = "shared"
+    """Write TensorBoard logs (the CLI's ``--no-tensorboard`` skips them)."""
+    task_streams: TaskStreams = "shared"
+    """``shared``: every parallel env draws the same task sequence, as the authors' forked
+    workers did (their copies of Python's ``random`` were identical); ``independent``: one task
+    stream per env."""
     env_kwargs: dict[str, Any] = field(default_factory=dict)
-    model: dict[str, Any] = field(default_factory=dict)   # extra ModelConfig fields
+    """Extra keyword arguments for the env."""
+    model: dict[str, Any] = field(default_factory=dict)
+    """Extra ``ModelConfig`` fields (``encoder`` and ``recurrent`` follow the method)."""
     ppo: PPOConfig = field(default_factory=PPOConfig)
-    preset: str = ""                    # which table column the PPO part came from
-    # 2: ModelConfig defaults as of 2026-12-15 (n-ary operators nested to the left); a
-    # config.json without this field (1) is read with the defaults of its time
+    """The PPO hyperparameters (the paper's preset unless overridden)."""
+    preset: str = ""
+    """Which table column the PPO part came from."""
     config_version: int = 2
+    """2: ModelConfig defaults as of 2026-12-15 (n-ary operators nested to the left); a
+    config.json without this field (1) is read with the defaults of its time."""
 
     @property
     def env_tasks(self) -> str | None:
         """The task distribution handed to the env (None: the env's own default).
 
-        The paper's families are sized for LetterWorld's 12 letters: on ZoneEnv "avoidance" means
-        its reduced set (1 conjunct, depth 1-2, Section 5.1.2), and the door world has its own
-        two tasks (Section 3.4) whatever family names the preset.
+        The paper's families are sized for LetterWorld's 12 letters; a world whose tasks
+        differ says so in its ``WorldSpec.task_families`` (ZoneEnv, the door world).
         """
-        if self.env == "zones" and self.tasks == "avoidance":
-            return "zones-avoidance"
-        if self.env == "doors" and self.tasks in TASK_FAMILIES:
-            return None
-        return self.tasks
+        return WORLDS[self.env].env_tasks(self.tasks)
 
     @property
     def spec(self) -> MethodSpec:
@@ -119,7 +156,7 @@ class TrainConfig:
         """Rollout length per env (steps_per_update / num_envs)."""
         return self.ppo.steps_per_update // self.num_envs
 
-    def validate(self) -> "TrainConfig":
+    def validate(self) -> TrainConfig:
         """Check names and sizes; raise ValueError naming what is wrong and what is allowed."""
         check_name("env", self.env, ENVS)
         check_name("tasks", self.tasks, TASK_FAMILIES, allow_other=True)
@@ -161,7 +198,7 @@ class TrainConfig:
         return json.dumps(self.to_dict(), indent=2, sort_keys=True)
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> "TrainConfig":
+    def from_dict(cls, data: dict[str, Any]) -> TrainConfig:
         """Rebuild from :meth:`to_dict` output (or a whole ``config.json``: its run-format
         stamp is ignored here, ``ltlrl.training.runfiles.read_config`` checks it); unknown
         keys and values of the wrong type are a :class:`UserError` naming them."""
@@ -190,7 +227,7 @@ def _expected_types(field: dataclasses.Field) -> tuple[type, ...]:
     if field.default is None:
         return (str, type(None))
     if field.default is dataclasses.MISSING:
-        return (type(field.default_factory()),)  # type: ignore[misc]
+        return (type(field.default_factory()),)  # type: ignore[misc,operator]
     if isinstance(field.default, float):
         return (int, float)
     return (type(field.default),)
@@ -229,15 +266,12 @@ _LETTER_COLUMNS = {
 _ZONE_COLUMNS = {"gnn-pre": 2048, "gnn": 2048, "myopic": 1024}   # minibatch sizes
 
 # Table 5 (LTLBootcamp pretraining): (a) Avoidance, (b) Partially-Ordered; GNN_prog, GRU_prog.
-_BOOTCAMP = {
+_BOOTCAMP: dict[tuple[str, str], dict[str, Any]] = {
     ("avoidance", "gnn"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
     ("avoidance", "gru"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
     ("partially-ordered", "gnn"): dict(epochs=2, lr=1e-3, gae_lambda=0.5, clip=0.1),
     ("partially-ordered", "gru"): dict(epochs=4, lr=3e-3, gae_lambda=0.95, clip=0.2),
 }
-
-# Steps per update split as num_envs x steps_per_env, as torch-ac's procs x frames_per_proc.
-_NUM_ENVS = {"letterworld": 16, "doors": 16, "zones": 16, "bootcamp": 16}
 
 
 def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
@@ -251,16 +285,24 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
         source = "Table 3 (LetterWorld)" if env == "letterworld" else \
             "Table 3 (LetterWorld; the paper has no table for the door world)"
         return PPOConfig(steps_per_update=2048, epochs=epochs, minibatch_size=minibatch,
-                         discount=0.94, lr=lr, gae_lambda=0.95, entropy_coef=0.01,
+                         discount=WORLDS[env].discount, lr=lr, gae_lambda=0.95,
+                         entropy_coef=0.01,
                          recurrence=recurrence), f"{source}, column {spec.preset_column}"
     if env == "zones":
         column = method if method in _ZONE_COLUMNS else "gnn"
         source = f"Table 4 (ZoneEnv), column {METHOD_SPECS[column].preset_column}"
         if column != method:
             source += f" (the paper has no ZoneEnv column for {spec.preset_column})"
-        return PPOConfig(steps_per_update=65536, epochs=10, minibatch_size=_ZONE_COLUMNS[column],
-                         discount=0.998, lr=3e-4, gae_lambda=0.95, entropy_coef=0.003,
-                         recurrence=recurrence), source
+        return PPOConfig(
+            steps_per_update=65536,
+            epochs=10,
+            minibatch_size=_ZONE_COLUMNS[column],
+            discount=WORLDS[env].discount,
+            lr=3e-4,
+            gae_lambda=0.95,
+            entropy_coef=0.003,
+            recurrence=recurrence,
+        ), source
     family = tasks if tasks in TASK_FAMILIES else "avoidance"
     encoder = "gru" if spec.encoder in ("gru", "lstm") else "gnn"
     row = _BOOTCAMP[(family, encoder)]
@@ -268,7 +310,7 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
     source = f"Table 5 {part} (LTLBootcamp), column {METHOD_SPECS[encoder].preset_column}"
     if method not in ("gnn", "gru"):
         source += f" (used for {method})"
-    return PPOConfig(steps_per_update=8192, minibatch_size=1024, discount=0.9,
+    return PPOConfig(steps_per_update=8192, minibatch_size=1024, discount=WORLDS[env].discount,
                      entropy_coef=0.01, recurrence=recurrence, **row), source
 
 
@@ -281,10 +323,11 @@ def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str 
         raise UserError(f"unknown PPO field(s) {sorted(unknown)}; valid: "
                          f"{[f.name for f in dataclasses.fields(PPOConfig)]}")
     ppo = dataclasses.replace(ppo, **(ppo_overrides or {}))
-    overrides.setdefault("num_envs", _NUM_ENVS[env])
+    # steps per update split as num_envs x steps_per_env, as torch-ac's procs x frames_per_proc
+    overrides.setdefault("num_envs", WORLDS[env].num_envs)
     if method in METHOD_SPECS and METHOD_SPECS[method].pretrained \
             and overrides.get("pretrained") is None:
         overrides["pretrained"] = default_module(env, tasks, METHOD_SPECS[method].encoder)
     _known(TrainConfig, overrides, "config")
-    return TrainConfig(env=env, tasks=tasks, method=method, ppo=ppo, preset=source,
+    return TrainConfig(env=env, tasks=tasks, method=cast(Method, method), ppo=ppo, preset=source,
                        **overrides).validate()

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import torch
 
-from ..atomic import atomic_output
+from ..atomic_write import atomic_output
 from ..errors import RunFileError, UserError, brief
 from ..runformat import file_format, package_version, stamp, strip_stamp, written_by
 from .config import TrainConfig
