@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import datetime
 import fcntl
+import fnmatch
 import json
 import os
 import sys
@@ -509,13 +510,28 @@ def _plan(trials: list[Trial], states: dict[str, TrialState], paths: SweepPaths,
     return sorted(todo, key=lambda t: order[t.name]), modules
 
 
+def select(trials: list[Trial], only: Sequence[str]) -> list[Trial]:
+    """The trials whose names match a pattern of ``only`` (shell-style, e.g. ``*-gru-s[12]``),
+    with the pretrainings they load; all of them when ``only`` is empty."""
+    if not only:
+        return trials
+    chosen = {t.name for t in trials if any(fnmatch.fnmatchcase(t.name, p) for p in only)}
+    if not chosen:
+        raise UserError(f"--only {' '.join(only)}: no trial matches; trials are named like "
+                        f"{trials[-1].name!r} (see --status)")
+    chosen |= {t.pretrained_from for t in trials if t.name in chosen and t.pretrained_from}
+    return [t for t in trials if t.name in chosen]
+
+
 def run_sweep(experiment: Experiment, executor: Executor | None = None, root: str | Path = ".",
               progress: bool = True, write: Callable[[str], None] = print,
-              adopt: Sequence[str | Path] = ()) -> SweepSummary:
-    """Run every trial of ``experiment`` that is not done yet (see the module docstring);
-    pending trials first adopt matching finished runs from the ``adopt`` folders
-    (``ltlrl.adopt``)."""
-    trials = expand(experiment)
+              adopt: Sequence[str | Path] = (), only: Sequence[str] = ()) -> SweepSummary:
+    """Run every trial of ``experiment`` that is not done yet (see the module docstring), or
+    those that ``only`` selects (:func:`select`); pending trials first adopt matching finished
+    runs from the ``adopt`` folders (``ltlrl.adopt``). ``experiment.json`` records the whole
+    experiment either way."""
+    every = expand(experiment)
+    trials = select(every, only)
     paths = SweepPaths.of(experiment, root)
     summary = SweepSummary()
     with sweep_lock(paths.runs):
@@ -532,8 +548,9 @@ def run_sweep(experiment: Experiment, executor: Executor | None = None, root: st
         summary.skipped = [t.name for t in trials if t.name not in todo_names]
         display = Display({t.name: states[t.name].frames for t in trials},
                           sum(t.frames for t in trials), progress, write)
-        display.line(f"sweep {experiment.name}: {len(trials)} trials, {len(summary.skipped)} "
-                     f"already done, {len(todo)} to run")
+        selected = f" (of {len(every)}, --only)" if len(trials) < len(every) else ""
+        display.line(f"sweep {experiment.name}: {len(trials)} trials{selected}, "
+                     f"{len(summary.skipped)} already done, {len(todo)} to run")
         executor = executor or RayExecutor()
         try:
             if todo:
@@ -582,10 +599,12 @@ def _drive(todo: list[Trial], modules: dict[str, Path], executor: Executor, path
                              f"(traceback: {paths.run_dir(trial) / ERROR_FILE})")
 
 
-def sweep_status(experiment: Experiment, root: str | Path = ".") -> list[TrialState]:
-    """Every trial's state (see :func:`trial_state`), pretraining first."""
+def sweep_status(experiment: Experiment, root: str | Path = ".",
+                 only: Sequence[str] = ()) -> list[TrialState]:
+    """Every trial's state (see :func:`trial_state`), pretraining first; ``only`` as in
+    :func:`run_sweep`."""
     paths = SweepPaths.of(experiment, root)
-    return [trial_state(t, paths) for t in expand(experiment)]
+    return [trial_state(t, paths) for t in select(expand(experiment), only)]
 
 
 def format_status(experiment: Experiment, states: list[TrialState], root: str | Path = ".") -> str:

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 from sweep_fixtures import log_updates, tiny_experiment
 
+from ltlrl.errors import UserError
 from ltlrl.experiment import expand, load_experiment
 from ltlrl.sweep import (
     LocalExecutor,
@@ -163,6 +164,26 @@ def test_a_second_sweep_of_the_same_experiment_is_refused(tmp_path):
         message = f"another sweep is running tiny \\(pid {os.getpid()}"
         with pytest.raises(SweepLocked, match=message):
             sweep(exp, tmp_path)
+
+
+def test_only_runs_the_matching_trials_and_their_pretraining(tmp_path):
+    exp = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), frames=512)
+    counting = Counting()
+    lines = []
+    summary = run_sweep(exp, LocalExecutor(counting), root=tmp_path, progress=False,
+                        write=lines.append, only=["*-gnn-pre-s2"])
+    assert counting.calls == ["bootcamp-avoidance-gnn-s2", "letterworld-avoidance-gnn-pre-s2"]
+    assert summary.finished == counting.calls
+    assert lines[0] == "sweep tiny: 2 trials (of 6, --only), 0 already done, 2 to run"
+    recorded = json.loads((tmp_path / "results" / "tiny" / "experiment.json").read_text())
+    assert recorded["methods"] == ["gnn-pre", "myopic"] and recorded["seeds"] == [1, 2]
+    states = {s.trial.name: s.state for s in sweep_status(exp, tmp_path)}
+    assert [n for n, state in states.items() if state == "done"] == counting.calls
+    listed = sweep_status(exp, tmp_path, only=["*myopic*"])
+    assert [s.trial.name for s in listed] == ["letterworld-avoidance-myopic-s1",
+                                              "letterworld-avoidance-myopic-s2"]
+    with pytest.raises(UserError, match=r"--only \*-gru-\*: no trial matches"):
+        run_sweep(exp, LocalExecutor(counting), root=tmp_path, progress=False, only=["*-gru-*"])
 
 
 def _cli(*args, **kwargs):

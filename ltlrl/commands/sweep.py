@@ -29,6 +29,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--adopt", action="append", default=[], metavar="DIR",
                    help="before training, adopt finished runs in DIR/<trial name>/ whose "
                         "settings equal a pending trial's (copied; see ltlrl.adopt); repeatable")
+    p.add_argument("--only", action="append", default=[], metavar="PATTERN",
+                   help="run (or list) only the trials whose names match this shell pattern, "
+                        "e.g. '*-gru-s[12]', with the pretrainings they need; the experiment "
+                        "itself is unchanged; repeatable")
     p.set_defaults(func=run)
 
 
@@ -57,7 +61,8 @@ def run(args: argparse.Namespace) -> int:
 
     experiment = load_experiment(args.experiment, args.scale, parse_sets(args.set))
     if args.status:
-        print(format_status(experiment, sweep_status(experiment, args.root), args.root))
+        print(format_status(experiment, sweep_status(experiment, args.root, args.only),
+                            args.root))
         return 0
     if args.cpus is not None and args.cpus <= 0:
         raise UserError(f"--cpus must be positive, got {args.cpus}")
@@ -69,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         if not Path(folder).is_dir():
             raise UserError(f"--adopt {folder}: no such folder")
     summary = run_sweep(experiment, executor, root=args.root, progress=not args.no_progress,
-                        adopt=args.adopt)
+                        adopt=args.adopt, only=args.only)
     print(f"{experiment.name}: {len(summary.finished)} finished, {len(summary.skipped)} "
           f"already done, {len(summary.failed)} failed"
           + (f" ({', '.join(summary.failed)})" if summary.failed else ""))
