@@ -31,7 +31,8 @@ _TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "thr
                "tensorboard", "device", "freeze_ltl"}
 _OVERRIDE_KEYS = {"frames", "ppo", "env_options", "train"}
 _EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic"}
-_PRETRAIN_KEYS = {"frames", "tasks", "ppo", "env_options", "train", "per_seed"}
+_PRETRAIN_KEYS = {"frames", "tasks", "ppo", "env_options", "train", "per_seed", "encoders"}
+_PRETRAIN_ENCODER_KEYS = {"frames", "ppo", "env_options", "train"}
 _REPORT_KEYS = {"metric", "smoothing", "reference", "points", "points_source", "at", "table"}
 
 
@@ -219,6 +220,7 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
     if "pretraining" in data:
         pretraining = _known(_table(data, "pretraining", ""), _PRETRAIN_KEYS, "[pretraining]")
         _positive(pretraining.get("frames"), "pretraining.frames")
+        _check_pretraining_encoders(_table(pretraining, "encoders", "pretraining."))
     elif any(METHOD_SPECS[m].pretrained for m in methods):
         raise UserError("a *-pre method needs a [pretraining] table (its frames at least)")
     name = data.get("name", path.stem)
@@ -236,6 +238,17 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
         trial.config(Path("runs") / experiment.name / trial.name,
                      "pretrained.pt" if trial.pretrained_from else None)
     return experiment
+
+
+def _check_pretraining_encoders(encoders: dict[str, Any]) -> None:
+    """``[pretraining.encoders.<encoder>]`` tables: an encoder's own frames, ppo, ... ."""
+    pretrained = sorted({spec.encoder for spec in METHOD_SPECS.values() if spec.pretrained})
+    for encoder, table in encoders.items():
+        check_name("encoder in [pretraining.encoders]", encoder, tuple(pretrained))
+        table = _known(_table(encoders, encoder, "pretraining.encoders."),
+                       _PRETRAIN_ENCODER_KEYS, f"[pretraining.encoders.{encoder}]")
+        if "frames" in table:
+            _positive(table["frames"], f"pretraining.encoders.{encoder}.frames")
 
 
 def _check_evaluation(evaluation: Evaluation, env: str) -> None:
@@ -256,14 +269,18 @@ def _trial_name(env: str, tasks: str, method: str, seed: int) -> str:
 
 
 def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: int) -> Trial:
-    """The LTLBootcamp run whose LTL module the ``<encoder>-pre`` trials of ``tasks`` load."""
+    """The LTLBootcamp run whose LTL module the ``<encoder>-pre`` trials of ``tasks`` load
+    (``[pretraining]``, then ``[pretraining.encoders.<encoder>]`` over it)."""
     spec = experiment.pretraining or {}
     family = spec.get("tasks", tasks)
     seed = seed if spec.get("per_seed", True) else 1
+    own = spec.get("encoders", {}).get(encoder, {})
+
+    def table(key: str) -> dict[str, Any]:
+        return {**spec.get(key, {}), **own.get(key, {})}
     return Trial(name=_trial_name("bootcamp", family, encoder, seed), env="bootcamp",
-                 tasks=family, method=encoder, seed=seed, frames=spec["frames"],
-                 ppo=dict(spec.get("ppo", {})), env_options=dict(spec.get("env_options", {})),
-                 train=dict(spec.get("train", {})))
+                 tasks=family, method=encoder, seed=seed, frames=own.get("frames", spec["frames"]),
+                 ppo=table("ppo"), env_options=table("env_options"), train=table("train"))
 
 
 def expand(experiment: Experiment) -> list[Trial]:

@@ -91,6 +91,24 @@ env_options = { timeout = 20 }
     assert config.threads == 1 and not config.progress_bar and not config.tensorboard
 
 
+def test_an_encoder_s_own_pretraining_settings_override_the_shared_ones(tmp_path):
+    text = BASE.replace("methods = [\"gnn\", \"gnn-pre\", \"myopic\"]",
+                        "methods = [\"gnn-pre\", \"gru-pre\"]") + """
+[pretraining.ppo]
+lr = 0.001
+[pretraining.encoders.gru]
+frames = 40_000
+ppo = { epochs = 4 }
+"""
+    pre = {t.name: t for t in expand(load_experiment(write(tmp_path, text))) if t.is_pretraining}
+    gnn, gru = pre["bootcamp-avoidance-gnn-s1"], pre["bootcamp-avoidance-gru-s1"]
+    assert (gnn.frames, gnn.ppo) == (5_000, {"lr": 0.001})
+    assert (gru.frames, gru.ppo) == (40_000, {"lr": 0.001, "epochs": 4})
+    scaled = expand(load_experiment(EXPERIMENTS / "fig4.toml", "local"))
+    frames = {t.method: t.frames for t in scaled if t.is_pretraining}
+    assert frames == {"gnn": 300_000, "gru": 4_000_000}
+
+
 @pytest.mark.parametrize("text, message", [
     ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\nframez = 3\n",
      "unknown key(s) ['framez']"),
@@ -103,6 +121,10 @@ env_options = { timeout = 20 }
      "unknown evaluation split 'deep'"),
     ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\n[overrides.myopic]\nframes = 3\n",
      "unknown method in [overrides] 'myopic'"),
+    ("env = 'letterworld'\nmethods = ['gnn-pre']\nframes = 10\n[pretraining]\nframes = 5\n"
+     "[pretraining.encoders.gnx]\nframes = 3\n", "unknown encoder in [pretraining.encoders] 'gnx'"),
+    ("env = 'letterworld'\nmethods = ['gnn-pre']\nframes = 10\n[pretraining]\nframes = 5\n"
+     "[pretraining.encoders.gru]\nframez = 3\n", "unknown key(s) ['framez']"),
 ])
 def test_bad_files_say_what_is_wrong(tmp_path, text, message):
     path = write(tmp_path, text)
