@@ -7,8 +7,8 @@ the trial's in everything but where it was written and how long it trained:
 * trained for no more frames than the trial asks (it resumes from its last checkpoint to the
   trial's frames, training no frame twice);
 * a ``*-pre`` trial's run started from the very module that the sweep's pretraining trial
-  adopts (the same bytes), and trained the trial's frames exactly (a resumed ``*-pre`` run
-  could not prove which module it started from).
+  holds: the same bytes, by the SHA-256 that its checkpoint records (older checkpoints: the
+  file still at its recorded path). Resuming it then finds the module at the sweep's path.
 
 Its files are copied into the sweep's run folder (the source is left as it is), with an
 ``adopted.json`` saying where they came from; the trial's record repeats it.
@@ -83,16 +83,26 @@ def why_not(trial: Any, source: Path, expected: dict[str, Any], module: Path | N
                   if config.get(k) != expected.get(k))
     if diff:
         return f"settings differ in {diff}"
-    if trial.pretrained_from:
-        used = Path(str(config.get("pretrained") or ""))
-        if module is None or not module.is_file() or not used.is_file() \
-                or used.read_bytes() != module.read_bytes():
-            return f"did not start from the module of the sweep's {trial.pretrained_from}"
-        if config["frames"] != trial.frames:
-            return "a *-pre run is adopted only when it trained the trial's frames"
+    if trial.pretrained_from and not _same_module(source, module):
+        return f"did not start from the module of the sweep's {trial.pretrained_from}"
     if trial.is_pretraining and not (source / "ltl_module.pt").is_file():
         return "a pretraining without its ltl_module.pt"
     return None
+
+
+def _same_module(run: Path, module: Path | None) -> bool:
+    """Whether ``run`` started from the LTL module ``module`` (the same bytes)."""
+    from .errors import UserError
+    from .training.checkpoint import load_checkpoint, started_from
+    from .training.factories import pretrained_digest
+
+    if module is None or not module.is_file():
+        return False
+    try:
+        used = started_from(load_checkpoint(run / "checkpoint.pt"))
+    except UserError:
+        return False
+    return used is not None and used == pretrained_digest(str(module))
 
 
 def _copy_run(source: Path, dest: Path) -> None:
@@ -119,6 +129,10 @@ def adopt_runs(trials: Iterable[Any], pending: set[str], run_dir: Any, sources: 
             continue
         parent = by_name.get(trial.pretrained_from) if trial.pretrained_from else None
         module = run_dir(parent) / "ltl_module.pt" if parent is not None else None
+        if parent is not None and _finished_frames(run_dir(parent)) != parent.frames:
+            write(f"not adopting {trial.name} yet: its pretraining {parent.name} is not "
+                  "trained to its frames (its final module is not known)")
+            continue
         for folder in sources:
             source = Path(folder) / trial.name
             if not source.is_dir():

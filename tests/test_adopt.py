@@ -2,6 +2,7 @@
 settings, each trained no further than its trial, and never trained twice."""
 
 import json
+import shutil
 
 import pytest
 from sweep_fixtures import log_updates, tiny_experiment
@@ -40,21 +41,42 @@ def test_finished_runs_of_the_same_settings_are_adopted_not_trained_again(tmp_pa
         assert (results / name / "log.csv").read_text() == (source / name / "log.csv").read_text()
 
 
-def test_a_shorter_run_resumes_to_the_trial_and_a_pre_run_must_match_exactly(tmp_path, source):
+def test_a_shorter_run_resumes_to_the_trial_even_a_pre_run_from_the_same_module(tmp_path,
+                                                                               source):
     longer = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), seeds=1, frames=768,
                              name="longer")
     summary, lines = sweep(longer, tmp_path / "b", adopt=[source])
     assert not summary.failed
     adopted = {line.split(" as ")[1] for line in lines if line.startswith("adopted ")}
-    assert adopted == {"bootcamp-avoidance-gnn-s1", "letterworld-avoidance-myopic-s1"}
-    assert any("letterworld-avoidance-gnn-pre-s1: a *-pre run is adopted only" in line
-               for line in lines)
+    assert adopted == {"bootcamp-avoidance-gnn-s1", "letterworld-avoidance-myopic-s1",
+                       "letterworld-avoidance-gnn-pre-s1"}
     results = tmp_path / "b" / "results" / "longer"
-    myopic = results / "letterworld-avoidance-myopic-s1"
-    assert log_updates(myopic / "log.csv") == [1, 2, 3]               # 1-2 adopted, 3 trained
-    assert json.loads((myopic / "trial.json").read_text())["resumed_from"] == 512
-    pre = json.loads((results / "letterworld-avoidance-gnn-pre-s1" / "trial.json").read_text())
-    assert pre["adopted_from"] is None and pre["resumed_from"] == 0
+    for name in ("letterworld-avoidance-myopic-s1", "letterworld-avoidance-gnn-pre-s1"):
+        assert log_updates(results / name / "log.csv") == [1, 2, 3]   # 1-2 adopted, 3 trained
+        assert json.loads((results / name / "trial.json").read_text())["resumed_from"] == 512
+
+
+def test_a_pre_run_waits_for_its_pretraining_and_must_share_its_module(tmp_path, source):
+    other = tiny_experiment(tmp_path, methods=("gnn-pre",), seeds=1, frames=512, name="o",
+                            overrides={"pretraining": {"frames": 768}})
+    summary, lines = sweep(other, tmp_path / "b", adopt=[source])
+    assert not summary.failed
+    assert any("not adopting letterworld-avoidance-gnn-pre-s1 yet: its pretraining "
+               "bootcamp-avoidance-gnn-s1 is not trained" in line for line in lines)
+    adopted = [line for line in lines if line.startswith("adopted ")]
+    assert adopted == [f"adopted {source / 'bootcamp-avoidance-gnn-s1'} as "
+                       "bootcamp-avoidance-gnn-s1"]           # then resumed to 768 frames
+    runs = tmp_path / "b" / "runs" / "o"
+    module = (runs / "bootcamp-avoidance-gnn-s1" / "ltl_module.pt").read_bytes()
+    assert (runs / "letterworld-avoidance-gnn-pre-s1" / "pretrained_ltl_module.pt"
+            ).read_bytes() == module
+    # a sweep whose 768-frame pretraining is done refuses the run of the 512-frame module
+    shutil.copytree(runs / "bootcamp-avoidance-gnn-s1",
+                    tmp_path / "c" / "runs" / "o" / "bootcamp-avoidance-gnn-s1")
+    _, lines = sweep(other, tmp_path / "c", adopt=[source])
+    assert any("gnn-pre-s1: did not start from the module of the sweep's bootcamp-avoidance-"
+               "gnn-s1" in line for line in lines)
+    assert not any(line.startswith("adopted ") for line in lines)
 
 
 def test_runs_of_other_settings_are_left_with_the_reason(tmp_path, source):

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 import torch
 
+from ltlrl import shipped
+from ltlrl.errors import UserError
 from ltlrl.training import make_config, train
 from ltlrl.training.checkpoint import CheckpointError, atomic_save, load_checkpoint
 from ltlrl.training.logging import TIMING_COLUMNS, read_log
@@ -68,6 +70,21 @@ def test_resume_with_a_different_config_is_refused(tmp_path):
     other.seed = 99
     with pytest.raises(ValueError, match="seed"):
         train(other, resume=True)
+
+
+def test_resume_finds_its_pretrained_module_at_another_path_if_it_is_the_same(tmp_path):
+    first, moved = tmp_path / "first.pt", tmp_path / "moved.pt"
+    first.write_bytes(shipped.resolve("shipped:gnn-avoidance").read_bytes())
+    cfg = cfg_for(tmp_path / "r", "gnn-pre")
+    cfg.pretrained = str(first)
+    train(cfg, max_updates=1)
+    first.rename(moved)                             # e.g. adopted into a sweep's folder
+    cfg.pretrained = str(moved)
+    assert train(cfg, resume=True).updates == 4
+    cfg.pretrained = str(shipped.resolve("shipped:gnn-partially-ordered"))
+    with pytest.raises(UserError, match="trained from the LTL module .*moved.pt.* is not the "
+                                        "same file"):
+        train(cfg, resume=True)
 
 
 def test_atomic_save_leaves_no_temp_files(tmp_path):

@@ -33,7 +33,7 @@ from ..atomic_write import atomic_output
 from ..errors import RunFileError, UserError, brief
 from ..runformat import note_migrated, stamp
 from .config import TrainConfig
-from .factories import EnvFactory, ModelFactory, make_envs, make_model
+from .factories import EnvFactory, ModelFactory, make_envs, make_model, pretrained_digest
 from .logging import read_log
 from .rollout import Live, fresh_live
 from .runfiles import (
@@ -201,11 +201,31 @@ def checked_resume(config: TrainConfig, out: Path) -> dict[str, Any]:
         raise CheckpointError(path, f"its config is invalid: {exc}") from None
     note_migrated(path, [("checkpoint.pt", data["run_format"])])
     mine, theirs = config.to_dict(), saved.to_dict()
-    ignored = {"frames", "progress_bar", "tensorboard", "out", "config_version"}
+    ignored = {"frames", "progress_bar", "tensorboard", "out", "config_version", "pretrained"}
     diff = sorted(k for k in mine if k not in ignored and mine[k] != theirs.get(k))
     if diff:
         raise UserError(f"cannot resume {out}: the config differs from the checkpoint's in {diff}")
+    if config.pretrained != saved.pretrained:
+        _check_same_module(config, data, out)
     return data
+
+
+def started_from(data: dict[str, Any]) -> str | None:
+    """SHA-256 of the LTL module that a checkpointed run started from: its recorded
+    ``pretrained_sha256``, or (checkpoints written before it was recorded) that of the file
+    still at the recorded path; None: no module, or it is gone."""
+    recorded = data.get("pretrained_sha256")
+    return recorded or pretrained_digest(data["config"].get("pretrained"))
+
+
+def _check_same_module(config: TrainConfig, data: dict[str, Any], out: Path) -> None:
+    """A resumed run may find its pretrained module at another path, but it must be the same."""
+    mine, theirs = pretrained_digest(config.pretrained), started_from(data)
+    if mine is None or mine != theirs:
+        was = data["config"].get("pretrained")
+        raise UserError(f"cannot resume {out}: it was trained from the LTL module {was!r}, and "
+                        f"--pretrained {config.pretrained!r} is not the same file (SHA-256 "
+                        f"{(mine or 'unreadable')[:12]} vs {(theirs or 'unknown')[:12]})")
 
 
 def write_checkpoint(out: Path, config: TrainConfig, model, optimizer, rng, live: Live,
@@ -214,6 +234,7 @@ def write_checkpoint(out: Path, config: TrainConfig, model, optimizer, rng, live
     env_bytes = pickle_or_none(live.envs)
     save_checkpoint(
         out / "checkpoint.pt", config=config.to_dict(), model_config=model_config_of(model),
+        pretrained_sha256=pretrained_digest(config.pretrained),
         model=model.state_dict(),
         optimizer=optimizer.state_dict(), rng=rng_states(rng), frames=frames,
         updates=updates, envs=env_bytes, obs=pickle_or_none(live.obs) if env_bytes else None,

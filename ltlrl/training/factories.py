@@ -6,6 +6,7 @@ experiments plug in theirs through ``EnvFactory``/``ModelFactory``).
 
 from __future__ import annotations
 
+import hashlib
 import random
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
@@ -22,7 +23,7 @@ if TYPE_CHECKING:
 
 __all__ = ["EnvFactory", "ModelFactory", "make_envs", "propositions_of", "model_config",
            "make_model", "resolve_device", "make_optimizer", "load_pretrained",
-           "seed_everything", "describe_parameters"]
+           "pretrained_digest", "seed_everything", "describe_parameters"]
 
 EnvFactory = Callable[[TrainConfig, int], Any]        # (config, seed) -> VectorEnv
 
@@ -110,6 +111,19 @@ def load_pretrained(model, path: str, freeze: bool) -> None:
     if not file.is_file():
         raise RunFileError(path, "no such file (the --pretrained LTL module)")
     transfer.load_ltl_module(model, file, freeze=freeze)
+
+
+def pretrained_digest(ref: str | None) -> str | None:
+    """SHA-256 of the LTL module that ``ref`` (a path or ``shipped:<name>``) names; None when
+    there is no ref or no such file. Runs record it, so that a run resumed or adopted with the
+    module at another path can prove that it is the same module."""
+    if not ref:
+        return None
+    try:
+        file = shipped.resolve(ref)
+        return hashlib.sha256(file.read_bytes()).hexdigest() if file.is_file() else None
+    except UserError:
+        return None
 
 
 def seed_everything(seed: int) -> np.random.Generator:
