@@ -1,0 +1,117 @@
+"""Where the paper's reproduction stands (issue 8 §3): every shipped experiment at the scale this
+machine runs, from its trials' states, with the frames still to train and the core-hours they
+need at the speed this machine's trials have logged.
+
+    .venv/bin/python bench/reproduction.py [--scale local] [--write]
+
+A trial's state is ``ltlrl sweep --status``'s: done from the committed ``results/``, partial
+or failed from ``runs/`` on this machine. The speed of a (env, method) pair is the median of
+the ``fps`` column (wall clock, one core, with whatever else ran beside it) over every
+``log.csv`` of that pair under ``results/`` and ``runs/``. ``--write`` puts the table in
+docs/results.md (section ``bench:reproduction``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ltlrl.experiment import load_experiment  # noqa: E402
+from ltlrl.report import replace_section  # noqa: E402
+from ltlrl.sweep import sweep_status  # noqa: E402
+
+EXPERIMENTS = ("fig3", "fig4", "table1", "fig5", "doors")
+
+
+def logged_speeds() -> dict[tuple[str, str], float]:
+    """Median logged frames/s per (env, method) over every training log of this checkout."""
+    speeds: dict[tuple[str, str], list[float]] = defaultdict(list)
+    for log in [*ROOT.glob("results/*/*/log.csv"), *ROOT.glob("runs/*/*/log.csv")]:
+        parts = log.parent.name.split("-")
+        if len(parts) < 4:
+            continue
+        env = parts[0]
+        method = _method_of(log.parent.name)
+        if method is None:
+            continue
+        with open(log, newline="") as handle:
+            speeds[(env, method)] += [float(r["fps"]) for r in csv.DictReader(handle)
+                                      if r.get("fps")]
+    return {key: statistics.median(values) for key, values in speeds.items() if values}
+
+
+def _method_of(name: str) -> str | None:
+    """The method of a trial or parity job named ``<env>-<tasks>-<method>[-variant]-s<seed>``;
+    None for variants (ablations), whose speed says nothing of the preset's."""
+    from ltlrl.training.config import METHOD_SPECS
+
+    stem = name.rsplit("-s", 1)[0]
+    for tasks in ("partially-ordered", "avoidance"):
+        marker = f"-{tasks}-"
+        if marker in stem:
+            method = stem.split(marker, 1)[1]
+            return method if method in METHOD_SPECS else None
+    return None
+
+
+def row(name: str, scale: str, speeds: dict[tuple[str, str], float]) -> str:
+    """One table row: the experiment's trials by state, frames, and core-hours left."""
+    experiment = load_experiment(ROOT / "experiments" / f"{name}.toml", scale)
+    states = sweep_status(experiment, ROOT)
+    counts = {k: sum(s.state == k for s in states) for k in ("done", "partial", "failed",
+                                                               "pending")}
+    planned = sum(s.trial.frames for s in states)
+    trained = sum(min(s.frames, s.trial.frames) for s in states)
+    hours, unknown = 0.0, set()
+    for s in states:
+        left = s.trial.frames - min(s.frames, s.trial.frames)
+        speed = speeds.get((s.trial.env, s.trial.method))
+        if left and speed is None:
+            unknown.add(f"{s.trial.env} {s.trial.method}")
+        elif left:
+            hours += left / speed / 3600
+    estimate = f"{hours:,.1f}" + (f" + {', '.join(sorted(unknown))} (no speed logged)"
+                                  if unknown else "")
+    return (f"| `{experiment.name}` | {len(states)} | {counts['done']} | {counts['partial']} | "
+            f"{counts['failed']} | {counts['pending']} | {trained / 1e6:,.1f}M / "
+            f"{planned / 1e6:,.1f}M | {estimate} |")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scale", default="local")
+    parser.add_argument("--write", action="store_true", help="update docs/results.md")
+    args = parser.parse_args(argv)
+    speeds = logged_speeds()
+    lines = [
+        "### Reproduction status (bench/reproduction.py)", "",
+        f"Every shipped experiment at `--scale {args.scale}`: its trials by state (done: results "
+        "committed; partial, failed: a run under `runs/` on the machine that wrote this), the "
+        "frames trained of those planned, and the core-hours still to train at the median "
+        "frames/s that this machine's trials of each method logged (two trials on two "
+        "cores, other work beside them). Rebuild with `.venv/bin/python bench/reproduction.py "
+        f"--scale {args.scale} --write`. Figure 4 and Table 1 share their `gnn`, `gru` and "
+        "`myopic` trials (and Figure 4 its pretrainings) with Figure 3 and the parity runs: "
+        "`--adopt runs/fig3-local --adopt runs/parity` takes those over instead of training "
+        "them again (docs/sweeps.md), so their rows overstate what is left.", "",
+        "| experiment | trials | done | partial | failed | pending | frames | core-hours left |",
+        "|---|---:|---:|---:|---:|---:|---:|---|"]
+    lines += [row(name, args.scale, speeds) for name in EXPERIMENTS]
+    lines += ["", "| env | method | logged frames/s (median) |", "|---|---|---:|"]
+    lines += [f"| {env} | `{method}` | {fps:,.0f} |" for (env, method), fps in sorted(speeds.items())]
+    text = "\n".join(lines)
+    print(text)
+    if args.write:
+        replace_section(ROOT / "docs" / "results.md", "bench:reproduction", text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
