@@ -214,6 +214,38 @@ def test_repeated_observations_give_the_same_outputs_and_gradients(monkeypatch) 
         torch.testing.assert_close(g, h, rtol=1e-5, atol=1e-6)
 
 
+def test_rollouts_remember_env_features_while_the_weights_stay_the_same() -> None:
+    torch.manual_seed(0)
+    model = build_model(*letter_spaces(), LETTERS)
+    obs = letter_obs(n=16)
+    obs["obs"] = obs["obs"][np.arange(16) % 3]
+    calls: list[int] = []
+    model.env_module.register_forward_hook(lambda m, inp, out: calls.append(len(inp[0])))
+    x = torch.as_tensor(obs["obs"])
+    with torch.no_grad():
+        direct = model.env_module(x)
+        calls.clear()
+        first = model._env_features(x)
+        again = model._env_features(x[[2, 0]])
+    assert calls == [3]                      # 3 distinct images computed once, then looked up
+    torch.testing.assert_close(first, direct, rtol=0, atol=1e-6)
+    assert torch.equal(again, first[[2, 0]])
+    optimizer = torch.optim.SGD(model.parameters(), lr=0.1)
+    model.zero_grad()
+    model.evaluate_actions(obs, np.zeros(16, dtype=np.int64)).log_probs.sum().backward()
+    optimizer.step()                         # new weights: nothing stale is returned
+    calls.clear()
+    with torch.no_grad():
+        after = model._env_features(x)
+        torch.testing.assert_close(after, model.env_module(x), rtol=0, atol=1e-6)
+    assert calls[0] == 3 and not torch.allclose(after, first)
+    other = build_model(*letter_spaces(), LETTERS)
+    model.load_state_dict(other.state_dict())
+    with torch.no_grad():
+        torch.testing.assert_close(model._env_features(x), other.env_module(x), rtol=0,
+                                   atol=1e-6)
+
+
 def test_save_load_gives_identical_actions(tmp_path) -> None:
     for cfg in (ModelConfig(), ModelConfig(encoder="lstm", recurrent=True, memory="gru")):
         torch.manual_seed(0)

@@ -136,6 +136,9 @@ def _choice(name: str, value: object, allowed: Sequence[str]) -> None:
         raise UserError(f"ModelConfig.{name} must be one of {tuple(allowed)}, got {value!r}")
 
 
+ENV_CACHE_ROWS = 4096   # distinct observations whose env features one weight version keeps
+
+
 def unique_rows(x: torch.Tensor, max_share: float = 0.75
                 ) -> tuple[torch.Tensor, torch.Tensor] | None:
     """``(first, inverse)`` with ``x[first][inverse]`` equal to ``x`` (rows compared whole), or
@@ -207,6 +210,9 @@ class ActorCritic(nn.Module):
         self.env_module = build_env_module(self.env_kind, env_space,
                                            self._proposition_projection(env_space),
                                            mlp_hidden=config.env_mlp_hidden)
+        self._env_cache: dict[bytes, torch.Tensor] = {}
+        self._env_cache_version: tuple[int, ...] = ()
+        self._env_params: tuple[nn.Parameter, ...] | None = None
         self.ltl_module = self._build_ltl_module(observation_space.spaces.get("task"))
         self.memory = self._build_memory()
         features = (config.memory_size if self.memory is not None else self.env_module.output_dim)
@@ -329,12 +335,36 @@ class ActorCritic(nn.Module):
     def _env_features(self, x: torch.Tensor) -> torch.Tensor:
         """The env module's output for a batch; repeated observations (LetterWorld's fixed map
         has one per agent position) go through it once and are gathered, so their gradients are
-        summed before the module's backward pass instead of inside it."""
-        groups = unique_rows(x) if self.env_module.output_dim and x.shape[0] > 1 else None
+        summed before the module's backward pass instead of inside it. Without gradients
+        (rollouts, evaluation) they are also remembered across calls (:meth:`_remembered`)."""
+        if not self.env_module.output_dim:
+            return self.env_module(x)
+        if not torch.is_grad_enabled() and x.device.type == "cpu":
+            return self._remembered(x)
+        groups = unique_rows(x) if x.shape[0] > 1 else None
         if groups is None:
             return self.env_module(x)
         first, inverse = groups
         return self.env_module(x.index_select(0, first)).index_select(0, inverse)
+
+    def _remembered(self, x: torch.Tensor) -> torch.Tensor:
+        """The env module's output for ``x``, each distinct observation computed once for as
+        long as the module's weights stay the same (their in-place version counters tell)."""
+        if self._env_params is None:
+            self._env_params = tuple(self.env_module.parameters())
+        version = tuple(p._version for p in self._env_params)
+        if version != self._env_cache_version or len(self._env_cache) > ENV_CACHE_ROWS:
+            self._env_cache, self._env_cache_version = {}, version
+        cache = self._env_cache
+        keys = [row.tobytes() for row in x.reshape(x.shape[0], -1).numpy()]
+        new: dict[bytes, int] = {}
+        for i, key in enumerate(keys):
+            if key not in cache and key not in new:
+                new[key] = i
+        if new:
+            out = self.env_module(x[torch.tensor(list(new.values()))])
+            cache.update(zip(new, out))
+        return torch.stack([cache[key] for key in keys])
 
     def _env_input(self, obs: Mapping[str, Any]) -> tuple[torch.Tensor, int]:
         if not isinstance(obs, Mapping):
@@ -427,7 +457,9 @@ class ActorCritic(nn.Module):
         return EvalResult(dist.log_prob(acts), dist.entropy(), value, new_state)
 
     def clear_cache(self) -> None:
-        """Drop cached formula embeddings (the trainer calls this after each update)."""
+        """Drop cached formula embeddings and env features (the trainer calls this after each
+        update)."""
+        self._env_cache = {}
         if isinstance(self.ltl_module, FormulaEncoder):
             self.ltl_module.clear_cache()
 
