@@ -415,6 +415,22 @@ def rebuild_op(op: Op, name: str | None, children: tuple[Formula, ...]) -> Formu
     return OPS[op].builder(*children)
 
 
+NESTINGS = ("left", "right")
+
+
+def binary_children(node: Formula, nesting: str = "left") -> tuple[Formula, ...]:
+    """The node's children in the binarised syntax tree: an n-ary ``&``/``|`` nested to the left
+    (``(c1 & ... & cn-1) & cn``, how Spot's prefix output ``& & a b c`` reads back) or to the
+    right (``c1 & (c2 & ... & cn)``); other nodes' children as they are. The n-1 operands form
+    an interned formula, so they are shared like any other subformula."""
+    kids = node.children
+    if node.op in NARY and len(kids) > 2:
+        if nesting == "left":
+            return (rebuild_op(node.op, None, kids[:-1]), kids[-1])
+        return (kids[0], rebuild_op(node.op, None, kids[1:]))
+    return kids
+
+
 def rebuild(node: Formula, children: tuple[Formula, ...]) -> Formula:
     """``node``'s operator over new children; returns ``node`` itself if unchanged."""
     if children == node.children:

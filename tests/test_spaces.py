@@ -40,11 +40,16 @@ def test_vector_utilities_batch_as_tuples():
     assert [x["task"] for x in iterate(batched, joined)] == [a, Eventually(b), b]
 
 
-def test_prefix_tokens_binarise_nary_and():
+def test_prefix_tokens_binarise_nary_and_as_the_encoders_do():
     vocab = TaskVocabulary("abc")
     ids = formula_to_tokens(And(a, b, Eventually(c)), vocab, 8)
     words = [vocab.tokens[i] for i in ids]
-    assert words == ["&", "a", "&", "b", "F", "c", "<pad>", "<pad>"]
+    assert words == ["&", "&", "a", "b", "F", "c", "<pad>", "<pad>"]  # (a & b) & F c
+    right = TaskVocabulary("abc", nesting="right")
+    words = [right.tokens[i] for i in formula_to_tokens(And(a, b, Eventually(c)), right, 8)]
+    assert words == ["&", "a", "&", "b", "F", "c", "<pad>", "<pad>"]  # a & (b & F c)
+    with pytest.raises(ValueError, match="nesting must be one of"):
+        TaskVocabulary("abc", nesting="middle")
     with pytest.raises(ValueError, match="more than max_len=3"):
         formula_to_tokens(And(a, b, c), vocab, 3)
     with pytest.raises(ValueError, match=r"proposition 'z' is not in the vocabulary"):
@@ -57,6 +62,10 @@ def test_graph_of_syntax_tree():
     assert [vocab.tokens[i] for i in g.nodes] == ["U", "!", "a", "b"]
     assert g.edge_links.tolist() == [[0, 1], [1, 2], [0, 3]]
     assert g.edges.tolist() == [1, 0, 2]  # left operand, operand of !, right operand
+    g = formula_to_graph(And(a, b, Not(a)), vocab)       # (a & b) & !a
+    assert [vocab.tokens[i] for i in g.nodes] == ["&", "&", "a", "b", "!", "a"]
+    assert g.edge_links.tolist() == [[0, 1], [1, 2], [1, 3], [0, 4], [4, 5]]
+    assert g.edges.tolist() == [1, 1, 2, 2, 0]
 
 
 def test_adapter_wrappers_pass_space_checks():

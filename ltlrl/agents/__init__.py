@@ -1,5 +1,7 @@
 """Agents: vocabulary, LTL modules (R-GCN/GRU/LSTM), env modules, the actor-critic, transfer."""
 
+from ltlcore.formula import binary_children
+
 from .encoders import (
     FormulaEncoder,
     ProgressVectorEncoder,
@@ -19,7 +21,7 @@ from .transfer import (
     save_model,
     set_frozen,
 )
-from .vocabulary import Vocabulary, binary_children
+from .vocabulary import Vocabulary
 
 __all__ = [
     "ActResult", "Actor", "ActorCritic", "EvalResult", "FormulaEncoder", "ModelConfig", "Policy",

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ltlcore.formula import Formula
+from ltlcore.formula import Formula, binary_children
 
-from .vocabulary import Vocabulary, binary_children
+from .vocabulary import Vocabulary
 
 EDGE_TYPES: tuple[str, ...] = ("self", "unary", "binary_left", "binary_right")
 SELF, UNARY, LEFT, RIGHT = range(4)

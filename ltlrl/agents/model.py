@@ -23,6 +23,8 @@ import torch
 from torch import nn
 from torch.distributions import Categorical, Distribution, Independent, Normal
 
+from ltlcore.formula import NESTINGS
+
 from ..errors import UserError
 from .encoders import (
     RNN_VARIANTS,
@@ -33,7 +35,7 @@ from .encoders import (
 )
 from .env_modules import build_env_module, resolve_env_module
 from .policy import ActResult, EvalResult
-from .vocabulary import ENCODINGS, NESTINGS, Vocabulary
+from .vocabulary import ENCODINGS, Vocabulary
 
 Encoder = Literal["gnn", "gru", "lstm", "none", "myopic"]
 ENCODERS: tuple[str, ...] = get_args(Encoder)

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 import torch
 
-from ltlcore.formula import NARY, OPS, Formula, Op, rebuild_op
+from ltlcore.formula import NESTINGS, OPS, Formula, Op, binary_children
 
 from ..errors import UserError
 
@@ -36,21 +36,6 @@ OPERATOR_TOKENS: tuple[str, ...] = (
 OP_TOKEN: dict[Op, str] = {op: info.word for op, info in OPS.items() if op is not Op.AP}
 
 ENCODINGS = ("onehot", "random")
-NESTINGS = ("left", "right")
-
-
-def binary_children(node: Formula, nesting: str = "left") -> tuple[Formula, ...]:
-    """The node's children in the binarized syntax tree: n-ary ``&``/``|`` nested to the left
-    (``(c1 & ... & cn-1) & cn``) or to the right (``c1 & (c2 & ... & cn)``)."""
-    kids = node.children
-    if node.op in NARY and len(kids) > 2:
-        # the n-1 operands form an interned formula, so they are shared like any subterm
-        if nesting == "left":
-            return (rebuild_op(node.op, None, kids[:-1]), kids[-1])
-        return (kids[0], rebuild_op(node.op, None, kids[1:]))
-    return kids
-
-
 def proposition_vector(name: str, dim: int, seed: int = 0) -> np.ndarray:
     """A fixed random unit vector in R^dim for proposition ``name`` (same in every run)."""
     digest = hashlib.blake2b(f"{seed}:{name}".encode(), digest_size=8).digest()

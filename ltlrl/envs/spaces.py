@@ -18,6 +18,7 @@ from gymnasium import spaces
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
 from ltlcore.formula import (
+    NESTINGS,
     OPS,
     TRUE,
     Always,
@@ -30,6 +31,7 @@ from ltlcore.formula import (
     Op,
     Or,
     Until,
+    binary_children,
 )
 
 from ..errors import UserError
@@ -161,12 +163,17 @@ EDGE_OPERAND, EDGE_LEFT, EDGE_RIGHT = 0, 1, 2
 
 
 class TaskVocabulary:
-    """Token ids for formulas over fixed propositions: 0 is padding, then operators, then atoms."""
+    """Token ids for formulas over fixed propositions: 0 is padding, then operators, then atoms.
+    n-ary ``&``/``|`` are binarised as the agents' encoders do: nested to the left by default
+    (``nesting="left"``, the authors' form), or to the right."""
 
     PAD = "<pad>"
 
-    def __init__(self, propositions: Iterable[str]) -> None:
+    def __init__(self, propositions: Iterable[str], nesting: str = "left") -> None:
+        if nesting not in NESTINGS:
+            raise UserError(f"nesting must be one of {NESTINGS}, got {nesting!r}")
         self.propositions = tuple(propositions)
+        self.nesting = nesting
         self.tokens: tuple[str, ...] = (self.PAD, *_OP_TOKENS.values(), *self.propositions)
         self._op_ids = {op: 1 + i for i, op in enumerate(_OP_TOKENS)}
         self._atom_ids = {p: 1 + len(_OP_TOKENS) + i for i, p in enumerate(self.propositions)}
@@ -186,41 +193,23 @@ class TaskVocabulary:
         return self._op_ids[node.op]
 
 
-def _binarised_children(node: Formula) -> list[tuple[Formula | tuple, int]]:
-    """Children of a tree node with their edge type; n-ary ``&``/``|`` are right-nested binary."""
-    kids = node.children
-    if not kids:
-        return []
-    if node.op in (Op.AND, Op.OR) and len(kids) > 2:
-        return [(kids[0], EDGE_LEFT), ((node.op, kids[1:]), EDGE_RIGHT)]
-    if len(kids) == 1:
-        return [(kids[0], EDGE_OPERAND)]
-    return [(kids[0], EDGE_LEFT), (kids[1], EDGE_RIGHT)]
-
-
 def _prefix_nodes(
     f: Formula, vocab: TaskVocabulary
 ) -> tuple[list[int], list[tuple[int, int, int]]]:
-    """Prefix-order token ids of the (binarised) syntax tree and its parent->child edges."""
+    """Prefix-order token ids of the binarised syntax tree (n-ary ``&``/``|`` nested as
+    ``vocab.nesting`` says) and its parent->child edges with their types."""
     tokens: list[int] = []
     edges: list[tuple[int, int, int]] = []
-    stack: list[tuple[Any, int, int]] = [(f, -1, EDGE_OPERAND)]
+    stack: list[tuple[Formula, int, int]] = [(f, -1, EDGE_OPERAND)]
     while stack:
-        item, parent, etype = stack.pop()
+        node, parent, etype = stack.pop()
         index = len(tokens)
-        if isinstance(item, tuple):  # a partial n-ary node (op, remaining children)
-            op, rest = item
-            tokens.append(vocab._op_ids[op])
-            node_kids = [
-                (rest[0], EDGE_LEFT),
-                ((op, rest[1:]) if len(rest) > 2 else rest[1], EDGE_RIGHT),
-            ]
-        else:
-            tokens.append(vocab.token_id(item))
-            node_kids = _binarised_children(item)
+        tokens.append(vocab.token_id(node))
         if parent >= 0:
             edges.append((parent, index, etype))
-        for child, child_type in reversed(node_kids):
+        kids = binary_children(node, vocab.nesting)
+        types = (EDGE_OPERAND,) if len(kids) == 1 else (EDGE_LEFT, EDGE_RIGHT)
+        for child, child_type in reversed(list(zip(kids, types))):
             stack.append((child, index, child_type))
     return tokens, edges
 
@@ -263,7 +252,7 @@ def _task_propositions(env: gym.Env) -> tuple[str, ...]:
 class _TaskAdapter(gym.ObservationWrapper):
     """Replace the ``"task"`` entry of a Taskable env's Dict observation by another encoding."""
 
-    def __init__(self, env: gym.Env, task_space: spaces.Space) -> None:
+    def __init__(self, env: gym.Env, task_space: spaces.Space, nesting: str = "left") -> None:
         super().__init__(env)
         inner = env.observation_space
         if not isinstance(inner, spaces.Dict) or not isinstance(
@@ -273,7 +262,7 @@ class _TaskAdapter(gym.ObservationWrapper):
                 f"expected an env whose observation is a Dict with a FormulaSpace 'task' "
                 f"(task_observation 'full' or 'none'), got {inner}"
             )
-        self.vocab = TaskVocabulary(inner["task"].propositions)
+        self.vocab = TaskVocabulary(inner["task"].propositions, nesting)
         self.observation_space = spaces.Dict({**inner.spaces, "task": task_space})
 
     def encode(self, f: Formula) -> Any:
@@ -284,10 +273,12 @@ class _TaskAdapter(gym.ObservationWrapper):
 
 
 class GraphTaskObservation(_TaskAdapter):
-    """Observe the task as a gymnasium ``Graph`` (syntax tree; node ids from ``TaskVocabulary``)."""
+    """Observe the task as a gymnasium ``Graph`` (syntax tree; node ids from ``TaskVocabulary``;
+    n-ary ``&``/``|`` binarised as ``nesting`` says)."""
 
-    def __init__(self, env: gym.Env) -> None:
-        super().__init__(env, graph_space(TaskVocabulary(_task_propositions(env))))
+    def __init__(self, env: gym.Env, nesting: str = "left") -> None:
+        super().__init__(env, graph_space(TaskVocabulary(_task_propositions(env), nesting)),
+                         nesting)
 
     def encode(self, f: Formula) -> spaces.GraphInstance:
         return formula_to_graph(f, self.vocab)
@@ -296,10 +287,10 @@ class GraphTaskObservation(_TaskAdapter):
 class TokenTaskObservation(_TaskAdapter):
     """Observe the task as padded prefix-token ids (``MultiDiscrete``; 0 is padding)."""
 
-    def __init__(self, env: gym.Env, max_len: int = 64) -> None:
+    def __init__(self, env: gym.Env, max_len: int = 64, nesting: str = "left") -> None:
         self.max_len = max_len
-        vocab = TaskVocabulary(_task_propositions(env))
-        super().__init__(env, spaces.MultiDiscrete(np.full(max_len, len(vocab))))
+        vocab = TaskVocabulary(_task_propositions(env), nesting)
+        super().__init__(env, spaces.MultiDiscrete(np.full(max_len, len(vocab))), nesting)
 
     def encode(self, f: Formula) -> np.ndarray:
         return formula_to_tokens(f, self.vocab, self.max_len)
