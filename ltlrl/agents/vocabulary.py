@@ -36,6 +36,8 @@ OPERATOR_TOKENS: tuple[str, ...] = (
 OP_TOKEN: dict[Op, str] = {op: info.word for op, info in OPS.items() if op is not Op.AP}
 
 ENCODINGS = ("onehot", "random")
+
+
 def proposition_vector(name: str, dim: int, seed: int = 0) -> np.ndarray:
     """A fixed random unit vector in R^dim for proposition ``name`` (same in every run)."""
     digest = hashlib.blake2b(f"{seed}:{name}".encode(), digest_size=8).digest()

@@ -229,12 +229,13 @@ def _check_same_module(config: TrainConfig, data: dict[str, Any], out: Path) -> 
 
 
 def write_checkpoint(out: Path, config: TrainConfig, model, optimizer, rng, live: Live,
-                frames: int, updates: int) -> None:
-    """Write ``checkpoint.pt`` atomically with everything :func:`_restore` needs."""
+                     frames: int, updates: int, pretrained_sha256: str | None = None) -> None:
+    """Write ``checkpoint.pt`` atomically with everything :func:`_restore` needs (and the
+    SHA-256 of the LTL module the run started from, :func:`started_from`)."""
     env_bytes = pickle_or_none(live.envs)
     save_checkpoint(
         out / "checkpoint.pt", config=config.to_dict(), model_config=model_config_of(model),
-        pretrained_sha256=pretrained_digest(config.pretrained),
+        pretrained_sha256=pretrained_sha256,
         model=model.state_dict(),
         optimizer=optimizer.state_dict(), rng=rng_states(rng), frames=frames,
         updates=updates, envs=env_bytes, obs=pickle_or_none(live.obs) if env_bytes else None,

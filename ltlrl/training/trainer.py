@@ -26,6 +26,7 @@ from .checkpoint import (
     load_run,
     remove_stale,
     restore,
+    started_from,
     write_checkpoint,
 )
 from .config import TrainConfig
@@ -36,6 +37,7 @@ from .factories import (
     make_envs,
     make_model,
     make_optimizer,
+    pretrained_digest,
     resolve_device,
     seed_everything,
 )
@@ -61,6 +63,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     model_factory = model_factory or make_model
     torch.set_num_threads(config.threads)
     data = checked_resume(config, out) if resume else None
+    module_sha = started_from(data) if data is not None else pretrained_digest(config.pretrained)
     if not resume:
         check_fresh(out)
     rng = seed_everything(config.seed)
@@ -101,7 +104,8 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
                 logger.log(row)
             logger.progress(frames, row["fps"], row["return_mean"], row["discounted_return_mean"])
             if updates % config.checkpoint_every == 0 or frames >= config.frames:
-                write_checkpoint(out, config, model, optimizer, rng, live, frames, updates)
+                write_checkpoint(out, config, model, optimizer, rng, live, frames, updates,
+                                 module_sha)
             if on_update is not None:
                 on_update(row)
         if frames >= config.frames:
