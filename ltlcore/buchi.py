@@ -124,7 +124,7 @@ class Buchi:
                     order.append(node)
                 out.append((ids[node], mark, cube))
             edges.append(out)
-        labels = [(self.labels[q], level) for q, level in order]
+        labels: list[object] = [(self.labels[q], level) for q, level in order]
         return Buchi(self.formula, self.atoms, labels, 0, edges, ("accepting",), True)
 
     def to_hoa(self, name: str | None = None) -> str:
@@ -155,9 +155,12 @@ class _Tableau:
         if op is Op.FALSE:
             return []
         if op is Op.AP:
+            assert f.name is not None  # atoms are the nodes with a name
             return [(1 << self.index[f.name], 0, _NONE, 0)]
         if op is Op.NOT:  # NNF: the operand is an atom
-            return [(0, 1 << self.index[f.children[0].name], _NONE, 0)]
+            name = f.children[0].name
+            assert name is not None
+            return [(0, 1 << self.index[name], _NONE, 0)]
         if op is Op.AND:
             terms = self.expand(f.children[0])
             for c in f.children[1:]:

@@ -13,9 +13,12 @@ import argparse
 import functools
 import sys
 from collections.abc import Callable, Sequence
-from typing import NoReturn, TextIO
+from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from .formula import OPS, Formula, Op
+
+if TYPE_CHECKING:
+    from .decide import Trace, Word
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
 
@@ -66,7 +69,10 @@ def _show_step(step: frozenset[str]) -> str:
 # --------------------------------------------------------------------------- tree drawing
 def label(node: Formula) -> str:
     """The text shown for a syntax-tree node: the atom name or the operator symbol."""
-    return node.name if node.op is Op.AP else OPS[node.op].spot
+    if node.op is Op.AP:
+        assert node.name is not None  # atoms are the nodes with a name
+        return node.name
+    return OPS[node.op].spot
 
 
 def ascii_tree(f: Formula) -> str:
@@ -236,7 +242,9 @@ def cmd_dfa(args: argparse.Namespace, out: TextIO) -> int:
         print(f"DFA ({kind}) of {f}: {len(d)} states ({len(raw)} before minimisation), "
               f"initial {d.initial}, accepting {sorted(d.accepting)}", file=out)
         for q in d.states:
-            label = d.labels[q][0] if args.finite else d.labels[q]
+            label = d.labels[q]
+            if isinstance(label, tuple):  # LTLf: (residual, the trace may end here)
+                label = label[0]
             mark = "*" if q in d.accepting else " "
             print(f"{mark}{q}: {label}", file=out)
             for target, guard in d.edges(q):
@@ -253,8 +261,9 @@ def cmd_buchi(args: argparse.Namespace, out: TextIO) -> int:
     return EXIT_OK
 
 
-def _print_word(word: object, finite: bool, out: TextIO) -> None:
-    if finite:
+def _print_word(word: Word | Trace, out: TextIO) -> None:
+    """A witness: a finite trace (a list of steps) or a lasso ``(prefix, loop)``."""
+    if isinstance(word, list):
         print(f"trace: {show_trace(word)}", file=out)
     else:
         prefix, loop = word
@@ -272,7 +281,7 @@ def cmd_sat(args: argparse.Namespace, out: TextIO) -> int:
         print("unsatisfiable", file=out)
     else:
         print("satisfiable", file=out)
-        _print_word(word, args.finite, out)
+        _print_word(word, out)
     return EXIT_OK
 
 
@@ -289,7 +298,7 @@ def cmd_equiv(args: argparse.Namespace, out: TextIO) -> int:
     holds = evaluate_finite(a, answer) if args.finite else evaluate(a, *answer)
     print(f"not equivalent: the first formula is {'true' if holds else 'false'} and the "
           f"second {'false' if holds else 'true'} on", file=out)
-    _print_word(answer, args.finite, out)
+    _print_word(answer, out)
     return EXIT_OK
 
 

@@ -8,6 +8,8 @@ for an accepting state. Every witness is re-checked with ``evaluate`` /
 
 from __future__ import annotations
 
+from typing import Literal
+
 from .formula import And, Formula, Not, Xor
 from .semantics import evaluate, evaluate_finite
 
@@ -39,19 +41,19 @@ def is_satisfiable(f: Formula, max_states: int | None = None) -> Word | None:
     return word
 
 
-def is_valid(f: Formula, max_states: int | None = None) -> Word | bool:
+def is_valid(f: Formula, max_states: int | None = None) -> Word | Literal[True]:
     """``True`` if every infinite word satisfies ``f``, else a lasso that does not."""
     word = is_satisfiable(Not(_check(f, "is_valid")), max_states)
     return True if word is None else word
 
 
-def implies(a: Formula, b: Formula, max_states: int | None = None) -> Word | bool:
+def implies(a: Formula, b: Formula, max_states: int | None = None) -> Word | Literal[True]:
     """``True`` if every model of ``a`` satisfies ``b``, else a lasso with ``a`` and not ``b``."""
     word = is_satisfiable(And(_check(a, "implies"), Not(_check(b, "implies"))), max_states)
     return True if word is None else word
 
 
-def equivalent(a: Formula, b: Formula, max_states: int | None = None) -> Word | bool:
+def equivalent(a: Formula, b: Formula, max_states: int | None = None) -> Word | Literal[True]:
     """``True`` if ``a`` and ``b`` agree on every infinite word, else a lasso where they differ."""
     _check(a, "equivalent")
     _check(b, "equivalent")
@@ -77,20 +79,21 @@ def is_satisfiable_finite(f: Formula, max_states: int | None = None) -> Trace | 
     return trace
 
 
-def is_valid_finite(f: Formula, max_states: int | None = None) -> Trace | bool:
+def is_valid_finite(f: Formula, max_states: int | None = None) -> Trace | Literal[True]:
     """``True`` if every non-empty finite trace satisfies ``f``, else one that does not."""
     trace = is_satisfiable_finite(Not(_check(f, "is_valid_finite")), max_states)
     return True if trace is None else trace
 
 
-def implies_finite(a: Formula, b: Formula, max_states: int | None = None) -> Trace | bool:
+def implies_finite(a: Formula, b: Formula, max_states: int | None = None) -> Trace | Literal[True]:
     """``True`` if ``a -> b`` holds on every finite trace, else a trace with ``a``, not ``b``."""
     f = And(_check(a, "implies_finite"), Not(_check(b, "implies_finite")))
     trace = is_satisfiable_finite(f, max_states)
     return True if trace is None else trace
 
 
-def equivalent_finite(a: Formula, b: Formula, max_states: int | None = None) -> Trace | bool:
+def equivalent_finite(a: Formula, b: Formula, max_states: int | None = None,
+                      ) -> Trace | Literal[True]:
     """``True`` if ``a``, ``b`` agree on every non-empty finite trace, else a trace where not."""
     _check(a, "equivalent_finite")
     _check(b, "equivalent_finite")

@@ -42,6 +42,13 @@ MAX_STATE_ATOMS = 14  # a state reading more atoms would enumerate over 2**14 le
 MAX_RESIDUAL = 40  # a residual may be at most this many times larger than the formula (+64)
 MAX_TABLE = 20_000_000  # states x alphabet entries that minimisation may tabulate
 
+# a state's label: its residual, or for LTLf the pair (residual, the trace may end here)
+StateLabel = Formula | tuple[Formula, bool]
+
+
+def _residual_of(label: StateLabel) -> Formula:
+    return label[0] if isinstance(label, tuple) else label
+
 
 @dataclass
 class DFA:
@@ -56,7 +63,7 @@ class DFA:
     formula: Formula
     finite: bool
     atoms: tuple[str, ...]
-    labels: list[object]
+    labels: list[StateLabel]
     initial: int
     accepting: frozenset[int]
     reads: list[tuple[int, ...]]
@@ -108,8 +115,8 @@ class DFA:
             q = queue.popleft()
             if q in self.accepting:
                 trace: list[frozenset[str]] = []
-                while parent[q] is not None:
-                    q, letter = parent[q]
+                while (step := parent[q]) is not None:
+                    q, letter = step
                     trace.append(letter)
                 return trace[::-1]
             for local, target in self.moves[q].items():
@@ -184,16 +191,16 @@ class _Builder:
         self.alphabet = alphabet
         self.global_letters = None if alphabet is None else sorted(
             {mask_of(x, self.index) for x in alphabet})
-        self.ids: dict[object, int] = {}
-        self.labels: list[object] = []
+        self.ids: dict[StateLabel, int] = {}
+        self.labels: list[StateLabel] = []
         self.canonical: dict[Formula, Formula] = {}
         self.classes: dict[tuple, Formula] = {}
         self.local_letters: dict[tuple[int, ...], list[tuple[int, frozenset[str]]]] = {}
 
-    def state(self, key: object) -> int:
+    def state(self, key: StateLabel) -> int:
         q = self.ids.get(key)
         if q is None:
-            psi = key[0] if self.finite else key
+            psi = _residual_of(key)
             if psi.size > MAX_RESIDUAL * self.f.size + 64:
                 raise AutomatonTooLarge(
                     f"progressing {abbreviate(self.f)} grows without bound (a residual of size "
@@ -240,7 +247,7 @@ class _Builder:
                 raise AutomatonTooLarge(
                     f"a state of the DFA of {abbreviate(self.f)} reads {len(bits)} atoms, more "
                     f"than {MAX_STATE_ATOMS} (pass letters= to restrict the alphabet)")
-            sets = [frozenset()]
+            sets: list[frozenset[str]] = [frozenset()]
             for g in bits:  # by doubling: local mask m's set is sets[m]
                 sets += [x | {self.atoms[g]} for x in sets]
             hit = list(enumerate(sets))
@@ -257,7 +264,7 @@ class _Builder:
         reads: list[tuple[int, ...]] = []
         moves: list[dict[int, int]] = []
         for key in self.labels:  # grows while iterating: breadth-first
-            psi = key[0] if self.finite else key
+            psi = _residual_of(key)
             bits = tuple(sorted(self.index[a] for a in psi.atoms))
             out: dict[int, int] = {}
             for local, letter in self.locals_for(bits):
@@ -265,13 +272,14 @@ class _Builder:
             reads.append(bits)
             moves.append(out)
         if self.finite:
-            accepting = frozenset(q for q, key in enumerate(self.labels) if key[1])
+            accepting = frozenset(q for q, key in enumerate(self.labels)
+                                  if isinstance(key, tuple) and key[1])
         else:
             accepting = frozenset(q for q, key in enumerate(self.labels) if key is TRUE)
         return DFA(f, self.finite, self.atoms, self.labels, initial, accepting, reads, moves,
                    self.alphabet)
 
-    def successor(self, psi: Formula, letter: frozenset[str]) -> object:
+    def successor(self, psi: Formula, letter: frozenset[str]) -> StateLabel:
         if self.finite:
             ends = psi is TRUE or (psi is not FALSE and evaluate_finite(psi, [letter]))
             return self.residual(progress_raw(psi, letter)), ends
@@ -422,7 +430,7 @@ def _minimize(dfa: DFA) -> DFA:
     block = [1 if q in dfa.accepting else 0 for q in range(n)]
     count = len(set(block))
     while True:
-        signature = {}
+        signature: dict[tuple[int, tuple[int, ...]], int] = {}
         new = []
         for q in range(n):
             sig = (block[q], tuple(map(block.__getitem__, table[q])))

@@ -93,8 +93,8 @@ def _path(succ: Sequence[Sequence[Edge]], start: int, goal, allowed: set[int] | 
             if goal(u, edge):
                 path = [edge]
                 w = u
-                while parent[w] is not None:
-                    w, e = parent[w]
+                while (step := parent[w]) is not None:
+                    w, e = step
                     path.append(e)
                 path.reverse()
                 return path, v
@@ -116,6 +116,7 @@ def accepting_lasso(succ: Sequence[Sequence[Edge]], root: int, all_marks: int,
 def _lasso_into(succ: Sequence[Sequence[Edge]], root: int, comp: set[int],
                 all_marks: int) -> tuple[list[Any], list[Any]]:
     """A path from ``root`` into ``comp`` and a cycle in it through every mark."""
+    prefix: list[Edge]
     if root in comp:
         prefix, entry = [], root
     else:

@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterable, Iterator
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import cast
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import (
@@ -121,6 +122,7 @@ class _LexError(Exception):
 
 def _piece(tok: Token, type_: str, start: int, end: int) -> Token:
     """A sub-token of ``tok`` covering ``tok[start:end]`` (NAME runs never span lines)."""
+    assert tok.start_pos is not None and tok.column is not None  # the lexer's tokens have both
     return Token(type_, str(tok)[start:end], tok.start_pos + start, tok.line,
                  tok.column + start, tok.line, tok.column + end, tok.start_pos + end)
 
@@ -266,7 +268,9 @@ def _acceptable(exc: UnexpectedToken) -> set[str]:
 def _from_lark(exc: LarkError, original: str, blanked: str) -> ParseError:
     """Translate a Lark exception into a ParseError on the original text."""
     if isinstance(exc, UnexpectedCharacters):
-        char = blanked[exc.pos_in_stream] if exc.pos_in_stream < len(blanked) else ""
+        # lark declares pos_in_stream None on the base class; this subclass sets the int offset
+        pos = cast(int, exc.pos_in_stream)
+        char = blanked[pos] if pos < len(blanked) else ""
         if char == '"':
             return ParseError("unterminated quoted atom: '\"' without a closing '\"'",
                               original, exc.line, exc.column, '"', ["'\"'"])
@@ -321,9 +325,11 @@ def parse_uncached(text: str) -> Formula:
     """``parse`` without the result cache (used to measure parsing speed)."""
     blanked = _blank_comments(text)
     try:
-        return _lark().parse(blanked)
+        # lark types parse() as returning a tree; with a transformer it returns its result
+        return cast(Formula, _lark().parse(blanked))
     except _LexError as exc:
         tok = exc.token
+        assert tok.line is not None and tok.column is not None  # the lexer's tokens have both
         raise ParseError(exc.reason, text, tok.line, tok.column, str(tok), exc.expected) from None
     except LarkError as exc:
         raise _from_lark(exc, text, blanked) from None

@@ -264,6 +264,8 @@ def _step_normal(node: Formula, k: list[Formula]) -> Formula:
     x, y = k[0], k[1] if len(k) > 1 else None
     if op is _NOT:
         folded = _not(x)
+    elif y is None:  # pragma: no cover - the operators left are binary
+        raise ValueError(f"operator {op!r} needs two operands")
     elif op is _XOR:
         folded = _xor(x, y)
     elif op is _IMPLIES:
@@ -343,9 +345,9 @@ def _progress_normal(f: Formula, letter: frozenset[str],
             else:
                 key = atoms & letter
             results = entry[1]
-            r = results.get(key)
-            if r is not None:
-                done[nid] = r
+            hit = results.get(key)
+            if hit is not None:
+                done[nid] = hit
                 continue
             push((node, key, results))
         for c in node.children:
@@ -437,8 +439,7 @@ class Progressor:
             """Progress ``f`` through one step where exactly ``assignment``'s atoms are true."""
             entry = table_get(id(f))
             if entry is not None:
-                cls = assignment.__class__
-                if cls is frozenset:
+                if type(assignment) is frozenset:
                     atoms, results, _ = entry
                     if atoms.isdisjoint(assignment):
                         r = results.get(_EMPTY)
@@ -448,7 +449,7 @@ class Progressor:
                         r = results.get(atoms & assignment)
                     if r is not None:
                         return r
-                elif cls is set:
+                elif type(assignment) is set:
                     atoms, results, _ = entry
                     r = results.get(_EMPTY if atoms.isdisjoint(assignment) else atoms & assignment)
                     if r is not None:

@@ -71,15 +71,16 @@ def random_formula(rng: random.Random, atoms: tuple[Formula, ...], size: int,
     unary = {k: weights[k] for k in _UNARY}
     binary = {k: weights[k] for k in _BINARY}
     # post-order build: (size, None) expands, (op, arity) combines the last results
-    todo: list[tuple[object, object]] = [(size, None)]
+    todo: list[tuple[str, int] | tuple[int, None]] = [(size, None)]
     out: list[Formula] = []
     while todo:
-        item, arity = todo.pop()
-        if arity is not None:
+        work = todo.pop()
+        if work[1] is not None:
+            name, arity = work
             kids = [out.pop() for _ in range(arity)][::-1]
-            out.append((_UNARY if arity == 1 else _BINARY)[item](*kids))
+            out.append((_UNARY if arity == 1 else _BINARY)[name](*kids))
             continue
-        s = item
+        s, _ = work
         if s == 1:
             leaf = _pick(rng, leaves)
             out.append(rng.choice(atoms) if leaf == "ap" else TRUE if leaf == "true" else FALSE)

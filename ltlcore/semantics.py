@@ -67,12 +67,16 @@ def _as_word(letters: object, what: str) -> tuple[frozenset[str], ...]:
 
 @dataclass(frozen=True)
 class Lasso:
-    """The infinite word ``prefix · loop^omega`` (``loop`` non-empty)."""
+    """The infinite word ``prefix · loop^omega`` (``loop`` non-empty).
+
+    ``prefix`` and ``loop`` are sequences of assignments (sets of atom names); anything else
+    is refused with an error naming the position, hence the ``object`` parameters.
+    """
 
     prefix: tuple[frozenset[str], ...]
     loop: tuple[frozenset[str], ...]
 
-    def __init__(self, prefix: Iterable = (), loop: Iterable = ()) -> None:
+    def __init__(self, prefix: object = (), loop: object = ()) -> None:
         object.__setattr__(self, "prefix", _as_word(prefix, "prefix"))
         object.__setattr__(self, "loop", _as_word(loop, "loop"))
         if not self.loop:
@@ -153,6 +157,7 @@ def _bits(
         op = node.op
         kids = [val[id(c)] for c in node.children]
         if op is _AP:
+            assert node.name is not None  # atoms are the nodes with a name
             r = atom_bits[node.name]
         elif op is _TRUE:
             r = mask

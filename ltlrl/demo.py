@@ -10,6 +10,7 @@ from __future__ import annotations
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from .errors import UserError
 from .evaluation import SPLITS, aggregate, evaluate, format_table, random_run
@@ -50,7 +51,7 @@ def _fresh_output(out: Path) -> Path:
 def run_demo(cfg: DemoConfig) -> dict[str, dict]:
     """Pretrain, train, evaluate and plot; return ``{split: {row label: table}}``."""
     out = _fresh_output(Path(cfg.out))
-    common = dict(seed=cfg.seed, progress_bar=cfg.progress_bar)
+    common: dict[str, Any] = {"seed": cfg.seed, "progress_bar": cfg.progress_bar}
     print(f"[1/4] pretraining a GNN LTL module on LTLBootcamp ({cfg.pretrain_frames:,} frames)")
     pre_cfg = make_config("bootcamp", cfg.tasks, "gnn", frames=cfg.pretrain_frames,
                           out=str(out / "pretrain"), **common)

@@ -6,6 +6,7 @@ The errors subclass ``ValueError``, so code that caught ``ValueError`` before st
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 
@@ -19,7 +20,7 @@ class RunFileError(UserError):
     The message always starts with the file's path; ``path`` keeps it for callers.
     """
 
-    def __init__(self, path: str | Path, problem: str) -> None:
+    def __init__(self, path: str | os.PathLike[str], problem: str) -> None:
         self.path = Path(path)
         self.problem = one_line(problem)
         super().__init__(f"{self.path}: {self.problem}")

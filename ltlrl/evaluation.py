@@ -19,6 +19,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from ltlcore import parse
 from ltlcore import tasks as ltl_tasks
 
 from .agents.policy import Actor, ActResult
@@ -104,7 +105,7 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     props = propositions_of(probe)
     probe.close()
     if formula is not None:
-        sampler, split = ltl_tasks.FixedTasks([formula]), formula
+        sampler, split = ltl_tasks.FixedTasks((parse(formula),)), formula
     elif isinstance(tasks, str):
         sampler, split = task_sampler(config, tasks, props), tasks
     else:

@@ -65,7 +65,7 @@ def pooled_curves(paths: Sequence[Path], metric: str, smoothing: int, points: in
         if frames.size:
             label = labels[i] if labels else run_label(path)
             groups[label].append((frames, smooth(values, smoothing)))
-    pooled = {}
+    pooled: dict[str, tuple[np.ndarray, ...]] = {}
     for label, curves in groups.items():
         end = min(f[-1] for f, _ in curves)
         start = max(f[0] for f, _ in curves)

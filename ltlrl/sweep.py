@@ -293,6 +293,7 @@ class RayExecutor:
         self._options = dict(address=address, num_cpus=None if address else num_cpus, **init)
         self._fn = trial_fn
         self._ray: Any = None
+        self._board: Any = None  # a Ray actor handle of a Board, once subscribed
         self._owner = False
         self._listener: Callable[[Event], None] = lambda event: None
 

@@ -29,6 +29,7 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
     import gymnasium as gym
     from PIL import Image
 
+    from ltlcore import parse
     from ltlcore.tasks import FixedTasks
 
     from .envs import WORLDS
@@ -39,7 +40,7 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
               "task_observation": config.spec.task_observation, "tasks": config.env_tasks}
     env = gym.make(WORLDS[config.env].env_id, render_mode="rgb_array", **kwargs)
     props = env.get_wrapper_attr("propositions")
-    sampler = FixedTasks([formula]) if formula else task_sampler(config, split, props)
+    sampler = FixedTasks((parse(formula),)) if formula else task_sampler(config, split, props)
     model = run.model
     frames: list[np.ndarray] = []
     seed = config.seed if seed is None else seed
@@ -49,13 +50,13 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
             options = {"task": sampler.sample(rng)} if sampler is not None else None
             obs, _ = env.reset(seed=seed if episode == 0 else None, options=options)
             state, start, done = model.initial_state(1), np.ones(1, dtype=bool), False
-            frames.append(env.render())
+            frames.append(np.asarray(env.render()))
             while not done:
                 with torch.no_grad():
                     res = model.act(_batched(obs), state, start, deterministic=deterministic)
                 action = model.clip_actions(res.actions)[0]
                 obs, _, term, trunc, _ = env.step(action)
-                frames.append(env.render())
+                frames.append(np.asarray(env.render()))
                 state, start, done = res.state, np.zeros(1, dtype=bool), term or trunc
     finally:
         env.close()

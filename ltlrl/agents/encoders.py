@@ -53,6 +53,7 @@ class FormulaEncoder(nn.Module):
     """Base class: formulas -> embeddings, with a rollout cache of per-formula embeddings."""
 
     kind: str = "base"
+    features: torch.Tensor  # a buffer: the vocabulary's token features
 
     def __init__(self, vocab: Vocabulary, output_dim: int, cache_size: int = 100_000) -> None:
         super().__init__()
@@ -113,8 +114,8 @@ class FormulaEncoder(nn.Module):
         self._cache_key = None
 
     def _check_cache(self) -> None:
-        key = tuple((p.data_ptr(), p._version) for p in self.parameters())
-        key += (self.features.data_ptr(), self.training)
+        weights = tuple((p.data_ptr(), p._version) for p in self.parameters())
+        key = (*weights, self.features.data_ptr(), self.training)
         if key != self._cache_key:
             self._cache.clear()
             self._cache_key = key
@@ -354,6 +355,7 @@ class SequenceEncoder(FormulaEncoder):
 
     def _encode_padded(self, seqs: list[torch.Tensor], length: int) -> torch.Tensor:
         """padded-last: the token id sequences padded with id 0 to ``length``, read there."""
+        assert self.embedding is not None and self.output_layer is not None  # padded-last
         padded = torch.zeros(len(seqs), length, dtype=torch.long)
         for row, ids in zip(padded, seqs):
             row[: len(ids)] = ids

@@ -23,7 +23,13 @@ from ..errors import UserError
 ENV_MODULES = ("auto", "conv", "mlp", "none")
 
 
-class NoEnvModule(nn.Module):
+class EnvModule(nn.Module):
+    """What the model needs of an env module: a forward pass and its output width."""
+
+    output_dim: int
+
+
+class NoEnvModule(EnvModule):
     """No env observation: a width-0 feature vector per sample."""
 
     output_dim = 0
@@ -32,8 +38,10 @@ class NoEnvModule(nn.Module):
         return obs.new_zeros(obs.shape[0], 0)
 
 
-class ConvEnvModule(nn.Module):
+class ConvEnvModule(EnvModule):
     """LetterWorld's CNN over an HWC image."""
+
+    projection: torch.Tensor | None  # a buffer when random proposition encodings are used
 
     def __init__(
         self,
@@ -71,7 +79,7 @@ class ConvEnvModule(nn.Module):
         return self.net(obs.permute(0, 3, 1, 2))
 
 
-class MLPEnvModule(nn.Module):
+class MLPEnvModule(EnvModule):
     """ZoneEnv's 2-layer MLP over a flat vector."""
 
     def __init__(self, input_dim: int, hidden: tuple[int, ...] = (128, 128)) -> None:
@@ -105,14 +113,16 @@ def resolve_env_module(kind: str, space: gym.Space | None) -> str:
 def build_env_module(
     kind: str, space: gym.Space | None, proposition_matrix: torch.Tensor | None = None,
     mlp_hidden: tuple[int, ...] = (128, 64),
-) -> nn.Module:
+) -> EnvModule:
     """The env module for an observation space ('auto': HWC Box -> conv, flat Box -> mlp)."""
     kind = resolve_env_module(kind, space)
     if kind == "none":
         return NoEnvModule()
-    shape = tuple(int(s) for s in space.shape)  # type: ignore[union-attr]
+    assert space is not None and space.shape is not None  # resolve_env_module checked a Box
+    shape = tuple(int(s) for s in space.shape)
     if kind == "conv":
         if len(shape) != 3:
             raise UserError(f"conv env module needs an HWC image space, got shape {shape}")
-        return ConvEnvModule(shape, proposition_matrix=proposition_matrix)  # type: ignore[arg-type]
+        height, width, depth = shape
+        return ConvEnvModule((height, width, depth), proposition_matrix=proposition_matrix)
     return MLPEnvModule(int(np.prod(shape)), tuple(mlp_hidden))

@@ -49,9 +49,13 @@ def tree_graph(formula: Formula, vocab: Vocabulary) -> TreeGraph:
         node, parent, rel = stack.pop()
         me = len(tokens)
         tokens.append(vocab.token_id(node))
-        src.append(me), dst.append(me), etype.append(SELF)
+        src.append(me)
+        dst.append(me)
+        etype.append(SELF)
         if parent >= 0:
-            src.append(me), dst.append(parent), etype.append(rel)
+            src.append(me)
+            dst.append(parent)
+            etype.append(rel)
         kids = binary_children(node, vocab.nesting)
         if len(kids) == 1:
             stack.append((kids[0], me, UNARY))
@@ -109,7 +113,8 @@ def forest_as_gather(forest: TreeGraph, roots: torch.Tensor) -> UnionGraph:
     for slot, rel in zip(slots, (UNARY, LEFT, RIGHT)):
         mask = forest.edge_type == rel
         slot[forest.edge_dst[mask]] = forest.edge_src[mask]
-    return UnionGraph(forest.tokens, *slots, roots)
+    unary, left, right = slots
+    return UnionGraph(forest.tokens, unary, left, right, roots)
 
 
 _MASK63 = (1 << 63) - 1

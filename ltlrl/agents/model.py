@@ -227,7 +227,8 @@ class ActorCritic(nn.Module):
         """The P x d matrix mapping LetterWorld's letter channels to random encodings, if used."""
         if self.config.proposition_encoding != "random" or self.env_kind != "conv":
             return None
-        channels = env_space.shape[-1]  # type: ignore[union-attr]
+        assert env_space is not None and env_space.shape is not None  # a conv module's image
+        channels = env_space.shape[-1]
         if channels != len(self.propositions) + 1:
             raise UserError(
                 f"proposition_encoding='random' projects the image's letter channels, so it "
@@ -235,7 +236,8 @@ class ActorCritic(nn.Module):
                 f"+ 1 agent channel, got {channels} channels")
         return self.vocab.proposition_matrix()
 
-    def _build_ltl_module(self, task_space: gym.Space | None) -> nn.Module | None:
+    def _build_ltl_module(self, task_space: gym.Space | None,
+                          ) -> FormulaEncoder | ProgressVectorEncoder | None:
         cfg = self.config
         if cfg.encoder == "none":
             return None
@@ -364,6 +366,7 @@ class ActorCritic(nn.Module):
             done = torch.as_tensor(np.asarray(done_mask) if not torch.is_tensor(done_mask)
                                    else done_mask, device=self.device)
             state = state * (1.0 - done.reshape(batch, 1).float())
+        assert self.memory is not None  # only recurrent models step a memory
         m = self.config.memory_size
         if self.config.memory == "lstm":
             h, c = self.memory(feats, (state[:, :m], state[:, m:]))
@@ -415,6 +418,7 @@ class ActorCritic(nn.Module):
         """Gaussian samples clipped into the Box action space (identity for Discrete)."""
         if not self.continuous:
             return actions
+        assert isinstance(self.action_space, gym.spaces.Box)  # continuous: a Box
         return np.clip(actions, self.action_space.low, self.action_space.high)
 
     def evaluate_actions(self, obs: Mapping[str, Any], actions: Any,

@@ -92,10 +92,11 @@ def make_env(name: str, task_text: str | None, max_steps: int, size: int | None 
         options["render_size"] = size
     env = gym.make(WORLDS[name].env_id, **options)
     if task_text is not None:
-        formula = parse_task(task_text, env.propositions, world=name)
+        propositions = env.get_wrapper_attr("propositions")
+        formula = parse_task(task_text, propositions, world=name)
         env.close()
         env = gym.make(
-            WORLDS[name].env_id, tasks=FixedTasks([formula], env.propositions), **options
+            WORLDS[name].env_id, tasks=FixedTasks((formula,), propositions), **options
         )
     return env
 

@@ -53,7 +53,14 @@ def parse_sets(items: list[str]) -> dict:
 
 def run(args: argparse.Namespace) -> int:
     from ..experiment import load_experiment
-    from ..sweep import LocalExecutor, RayExecutor, format_status, run_sweep, sweep_status
+    from ..sweep import (
+        Executor,
+        LocalExecutor,
+        RayExecutor,
+        format_status,
+        run_sweep,
+        sweep_status,
+    )
 
     experiment = load_experiment(args.experiment, args.scale, parse_sets(args.set))
     if args.status:
@@ -61,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.cpus is not None and args.cpus <= 0:
         raise UserError(f"--cpus must be positive, got {args.cpus}")
+    executor: Executor
     if args.executor == "local":
         executor = LocalExecutor()
     else:

@@ -155,7 +155,7 @@ class LockingDoors(gym.Env):
 
     def _observe(self) -> np.ndarray:
         """The full grid, one channel per kind of thing (see ``CHANNELS``)."""
-        obs = np.zeros(self.observation_space.shape, np.float32)
+        obs = np.zeros((self.height, self.width, len(CHANNELS)), np.float32)
         for rc in self.walls:
             obs[rc][0] = 1.0
         for rc in self.doors:

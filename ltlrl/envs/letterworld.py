@@ -81,10 +81,10 @@ def uniform_map(
         order = np.argsort(rng.random((batch, cells - 1)), axis=1)[:, :placed]
         grids = np.full((batch, cells), EMPTY, dtype=np.int8)
         np.put_along_axis(grids, free[order], labels[None, :], axis=1)
-        grids = grids.reshape(batch, size, size)
-        ok = np.flatnonzero(valid_maps(grids, start))
+        boards = grids.reshape(batch, size, size)
+        ok = np.flatnonzero(valid_maps(boards, start))
         if ok.size:
-            return grids[ok[0]].copy()
+            return boards[ok[0]].copy()
     raise UserError(
         f"could not place {placed} letters on a {size}x{size} grid so that every square "
         f"stays reachable; use fewer letters or copies"
@@ -504,16 +504,23 @@ class LetterWorld(gym.Env):
         """The egocentric observation of the agent's square."""
         if self._views is not None:
             return self._views[self.pos].copy()
+        assert self._rows is not None, "reset() installs a map first"
         return egocentric(self._rows, self.pos, self.size)
 
     def event_index(self) -> int:
         """Index of the letter under the agent, or ``len(propositions)`` for none."""
+        assert self._flat is not None, "reset() installs a map first"
         k = self._flat[self.pos]
         return len(self.propositions) if k < 0 else int(k)
 
     def events(self) -> frozenset[str]:
         """The labelling function: the letter under the agent (as a set)."""
+        assert self._flat is not None, "reset() installs a map first"
         return self._event_sets[self._flat[self.pos]]
+
+    def _installed_grid(self) -> np.ndarray:
+        assert self.grid is not None, "reset() installs a map first"
+        return self.grid
 
     @property
     def agent(self) -> tuple[int, int]:
@@ -531,11 +538,12 @@ class LetterWorld(gym.Env):
     def render_ansi(self) -> str:
         """Text map: letters, ``.`` for empty, the agent's square in brackets."""
         ar, ac = self.agent
+        grid = self._installed_grid()
         lines = []
         for r in range(self.size):
             row = []
             for c in range(self.size):
-                k = self.grid[r, c]
+                k = grid[r, c]
                 ch = self.propositions[k] if k >= 0 else "."
                 row.append(f"[{ch}]" if (r, c) == (ar, ac) else f" {ch} ")
             lines.append("".join(row))
@@ -543,10 +551,11 @@ class LetterWorld(gym.Env):
 
     def render_rgb(self, cell: int = 40) -> np.ndarray:
         """Picture of the (absolute, not egocentric) map with letters and the agent."""
+        grid = self._installed_grid()
         img, d = draw.grid_canvas(self.size, self.size, cell)
         for r in range(self.size):
             for c in range(self.size):
-                k = self.grid[r, c]
+                k = grid[r, c]
                 if k >= 0:
                     draw.fill_cell(d, r, c, cell, draw.LIGHT)
                     draw.letter_cell(d, r, c, cell, self.propositions[k])

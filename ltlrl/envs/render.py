@@ -32,7 +32,7 @@ COLOURS: dict[str, RGB] = {
 
 
 @lru_cache(maxsize=8)
-def font(size: int) -> ImageFont.ImageFont:
+def font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     """A font of about ``size`` pixels (PIL's bundled font; scalable where FreeType exists)."""
     try:
         return ImageFont.load_default(size=size)
@@ -219,7 +219,7 @@ def zone_rgb(env: Any) -> np.ndarray:
 
 def zone_ansi(env: Any, cols: int = 41, rows: int = 21) -> str:
     """A character map: '#' walls, zone cells by colour initial, the robot as an arrow, caption."""
-    initials = {}
+    initials: dict[int, str] = {}
     for i, name in enumerate(env.propositions):
         letter = name[0].lower()
         initials[i] = letter if letter not in initials.values() else str(i % 10)

@@ -97,7 +97,7 @@ class FormulaSpace(spaces.Space):
         size = "" if self.max_size is None else f", max_size={self.max_size}"
         return f"FormulaSpace({list(self.propositions)}{size})"
 
-    def to_jsonable(self, sample_n: Sequence[Formula]) -> list[str]:
+    def to_jsonable(self, sample_n: Iterable[Formula]) -> list[str]:
         return [str(f) for f in sample_n]
 
     def from_jsonable(self, sample_n: Sequence[str]) -> list[Formula]:
@@ -177,8 +177,9 @@ class TaskVocabulary:
     def token_id(self, node: Formula) -> int:
         """The id of a node's own token (its operator, or its atom name)."""
         if node.op is Op.AP:
+            assert node.name is not None  # atoms are the nodes with a name
             try:
-                return self._atom_ids[node.name]  # type: ignore[index]
+                return self._atom_ids[node.name]
             except KeyError:
                 raise UserError(
                     f"proposition {node.name!r} is not in the vocabulary {list(self.propositions)}"
@@ -266,14 +267,13 @@ class _TaskAdapter(gym.ObservationWrapper):
     def __init__(self, env: gym.Env, task_space: spaces.Space) -> None:
         super().__init__(env)
         inner = env.observation_space
-        if not isinstance(inner, spaces.Dict) or not isinstance(
-            inner.spaces.get("task"), FormulaSpace
-        ):
+        task = inner.spaces.get("task") if isinstance(inner, spaces.Dict) else None
+        if not isinstance(inner, spaces.Dict) or not isinstance(task, FormulaSpace):
             raise UserError(
                 f"expected an env whose observation is a Dict with a FormulaSpace 'task' "
                 f"(task_observation 'full' or 'none'), got {inner}"
             )
-        self.vocab = TaskVocabulary(inner["task"].propositions)
+        self.vocab = TaskVocabulary(task.propositions)
         self.observation_space = spaces.Dict({**inner.spaces, "task": task_space})
 
     def encode(self, f: Formula) -> Any:

@@ -54,6 +54,7 @@ class BatchedTaskableEnv(VectorEnv):
     """Shared machinery: tasks, progression, rewards, time-outs and same-step autoreset."""
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
+    single_action_space: spaces.Discrete  # set by each world before this __init__ runs
 
     def __init__(
         self,
@@ -135,9 +136,10 @@ class BatchedTaskableEnv(VectorEnv):
 
     def _rng(self, i: int) -> np.random.Generator:
         """Sub-env ``i``'s world generator (from entropy if never seeded)."""
-        if self._rngs[i] is None:
-            self._rngs[i] = seeding.np_random()[0]
-        return self._rngs[i]
+        rng = self._rngs[i]
+        if rng is None:
+            rng = self._rngs[i] = seeding.np_random()[0]
+        return rng
 
     # --- VectorEnv API ----------------------------------------------------------------------
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
@@ -168,7 +170,7 @@ class BatchedTaskableEnv(VectorEnv):
             raise ValueError(f"got {len(seeds)} seeds for {self.num_envs} sub-envs")
         return seeds
 
-    def _split_tasks(self, task: Any) -> list[Formula | None]:
+    def _split_tasks(self, task: Any) -> Sequence[Formula | None]:
         """``options["task"]``: one task for all sub-envs, or a sequence of one per sub-env."""
         if task is None:
             return [None] * self.num_envs
@@ -214,7 +216,8 @@ class BatchedTaskableEnv(VectorEnv):
         truncated = np.logical_and(timed_out(self._steps, self.max_steps), ~terminated)
         done = terminated | truncated
         step_events = tuple(map(event_sets.__getitem__, events))
-        infos = {"task": tuple(self._tasks), "progressed": tuple(formulas), "events": step_events}
+        infos: dict[str, Any] = {"task": tuple(self._tasks), "progressed": tuple(formulas),
+                                 "events": step_events}
         for key, values in zip(OUTCOME_KEYS, (satisfied, falsified)):
             infos[key], infos[f"_{key}"] = values, done
         if done.any():

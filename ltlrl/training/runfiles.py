@@ -73,7 +73,7 @@ def read_config(run: Path) -> tuple[TrainConfig, int]:
 def model_config_of(model: Any) -> dict[str, Any] | None:
     """The resolved ``ModelConfig`` of a model as plain data (None for other models)."""
     config = getattr(model, "config", None)
-    return config.to_dict() if hasattr(config, "to_dict") else None
+    return None if config is None or not hasattr(config, "to_dict") else config.to_dict()
 
 
 def save_model(model: Any, config: TrainConfig, path: Path, frames: int, updates: int) -> None:
