@@ -10,11 +10,12 @@ import pytest
 from ltlrl.agents import encoders, env_modules, model, vocabulary
 from ltlrl.agents.model import ModelConfig
 from ltlrl.commands import train as train_cmd
+from ltlrl.envs.zones import ZoneParams
 from ltlrl.fielddocs import field_docs
 from ltlrl.training.config import PPOConfig, TrainConfig
 
 
-@pytest.mark.parametrize("cls", [TrainConfig, PPOConfig, ModelConfig])
+@pytest.mark.parametrize("cls", [TrainConfig, PPOConfig, ModelConfig, ZoneParams])
 def test_every_field_has_a_docstring(cls):
     docs = field_docs(cls)
     missing = [f.name for f in dataclasses.fields(cls) if not docs.get(f.name)]

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 import warnings
 
 import gymnasium as gym
@@ -12,7 +14,8 @@ from gymnasium.utils.env_checker import check_env
 
 from ltlcore import TRUE, Always, And, Atom, Eventually, Not, Until
 from ltlrl.envs.render import colour_rgb
-from ltlrl.envs.zones import DEFAULT_COLOURS, ZoneEnv, labeller
+from ltlrl.envs.zones import DEFAULT_COLOURS, ZoneEnv, ZoneParams, labeller
+from ltlrl.errors import UserError
 
 BLUE, GREEN, YELLOW, MAGENTA = (Atom(c) for c in DEFAULT_COLOURS)
 N_OBS = 4 * 16 + 5
@@ -81,6 +84,80 @@ def test_configurable_colours_zone_count_and_bins():
 def test_bad_configuration_is_a_clear_error(kwargs, word):
     with pytest.raises(ValueError, match=word):
         ZoneEnv(**kwargs)
+
+
+# the keyword defaults of ZoneEnv before ZoneParams (commit 17e6d4c), copied from its signature
+OLD_DEFAULTS = {
+    "colours": DEFAULT_COLOURS, "zones_per_colour": 2, "zone_radius": 0.25, "zone_keepout": 0.55,
+    "robot_keepout": 0.4, "robot_radius": 0.1, "half_size": 2.5, "placement_extent": 2.0,
+    "lidar_bins": 16, "lidar_max_dist": None, "lidar_exp_gain": 1.0, "lidar_alias": True,
+    "robot_mass": 1.0, "max_force": 2.0, "linear_damping": 2.0, "max_turn_rate": 4.0,
+    "turn_time_constant": 0.05, "substeps": 2, "substep_dt": 0.01, "timeout": 1000,
+    "render_size": 384,
+}
+
+
+def test_zone_params_defaults_are_the_old_keyword_defaults():
+    assert dataclasses.asdict(ZoneParams()) == OLD_DEFAULTS
+    env = ZoneEnv()
+    assert env.params == ZoneParams() and env.propositions == DEFAULT_COLOURS
+    assert all(getattr(env, k) == v for k, v in OLD_DEFAULTS.items() if k != "colours")
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("zone_radius", -1.0), ("half_size", math.inf), ("lidar_bins", 0), ("substeps", 1.5),
+     ("timeout", 0), ("render_size", "big"), ("colours", ("a", "a")), ("lidar_max_dist", 0.0)],
+)
+def test_a_bad_zone_param_is_an_error_naming_the_field_and_value(field, value):
+    with pytest.raises(UserError, match=rf"{field}.*{re.escape(repr(value))}"):
+        ZoneParams(**{field: value})
+    with pytest.raises(UserError, match=field):  # the keyword option goes through ZoneParams
+        ZoneEnv(**{field: value})
+
+
+def test_zone_params_store_checked_values():
+    p = ZoneParams(colours=["red", "cyan"], zone_radius=1, render_size=200.0, lidar_alias=0)
+    assert p.colours == ("red", "cyan") and p.zone_radius == 1.0
+    assert type(p.zone_radius) is float and type(p.render_size) is int and p.lidar_alias is False
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.zone_radius = 2.0
+    assert p == ZoneParams(colours=("red", "cyan"), zone_radius=1.0, render_size=200,
+                           lidar_alias=False)
+
+
+def test_unknown_zone_option_lists_the_allowed_ones():
+    import ltlrl.envs  # noqa: F401 - registers the ids
+    with pytest.raises(UserError, match=r"\['zone_radiu'\] for ZoneEnv; allowed: .*'lidar_bins'"):
+        ZoneEnv(zone_radiu=0.3)
+    with pytest.raises(UserError, match=r"for ltlrl/ZoneEnv-v0; allowed: .*'task_observation'"):
+        gym.make("ltlrl/ZoneEnv-v0", zone_radiu=0.3)
+    with pytest.raises(UserError, match="params must be a ZoneParams"):
+        ZoneEnv(params={"zone_radius": 0.3})
+
+
+def test_keyword_options_replace_fields_of_params():
+    env = ZoneEnv(ZoneParams(lidar_bins=8, zone_radius=0.3), lidar_bins=4)
+    assert env.params == ZoneParams(lidar_bins=4, zone_radius=0.3)
+    assert env.observation_space.shape == (4 * 4 + 5,) and env.zone_radius == 0.3
+
+
+@pytest.mark.parametrize("env_id", ["ltlrl/ZoneEnv-bare-v0", "ltlrl/ZoneEnv-v0"])
+def test_gym_make_with_keywords_equals_zone_params(env_id):
+    import ltlrl.envs  # noqa: F401 - registers the ids
+    options = {"lidar_bins": 8, "zone_radius": 0.3, "max_force": 3.0}
+    by_keyword = gym.make(env_id, **options)
+    by_params = gym.make(env_id, params=ZoneParams(**options))
+    assert by_keyword.unwrapped.params == by_params.unwrapped.params == ZoneParams(**options)
+    if env_id.endswith("bare-v0"):
+        direct = ZoneEnv(params=ZoneParams(**options))
+        assert all(np.array_equal(x, y) for x, y in zip(rollout(direct, 3, 50),
+                                                         rollout(by_keyword.unwrapped, 3, 50)))
+    first = [env.reset(seed=3)[0] for env in (by_keyword, by_params)]
+    if isinstance(first[0], dict):
+        assert first[0]["task"] == first[1]["task"]
+        first = [obs["obs"] for obs in first]
+    assert first[0].shape == (4 * 8 + 5,) and np.array_equal(first[0], first[1])
 
 
 def test_infeasible_layout_is_a_clear_error():

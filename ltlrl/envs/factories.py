@@ -10,14 +10,13 @@ from typing import Any
 
 from ltlcore.tasks import FixedTasks
 
-from ..errors import UserError
 from .bootcamp import LTLBootcamp
 from .doors import LockingDoors
 from .doors import default_tasks as default_door_tasks
 from .letterworld import LetterWorld
 from .registry import TASKABLE_OPTIONS, WORLDS, WorldSpec
 from .taskable import TaskableEnv, events_labeller
-from .zones import ZoneEnv
+from .zones import ZoneEnv, ZoneParams
 
 __all__ = ["make_letterworld", "make_bootcamp", "make_doors", "make_zones", "bare_letterworld",
            "bare_bootcamp", "bare_doors", "bare_zones"]
@@ -60,15 +59,14 @@ def make_doors(**kwargs: Any) -> TaskableEnv:
 
 
 def make_zones(**kwargs: Any) -> TaskableEnv:
-    """ZoneEnv as a Taskable env (the world's own options, e.g. ``render_size``, pass through)."""
+    """ZoneEnv as a Taskable env: the Taskable options, ``params`` and any ``ZoneParams`` field
+    by name (``render_size``, ``lidar_bins``, ...), which ``ZoneParams`` checks."""
     world_kwargs = {k: v for k, v in kwargs.items() if k not in TASKABLE_OPTIONS}
     o = {**TASKABLE_OPTIONS, **{k: v for k, v in kwargs.items() if k in TASKABLE_OPTIONS}}
-    try:
-        world = ZoneEnv(render_mode=o["render_mode"], **world_kwargs)
-    except TypeError as exc:
-        raise UserError(f"bad option for {_ZONES.env_id}: {exc}; Taskable options: "
-                        f"{sorted(TASKABLE_OPTIONS)}") from exc
-    return _taskable(_ZONES, world, o)
+    base = world_kwargs.pop("params", None)
+    params = ZoneParams.from_options(world_kwargs, base, owner=_ZONES.env_id,
+                                     also_allowed=(*TASKABLE_OPTIONS, "params"))
+    return _taskable(_ZONES, ZoneEnv(params, render_mode=o["render_mode"]), o)
 
 
 def bare_letterworld(**kwargs: Any) -> LetterWorld:

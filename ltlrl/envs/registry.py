@@ -49,7 +49,8 @@ class WorldSpec:
     bare_entry_point: str
     """``module:function`` building the bare world."""
     world_options: Mapping[str, Any] | None
-    """The bare world's options with their defaults; None: passed to the world unchecked."""
+    """The bare world's options with their defaults; None: passed to the world, which checks
+    them itself (ZoneEnv: its ``ZoneParams``)."""
     vector_class: str | None = None
     """``module:class`` of the native numpy vector env; None: ``SyncVectorEnv`` of singles."""
     num_envs: int = 16
@@ -94,7 +95,7 @@ WORLDS: Mapping[str, WorldSpec] = MappingProxyType({w.name: w for w in (
         name="zones", env_id="ltlrl/ZoneEnv-v0", bare_id="ltlrl/ZoneEnv-bare-v0",
         timeout=1000, default_tasks="zones-avoidance", discount=0.998,
         entry_point=f"{_FACTORIES}:make_zones", bare_entry_point=f"{_FACTORIES}:bare_zones",
-        world_options=None,
+        world_options=None,  # ZoneParams (ltlrl/envs/zones.py) owns the options and defaults
         # the paper's families are sized for 12 letters; ZoneEnv's "avoidance" is its reduced
         # set (1 conjunct, depth 1-2, Section 5.1.2)
         task_families={"avoidance": "zones-avoidance"}),

@@ -7,8 +7,10 @@ and sizes are documented in ``docs/zones.md``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
@@ -18,6 +20,9 @@ from gymnasium import spaces
 
 from ..errors import UserError
 from .render import zone_ansi, zone_rgb
+from .taskable import events_labeller
+
+__all__ = ["DEFAULT_COLOURS", "ZoneEnv", "ZoneParams", "labeller"]
 
 DEFAULT_COLOURS: tuple[str, ...] = ("blue", "green", "yellow", "magenta")
 TWO_PI = 2.0 * math.pi
@@ -26,7 +31,7 @@ _NO_EVENTS: frozenset[str] = frozenset()
 
 def labeller(env: gym.Env, action: Any) -> frozenset[str]:
     """Event detector for TaskableEnv: the colours of the zones the robot's centre is in."""
-    return env.unwrapped.events()
+    return events_labeller(env, action)
 
 
 def _positive(name: str, value: float) -> float:
@@ -34,6 +39,129 @@ def _positive(name: str, value: float) -> float:
     if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
         raise UserError(f"ZoneEnv: {name} must be a positive number, got {value!r}")
     return float(value)
+
+
+def _count(name: str, value: int) -> int:
+    """Check that a count is an int >= 1."""
+    if not isinstance(value, int) or value < 1:
+        raise UserError(f"ZoneEnv: {name} must be an int >= 1, got {value!r}")
+    return value
+
+
+def _check_colours(colours: Iterable[str]) -> tuple[str, ...]:
+    """Validate the colour names: non-empty, distinct strings."""
+    if isinstance(colours, str):
+        raise UserError(
+            f"ZoneEnv: colours must be a sequence of names, got the string {colours!r}"
+        )
+    names = tuple(colours)
+    if not names or not all(isinstance(c, str) and c.strip() == c and c for c in names):
+        raise UserError(
+            f"ZoneEnv: colours must be non-empty names without spaces, got {names!r}"
+        )
+    if len(set(names)) != len(names):
+        raise UserError(f"ZoneEnv: colours must be distinct, got {names!r}")
+    return names
+
+
+@dataclass(frozen=True)
+class ZoneParams:
+    """ZoneEnv's layout, sensors, physics, episode length and picture size (docs/zones.md).
+
+    Validated when built: a bad value raises ``UserError`` naming the field and the value.
+    Sizes are stored as floats, ``colours`` as a tuple (any sequence of names is accepted).
+
+    >>> ZoneParams(zone_radius=0.3).zone_radius
+    0.3
+    """
+
+    colours: tuple[str, ...] = DEFAULT_COLOURS
+    """The zone colours, which are the task propositions (distinct names without spaces)."""
+    zones_per_colour: int = 2
+    """Zones of each colour placed per episode."""
+    zone_radius: float = 0.25
+    """Radius of a zone's disc (m); the robot's centre inside it makes its colour true."""
+    zone_keepout: float = 0.55
+    """Keep-out radius of a zone at placement (m): two objects are at least the sum apart."""
+    robot_keepout: float = 0.4
+    """Keep-out radius of the robot at placement (m)."""
+    robot_radius: float = 0.1
+    """Radius of the robot's disc (m)."""
+    half_size: float = 2.5
+    """Half the side of the walled square plane (m)."""
+    placement_extent: float = 2.0
+    """Zones and the robot are placed uniformly in ``±placement_extent`` (m);
+    ``placement_extent + robot_radius`` may not exceed ``half_size``."""
+    lidar_bins: int = 16
+    """Pseudo-lidar bins per colour, around the robot from its heading."""
+    lidar_max_dist: float | None = None
+    """Range of the linear lidar reading ``max(0, 1 - d / lidar_max_dist)`` (m); None: the
+    exponential reading ``exp(-lidar_exp_gain * d)``."""
+    lidar_exp_gain: float = 1.0
+    """Decay rate of the exponential lidar reading (1/m)."""
+    lidar_alias: bool = True
+    """Also write a zone's reading into the neighbouring bins, by its position in its bin, so
+    that the reading varies smoothly as the robot turns."""
+    robot_mass: float = 1.0
+    """The robot's mass (kg)."""
+    max_force: float = 2.0
+    """Force along the heading at action ``a[0] = ±1`` (N)."""
+    linear_damping: float = 2.0
+    """Viscous damping rate k (1/s): velocity decays as ``exp(-k t)``."""
+    max_turn_rate: float = 4.0
+    """Yaw rate commanded at action ``a[1] = ±1`` (rad/s)."""
+    turn_time_constant: float = 0.05
+    """Time constant of the first-order lag by which the yaw rate follows the command (s)."""
+    substeps: int = 2
+    """pymunk steps per env step."""
+    substep_dt: float = 0.01
+    """Length of one pymunk step (s); an env step lasts ``substeps * substep_dt``."""
+    timeout: int | None = 1000
+    """Steps after which the bare world truncates an episode; None: never (the Taskable
+    wrapper's own time-out still applies)."""
+    render_size: int = 384
+    """Width of the ``rgb_array`` picture (pixels)."""
+
+    def __post_init__(self) -> None:
+        set_field = object.__setattr__  # the dataclass is frozen: store the checked values
+        set_field(self, "colours", _check_colours(self.colours))
+        _count("zones_per_colour", self.zones_per_colour)
+        _count("lidar_bins", self.lidar_bins)
+        _count("substeps", self.substeps)
+        timeout = self.timeout
+        if timeout is not None and (not isinstance(timeout, int) or timeout < 1):
+            raise UserError(f"ZoneEnv: timeout must be a positive int or None, got {timeout!r}")
+        for name in ("zone_radius", "zone_keepout", "robot_keepout", "robot_radius",
+                     "half_size", "placement_extent"):
+            set_field(self, name, _positive(name, getattr(self, name)))
+        if self.placement_extent + self.robot_radius > self.half_size:
+            raise UserError("ZoneEnv: placement_extent + robot_radius must not exceed half_size "
+                             f"(got {self.placement_extent} + {self.robot_radius} > "
+                             f"{self.half_size})")
+        if self.lidar_max_dist is not None:
+            set_field(self, "lidar_max_dist", _positive("lidar_max_dist", self.lidar_max_dist))
+        for name in ("lidar_exp_gain", "robot_mass", "max_force", "linear_damping",
+                     "max_turn_rate", "turn_time_constant", "substep_dt"):
+            set_field(self, name, _positive(name, getattr(self, name)))
+        set_field(self, "lidar_alias", bool(self.lidar_alias))
+        set_field(self, "render_size", int(_positive("render_size", self.render_size)))
+
+    @classmethod
+    def from_options(cls, options: Mapping[str, Any], base: ZoneParams | None = None, *,
+                     owner: str = "ZoneEnv", also_allowed: Iterable[str] = ()) -> ZoneParams:
+        """``base`` (default: the defaults) with the fields named in ``options`` replaced.
+
+        An unknown name is an error naming ``owner`` and every allowed name (the fields and
+        ``also_allowed``, the other options the caller takes).
+        """
+        if base is not None and not isinstance(base, ZoneParams):
+            raise UserError(f"{owner}: params must be a ZoneParams, got {base!r}")
+        names = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(options) - set(names))
+        if unknown:
+            allowed = sorted({*names, *also_allowed})
+            raise UserError(f"unknown option(s) {unknown} for {owner}; allowed: {allowed}")
+        return cls(**options) if base is None else dataclasses.replace(base, **options)
 
 
 def _wrap_angle(a: float) -> float:
@@ -68,89 +196,50 @@ class ZoneEnv(gym.Env):
     Never terminates; truncates after ``timeout`` steps (the Taskable env: 1000).
 
     ## Arguments
-    ``colours``, ``zones_per_colour`` and the keyword-only geometry, sensor and physics
-    parameters below (docs/zones.md gives their meaning and defaults), ``render_mode``
-    (``rgb_array``, ``ansi``) and ``render_size``.
+    * ``params``: a :class:`ZoneParams`, the colours and zone count, geometry, sensors,
+      physics, ``timeout`` and ``render_size`` (its fields and docs/zones.md give their meaning
+      and defaults); None: the defaults.
+    * ``**options``: any field of ``ZoneParams`` by name (``ZoneEnv(lidar_bins=8)``,
+      ``gym.make(id, lidar_bins=8)``, ``--env-option lidar_bins=8``), replacing that field of
+      ``params``; an unknown name or a bad value is a ``UserError`` naming it.
+    * ``render_mode``: ``"rgb_array"``, ``"ansi"`` or None.
 
     ## Example
     >>> env = ZoneEnv()
     >>> obs, _ = env.reset(seed=0)
     >>> obs.shape, env.action_space.shape, env.propositions
     ((69,), (2,), ('blue', 'green', 'yellow', 'magenta'))
+    >>> ZoneEnv(ZoneParams(lidar_bins=8)).observation_space.shape
+    (37,)
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 25}
 
-    def __init__(
-        self,
-        colours: Sequence[str] = DEFAULT_COLOURS,
-        zones_per_colour: int = 2,
-        *,
-        zone_radius: float = 0.25,
-        zone_keepout: float = 0.55,
-        robot_keepout: float = 0.4,
-        robot_radius: float = 0.1,
-        half_size: float = 2.5,
-        placement_extent: float = 2.0,
-        lidar_bins: int = 16,
-        lidar_max_dist: float | None = None,
-        lidar_exp_gain: float = 1.0,
-        lidar_alias: bool = True,
-        robot_mass: float = 1.0,
-        max_force: float = 2.0,
-        linear_damping: float = 2.0,
-        max_turn_rate: float = 4.0,
-        turn_time_constant: float = 0.05,
-        substeps: int = 2,
-        substep_dt: float = 0.01,
-        timeout: int | None = 1000,
-        render_mode: str | None = None,
-        render_size: int = 384,
-    ) -> None:
-        self.propositions: tuple[str, ...] = self._check_colours(colours)
-        if not isinstance(zones_per_colour, int) or zones_per_colour < 1:
-            raise UserError(
-                f"ZoneEnv: zones_per_colour must be an int >= 1, got {zones_per_colour!r}"
-            )
-        if not isinstance(lidar_bins, int) or lidar_bins < 1:
-            raise UserError(f"ZoneEnv: lidar_bins must be an int >= 1, got {lidar_bins!r}")
-        if not isinstance(substeps, int) or substeps < 1:
-            raise UserError(f"ZoneEnv: substeps must be an int >= 1, got {substeps!r}")
-        if timeout is not None and (not isinstance(timeout, int) or timeout < 1):
-            raise UserError(f"ZoneEnv: timeout must be a positive int or None, got {timeout!r}")
+    def __init__(self, params: ZoneParams | None = None, *, render_mode: str | None = None,
+                 **options: Any) -> None:
+        p = ZoneParams.from_options(options, params, also_allowed=("params", "render_mode"))
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UserError(f"ZoneEnv: render_mode must be one of {self.metadata['render_modes']} "
                              f"or None, got {render_mode!r}")
-        self.zones_per_colour = zones_per_colour
-        self.zone_radius = _positive("zone_radius", zone_radius)
-        self.zone_keepout = _positive("zone_keepout", zone_keepout)
-        self.robot_keepout = _positive("robot_keepout", robot_keepout)
-        self.robot_radius = _positive("robot_radius", robot_radius)
-        self.half_size = _positive("half_size", half_size)
-        self.placement_extent = _positive("placement_extent", placement_extent)
-        if self.placement_extent + self.robot_radius > self.half_size:
-            raise UserError("ZoneEnv: placement_extent + robot_radius must not exceed half_size "
-                             f"(got {placement_extent} + {robot_radius} > {half_size})")
-        self.lidar_bins = lidar_bins
-        self.lidar_max_dist = (
-            None if lidar_max_dist is None else _positive("lidar_max_dist", lidar_max_dist)
-        )
-        self.lidar_exp_gain = _positive("lidar_exp_gain", lidar_exp_gain)
-        self.lidar_alias = bool(lidar_alias)
-        self.robot_mass = _positive("robot_mass", robot_mass)
-        self.max_force = _positive("max_force", max_force)
-        self.linear_damping = _positive("linear_damping", linear_damping)
-        self.max_turn_rate = _positive("max_turn_rate", max_turn_rate)
-        self.turn_time_constant = _positive("turn_time_constant", turn_time_constant)
-        self.substeps = substeps
-        self.substep_dt = _positive("substep_dt", substep_dt)
+        self.params = p
+        self.propositions: tuple[str, ...] = p.colours
+        self.zones_per_colour = p.zones_per_colour
+        self.zone_radius, self.zone_keepout = p.zone_radius, p.zone_keepout
+        self.robot_keepout, self.robot_radius = p.robot_keepout, p.robot_radius
+        self.half_size, self.placement_extent = p.half_size, p.placement_extent
+        self.lidar_bins, self.lidar_max_dist = p.lidar_bins, p.lidar_max_dist
+        self.lidar_exp_gain, self.lidar_alias = p.lidar_exp_gain, p.lidar_alias
+        self.robot_mass, self.max_force = p.robot_mass, p.max_force
+        self.linear_damping = p.linear_damping
+        self.max_turn_rate, self.turn_time_constant = p.max_turn_rate, p.turn_time_constant
+        self.substeps, self.substep_dt = p.substeps, p.substep_dt
         self.dt = self.substeps * self.substep_dt
-        self.timeout = timeout
+        self.timeout = p.timeout
         self.render_mode = render_mode
-        self.render_size = int(_positive("render_size", render_size))
+        self.render_size = p.render_size
         self.caption = ""
 
-        n_lidar = len(self.propositions) * lidar_bins
+        n_lidar = len(self.propositions) * self.lidar_bins
         # Sensor bounds: twice the terminal speed F/(m k); an env step cannot change the velocity
         # by more than twice that; the yaw rate never exceeds the commanded maximum. Readings are
         # clipped to them.
@@ -164,7 +253,7 @@ class ZoneEnv(gym.Env):
 
         self._singletons = {c: frozenset((c,)) for c in self.propositions}
         self._turn_alpha = 1.0 - math.exp(-self.substep_dt / self.turn_time_constant)
-        self._bin_scale = lidar_bins / TWO_PI
+        self._bin_scale = self.lidar_bins / TWO_PI
         self._zones: list[tuple[float, float, int]] = []
         self._space: pymunk.Space | None = None
         self._body: pymunk.Body | None = None
@@ -173,22 +262,6 @@ class ZoneEnv(gym.Env):
         self._vel = (0.0, 0.0)
         self._events = _NO_EVENTS
         self._t = 0
-
-    @staticmethod
-    def _check_colours(colours: Iterable[str]) -> tuple[str, ...]:
-        """Validate the colour names: non-empty, distinct strings."""
-        if isinstance(colours, str):
-            raise UserError(
-                f"ZoneEnv: colours must be a sequence of names, got the string {colours!r}"
-            )
-        names = tuple(colours)
-        if not names or not all(isinstance(c, str) and c.strip() == c and c for c in names):
-            raise UserError(
-                f"ZoneEnv: colours must be non-empty names without spaces, got {names!r}"
-            )
-        if len(set(names)) != len(names):
-            raise UserError(f"ZoneEnv: colours must be distinct, got {names!r}")
-        return names
 
     # ------------------------------------------------------------------ world state
 
@@ -200,8 +273,7 @@ class ZoneEnv(gym.Env):
     @property
     def robot_pose(self) -> tuple[float, float, float]:
         """The robot's (x, y, heading) in metres/radians."""
-        self._require_reset()
-        x, y = self._body.position
+        x, y = self._require_reset().position
         return float(x), float(y), self._heading
 
     @property
@@ -217,10 +289,11 @@ class ZoneEnv(gym.Env):
         """Set the caption (the current task) drawn under the rendered picture."""
         self.caption = str(text)
 
-    def _require_reset(self) -> None:
-        """Raise a clear error when the env is used before reset()."""
+    def _require_reset(self) -> pymunk.Body:
+        """The robot's body; a clear error when the env is used before reset()."""
         if self._body is None:
             raise RuntimeError("ZoneEnv: call reset() before step(), render() or robot_pose")
+        return self._body
 
     # ------------------------------------------------------------------ layout
 
@@ -371,7 +444,7 @@ class ZoneEnv(gym.Env):
             self._bin_scale,
             self.lidar_alias,
         )
-        inside = None
+        inside: int | set[int] | None = None
         for zx, zy, c in self._zones:
             dx, dy = zx - x, zy - y
             d2 = dx * dx + dy * dy
