@@ -129,7 +129,7 @@ def adopt_runs(trials: Iterable[Any], pending: set[str], run_dir: Any, sources: 
             continue
         parent = by_name.get(trial.pretrained_from) if trial.pretrained_from else None
         module = run_dir(parent) / "ltl_module.pt" if parent is not None else None
-        if parent is not None and _finished_frames(run_dir(parent)) != parent.frames:
+        if parent is not None and (_finished_frames(run_dir(parent)) or 0) < parent.frames:
             write(f"not adopting {trial.name} yet: its pretraining {parent.name} is not "
                   "trained to its frames (its final module is not known)")
             continue

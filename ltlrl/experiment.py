@@ -25,11 +25,13 @@ else:  # pragma: no cover - Python 3.10 only
     import tomli as tomllib
 
 _TOP_KEYS = {"name", "description", "env", "tasks", "methods", "seeds", "frames", "ppo",
-             "env_options",
-             "train", "overrides", "evaluation", "pretraining", "report", "scales"}
+             "env_options", "train", "overrides", "variants", "evaluation", "pretraining",
+             "report", "scales"}
 _TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "threads", "model",
                "tensorboard", "device", "freeze_ltl"}
 _OVERRIDE_KEYS = {"frames", "ppo", "env_options", "train"}
+_VARIANT_KEYS = {"method", "frames", "ppo", "env_options", "train", "pretraining"}
+_VARIANT_NAME = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")
 _EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic"}
 _PRETRAIN_KEYS = {"frames", "tasks", "ppo", "env_options", "train", "per_seed", "encoders"}
 _PRETRAIN_ENCODER_KEYS = {"frames", "ppo", "env_options", "train"}
@@ -103,6 +105,11 @@ class Experiment:
     report: dict[str, Any]
     source: str = ""
     scale: str | None = None
+    variants: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def base_method(self, name: str) -> str:
+        """The method that ``name`` (a method or a variant of one) trains."""
+        return self.variants[name]["method"] if name in self.variants else name
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -200,8 +207,9 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
         if missing not in data:
             raise UserError(f"missing key {missing!r}")
     methods = _names(data["methods"], "methods")
+    variants = _variants(_table(data, "variants", ""))
     for method in methods:
-        check_name("method", method, tuple(METHOD_SPECS))
+        check_name("method", method, (*METHOD_SPECS, *variants))
     train = _known(_table(data, "train", ""), _TRAIN_KEYS, "[train]")
     per_method = _table(data, "overrides", "")
     for method, table in per_method.items():
@@ -221,7 +229,7 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
         pretraining = _known(_table(data, "pretraining", ""), _PRETRAIN_KEYS, "[pretraining]")
         _positive(pretraining.get("frames"), "pretraining.frames")
         _check_pretraining_encoders(_table(pretraining, "encoders", "pretraining."))
-    elif any(METHOD_SPECS[m].pretrained for m in methods):
+    elif any(METHOD_SPECS[variants.get(m, {}).get("method", m)].pretrained for m in methods):
         raise UserError("a *-pre method needs a [pretraining] table (its frames at least)")
     name = data.get("name", path.stem)
     if scale is not None:
@@ -233,11 +241,35 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
         ppo=_table(data, "ppo", ""), env_options=_table(data, "env_options", ""), train=train,
         overrides=per_method, evaluation=evaluation, pretraining=pretraining,
         report=_known(_table(data, "report", ""), _REPORT_KEYS, "[report]"),
-        source=str(path), scale=scale)
+        source=str(path), scale=scale, variants=variants)
     for trial in expand(experiment):   # every trial's config must build
         trial.config(Path("runs") / experiment.name / trial.name,
                      "pretrained.pt" if trial.pretrained_from else None)
     return experiment
+
+
+def _variants(table: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """``[variants.<name>]``: a method under another name with settings of its own (an
+    ablation); ``method`` names the method, the other keys are those of ``[overrides]`` plus
+    ``pretraining`` (the LTLBootcamp run a ``*-pre`` variant loads, if it differs)."""
+    for name in table:
+        spec = _known(_table(table, name, "variants."), _VARIANT_KEYS, f"[variants.{name}]")
+        if name in METHOD_SPECS:
+            raise UserError(f"variant {name!r} has the name of a method; name it for what it "
+                            f"changes (e.g. {name}-right-nesting)")
+        if not _VARIANT_NAME.fullmatch(name):
+            raise UserError(f"variant name {name!r} must be lower-case words joined by '-' "
+                            "(it is part of the trial's folder name)")
+        if "method" not in spec:
+            raise UserError(f"[variants.{name}] needs method = \"<the method it varies>\"")
+        check_name(f"method of [variants.{name}]", spec["method"], tuple(METHOD_SPECS))
+        if "pretraining" in spec:
+            if not METHOD_SPECS[spec["method"]].pretrained:
+                raise UserError(f"[variants.{name}] has a pretraining table, but "
+                                f"{spec['method']!r} loads no pretrained module")
+            _known(_table(spec, "pretraining", f"variants.{name}."), _PRETRAIN_ENCODER_KEYS,
+                   f"[variants.{name}.pretraining]")
+    return table
 
 
 def _check_pretraining_encoders(encoders: dict[str, Any]) -> None:
@@ -268,19 +300,35 @@ def _trial_name(env: str, tasks: str, method: str, seed: int) -> str:
     return f"{env}-{tasks}-{method}-s{seed}"
 
 
-def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: int) -> Trial:
-    """The LTLBootcamp run whose LTL module the ``<encoder>-pre`` trials of ``tasks`` load
-    (``[pretraining]``, then ``[pretraining.encoders.<encoder>]`` over it)."""
+def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: int,
+                      variant: str | None = None) -> Trial:
+    """The LTLBootcamp run whose LTL module the ``<encoder>-pre`` trials of ``tasks`` load:
+    ``[pretraining]``, then ``[pretraining.encoders.<encoder>]`` over it, then a variant's
+    own ``pretraining`` table (its run is then named for the variant)."""
     spec = experiment.pretraining or {}
     family = spec.get("tasks", tasks)
     seed = seed if spec.get("per_seed", True) else 1
-    own = spec.get("encoders", {}).get(encoder, {})
+    layers = [spec, spec.get("encoders", {}).get(encoder, {})]
+    own = experiment.variants.get(variant or "", {}).get("pretraining")
+    if own is not None:
+        layers.append(own)
+    settings = {key: _layered(layers, key) for key in ("ppo", "env_options", "train")}
+    frames = next(layer["frames"] for layer in reversed(layers) if "frames" in layer)
+    label = encoder
+    if own is not None:  # gnn-pre-right-nesting's pretraining: bootcamp-...-gnn-right-nesting-s1
+        base = experiment.base_method(variant or "")
+        label += "-" + (variant[len(base) + 1:] if variant and variant.startswith(base + "-")
+                        else variant or "")
+    return Trial(name=_trial_name("bootcamp", family, label, seed), env="bootcamp",
+                 tasks=family, method=encoder, seed=seed, frames=frames, **settings)
 
-    def table(key: str) -> dict[str, Any]:
-        return {**spec.get(key, {}), **own.get(key, {})}
-    return Trial(name=_trial_name("bootcamp", family, encoder, seed), env="bootcamp",
-                 tasks=family, method=encoder, seed=seed, frames=own.get("frames", spec["frames"]),
-                 ppo=table("ppo"), env_options=table("env_options"), train=table("train"))
+
+def _layered(layers: list[dict[str, Any]], key: str) -> dict[str, Any]:
+    """Table ``key`` of each layer merged over the ones before (tables key by key)."""
+    out: dict[str, Any] = {}
+    for layer in layers:
+        out = merge(out, layer.get(key, {}))
+    return out
 
 
 def expand(experiment: Experiment) -> list[Trial]:
@@ -289,20 +337,24 @@ def expand(experiment: Experiment) -> list[Trial]:
     pretrain: dict[str, Trial] = {}
     trials: list[Trial] = []
     for tasks in experiment.tasks:
-        for method in experiment.methods:
-            extra = experiment.overrides.get(method, {})
+        for name in experiment.methods:
+            method = experiment.base_method(name)
+            variant = experiment.variants.get(name, {})
+            shared = {"frames": experiment.frames, "ppo": experiment.ppo,
+                      "env_options": experiment.env_options, "train": experiment.train}
+            layers = [shared, variant, experiment.overrides.get(name, {})]
+            frames = next(layer["frames"] for layer in reversed(layers) if "frames" in layer)
             for seed in experiment.seeds:
                 source = None
                 if METHOD_SPECS[method].pretrained:
-                    pre = pretraining_trial(experiment, tasks, METHOD_SPECS[method].encoder, seed)
+                    pre = pretraining_trial(experiment, tasks, METHOD_SPECS[method].encoder, seed,
+                                            name if variant else None)
                     pretrain.setdefault(pre.name, pre)
                     source = pre.name
                 trials.append(Trial(
-                    name=_trial_name(experiment.env, tasks, method, seed), env=experiment.env,
-                    tasks=tasks, method=method, seed=seed,
-                    frames=_positive(extra.get("frames", experiment.frames), "frames"),
-                    ppo={**experiment.ppo, **extra.get("ppo", {})},
-                    env_options={**experiment.env_options, **extra.get("env_options", {})},
-                    train={**experiment.train, **extra.get("train", {})},
-                    pretrained_from=source, evaluation=experiment.evaluation))
+                    name=_trial_name(experiment.env, tasks, name, seed), env=experiment.env,
+                    tasks=tasks, method=method, seed=seed, frames=_positive(frames, "frames"),
+                    ppo=_layered(layers, "ppo"), env_options=_layered(layers, "env_options"),
+                    train=_layered(layers, "train"), pretrained_from=source,
+                    evaluation=experiment.evaluation))
     return [*pretrain.values(), *trials]

@@ -79,6 +79,20 @@ def test_a_pre_run_waits_for_its_pretraining_and_must_share_its_module(tmp_path,
     assert not any(line.startswith("adopted ") for line in lines)
 
 
+def test_a_pre_run_is_adopted_with_a_pretraining_that_ended_past_its_frames(tmp_path):
+    """Training stops at the first whole update past the frames asked (600 -> 768 here)."""
+    overrides = {"pretraining": {"frames": 600}}
+    first = tiny_experiment(tmp_path, methods=("gnn-pre",), seeds=1, frames=512, name="p",
+                            overrides=overrides)
+    sweep(first, tmp_path / "a")
+    again = tiny_experiment(tmp_path, methods=("gnn-pre",), seeds=1, frames=512, name="q",
+                            overrides=overrides)
+    summary, lines = sweep(again, tmp_path / "b", adopt=[tmp_path / "a" / "runs" / "p"])
+    assert not summary.failed
+    assert len([line for line in lines if line.startswith("adopted ")]) == 2
+    assert not any(line.startswith("start") for line in lines)
+
+
 def test_runs_of_other_settings_are_left_with_the_reason(tmp_path, source):
     changed = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=512, name="lr",
                               overrides={"ppo": {"lr": 0.002}})

@@ -109,6 +109,66 @@ ppo = { epochs = 4 }
     assert frames == {"gnn": 300_000, "gru": 4_000_000}
 
 
+VARIANTS = """
+env = "letterworld"
+tasks = ["avoidance"]
+methods = ["gnn", "gnn-right-nesting", "gnn-pre", "gnn-pre-right-nesting"]
+seeds = 1
+frames = 10_000
+[train]
+model = { init = "unit-rows" }
+[pretraining]
+frames = 5_000
+[variants.gnn-right-nesting]
+method = "gnn"
+train = { model = { nesting = "right" } }
+[variants.gnn-pre-right-nesting]
+method = "gnn-pre"
+train = { model = { nesting = "right" } }
+pretraining = { frames = 6_000, train = { model = { nesting = "right" } } }
+[overrides.gnn-right-nesting]
+frames = 4_096
+"""
+
+
+def test_variants_are_methods_under_a_name_of_their_own_with_settings_of_their_own(tmp_path):
+    exp = load_experiment(write(tmp_path, VARIANTS))
+    trials = {t.name: t for t in expand(exp)}
+    assert list(trials) == [
+        "bootcamp-avoidance-gnn-s1", "bootcamp-avoidance-gnn-right-nesting-s1",
+        "letterworld-avoidance-gnn-s1", "letterworld-avoidance-gnn-right-nesting-s1",
+        "letterworld-avoidance-gnn-pre-s1", "letterworld-avoidance-gnn-pre-right-nesting-s1"]
+    right = trials["letterworld-avoidance-gnn-right-nesting-s1"]
+    assert (right.method, right.frames) == ("gnn", 4_096)
+    assert right.train["model"] == {"init": "unit-rows", "nesting": "right"}  # merged
+    assert right.config(tmp_path / "r").model["nesting"] == "right"
+    assert trials["letterworld-avoidance-gnn-s1"].train["model"] == {"init": "unit-rows"}
+    pre = trials["letterworld-avoidance-gnn-pre-right-nesting-s1"]
+    assert pre.method == "gnn-pre"
+    assert pre.pretrained_from == "bootcamp-avoidance-gnn-right-nesting-s1"
+    boot = trials["bootcamp-avoidance-gnn-right-nesting-s1"]
+    assert (boot.method, boot.frames, boot.train["model"]["nesting"]) == ("gnn", 6_000, "right")
+    assert trials["bootcamp-avoidance-gnn-s1"].frames == 5_000
+    assert trials["letterworld-avoidance-gnn-pre-s1"].pretrained_from == \
+        "bootcamp-avoidance-gnn-s1"
+
+
+@pytest.mark.parametrize("variant, message", [
+    ("[variants.gnn]\nmethod = 'gnn'\n", "variant 'gnn' has the name of a method"),
+    ("[variants.Gnn_Right]\nmethod = 'gnn'\n", "must be lower-case words joined by '-'"),
+    ("[variants.gnn-x]\ntrain = {}\n", "[variants.gnn-x] needs method"),
+    ("[variants.gnn-x]\nmethod = 'gnx'\n", "unknown method of [variants.gnn-x] 'gnx'"),
+    ("[variants.gnn-x]\nmethod = 'gnn'\nframez = 3\n", "unknown key(s) ['framez']"),
+    ("[variants.gnn-x]\nmethod = 'gnn'\npretraining = { frames = 3 }\n",
+     "'gnn' loads no pretrained module"),
+])
+def test_bad_variants_say_what_is_wrong(tmp_path, variant, message):
+    text = "env = 'letterworld'\nmethods = ['gnn']\nframes = 10\n" + variant
+    with pytest.raises(ValueError) as err:
+        load_experiment(write(tmp_path, text))
+    assert message in str(err.value)
+
+
 @pytest.mark.parametrize("text, message", [
     ("env = 'letterworld'\nmethods = ['gnn']\nframes = 10\nframez = 3\n",
      "unknown key(s) ['framez']"),
@@ -149,7 +209,7 @@ def test_unknown_scale_lists_the_file_s_scales(tmp_path):
 
 @pytest.mark.parametrize("name, trials", [
     ("fig3", 2 * 6 * 30), ("fig4", 2 * 5 * 30 + 2 * 2 * 30), ("table1", 2 * 5 * 30 + 2 * 30),
-    ("fig5", 4 * 30 + 30), ("doors", 2 * 10)])
+    ("fig5", 4 * 30 + 30), ("doors", 2 * 10), ("ablations", 4 * 3 + 2 * 3)])
 def test_shipped_experiments_load_at_every_scale(name, trials):
     path = EXPERIMENTS / f"{name}.toml"
     full = load_experiment(path)
