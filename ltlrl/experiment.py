@@ -312,7 +312,6 @@ def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: in
     own = experiment.variants.get(variant or "", {}).get("pretraining")
     if own is not None:
         layers.append(own)
-    settings = {key: _layered(layers, key) for key in ("ppo", "env_options", "train")}
     frames = next(layer["frames"] for layer in reversed(layers) if "frames" in layer)
     label = encoder
     if own is not None:  # gnn-pre-right-nesting's pretraining: bootcamp-...-gnn-right-nesting-s1
@@ -320,7 +319,9 @@ def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: in
         label += "-" + (variant[len(base) + 1:] if variant and variant.startswith(base + "-")
                         else variant or "")
     return Trial(name=_trial_name("bootcamp", family, label, seed), env="bootcamp",
-                 tasks=family, method=encoder, seed=seed, frames=frames, **settings)
+                 tasks=family, method=encoder, seed=seed, frames=frames,
+                 ppo=_layered(layers, "ppo"), env_options=_layered(layers, "env_options"),
+                 train=_layered(layers, "train"))
 
 
 def _layered(layers: list[dict[str, Any]], key: str) -> dict[str, Any]:
