@@ -64,6 +64,7 @@ def compare(method: str, updates: int) -> dict[str, float]:
             batch = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, R.new_stats())
             mid = time.process_time()
             model.train()
+            model.start_update(batch.obs)
             ppo_update(evaluate, params, optimizer, batch, cfg.ppo, rng)
             model.clear_cache()
             if i >= 2:

@@ -40,7 +40,8 @@ SEEDS = (1, 2, 3)
 # Preset curves that the paper's experiment files run (issue 8): the parity table reads their
 # trials too, so no run is trained twice. `ltlrl sweep experiments/doors.toml --scale local`
 # gives the door world, `experiments/fig3.toml --scale local` GRU_prog and the other baselines.
-SWEEP_RESULTS = tuple(ROOT / "results" / f"{name}-local" for name in ("fig3", "fig4", "doors"))
+SWEEP_RESULTS = tuple(ROOT / "results" / f"{name}-local"
+                      for name in ("fig3", "fig4", "doors", "ablations"))
 MIN_SEEDS = 3  # issue 7: a check holds or fails only over at least this many seeds
 EVAL_SPLITS = ("iid", "depth", "conjuncts")
 EVAL_EPISODES = 200
@@ -387,8 +388,14 @@ ABLATIONS = {
     ("partially-ordered", "gnn"): [
         ("preset (left-nested)", "gnn"),
         ("right-nested n-ary operators (the preset until 2026-12-15)", "gnn-right-nesting")],
+    ("avoidance", "gru"): [
+        ("preset (PPO minibatches padded to the rollout's longest formula, as torch-ac did)",
+         "gru"),
+        ("minibatches padded to their own longest formula (the preset until 2026-12-15)",
+         "gru-minibatch-padding")],
 }
-ABLATION_POINTS = {"gnn": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0), "gnn-pre": (0.25, 0.5)}
+ABLATION_POINTS = {"gnn": (0.25, 0.5, 0.75, 1.0, 1.5, 2.0), "gnn-pre": (0.25, 0.5),
+                   "gru": (0.25, 0.5, 1.0, 1.5, 2.0)}
 
 
 def ablation_table(tasks: str, reference: str) -> str:
@@ -595,7 +602,8 @@ def report() -> None:
         "### What moved the curve (section 2 of issue 7)", "",
         "LetterWorld: the training discounted return (window means as above; in parentheses "
         "the number of seeds that reached that point) for each protocol variant: GNN_prog and "
-        "GNN_prog^pre on Avoidance tasks, then GNN_prog on Partially-Ordered tasks.", "",
+        "GNN_prog^pre on Avoidance tasks, GNN_prog on Partially-Ordered tasks, then GRU_prog "
+        "on Avoidance tasks (`experiments/ablations.toml` holds these variants as a sweep).", "",
         *(x for key in ABLATIONS for x in (ablation_table(*key), "")),
         "### Table 1 under the corrected protocol", "",
         f"Each finished LetterWorld run, evaluated with `ltlrl evaluate --episodes {EVAL_EPISODES} "

@@ -56,6 +56,7 @@ def main() -> None:
             model.eval()
             rollout = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
             model.train()
+            model.start_update(rollout.obs)
             ppo_update(evaluate, params, optimizer, rollout, settings, rng)
             model.clear_cache()
             fps[name].append(cfg.ppo.steps_per_update / (time.perf_counter() - start))

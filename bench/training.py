@@ -88,6 +88,8 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
         ro = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
         t1 = time.perf_counter()
         model.train()
+        if hasattr(model, "start_update"):  # older checkouts (--before) lack it
+            model.start_update(ro.obs)
         ppo_update(evaluate, params, opt, ro, settings, rng)
         model.clear_cache()
         cpu[0] += time.process_time()

@@ -183,6 +183,30 @@ def test_rollout_uses_cache_and_training_does_not() -> None:
     assert not model.ltl_module._cache
 
 
+@pytest.mark.parametrize("padding", ["rollout", "minibatch"])
+def test_padded_last_updates_pad_minibatches_to_the_rollout_s_longest_formula(padding) -> None:
+    torch.manual_seed(0)
+    model = build_model(*letter_spaces(), LETTERS,
+                        ModelConfig(encoder="gru", rnn_padding=padding))
+    enc = model.ltl_module
+    long_task = Until(Not(a), And(b, Until(Not(c), And(d, Until(Not(a), b)))))
+    rollout = {"task": (*TASKS, long_task)}
+    minibatch = letter_obs(n=4)                     # the rollout's short formulas only
+    longest = len(enc.token_ids(long_task))
+    shortest_pad = max(len(enc.token_ids(f)) for f in minibatch["task"])
+    assert longest > shortest_pad
+    model.start_update(rollout)
+    got = model.ltl_module(list(minibatch["task"]))
+    ids = [enc.token_ids(f) for f in minibatch["task"]]
+    want = enc._encode_padded(ids, longest if padding == "rollout" else shortest_pad)
+    assert torch.equal(got, want)
+    model.clear_cache()                             # acting pads to the step's own formulas
+    assert enc.pad_floor == 0
+    with torch.no_grad():
+        torch.testing.assert_close(enc.embed_formulas(list(minibatch["task"])),
+                                   enc._encode_padded(ids, shortest_pad), rtol=0, atol=1e-6)
+
+
 def test_unique_rows_groups_equal_rows_only() -> None:
     x = torch.tensor([[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     first, inverse = unique_rows(x)

@@ -78,10 +78,12 @@ def test_task_streams_are_shared_by_default_and_old_configs_read_as_independent(
 
 def test_old_configs_read_with_right_nesting_and_model_overrides_come_from_the_cli(capsys):
     cfg = make_config("letterworld", "avoidance", "gnn")
-    assert cfg.config_version == 2 and cfg.model == {}  # the ModelConfig default: left nesting
+    assert cfg.config_version == 3 and cfg.model == {}  # the ModelConfig defaults of today
     old = cfg.to_dict()
+    old["config_version"] = 2  # before RNN minibatches were padded to the rollout's length
+    assert TrainConfig.from_dict(old).model == {"rnn_padding": "minibatch"}
     del old["config_version"]  # a run from before n-ary nesting was recorded
-    assert TrainConfig.from_dict(old).model == {"nesting": "right"}
+    assert TrainConfig.from_dict(old).model == {"nesting": "right", "rnn_padding": "minibatch"}
     from ltlrl.commands.train import config_from_args
     parser = argparse.ArgumentParser()
     add_common_arguments(parser, 1000)

@@ -326,6 +326,9 @@ class SequenceEncoder(FormulaEncoder):
                                    bidirectional=True, batch_first=True)
         self.output_layer = nn.Linear(2 * hidden, 2 * hidden) if padded else None
         self._ids: dict[Formula, torch.Tensor] = {}
+        # padded-last: every batch is padded to at least this many tokens (the rollout's
+        # longest formula during a PPO update, see ActorCritic.start_update; else 0)
+        self.pad_floor = 0
 
     def hyperparameters(self) -> dict:
         hp = {"kind": self.kind, "hidden": self.hidden, "layers": self.layers}
@@ -348,7 +351,7 @@ class SequenceEncoder(FormulaEncoder):
         """The embeddings of ``formulas``, padded together (the batch's longest sets the length)."""
         seqs = [self.token_ids(f) for f in formulas]
         if self.embedding is not None:
-            return self._encode_padded(seqs, max(len(s) for s in seqs))
+            return self._encode_padded(seqs, max(self.pad_floor, *(len(s) for s in seqs)))
         padded = pad_sequence(seqs, batch_first=True).to(self.device)
         lengths = torch.tensor([len(s) for s in seqs], dtype=torch.long)
         return bidirectional_final_states(self.rnn, self.features[padded], lengths)
@@ -378,7 +381,7 @@ class SequenceEncoder(FormulaEncoder):
         if not formulas:
             return self.features.new_zeros(0, self.output_dim)
         self._check_cache()
-        length = max(len(self.token_ids(f)) for f in formulas)
+        length = max(self.pad_floor, *(len(self.token_ids(f)) for f in formulas))
         alone = all(f == formulas[0] for f in formulas)
         keys = [(f, length, alone) for f in formulas]
         missing = list(dict.fromkeys(k for k in keys if k not in self._cache))

@@ -30,6 +30,7 @@ from .encoders import (
     RNN_VARIANTS,
     FormulaEncoder,
     ProgressVectorEncoder,
+    SequenceEncoder,
     build_encoder,
     count_parameters,
 )
@@ -37,6 +38,7 @@ from .env_modules import build_env_module, resolve_env_module
 from .policy import ActResult, EvalResult
 from .vocabulary import ENCODINGS, Vocabulary
 
+RNN_PADDINGS = ("rollout", "minibatch")
 Encoder = Literal["gnn", "gru", "lstm", "none", "myopic"]
 ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
@@ -87,6 +89,10 @@ class ModelConfig:
     """``padded-last``: the authors' code (last padded output); ``exact``: as packed sequences."""
     rnn_embedding: int = 32
     """Token embedding width of the padded-last variant."""
+    rnn_padding: Literal["rollout", "minibatch"] = "rollout"
+    """padded-last, in PPO updates: pad each minibatch's formulas to the longest formula of the
+    whole rollout (the authors' torch-ac preprocessed a rollout's observations at once), or of
+    the minibatch. Acting always pads to the longest formula of the current step."""
     myopic_hidden: tuple[int, ...] = (64, 32)
     """Linear+tanh layers over the Myopic progress vector (empty: the vector as is)."""
     env_mlp_hidden: tuple[int, ...] = (128, 64)
@@ -110,6 +116,7 @@ class ModelConfig:
         _choice("heads", self.heads, HEADS)
         _choice("proposition_encoding", self.proposition_encoding, ENCODINGS)
         _choice("nesting", self.nesting, NESTINGS)
+        _choice("rnn_padding", self.rnn_padding, RNN_PADDINGS)
         for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
                      "rnn_layers", "rnn_embedding", "cache_size"):
             value = getattr(self, name)
@@ -462,10 +469,21 @@ class ActorCritic(nn.Module):
         acts = acts.float() if self.continuous else acts.long()
         return EvalResult(dist.log_prob(acts), dist.entropy(), value, new_state)
 
+    def start_update(self, obs: Mapping[str, Any]) -> None:
+        """Called with a rollout's observations before PPO's epochs over it: with
+        ``rnn_padding="rollout"`` a padded-last GRU/LSTM pads every minibatch to the rollout's
+        longest formula, as the authors' code did, until :meth:`clear_cache`."""
+        module = self.ltl_module
+        if isinstance(module, SequenceEncoder) and module.embedding is not None \
+                and self.config.rnn_padding == "rollout" and "task" in obs:
+            module.pad_floor = max(len(module.token_ids(f)) for f in set(obs["task"]))
+
     def clear_cache(self) -> None:
-        """Drop cached formula embeddings and env features (the trainer calls this after each
-        update)."""
+        """Drop cached formula embeddings and env features, and end the update's padding (the
+        trainer calls this after each update)."""
         self._env_cache = {}
+        if isinstance(self.ltl_module, SequenceEncoder):
+            self.ltl_module.pad_floor = 0
         if isinstance(self.ltl_module, FormulaEncoder):
             self.ltl_module.clear_cache()
 

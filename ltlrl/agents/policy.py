@@ -62,6 +62,10 @@ class Policy(Actor, Protocol):
         """Log-probs, entropies and values of given actions, with gradients."""
         ...
 
+    def start_update(self, obs: Mapping[str, Any]) -> None:
+        """Called with the rollout's observations before the PPO epochs over them."""
+        ...
+
     def clear_cache(self) -> None:
         """Forget anything computed from the weights (called after each update)."""
         ...

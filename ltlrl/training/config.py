@@ -133,9 +133,11 @@ class TrainConfig:
     """The PPO hyperparameters (the paper's preset unless overridden)."""
     preset: str = ""
     """Which table column the PPO part came from."""
-    config_version: int = 2
-    """2: ModelConfig defaults as of 2026-12-15 (n-ary operators nested to the left); a
-    config.json without this field (1) is read with the defaults of its time."""
+    config_version: int = 3
+    """Which ModelConfig defaults the run was made with: 3 (since 2026-12-15, second change):
+    padded-last RNNs pad PPO minibatches to the rollout's longest formula; 2: to the
+    minibatch's, n-ary operators nested to the left; 1 (a config.json without this field):
+    nested to the right. An older config.json is read with the defaults of its time."""
 
     @property
     def env_tasks(self) -> str | None:
@@ -204,8 +206,11 @@ class TrainConfig:
         keys and values of the wrong type are a :class:`UserError` naming them."""
         data = {k: v for k, v in data.items() if k not in ("run_format", "ltlrl_version")}
         data.setdefault("task_streams", "independent")  # runs from before the option had these
-        if data.setdefault("config_version", 1) < 2:
-            data["model"] = {"nesting": "right", **data.get("model", {})}
+        version = data.setdefault("config_version", 1)
+        if version < 3:
+            data["model"] = {"rnn_padding": "minibatch", **data.get("model", {})}
+        if version < 2:
+            data["model"] = {"nesting": "right", **data["model"]}
         ppo = data.pop("ppo", {})
         if not isinstance(ppo, dict):
             raise UserError(f"config field 'ppo' must be an object of PPO fields, got {ppo!r}")

@@ -91,6 +91,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
             model.eval()
             rollout = collect_rollout(model, live, config.steps_per_env, config.ppo, stats)
             model.train()
+            model.start_update(rollout.obs)
             losses = ppo_update(evaluate, params, optimizer, rollout, config.ppo, rng)
             model.clear_cache()  # the weights changed: drop cached formula embeddings
             frames += config.ppo.steps_per_update
