@@ -27,7 +27,7 @@ from ltlrl.experiment import load_experiment  # noqa: E402
 from ltlrl.report import replace_section  # noqa: E402
 from ltlrl.sweep import sweep_status  # noqa: E402
 
-EXPERIMENTS = ("fig3", "fig4", "table1", "fig5", "doors")
+EXPERIMENTS = ("fig3", "fig4", "table1", "fig5", "doors", "ablations")
 
 
 def logged_speeds() -> dict[tuple[str, str], float]:
