@@ -81,9 +81,12 @@ def test_old_configs_read_with_right_nesting_and_model_overrides_come_from_the_c
     assert cfg.config_version == 3 and cfg.model == {}  # the ModelConfig defaults of today
     old = cfg.to_dict()
     old["config_version"] = 2  # before RNN minibatches were padded to the rollout's length
-    assert TrainConfig.from_dict(old).model == {"rnn_padding": "minibatch"}
-    del old["config_version"]  # a run from before n-ary nesting was recorded
-    assert TrainConfig.from_dict(old).model == {"nesting": "right", "rnn_padding": "minibatch"}
+    assert TrainConfig.from_dict(old).model == {}             # ... which a GNN never was
+    gru = {**make_config("letterworld", "avoidance", "gru").to_dict(), "config_version": 2}
+    assert TrainConfig.from_dict(gru).model == {"rnn_padding": "minibatch"}
+    del old["config_version"], gru["config_version"]  # from before n-ary nesting was recorded
+    assert TrainConfig.from_dict(old).model == {"nesting": "right"}
+    assert TrainConfig.from_dict(gru).model == {"nesting": "right", "rnn_padding": "minibatch"}
     from ltlrl.commands.train import config_from_args
     parser = argparse.ArgumentParser()
     add_common_arguments(parser, 1000)

@@ -137,7 +137,8 @@ class TrainConfig:
     """Which ModelConfig defaults the run was made with: 3 (since 2026-12-15, second change):
     padded-last RNNs pad PPO minibatches to the rollout's longest formula; 2: to the
     minibatch's, n-ary operators nested to the left; 1 (a config.json without this field):
-    nested to the right. An older config.json is read with the defaults of its time."""
+    nested to the right. An older config.json is read with the defaults of its time, where
+    they apply (the padding only to GRU/LSTM methods)."""
 
     @property
     def env_tasks(self) -> str | None:
@@ -207,10 +208,11 @@ class TrainConfig:
         data = {k: v for k, v in data.items() if k not in ("run_format", "ltlrl_version")}
         data.setdefault("task_streams", "independent")  # runs from before the option had these
         version = data.setdefault("config_version", 1)
-        if version < 3:
+        spec = METHOD_SPECS.get(str(data.get("method")))
+        if version < 3 and spec is not None and spec.encoder in ("gru", "lstm"):
             data["model"] = {"rnn_padding": "minibatch", **data.get("model", {})}
         if version < 2:
-            data["model"] = {"nesting": "right", **data["model"]}
+            data["model"] = {"nesting": "right", **data.get("model", {})}
         ppo = data.pop("ppo", {})
         if not isinstance(ppo, dict):
             raise UserError(f"config field 'ppo' must be an object of PPO fields, got {ppo!r}")
