@@ -33,15 +33,6 @@ from ltlrl.training import rollout as R  # noqa: E402
 REMEMBERED = model_module.ActorCritic._remembered
 
 
-def _grouped_only(self: model_module.ActorCritic, x: torch.Tensor) -> torch.Tensor:
-    """The env features as the update computes them: grouped within the batch, not kept."""
-    groups = model_module.unique_rows(x) if x.shape[0] > 1 else None
-    if groups is None:
-        return self.env_module(x)
-    first, inverse = groups
-    return self.env_module(x.index_select(0, first)).index_select(0, inverse)
-
-
 def compare(method: str, updates: int) -> dict[str, float]:
     """CPU seconds of rollouts and of whole updates, with and without the cache."""
     cfg = make_config("letterworld", "avoidance", method, frames=10**9, out="/tmp/bench-cache",
@@ -58,7 +49,8 @@ def compare(method: str, updates: int) -> dict[str, float]:
     try:
         for i in range(updates + 2):
             on = i % 2 == 0
-            model_module.ActorCritic._remembered = REMEMBERED if on else _grouped_only
+            model_module.ActorCritic._remembered = (REMEMBERED if on
+                                                    else model_module.ActorCritic._grouped)
             model.eval()
             start = time.process_time()
             batch = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, R.new_stats())

@@ -312,7 +312,7 @@ def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: in
     own = experiment.variants.get(variant or "", {}).get("pretraining")
     if own is not None:
         layers.append(own)
-    frames = next(layer["frames"] for layer in reversed(layers) if "frames" in layer)
+    frames = _last(layers, "frames")
     label = encoder
     if own is not None:  # gnn-pre-right-nesting's pretraining: bootcamp-...-gnn-right-nesting-s1
         base = experiment.base_method(variant or "")
@@ -322,6 +322,11 @@ def pretraining_trial(experiment: Experiment, tasks: str, encoder: str, seed: in
                  tasks=family, method=encoder, seed=seed, frames=frames,
                  ppo=_layered(layers, "ppo"), env_options=_layered(layers, "env_options"),
                  train=_layered(layers, "train"))
+
+
+def _last(layers: list[dict[str, Any]], key: str) -> Any:
+    """The value of ``key`` in the last layer that sets it."""
+    return next(layer[key] for layer in reversed(layers) if key in layer)
 
 
 def _layered(layers: list[dict[str, Any]], key: str) -> dict[str, Any]:
@@ -344,7 +349,7 @@ def expand(experiment: Experiment) -> list[Trial]:
             shared = {"frames": experiment.frames, "ppo": experiment.ppo,
                       "env_options": experiment.env_options, "train": experiment.train}
             layers = [shared, variant, experiment.overrides.get(name, {})]
-            frames = next(layer["frames"] for layer in reversed(layers) if "frames" in layer)
+            frames = _last(layers, "frames")
             for seed in experiment.seeds:
                 source = None
                 if METHOD_SPECS[method].pretrained:

@@ -352,6 +352,10 @@ class ActorCritic(nn.Module):
             return self.env_module(x)
         if not torch.is_grad_enabled() and x.device.type == "cpu":
             return self._remembered(x)
+        return self._grouped(x)
+
+    def _grouped(self, x: torch.Tensor) -> torch.Tensor:
+        """The env module's output for ``x``, each distinct row of the batch computed once."""
         groups = unique_rows(x) if x.shape[0] > 1 else None
         if groups is None:
             return self.env_module(x)
