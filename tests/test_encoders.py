@@ -343,7 +343,7 @@ def test_embedding_cache_follows_weight_changes(kind: str) -> None:
 
 
 @pytest.mark.parametrize("cell", ["gru", "lstm"])
-def test_padded_last_rollout_cache_gives_the_whole_batch_results_bit_for_bit(cell: str) -> None:
+def test_padded_last_rollout_cache_gives_the_whole_batch_results(cell: str) -> None:
     torch.manual_seed(0)
     enc = build_encoder(cell, Vocabulary(LETTERS))
     pool = paper_batch()
@@ -351,13 +351,18 @@ def test_padded_last_rollout_cache_gives_the_whole_batch_results_bit_for_bit(cel
     batches = [[pool[0]] * 3, [pool[3]], [pool[0], pool[3]], [pool[1], pool[0], pool[3]]]
     batches += [[pool[i] for i in torch.randint(len(pool), (n,), generator=gen).tolist()]
                 for n in [1, 2, 16, 16, 5, 16, 1, 16]]
+    computed: list[int] = []
+    encode = enc._encode_padded
     for batch in batches:
         with torch.no_grad():
             whole = enc(batch)
-        assert torch.equal(enc.embed_formulas(batch), whole), batch
+        enc._encode_padded = lambda seqs, length: computed.append(len(seqs)) or encode(seqs, length)
+        torch.testing.assert_close(enc.embed_formulas(batch), whole, rtol=0, atol=1e-6)
+        del enc._encode_padded
     lengths = {len(enc.token_ids(f)) for f in pool}
-    assert {key[1] for key in enc._cache} <= lengths  # keyed by (formula, padded length, alone)
+    assert {key[1] for key in enc._cache} <= lengths  # keyed by (formula, padded length)
     assert len(enc._cache) < sum(len(b) for b in batches)
+    assert sum(computed) == len(enc._cache)  # each (formula, length) pair computed once
 
 
 def test_encoders_reject_non_formulas() -> None:

@@ -216,25 +216,31 @@ def test_unique_rows_groups_equal_rows_only() -> None:
 
 
 def test_repeated_observations_give_the_same_outputs_and_gradients(monkeypatch) -> None:
+    """Grouping repeated images (env module and the heads' first layers once per distinct
+    image) changes only the order of float sums: outputs and every gradient agree."""
     torch.manual_seed(0)
     model = build_model(*letter_spaces(), LETTERS)
     obs = letter_obs(n=48)
     obs["obs"] = obs["obs"][np.arange(48) % 5]  # 5 distinct images, as on a fixed map
     actions = np.arange(48) % 4
+    calls: list[int] = []
+    model.env_module.register_forward_hook(lambda m, inp, out: calls.append(len(inp[0])))
 
     def loss_and_grads():
         model.zero_grad()
         res = model.evaluate_actions(obs, actions)
         (res.log_probs.sum() + res.values.sum()).backward()
-        return res, [p.grad.clone() for p in model.env_module.parameters()]
+        return res, [p.grad.clone() for p in model.parameters()]
 
     grouped, grads = loss_and_grads()
     import ltlrl.agents.model as model_module
     monkeypatch.setattr(model_module, "unique_rows", lambda x: None)
     plain, plain_grads = loss_and_grads()
-    assert torch.equal(grouped.log_probs, plain.log_probs)
-    assert torch.equal(grouped.values, plain.values)
-    for g, h in zip(grads, plain_grads):  # the same sums, added in another order
+    assert calls == [5, 48]
+    torch.testing.assert_close(grouped.log_probs, plain.log_probs, rtol=0, atol=1e-6)
+    torch.testing.assert_close(grouped.values, plain.values, rtol=0, atol=1e-6)
+    assert len(grads) == len(plain_grads)
+    for g, h in zip(grads, plain_grads):
         torch.testing.assert_close(g, h, rtol=1e-5, atol=1e-6)
 
 

@@ -370,10 +370,10 @@ class SequenceEncoder(FormulaEncoder):
 
         padded-last: a formula's embedding depends on its batch only through the padded length
         (each row of the RNN is computed on its own), so the cache is keyed by (formula, length)
-        and only the pairs not seen yet are computed, padded to the same length. BLAS rounds a
-        one-row product (gemv) differently from a row of a larger one, so one-formula batches
-        are cached apart and a lone missing formula of a larger batch is computed twice: the
-        results are those of encoding the whole batch, bit for bit.
+        and only the pairs not seen yet are computed, padded to the same length. The results
+        equal those of encoding the whole batch to float rounding, not bit for bit: BLAS may
+        round a row of a product differently with the number of rows (on some CPUs only a
+        one-row product differs, on others any size).
         """
         if self.embedding is None:
             return super().embed_formulas(formulas)
@@ -382,15 +382,13 @@ class SequenceEncoder(FormulaEncoder):
             return self.features.new_zeros(0, self.output_dim)
         self._check_cache()
         length = max(self.pad_floor, *(len(self.token_ids(f)) for f in formulas))
-        alone = all(f == formulas[0] for f in formulas)
-        keys = [(f, length, alone) for f in formulas]
+        keys = [(f, length) for f in formulas]
         missing = list(dict.fromkeys(k for k in keys if k not in self._cache))
         if missing:
             if len(self._cache) + len(missing) > self.cache_size:
                 self._cache.clear()
-            seqs = [self.token_ids(f) for f, _, _ in missing]
             with torch.no_grad():
-                emb = self._encode_padded(seqs if alone or len(seqs) > 1 else seqs * 2, length)
+                emb = self._encode_padded([self.token_ids(f) for f, _ in missing], length)
             for key, row in zip(missing, emb):
                 self._cache[key] = row
         return torch.stack([self._cache[k] for k in keys])

@@ -181,12 +181,37 @@ def init_unit_rows(module: nn.Module) -> None:
                     m.bias.zero_()
 
 
-def _mlp(d_in: int, hidden: Sequence[int], activation: type[nn.Module]) -> tuple[nn.Module, int]:
+def _mlp(d_in: int, hidden: Sequence[int], activation: type[nn.Module]
+         ) -> tuple[nn.Sequential, int]:
     layers: list[nn.Module] = []
     for d_out in hidden:
         layers += [nn.Linear(d_in, d_out), activation()]
         d_in = d_out
     return nn.Sequential(*layers), d_in
+
+
+def _gather(x: torch.Tensor, rows: torch.Tensor | None) -> torch.Tensor:
+    """``x[rows]``, or ``x`` itself when there is no index."""
+    return x if rows is None else x.index_select(0, rows)
+
+
+def _head(mlp: nn.Sequential, env: torch.Tensor, rows: torch.Tensor | None,
+          task: torch.Tensor | None) -> torch.Tensor:
+    """``mlp`` over the features ``[env[rows]; task]``. With an index, the first layer is split
+    into its env and task columns, so its env part runs once per distinct observation: the same
+    sums in another order (equal to float rounding), at a fraction of the cost."""
+    if rows is None or not len(mlp):
+        feats = _gather(env, rows)
+        return mlp(feats if task is None else torch.cat([feats, task], dim=1))
+    first = mlp[0]
+    assert isinstance(first, nn.Linear)  # _mlp's layers: Linear, activation, Linear, ...
+    width = env.shape[1]
+    hidden = nn.functional.linear(env, first.weight[:, :width]).index_select(0, rows)
+    if task is not None:
+        hidden = hidden + nn.functional.linear(task, first.weight[:, width:])
+    if first.bias is not None:
+        hidden = hidden + first.bias
+    return mlp[1:](hidden)
 
 
 class ActorCritic(nn.Module):
@@ -333,36 +358,41 @@ class ActorCritic(nn.Module):
     ) -> tuple[Distribution, torch.Tensor, torch.Tensor | None]:
         """Action distribution, value (N,) and new recurrent state for a batch of observations."""
         env_x, batch = self._env_input(obs)
-        feats = self._env_features(env_x)
+        env, rows = self._distinct_env_features(env_x)
         new_state = None
         if self.memory is not None:
-            feats, new_state = self._step_memory(feats, state, done_mask, batch)
+            env, new_state = self._step_memory(_gather(env, rows), state, done_mask, batch)
+            rows = None
         task = self._task_embedding(obs, batch)
-        if task is not None:
-            feats = torch.cat([feats, task], dim=1)
-        value = self.value_head(self.critic(feats)).squeeze(1)
-        return self._distribution(self.actor(feats)), value, new_state
+        value = self.value_head(_head(self.critic, env, rows, task)).squeeze(1)
+        return self._distribution(_head(self.actor, env, rows, task)), value, new_state
 
     def _env_features(self, x: torch.Tensor) -> torch.Tensor:
-        """The env module's output for a batch; repeated observations (LetterWorld's fixed map
-        has one per agent position) go through it once and are gathered, so their gradients are
-        summed before the module's backward pass instead of inside it. Without gradients
-        (rollouts, evaluation) they are also remembered across calls (:meth:`_remembered`)."""
+        """The env module's output for a batch, one row per observation."""
+        return _gather(*self._distinct_env_features(x))
+
+    def _distinct_env_features(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """``(features, rows)``: the env module's output with ``features[rows]`` one row per
+        observation (``rows`` None: one already). Repeated observations (LetterWorld's fixed map
+        has one per agent position) go through the module, and the heads' first layers, once,
+        so their gradients are summed before those backward passes instead of inside them.
+        Without gradients (rollouts, evaluation) they are also remembered across calls
+        (:meth:`_remembered`)."""
         if not self.env_module.output_dim:
-            return self.env_module(x)
+            return self.env_module(x), None
         if not torch.is_grad_enabled() and x.device.type == "cpu":
             return self._remembered(x)
         return self._grouped(x)
 
-    def _grouped(self, x: torch.Tensor) -> torch.Tensor:
-        """The env module's output for ``x``, each distinct row of the batch computed once."""
+    def _grouped(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """The env module's output for each distinct row of ``x``, and the rows' index into it."""
         groups = unique_rows(x) if x.shape[0] > 1 else None
         if groups is None:
-            return self.env_module(x)
+            return self.env_module(x), None
         first, inverse = groups
-        return self.env_module(x.index_select(0, first)).index_select(0, inverse)
+        return self.env_module(x.index_select(0, first)), inverse
 
-    def _remembered(self, x: torch.Tensor) -> torch.Tensor:
+    def _remembered(self, x: torch.Tensor) -> tuple[torch.Tensor, None]:
         """The env module's output for ``x``, each distinct observation computed once for as
         long as the module's weights stay the same (their in-place version counters tell)."""
         if self._env_params is None:
@@ -379,7 +409,7 @@ class ActorCritic(nn.Module):
         if new:
             out = self.env_module(x[torch.tensor(list(new.values()))])
             cache.update(zip(new, out))
-        return torch.stack([cache[key] for key in keys])
+        return torch.stack([cache[key] for key in keys]), None
 
     def _env_input(self, obs: Mapping[str, Any]) -> tuple[torch.Tensor, int]:
         if not isinstance(obs, Mapping):

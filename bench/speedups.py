@@ -1,0 +1,130 @@
+"""What each training speed-up that keeps the learning math saves: one process, the same model
+and envs, updates alternating with the speed-up on and off.
+
+    .venv/bin/python bench/speedups.py [--toggles env-cache grouped-heads]
+                                       [--methods gnn myopic gru] [--updates 10] [--write]
+
+Speed-ups (``TOGGLES``; "off" is named in each):
+
+* ``env-cache``: rollouts remember the env module's output per distinct observation while the
+  weights stay the same (``ActorCritic._remembered``); off: each batch's distinct observations
+  go through the module once, nothing kept between calls (what updates do).
+* ``grouped-heads``: the actor's and critic's first layers run their env columns once per
+  distinct observation of a minibatch (``model._head``); off: over the concatenated features
+  of every row.
+
+Times are this process's CPU seconds, which vary less than wall-clock time when other work
+shares the machine; the first two updates are a warm-up. ``--write`` puts the tables in
+docs/performance.md (section ``speedups``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from ltlrl.agents import model as model_module  # noqa: E402
+from ltlrl.agents.ppo import ppo_update  # noqa: E402
+from ltlrl.training import factories as F  # noqa: E402
+from ltlrl.training import make_config  # noqa: E402
+from ltlrl.training import rollout as R  # noqa: E402
+
+
+@contextlib.contextmanager
+def _patched(owner: object, name: str, value: object) -> Iterator[None]:
+    original = getattr(owner, name)
+    setattr(owner, name, value)
+    try:
+        yield
+    finally:
+        setattr(owner, name, original)
+
+
+def _env_cache_off() -> contextlib.AbstractContextManager:
+    return _patched(model_module.ActorCritic, "_remembered", model_module.ActorCritic._grouped)
+
+
+def _grouped_heads_off() -> contextlib.AbstractContextManager:
+    head = model_module._head
+    return _patched(model_module, "_head", lambda mlp, env, rows, task:
+                    head(mlp, model_module._gather(env, rows), None, task))
+
+
+TOGGLES: dict[str, Callable[[], contextlib.AbstractContextManager]] = {
+    "env-cache": _env_cache_off, "grouped-heads": _grouped_heads_off}
+
+
+def compare(method: str, toggle: str, updates: int) -> dict[str, float]:
+    """CPU seconds of rollouts and of whole updates, with the speed-up on and off."""
+    cfg = make_config("letterworld", "avoidance", method, frames=10**9, out="/tmp/bench-speedups",
+                      threads=1, progress_bar=False, tensorboard=False)
+    torch.set_num_threads(1)
+    rng = F.seed_everything(cfg.seed)
+    envs = F.make_envs(cfg, cfg.seed)
+    model = F.make_model(cfg, envs)
+    params = [p for p in model.parameters() if p.requires_grad]
+    optimizer = F.make_optimizer(params, cfg.ppo)
+    live = R.fresh_live(envs, model, cfg.num_envs, cfg.seed)
+    evaluate = R.evaluate_fn(model)
+    cpu = {(on, part): 0.0 for on in (True, False) for part in ("rollout", "cycle")}
+    try:
+        for i in range(updates + 2):
+            on = i % 2 == 0
+            with contextlib.nullcontext() if on else TOGGLES[toggle]():
+                model.eval()
+                start = time.process_time()
+                batch = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, R.new_stats())
+                mid = time.process_time()
+                model.train()
+                model.start_update(batch.obs)
+                ppo_update(evaluate, params, optimizer, batch, cfg.ppo, rng)
+                model.clear_cache()
+            if i >= 2:
+                cpu[(on, "rollout")] += mid - start
+                cpu[(on, "cycle")] += time.process_time() - start
+    finally:
+        envs.close()
+    return {"rollout": cpu[(False, "rollout")] / cpu[(True, "rollout")],
+            "cycle": cpu[(False, "cycle")] / cpu[(True, "cycle")],
+            "fps_on": cfg.ppo.steps_per_update * updates / 2 / cpu[(True, "cycle")],
+            "fps_off": cfg.ppo.steps_per_update * updates / 2 / cpu[(False, "cycle")]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--toggles", nargs="+", choices=sorted(TOGGLES), default=list(TOGGLES))
+    parser.add_argument("--methods", nargs="+", default=["gnn", "myopic", "gru"])
+    parser.add_argument("--updates", type=int, default=10, help="measured updates (even)")
+    parser.add_argument("--write", action="store_true", help="update docs/performance.md")
+    args = parser.parse_args(argv)
+    rows = [(t, m, compare(m, t, args.updates)) for t in args.toggles for m in args.methods]
+    text = "\n".join([
+        f"LetterWorld Avoidance, paper presets, {args.updates} updates alternating with the "
+        f"speed-up on and off after 2 warm-up ones, one torch thread; load average "
+        f"{os.getloadavg()[0]:.1f} at the end. Command: `.venv/bin/python bench/speedups.py "
+        f"--toggles {' '.join(args.toggles)} --methods {' '.join(args.methods)} --updates "
+        f"{args.updates}`.", "",
+        "| speed-up | method | frames/CPU-s off | on | rollout speed-up | whole update speed-up |",
+        "|---|---|---:|---:|---:|---:|"] + [
+        f"| {t} | {m} | {r['fps_off']:,.0f} | {r['fps_on']:,.0f} | {r['rollout']:.2f}x | "
+        f"{r['cycle']:.2f}x |" for t, m, r in rows])
+    print(text)
+    if args.write:
+        from report import replace_section
+        replace_section("speedups", "### Speed-ups, one at a time (bench/speedups.py)\n\n" + text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
