@@ -12,7 +12,9 @@ from __future__ import annotations
 import functools
 import importlib
 import pkgutil
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Callable
 
@@ -56,12 +58,35 @@ def _one_line_warnings(prefix: str) -> Callable:
     return show
 
 
+RESUME_HINTS = {
+    "sweep": "; run the same command again: finished trials are kept, the others resume from "
+             "their last checkpoints",
+    "train": "; add --resume to the same command to go on from the last checkpoint",
+    "pretrain": "; add --resume to the same command to go on from the last checkpoint",
+}
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (a ``kill``, a scheduler's pre-emption) raised as an interrupt, so that a command
+    unwinds as from Ctrl-C: a sweep shuts its Ray workers down and releases its lock."""
+
+
+_signals: list[int] = []   # signals received (libraries such as Ray re-raise the interrupt)
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    _signals.append(signum)
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exc:  # argparse already printed its one line (or the help)
         return int(exc.code or 0)
     prefix = f"ltlrl {args.command}"
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _raise_terminated)
     with warnings.catch_warnings():
         warnings.showwarning = _one_line_warnings(prefix)
         try:
@@ -75,8 +100,11 @@ def main(argv: list[str] | None = None) -> int:
             if not _path_error(exc):
                 raise
             return _error(prefix, exc)
-        except KeyboardInterrupt:
-            return 130
+        except KeyboardInterrupt as exc:
+            terminated = isinstance(exc, Terminated) or signal.SIGTERM in _signals
+            how = "terminated" if terminated else "interrupted"
+            print(f"{prefix}: {how}{RESUME_HINTS.get(args.command, '')}", file=sys.stderr)
+            return 143 if terminated else 130
 
 
 def _error(prefix: str, exc: BaseException) -> int:

@@ -16,7 +16,9 @@ import fcntl
 import fnmatch
 import json
 import os
+import signal
 import sys
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
@@ -304,7 +306,10 @@ class RayExecutor:
         self._ray, self._listener = ray, listener
         if not ray.is_initialized():
             env = {"env_vars": {name: "1" for name in THREAD_VARIABLES}}
+            handler = signal.getsignal(signal.SIGTERM)
             ray.init(include_dashboard=False, runtime_env=env, **self._options)
+            if callable(handler) and threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGTERM, handler)  # ray.init put a crash handler there
             self._owner = True
         self._task = ray.remote(max_retries=0)(self._fn)
         self._board = ray.remote(num_cpus=0)(Board).remote()

@@ -192,8 +192,10 @@ def _cli(*args, **kwargs):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
 
 
-def test_killed_sweep_restarts_without_losing_finished_work(tmp_path):
-    """SIGKILL the ``ltlrl sweep`` process while its second trial trains, then run it again."""
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_killed_sweep_restarts_without_losing_finished_work(tmp_path, sig):
+    """Kill the ``ltlrl sweep`` process while its second trial trains, then run it again;
+    SIGTERM unwinds like Ctrl-C (exit status 143, a line saying how to resume)."""
     exp = tiny_experiment(tmp_path, methods=("myopic",), frames=1024)
     first, second = [t.name for t in expand(exp)]
     args = ("sweep", str(tmp_path / "tiny.toml"), "--executor", "local", "--root", str(tmp_path),
@@ -203,8 +205,11 @@ def test_killed_sweep_restarts_without_losing_finished_work(tmp_path):
     deadline = time.monotonic() + 300        # only reached on a stuck or very busy machine
     while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)
-    proc.communicate()
+    proc.send_signal(sig)
+    _, err = proc.communicate()
+    if sig == signal.SIGTERM:
+        assert proc.returncode == 143, err
+        assert "ltlrl sweep: terminated; run the same command again" in err
     states = {s.trial.name: s.state for s in sweep_status(exp, tmp_path)}
     assert states == {first: "done", second: "partial"}
     finished = (tmp_path / "results" / "tiny" / first / "trial.json").read_text()
