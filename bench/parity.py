@@ -384,6 +384,7 @@ ABLATIONS = {
     ("avoidance", "gnn-pre"): [
         ("preset (left-nested; LTL module pretrained 0.3M frames)", "gnn-pre"),
         ("right-nested, pretrained 0.3M frames", "gnn-pre-right-nesting"),
+        ("left-nested, pretrained 2M frames", "gnn-pre-long-pretraining"),
         ("right-nested, pretrained 2M frames", "gnn-pre-2m-pretraining")],
     ("partially-ordered", "gnn"): [
         ("preset (left-nested)", "gnn"),
@@ -421,7 +422,7 @@ def ablation_table(tasks: str, reference: str) -> str:
 
 
 TABLE_METHODS = ("gnn", "gnn-pre", "myopic", "gru", "gnn-right-nesting", "gnn-pre-right-nesting",
-                 "gnn-indep-seqmaps", "gnn-pre-2m-pretraining")
+                 "gnn-indep-seqmaps", "gnn-pre-long-pretraining", "gnn-pre-2m-pretraining")
 
 
 def evaluation_table() -> str:

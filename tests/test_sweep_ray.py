@@ -44,3 +44,36 @@ def test_two_methods_two_seeds_on_ray_with_pretraining_dependencies(tmp_path, lo
                         write=lines.append)
     assert "bogus_option" in summary.failed["letterworld-avoidance-myopic-s1"]
     assert [s.state for s in sweep_status(failing, tmp_path)] == ["failed"]
+
+
+@pytest.mark.slow
+def test_sigterm_stops_a_ray_sweep_and_its_workers(tmp_path):
+    """``kill`` (SIGTERM) on the sweep's driver: it shuts its local Ray down, no trial worker is
+    left behind, it exits 143 saying how to resume, and the trial is partial, not failed."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=10**7)
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ltlrl.cli", "sweep", str(tmp_path / "tiny.toml"), "--root",
+         str(tmp_path), "--cpus", "1", "--no-progress"],
+        env={**os.environ, "PYTHONPATH": str(root)}, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True)
+    checkpoint = tmp_path / "runs" / "tiny" / "letterworld-avoidance-myopic-s1" / "checkpoint.pt"
+    deadline = time.monotonic() + 300
+    while not checkpoint.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err
+    assert "ltlrl sweep: terminated; run the same command again" in err
+    workers = subprocess.run(["pgrep", "-f", "ray::letterworld-avoidance-myopic-s1"],
+                             capture_output=True, text=True)
+    assert workers.stdout.strip() == ""
+    exp = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=10**7)
+    assert [s.state for s in sweep_status(exp, tmp_path)] == ["partial"]
