@@ -172,6 +172,8 @@ CHECKS = (
     Check("letterworld", "avoidance", "gnn", 1.0, 0.373, 0.30),
     Check("letterworld", "avoidance", "gnn", 2.0, 0.55, 0.48),
     Check("letterworld", "avoidance", "gnn-pre", 0.5, 0.52, 0.45),
+    # the same with 2M frames of pretraining (the authors pretrained 10M; ablations.toml)
+    Check("letterworld", "avoidance", "gnn-pre-long-pretraining", 0.5, 0.52, 0.45),
     Check("letterworld", "avoidance", "myopic", 1.0, 0.22, 0.18),
     Check("letterworld", "partially-ordered", "gnn", 1.0, 0.32, 0.27),
     Check("letterworld", "avoidance", "gru", 2.0, 0.37, 0.30),
