@@ -215,12 +215,16 @@ def test_unique_rows_groups_equal_rows_only() -> None:
     assert unique_rows(torch.full((4, 2), float("nan"))) is None  # NaN rows never compare equal
 
 
-def test_repeated_observations_give_the_same_outputs_and_gradients(monkeypatch) -> None:
+@pytest.mark.parametrize("encoder,task", [("gnn", "full"), ("myopic", "partial"),
+                                          ("none", "none")])
+def test_repeated_observations_give_the_same_outputs_and_gradients(monkeypatch, encoder: str,
+                                                                   task: str) -> None:
     """Grouping repeated images (env module and the heads' first layers once per distinct
-    image) changes only the order of float sums: outputs and every gradient agree."""
+    image) changes only the order of float sums: outputs and every gradient agree, with a
+    formula, a progress vector or no task beside the image."""
     torch.manual_seed(0)
-    model = build_model(*letter_spaces(), LETTERS)
-    obs = letter_obs(n=48)
+    model = build_model(*letter_spaces(task), LETTERS, ModelConfig(encoder=encoder))
+    obs = letter_obs(n=48, task=task)
     obs["obs"] = obs["obs"][np.arange(48) % 5]  # 5 distinct images, as on a fixed map
     actions = np.arange(48) % 4
     calls: list[int] = []
