@@ -19,3 +19,11 @@ def replace_section(name: str, body: str, doc: Path = PERFORMANCE) -> None:
         doc.parent.mkdir(parents=True, exist_ok=True)
         doc.write_text("# Performance\n")
     replace_marked(doc, f"bench:{name}", body)
+
+
+def publish(name: str, title: str, text: str, write: bool) -> None:
+    """Print a benchmark's ``text``; with ``write``, also make it section ``name`` under ``title``."""
+    print(text)
+    if write:
+        script = Path(sys.argv[0]).name
+        replace_section(name, f"### {title} (bench/{script})\n\n{text}")

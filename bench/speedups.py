@@ -28,17 +28,12 @@ import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-import torch
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "bench"))
+from harness import Bench  # noqa: E402
+from report import publish  # noqa: E402
 
 from ltlrl.agents import model as model_module  # noqa: E402
-from ltlrl.agents.ppo import ppo_update  # noqa: E402
-from ltlrl.training import factories as F  # noqa: E402
-from ltlrl.training import make_config  # noqa: E402
-from ltlrl.training import rollout as R  # noqa: E402
 
 
 @contextlib.contextmanager
@@ -67,38 +62,22 @@ TOGGLES: dict[str, Callable[[], contextlib.AbstractContextManager]] = {
 
 def compare(method: str, toggle: str, updates: int) -> dict[str, float]:
     """CPU seconds of rollouts and of whole updates, with the speed-up on and off."""
-    cfg = make_config("letterworld", "avoidance", method, frames=10**9, out="/tmp/bench-speedups",
-                      threads=1, progress_bar=False, tensorboard=False)
-    torch.set_num_threads(1)
-    rng = F.seed_everything(cfg.seed)
-    envs = F.make_envs(cfg, cfg.seed)
-    model = F.make_model(cfg, envs)
-    params = [p for p in model.parameters() if p.requires_grad]
-    optimizer = F.make_optimizer(params, cfg.ppo)
-    live = R.fresh_live(envs, model, cfg.num_envs, cfg.seed)
-    evaluate = R.evaluate_fn(model)
+    bench = Bench.build(method, out="/tmp/bench-speedups")
     cpu = {(on, part): 0.0 for on in (True, False) for part in ("rollout", "cycle")}
     try:
         for i in range(updates + 2):
             on = i % 2 == 0
             with contextlib.nullcontext() if on else TOGGLES[toggle]():
-                model.eval()
-                start = time.process_time()
-                batch = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, R.new_stats())
-                mid = time.process_time()
-                model.train()
-                model.start_update(batch.obs)
-                ppo_update(evaluate, params, optimizer, batch, cfg.ppo, rng)
-                model.clear_cache()
+                rollout, update = bench.cycle(clock=time.process_time)
             if i >= 2:
-                cpu[(on, "rollout")] += mid - start
-                cpu[(on, "cycle")] += time.process_time() - start
+                cpu[(on, "rollout")] += rollout
+                cpu[(on, "cycle")] += rollout + update
     finally:
-        envs.close()
+        bench.close()
+    frames = bench.frames_per_update * updates / 2
     return {"rollout": cpu[(False, "rollout")] / cpu[(True, "rollout")],
             "cycle": cpu[(False, "cycle")] / cpu[(True, "cycle")],
-            "fps_on": cfg.ppo.steps_per_update * updates / 2 / cpu[(True, "cycle")],
-            "fps_off": cfg.ppo.steps_per_update * updates / 2 / cpu[(False, "cycle")]}
+            "fps_on": frames / cpu[(True, "cycle")], "fps_off": frames / cpu[(False, "cycle")]}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -119,10 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         "|---|---|---:|---:|---:|---:|"] + [
         f"| {t} | {m} | {r['fps_off']:,.0f} | {r['fps_on']:,.0f} | {r['rollout']:.2f}x | "
         f"{r['cycle']:.2f}x |" for t, m, r in rows])
-    print(text)
-    if args.write:
-        from report import replace_section
-        replace_section("speedups", "### Speed-ups, one at a time (bench/speedups.py)\n\n" + text)
+    publish("speedups", "Speed-ups, one at a time", text, args.write)
     return 0
 
 

@@ -23,6 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
+from report import publish  # noqa: E402
+
 from ltlrl.experiment import Trial  # noqa: E402
 from ltlrl.sweep import Board, _ActorBoard, execute_trial  # noqa: E402
 
@@ -80,10 +82,7 @@ def main(argv: list[str] | None = None) -> int:
             ("the same trial as a Ray task, the worker's second", f"{remote[1]:.1f} s")]
     text = "\n".join([f"Load average when measured: {load:.1f} (on {os.cpu_count()} cores).", "",
                       "| what | time |", "|---|---:|"] + [f"| {a} | {b} |" for a, b in rows])
-    print(text)
-    if args.write:
-        from report import replace_section
-        replace_section("sweep-overhead", "### Sweep overhead (bench/sweep_overhead.py)\n\n" + text)
+    publish("sweep-overhead", "Sweep overhead", text, args.write)
     return 0
 
 

@@ -26,6 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
+from report import publish  # noqa: E402
+
 from ltlrl.experiment import load_experiment  # noqa: E402
 from ltlrl.sweep import RayExecutor, run_sweep  # noqa: E402
 
@@ -87,10 +89,7 @@ def main(argv: list[str] | None = None) -> int:
         f"| one trial, `--cpus 1` | 1 | {alone:,.0f} | {alone:,.0f} | 1.00 |",
         f"| {args.trials} trials, `--cpus {args.trials}` | {args.trials} | "
         f"{', '.join(f'{f:,.0f}' for f in side)} | {sum(side):,.0f} | {ratio:.2f} |"])
-    print(text)
-    if args.write:
-        from report import replace_section
-        replace_section("sweep-scaling", "### Sweep scaling (bench/sweep_scaling.py)\n\n" + text)
+    publish("sweep-scaling", "Sweep scaling", text, args.write)
     return 0
 
 

@@ -17,22 +17,10 @@ import sys
 import time
 from pathlib import Path
 
-import torch
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from report import replace_section  # noqa: E402
-
-from ltlrl.agents.ppo import ppo_update  # noqa: E402
-from ltlrl.training import make_config  # noqa: E402
-
-try:  # the trainer's pieces since issue 9; older checkouts (--json baselines) had them in trainer
-    from ltlrl.training import factories as F
-    from ltlrl.training import rollout as R
-except ImportError:
-    from ltlrl.training import trainer as F
-    R = F
+from harness import Bench  # noqa: E402
+from report import publish  # noqa: E402
 
 
 class Timers:
@@ -56,59 +44,33 @@ class Timers:
 
 def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = False) -> dict:
     """Frames/s and phase shares of ``updates`` PPO updates (after one warm-up update)."""
-    cfg = make_config("letterworld", "avoidance", method, frames=10**9, out="/tmp/bench-training",
-                      threads=threads, progress_bar=False, tensorboard=False)
-    torch.set_num_threads(threads)
-    rng = F.seed_everything(cfg.seed)
-    envs = F.make_envs(cfg, cfg.seed)
-    model = F.make_model(cfg, envs)
-    enc = model.ltl_module
+    bench = Bench.build(method, threads)
+    enc = bench.model.ltl_module
     if tree_by_tree:
         enc.encode_distinct = enc.encode_tree_by_tree
-    params = [p for p in model.parameters() if p.requires_grad]
-    make_opt = getattr(F, "make_optimizer", None)  # absent in older checkouts (--json baselines)
-    opt = (make_opt(params, cfg.ppo) if make_opt else
-           torch.optim.Adam(params, lr=cfg.ppo.lr, eps=cfg.ppo.adam_eps))
-    live = R.fresh_live(envs, model, cfg.num_envs, cfg.seed)
-    evaluate, settings = R.evaluate_fn(model), cfg.ppo
     timers = Timers()
-    timers.wrap(envs, "step", "env")
+    timers.wrap(bench.envs, "step", "env")
     import ltlrl.envs.vector as vec
     timers.wrap(vec, "progress", "progression")
     if enc is not None:
         for name in ("forward", "embed_formulas"):
             if hasattr(enc, name):
                 timers.wrap(enc, name, "encoding")
-
-    def one_update() -> tuple[float, float]:
-        stats = {"return": [], "disc": [], "len": [], "sat": []}
-        t0 = time.perf_counter()
-        cpu[0] -= time.process_time()
-        model.eval()
-        ro = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
-        t1 = time.perf_counter()
-        model.train()
-        if hasattr(model, "start_update"):  # older checkouts (--before) lack it
-            model.start_update(ro.obs)
-        ppo_update(evaluate, params, opt, ro, settings, rng)
-        model.clear_cache()
-        cpu[0] += time.process_time()
-        return t1 - t0, time.perf_counter() - t1
-
-    cpu = [0.0]  # process CPU seconds (robust to other load on the machine)
-    one_update()
-    cpu[0] = 0.0
+    bench.cycle()  # warm-up
     timers.total.clear()
     rollout = update = 0.0
+    cpu_start = time.process_time()  # this process's CPU seconds: robust to other load
     for _ in range(updates):
-        r, u = one_update()
+        r, u = bench.cycle()
         rollout += r; update += u
+    cpu = time.process_time() - cpu_start
+    bench.close()
     total = rollout + update
     t = timers.total
     env_only = t.get("env", 0.0) - t.get("progression", 0.0)
+    frames = updates * bench.frames_per_update
     return {"method": method + (" (tree-by-tree)" if tree_by_tree else ""),
-            "fps": updates * cfg.ppo.steps_per_update / total,
-            "cpu_fps": updates * cfg.ppo.steps_per_update / cpu[0],
+            "fps": frames / total, "cpu_fps": frames / cpu,
             "env": env_only / total, "progression": t.get("progression", 0.0) / total,
             "encoding": t.get("encoding", 0.0) / total, "update": update / total,
             "rollout_other": (rollout - t.get("env", 0.0)) / total}
@@ -164,7 +126,7 @@ def main() -> None:
         tmp.write_text(json.dumps(rows, indent=1))
         os.replace(tmp, args.json)
     load = os.getloadavg()[0]
-    text = (f"### Training (bench/training.py)\n\nLetterWorld, Avoidance tasks, the paper's presets "
+    text = (f"LetterWorld, Avoidance tasks, the paper's presets "
             f"(2048 frames/update = 16 envs x 128 steps), {args.updates} updates after one warm-up, "
             f"torch threads={args.threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
             f"load average at the end {load:.1f}.\n"
@@ -177,9 +139,7 @@ def main() -> None:
             + (f"\n\"frames/s before\": rows of `--before {args.before}`, i.e. the same benchmark run "
                "on an earlier checkout just before this one, in the same session (the machine is "
                "shared: repeated runs vary by about ±15%).\n" if before else ""))
-    print(text)
-    if args.write_docs:
-        replace_section("training", text)
+    publish("training", "Training", text, args.write_docs)
 
 
 if __name__ == "__main__":

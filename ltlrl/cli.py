@@ -72,11 +72,11 @@ class Terminated(KeyboardInterrupt):
     unwinds as from Ctrl-C: a sweep shuts its Ray workers down and releases its lock."""
 
 
-_signals: list[int] = []   # signals received (libraries such as Ray re-raise the interrupt)
+_terminated = threading.Event()  # set by SIGTERM: Ray re-raises the interrupt as a plain one
 
 
 def _raise_terminated(signum: int, frame: object) -> None:
-    _signals.append(signum)
+    _terminated.set()
     raise Terminated
 
 
@@ -86,7 +86,7 @@ def _sigterm_as_interrupt() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    _signals.clear()
+    _terminated.clear()
     previous = signal.signal(signal.SIGTERM, _raise_terminated)
     try:
         yield
@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise
             return _error(prefix, exc)
         except KeyboardInterrupt as exc:
-            terminated = isinstance(exc, Terminated) or signal.SIGTERM in _signals
+            terminated = isinstance(exc, Terminated) or _terminated.is_set()
             how = "terminated" if terminated else "interrupted"
             print(f"{prefix}: {how}{RESUME_HINTS.get(args.command, '')}", file=sys.stderr)
             return 143 if terminated else 130
