@@ -5,7 +5,9 @@ with the share of time in env stepping, progression, formula encoding and the PP
                                        [--write-docs]
 
 The GNN is also timed with the tree-by-tree reference encoder (the baseline). ``--write-docs``
-replaces the ``bench:training`` section of docs/performance.md (atomically).
+replaces the ``bench:training`` section of docs/performance.md (atomically). For a "before"
+column, copy ``bench/{training,harness,report}.py`` into an older checkout, run it there with
+``--json rows.json``, then run this one with ``--before rows.json``.
 """
 
 from __future__ import annotations
