@@ -149,9 +149,14 @@ def test_gru_baseline_is_recurrent_over_original_formula() -> None:
     obs = letter_obs()
     ev = model.evaluate_actions(obs, np.zeros(len(TASKS), dtype=np.int64),
                                 model.initial_state(len(TASKS)), np.ones(len(TASKS)))
-    assert ev.state.shape == (len(TASKS), 2 * cfg.memory_size)
-    with pytest.raises(ValueError, match=r"state must have shape \(6, 256\)"):
+    width = model.env_module.output_dim  # the authors' LSTMCell was as wide as its input
+    assert cfg.memory_size is None and model.memory_width == width
+    assert ev.state.shape == (len(TASKS), 2 * width)
+    with pytest.raises(ValueError, match=rf"state must have shape \(6, {2 * width}\)"):
         model.act(obs, torch.zeros(6, 3))
+    narrow = build_model(*letter_spaces(), LETTERS, ModelConfig(encoder="gru", recurrent=True,
+                                                                 memory_size=128))
+    assert narrow.state_size == 256
 
 
 def test_random_proposition_encoding_shared_with_observation() -> None:

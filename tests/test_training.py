@@ -78,7 +78,11 @@ def test_task_streams_are_shared_by_default_and_old_configs_read_as_independent(
 
 def test_old_configs_read_with_right_nesting_and_model_overrides_come_from_the_cli(capsys):
     cfg = make_config("letterworld", "avoidance", "gnn")
-    assert cfg.config_version == 3 and cfg.model == {}  # the ModelConfig defaults of today
+    assert cfg.config_version == 4 and cfg.model == {}  # the ModelConfig defaults of today
+    noprog = {**make_config("letterworld", "avoidance", "gru-noprog").to_dict(),
+              "config_version": 3}  # before the memory was as wide as the env features
+    assert TrainConfig.from_dict(noprog).model == {"memory_size": 128}
+    assert TrainConfig.from_dict({**cfg.to_dict(), "config_version": 3}).model == {}
     old = cfg.to_dict()
     old["config_version"] = 2  # before RNN minibatches were padded to the rollout's length
     assert TrainConfig.from_dict(old).model == {}             # ... which a GNN never was

@@ -57,8 +57,9 @@ class ModelConfig:
     """A memory cell after the env module (the GRU and No-LTL baselines)."""
     memory: Literal["lstm", "gru"] = "lstm"
     """The memory cell when ``recurrent``."""
-    memory_size: int = 128
-    """Width of the memory cell's state."""
+    memory_size: int | None = None
+    """Width of the memory cell's state; None: the env module's output width, as the authors'
+    ``LSTMCell`` had (1,024 in LetterWorld)."""
     env_module: Literal["auto", "conv", "mlp", "none"] = "auto"
     """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without."""
     heads: Literal["auto", "mlp", "linear"] = "auto"
@@ -120,7 +121,9 @@ class ModelConfig:
         for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
                      "rnn_layers", "rnn_embedding", "cache_size"):
             value = getattr(self, name)
-            if not isinstance(value, int) or value < 1:
+            if name == "memory_size" and value is None:
+                continue
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise UserError(f"ModelConfig.{name} must be a positive int, got {value!r}")
 
     def to_dict(self) -> dict:
@@ -249,7 +252,7 @@ class ActorCritic(nn.Module):
         self._env_params: tuple[nn.Parameter, ...] | None = None
         self.ltl_module = self._build_ltl_module(observation_space.spaces.get("task"))
         self.memory = self._build_memory()
-        features = (config.memory_size if self.memory is not None else self.env_module.output_dim)
+        features = self.memory_width if self.memory is not None else self.env_module.output_dim
         features += self.ltl_module.output_dim if self.ltl_module is not None else 0
         if features == 0:
             raise UserError("the model has no input: no env observation and encoder='none'")
@@ -314,7 +317,7 @@ class ActorCritic(nn.Module):
             raise UserError("recurrent=True puts a memory after the env module, but this "
                              "observation space has no env observation ('obs')")
         cell = nn.LSTMCell if cfg.memory == "lstm" else nn.GRUCell
-        return cell(self.env_module.output_dim, cfg.memory_size)
+        return cell(self.env_module.output_dim, cfg.memory_size or self.env_module.output_dim)
 
     def _build_policy_head(self, action_space: gym.Space, width: int) -> None:
         if isinstance(action_space, gym.spaces.Discrete):
@@ -333,11 +336,14 @@ class ActorCritic(nn.Module):
         return self.memory is not None
 
     @property
+    def memory_width(self) -> int:
+        """Width of the memory cell's output h; 0 when not recurrent."""
+        return 0 if self.memory is None else int(self.memory.hidden_size)
+
+    @property
     def state_size(self) -> int:
         """Width of the recurrent state ([h, c] for an LSTM memory); 0 when not recurrent."""
-        if self.memory is None:
-            return 0
-        return self.config.memory_size * (2 if self.config.memory == "lstm" else 1)
+        return self.memory_width * (2 if self.config.memory == "lstm" else 1)
 
     @property
     def device(self) -> torch.device:
@@ -440,7 +446,7 @@ class ActorCritic(nn.Module):
                                    else done_mask, device=self.device)
             state = state * (1.0 - done.reshape(batch, 1).float())
         assert self.memory is not None  # only recurrent models step a memory
-        m = self.config.memory_size
+        m = self.memory_width
         if self.config.memory == "lstm":
             h, c = self.memory(feats, (state[:, :m], state[:, m:]))
             return h, torch.cat([h, c], dim=1)

@@ -133,9 +133,11 @@ class TrainConfig:
     """The PPO hyperparameters (the paper's preset unless overridden)."""
     preset: str = ""
     """Which table column the PPO part came from."""
-    config_version: int = 3
-    """Which ModelConfig defaults the run was made with: 3 (since 2026-12-15, second change):
-    padded-last RNNs pad PPO minibatches to the rollout's longest formula; 2: to the
+    config_version: int = 4
+    """Which ModelConfig defaults the run was made with: 4 (since 2026-12-18): the recurrent
+    baselines' memory is as wide as the env module's output; 3 (since 2026-12-15, second
+    change): 128 wide, and padded-last RNNs pad PPO minibatches to the rollout's longest
+    formula; 2: to the
     minibatch's, n-ary operators nested to the left; 1 (a config.json without this field):
     nested to the right. An older config.json is read with the defaults of its time, where
     they apply (the padding only to GRU/LSTM methods)."""
@@ -209,6 +211,8 @@ class TrainConfig:
         data.setdefault("task_streams", "independent")  # runs from before the option had these
         version = data.setdefault("config_version", 1)
         spec = METHOD_SPECS.get(str(data.get("method")))
+        if version < 4 and spec is not None and spec.recurrent:
+            data["model"] = {"memory_size": 128, **data.get("model", {})}
         if version < 3 and spec is not None and spec.encoder in ("gru", "lstm"):
             data["model"] = {"rnn_padding": "minibatch", **data.get("model", {})}
         if version < 2:
