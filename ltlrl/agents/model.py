@@ -338,7 +338,9 @@ class ActorCritic(nn.Module):
     @property
     def memory_width(self) -> int:
         """Width of the memory cell's output h; 0 when not recurrent."""
-        return 0 if self.memory is None else int(self.memory.hidden_size)
+        if self.memory is None:
+            return 0
+        return self.config.memory_size or self.env_module.output_dim
 
     @property
     def state_size(self) -> int:
