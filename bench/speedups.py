@@ -12,6 +12,9 @@ Speed-ups (``TOGGLES``; "off" is named in each):
 * ``grouped-heads``: the actor's and critic's first layers run their env columns once per
   distinct observation of a minibatch (``model._head``); off: over the concatenated features
   of every row.
+* ``grouped-memory``: the recurrent baselines' memory cell runs its input part once per
+  distinct observation (``model._lstm_step``, ``_gru_step``); off: ``nn.LSTMCell`` over every
+  row. Only ``gru-noprog`` and ``no-ltl`` have a memory.
 
 Times are this process's CPU seconds, which vary less than wall-clock time when other work
 shares the machine; the first two updates are a warm-up. ``--write`` puts the tables in
@@ -56,8 +59,18 @@ def _grouped_heads_off() -> contextlib.AbstractContextManager:
                     head(mlp, model_module._gather(env, rows), None, task))
 
 
+@contextlib.contextmanager
+def _grouped_memory_off() -> Iterator[None]:
+    gather = model_module._gather
+    with _patched(model_module, "_lstm_step", lambda cell, x, rows, h, c:
+                  cell(gather(x, rows), (h, c))), \
+            _patched(model_module, "_gru_step", lambda cell, x, rows, h: cell(gather(x, rows), h)):
+        yield
+
+
 TOGGLES: dict[str, Callable[[], contextlib.AbstractContextManager]] = {
-    "env-cache": _env_cache_off, "grouped-heads": _grouped_heads_off}
+    "env-cache": _env_cache_off, "grouped-heads": _grouped_heads_off,
+    "grouped-memory": _grouped_memory_off}
 
 
 def compare(method: str, toggle: str, updates: int) -> dict[str, float]:

@@ -253,6 +253,41 @@ def test_repeated_observations_give_the_same_outputs_and_gradients(monkeypatch, 
         torch.testing.assert_close(g, h, rtol=1e-5, atol=1e-6)
 
 
+@pytest.mark.parametrize("memory", ["lstm", "gru"])
+def test_memory_cells_over_repeated_observations_match_torch_s_cells(monkeypatch,
+                                                                   memory: str) -> None:
+    """The memory's input part once per distinct image equals ``nn.LSTMCell``/``nn.GRUCell``
+    over every row: states, outputs and every gradient, over three BPTT steps."""
+    torch.manual_seed(0)
+    cfg = ModelConfig(encoder="gru", recurrent=True, memory=memory, memory_size=24)
+    model = build_model(*letter_spaces(), LETTERS, cfg)
+    obs = letter_obs(n=48)
+    obs["obs"] = obs["obs"][np.arange(48) % 5]
+    actions = np.arange(48) % 4
+    starts = np.arange(48) % 7 == 0
+
+    def unroll():
+        model.zero_grad()
+        state, loss, outs = model.initial_state(48), 0.0, []
+        for step in range(3):
+            res = model.evaluate_actions(obs, actions, state, starts if step else None)
+            state = res.state
+            loss = loss + res.log_probs.sum() + res.values.sum()
+            outs.append(res.state)
+        loss.backward()
+        return outs, [p.grad.clone() for p in model.parameters() if p.grad is not None]
+
+    grouped, grads = unroll()
+    import ltlrl.agents.model as model_module
+    monkeypatch.setattr(model_module, "unique_rows", lambda x: None)
+    plain, plain_grads = unroll()
+    for a, b in zip(grouped, plain):
+        torch.testing.assert_close(a, b, rtol=0, atol=1e-6)
+    assert len(grads) == len(plain_grads) and model.memory.weight_ih.grad is not None
+    for g, h in zip(grads, plain_grads):
+        torch.testing.assert_close(g, h, rtol=1e-5, atol=1e-5)
+
+
 def test_rollouts_remember_env_features_while_the_weights_stay_the_same() -> None:
     torch.manual_seed(0)
     model = build_model(*letter_spaces(), LETTERS)

@@ -217,6 +217,39 @@ def _head(mlp: nn.Sequential, env: torch.Tensor, rows: torch.Tensor | None,
     return mlp[1:](hidden)
 
 
+def _input_gates(cell: nn.LSTMCell | nn.GRUCell, x: torch.Tensor,
+                 rows: torch.Tensor) -> torch.Tensor:
+    """The cell's input-to-gates product for ``x[rows]``, computed once per distinct row."""
+    return nn.functional.linear(x, cell.weight_ih, cell.bias_ih).index_select(0, rows)
+
+
+def _lstm_step(cell: nn.Module, x: torch.Tensor, rows: torch.Tensor | None, h: torch.Tensor,
+               c: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``cell(x[rows], (h, c))``. With an index, the input part (half the cell's products,
+    the env features are 1,024 wide) runs on the distinct observations only; the rest is
+    ``nn.LSTMCell``'s own arithmetic, so it equals the cell to float rounding."""
+    assert isinstance(cell, nn.LSTMCell)
+    if rows is None:
+        return cell(x, (h, c))
+    gates = _input_gates(cell, x, rows) + nn.functional.linear(h, cell.weight_hh, cell.bias_hh)
+    i, f, g, o = gates.chunk(4, dim=1)
+    c = torch.sigmoid(f) * c + torch.sigmoid(i) * torch.tanh(g)
+    return torch.sigmoid(o) * torch.tanh(c), c
+
+
+def _gru_step(cell: nn.Module, x: torch.Tensor, rows: torch.Tensor | None,
+              h: torch.Tensor) -> torch.Tensor:
+    """``cell(x[rows], h)``, the input part once per distinct observation (as :func:`_lstm_step`)."""
+    assert isinstance(cell, nn.GRUCell)
+    if rows is None:
+        return cell(x, h)
+    x_r, x_z, x_n = _input_gates(cell, x, rows).chunk(3, dim=1)
+    h_r, h_z, h_n = nn.functional.linear(h, cell.weight_hh, cell.bias_hh).chunk(3, dim=1)
+    r, z = torch.sigmoid(x_r + h_r), torch.sigmoid(x_z + h_z)
+    n = torch.tanh(x_n + r * h_n)
+    return (1 - z) * n + z * h
+
+
 class ActorCritic(nn.Module):
     """Env module + LTL module (+ optional memory) -> actor head and critic head."""
 
@@ -369,7 +402,7 @@ class ActorCritic(nn.Module):
         env, rows = self._distinct_env_features(env_x)
         new_state = None
         if self.memory is not None:
-            env, new_state = self._step_memory(_gather(env, rows), state, done_mask, batch)
+            env, new_state = self._step_memory(env, rows, state, done_mask, batch)
             rows = None
         task = self._task_embedding(obs, batch)
         value = self.value_head(_head(self.critic, env, rows, task)).squeeze(1)
@@ -435,8 +468,10 @@ class ActorCritic(nn.Module):
         batch = len(obs["task"])
         return torch.zeros(batch, 0, device=self.device), batch
 
-    def _step_memory(self, feats: torch.Tensor, state: torch.Tensor | None, done_mask: Any,
+    def _step_memory(self, feats: torch.Tensor, rows: torch.Tensor | None,
+                     state: torch.Tensor | None, done_mask: Any,
                      batch: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """One memory step over ``feats[rows]``: (h, the new state)."""
         if state is None:
             state = self.initial_state(batch)
         state = torch.as_tensor(state, dtype=torch.float32, device=self.device)
@@ -450,9 +485,9 @@ class ActorCritic(nn.Module):
         assert self.memory is not None  # only recurrent models step a memory
         m = self.memory_width
         if self.config.memory == "lstm":
-            h, c = self.memory(feats, (state[:, :m], state[:, m:]))
+            h, c = _lstm_step(self.memory, feats, rows, state[:, :m], state[:, m:])
             return h, torch.cat([h, c], dim=1)
-        h = self.memory(feats, state)
+        h = _gru_step(self.memory, feats, rows, state)
         return h, h
 
     def _task_embedding(self, obs: Mapping[str, Any], batch: int) -> torch.Tensor | None:
