@@ -239,7 +239,7 @@ def _lstm_step(cell: nn.Module, x: torch.Tensor, rows: torch.Tensor | None, h: t
 
 def _gru_step(cell: nn.Module, x: torch.Tensor, rows: torch.Tensor | None,
               h: torch.Tensor) -> torch.Tensor:
-    """``cell(x[rows], h)``, the input part once per distinct observation (as :func:`_lstm_step`)."""
+    """``cell(x[rows], h)``, its input part once per distinct observation (see _lstm_step)."""
     assert isinstance(cell, nn.GRUCell)
     if rows is None:
         return cell(x, h)
