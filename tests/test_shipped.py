@@ -52,15 +52,17 @@ def test_read_ltl_module_round_trips_a_saved_module(tmp_path) -> None:
         assert torch.equal(module(FORMULAS), again(FORMULAS))
 
 
-def test_gnn_pre_without_a_path_starts_from_the_shipped_module() -> None:
-    config = make_config("letterworld", "avoidance", "gnn-pre", frames=2048)
-    assert config.pretrained == "shipped:gnn-avoidance"
+@pytest.mark.parametrize("name", sorted(shipped.shipped_modules()))
+def test_pre_methods_without_a_path_start_from_the_shipped_module(name: str) -> None:
+    encoder, family = name.split("-", 1)
+    config = make_config("letterworld", family, f"{encoder}-pre", frames=2048)
+    assert config.pretrained == f"shipped:{name}"
     envs = make_envs(config, config.seed)
     try:
         model = make_model(config, envs)
     finally:
         envs.close()
-    expected = shipped.load_pretrained("gnn", "avoidance").state_dict()
+    expected = shipped.load_pretrained(encoder, family).state_dict()
     loaded = model.ltl_module.state_dict()
     assert expected.keys() == loaded.keys()
     assert all(torch.equal(expected[k], loaded[k]) for k in expected)
