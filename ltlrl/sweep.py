@@ -299,8 +299,6 @@ class RayExecutor:
         self._board: Any = None  # a Ray actor handle of a Board, once subscribed
         self._owner = False
         self._listener: Callable[[Event], None] = lambda event: None
-        self._names: dict[Any, str] = {}  # handle -> trial name
-        self._held: list[Event] = []  # events delivered at the next wait
 
     def subscribe(self, listener: Callable[[Event], None]) -> None:
         """Start (or join) Ray, then route the trials' events to ``listener``."""
@@ -318,28 +316,16 @@ class RayExecutor:
 
     def submit(self, trial: Trial, run_dir: str, dependency: Any) -> Any:
         cpus = int(trial.train.get("threads", 1))
-        handle = self._task.options(num_cpus=cpus, name=trial.name).remote(
+        return self._task.options(num_cpus=cpus, name=trial.name).remote(
             trial, run_dir, dependency, _ActorBoard(self._board))
-        self._names[handle] = trial.name
-        return handle
 
     def put(self, value: bytes) -> Any:
         return self._ray.put(value)
 
     def wait(self, handles: list[Any], timeout: float) -> list[Any]:
-        """The handles done within ``timeout``. Events of trials still running are held back to
-        the next call, after the caller has reported these: a trial that started in a core that
-        one of them freed is then reported after it, not before."""
-        held, self._held = self._held, []
-        for event in held:
-            self._listener(event)
         ready, _ = self._ray.wait(handles, num_returns=len(handles), timeout=timeout)
-        finished = {self._names[handle] for handle in ready}
         for event in self._ray.get(self._board.drain.remote()):
-            if event[1] in finished:
-                self._listener(event)
-            else:
-                self._held.append(event)
+            self._listener(event)
         return ready
 
     def result(self, handle: Any) -> TrialResult:
