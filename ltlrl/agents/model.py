@@ -350,7 +350,7 @@ class ActorCritic(nn.Module):
             raise UserError("recurrent=True puts a memory after the env module, but this "
                              "observation space has no env observation ('obs')")
         cell = nn.LSTMCell if cfg.memory == "lstm" else nn.GRUCell
-        return cell(self.env_module.output_dim, cfg.memory_size or self.env_module.output_dim)
+        return cell(self.env_module.output_dim, self.memory_width)
 
     def _build_policy_head(self, action_space: gym.Space, width: int) -> None:
         if isinstance(action_space, gym.spaces.Discrete):
@@ -371,7 +371,7 @@ class ActorCritic(nn.Module):
     @property
     def memory_width(self) -> int:
         """Width of the memory cell's output h; 0 when not recurrent."""
-        if self.memory is None:
+        if not self.config.recurrent:
             return 0
         return self.config.memory_size or self.env_module.output_dim
 
