@@ -26,7 +26,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 from report import publish  # noqa: E402
 
 from ltlrl.experiment import Trial  # noqa: E402
-from ltlrl.sweep import Board, _ActorBoard, execute_trial  # noqa: E402
+from ltlrl.sweep import _ActorBoard, execute_trial  # noqa: E402
+from ltlrl.sweep_events import Board, Event  # noqa: E402
 
 
 def trial(frames: int) -> Trial:
@@ -61,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     def post_cost(target, n):
         begin = time.perf_counter()
         for i in range(n):
-            target.post(("frames", "x", i))
+            target.post(Event.now("frames", "x", i))
         return (time.perf_counter() - begin) / n
 
     post = ray.get(post_cost.remote(_ActorBoard(board), args.posts))

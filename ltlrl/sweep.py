@@ -33,13 +33,13 @@ from .adopt import adopt_runs, adopted_from
 from .atomic_write import atomic_output
 from .errors import UserError
 from .experiment import Experiment, Trial, expand
+from .sweep_events import Board, Event, EventOrder
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 MODULE_FILE = "ltl_module.pt"
 PRETRAINED_FILE = "pretrained_ltl_module.pt"   # a *-pre trial's copy of its pretraining's module
 ERROR_FILE = "error.txt"
 RECORD_FILE = "trial.json"
-Event = tuple[str, str, int]                   # (kind, trial name, frames so far)
 
 
 class SweepLocked(UserError):
@@ -85,24 +85,6 @@ class SweepPaths:
 # --------------------------------------------------------------------------- one trial (worker)
 
 
-class Board:
-    """Collects the trials' progress events; a Ray actor under :class:`RayExecutor`."""
-
-    def __init__(self, listener: Callable[[Event], None] | None = None) -> None:
-        self._events: list[Event] = []
-        self._listener = listener
-
-    def post(self, event: Event) -> None:
-        if self._listener is not None:
-            self._listener(event)
-        else:
-            self._events.append(event)
-
-    def drain(self) -> list[Event]:
-        events, self._events = self._events, []
-        return events
-
-
 def cap_threads(threads: int) -> None:
     """One trial, ``threads`` cores: torch's intra-op pool, and the OpenMP/BLAS variables for
     anything the trial starts (RayExecutor sets them for the workers themselves)."""
@@ -127,12 +109,14 @@ def execute_trial(trial: Trial, run_dir: str, pretrained: TrialResult | bytes | 
         for name in ("log.csv", "config.json"):
             files[name] = (out / name).read_text()
         blob = (out / MODULE_FILE).read_bytes() if trial.is_pretraining else None
-        return TrialResult(trial.name, True, _model_frames(out), resumed, trained,
-                           time.perf_counter() - start, files, blob,
-                           threads=torch.get_num_threads())
+        result = TrialResult(trial.name, True, _model_frames(out), resumed, trained,
+                             time.perf_counter() - start, files, blob,
+                             threads=torch.get_num_threads())
     except Exception:  # noqa: BLE001 - any failure is reported, the sweep goes on
-        return TrialResult(trial.name, False, seconds=time.perf_counter() - start,
-                           error=traceback.format_exc())
+        result = TrialResult(trial.name, False, seconds=time.perf_counter() - start,
+                             error=traceback.format_exc())
+    board.post(Event.now("end", trial.name, result.frames))
+    return result
 
 
 def _place_module(trial: Trial, out: Path, pretrained: TrialResult | bytes | None) -> Path | None:
@@ -173,10 +157,10 @@ def _train(trial: Trial, config: Any, out: Path, board: Any) -> tuple[int, bool]
         return 0, False
     resume = (out / "checkpoint.pt").is_file()
     resumed = _checkpoint_frames(out) if resume else 0
-    board.post(("start", trial.name, resumed))
+    board.post(Event.now("start", trial.name, resumed))
 
     def report(row: dict[str, Any]) -> None:
-        board.post(("frames", trial.name, int(row["frames"])))
+        board.post(Event.now("frames", trial.name, int(row["frames"])))
 
     if trial.is_pretraining:
         pretrain(config, resume=resume, on_update=report)
@@ -232,6 +216,8 @@ def _write_text(path: Path, text: str) -> None:
 class Executor(Protocol):
     """Runs :func:`execute_trial` calls; a handle stands for a call's future result."""
 
+    hold: float   # seconds an event may lag one posted before it (see EventOrder)
+
     def subscribe(self, listener: Callable[[Event], None]) -> None: ...
     def submit(self, trial: Trial, run_dir: str, dependency: Any) -> Any: ...
     def put(self, value: bytes) -> Any: ...
@@ -242,6 +228,8 @@ class Executor(Protocol):
 
 class LocalExecutor:
     """Runs the trials one after another in this process (no Ray: debugging and tests)."""
+
+    hold = 0.0    # events reach the listener as they are posted
 
     def __init__(self, trial_fn: Callable[..., TrialResult] = execute_trial) -> None:
         self._fn = trial_fn
@@ -290,6 +278,8 @@ class _ActorBoard:
 class RayExecutor:
     """One Ray task per trial (``num_cpus`` = the trial's threads); a pretraining's result is
     passed to its dependants as an ObjectRef argument, so Ray starts them once it exists."""
+
+    hold = 1.0    # events from different workers reach the board in about the order posted
 
     def __init__(self, address: str | None = None, num_cpus: int | None = None,
                  trial_fn: Callable[..., TrialResult] = execute_trial, **init: Any) -> None:
@@ -478,11 +468,10 @@ class Display:
             self._bar.refresh()
 
     def event(self, event: Event) -> None:
-        kind, name, frames = event
-        if kind == "start":
-            how = f"resuming at {frames:,} frames" if frames else "from scratch"
-            self.line(f"start  {name} ({how})")
-        self.set_frames(name, frames)
+        if event.kind == "start":
+            how = f"resuming at {event.frames:,} frames" if event.frames else "from scratch"
+            self.line(f"start  {event.name} ({how})")
+        self.set_frames(event.name, event.frames)
 
     def close(self) -> None:
         if self._bar is not None:
@@ -558,12 +547,14 @@ def run_sweep(experiment: Experiment, executor: Executor | None = None, root: st
         display.line(f"sweep {experiment.name}: {len(trials)} trials{selected}, "
                      f"{len(summary.skipped)} already done, {len(todo)} to run")
         executor = executor or RayExecutor()
+        order = EventOrder(display.event, display.line, hold=executor.hold)
         try:
             if todo:
-                executor.subscribe(display.event)
-                _drive(todo, modules, executor, paths, display, summary)
+                executor.subscribe(order.add)
+                _drive(todo, modules, executor, paths, display, order, summary)
         finally:
             executor.close()
+            order.flush(final=True)
             display.close()
     return summary
 
@@ -576,8 +567,9 @@ def _expected_config(trial: Trial, paths: SweepPaths) -> dict[str, Any]:
 
 
 def _drive(todo: list[Trial], modules: dict[str, Path], executor: Executor, paths: SweepPaths,
-           display: Display, summary: SweepSummary) -> None:
-    """Submit every trial (dependants get their pretraining's handle) and record results."""
+           display: Display, order: EventOrder, summary: SweepSummary) -> None:
+    """Submit every trial (dependants get their pretraining's handle) and record results;
+    the lines about them go out through ``order``."""
     handles: dict[str, Any] = {name: executor.put(path.read_bytes())
                                for name, path in modules.items()}
     pending: dict[Any, Trial] = {}
@@ -596,13 +588,14 @@ def _drive(todo: list[Trial], modules: dict[str, Path], executor: Executor, path
                 summary.finished.append(trial.name)
                 what = f"{result.frames:,} frames in {result.seconds:.0f} s" if result.trained \
                     else "evaluated" if trial.evaluation else "recorded"
-                display.line(f"done   {trial.name} ({what})")
+                order.finished(trial.name, f"done   {trial.name} ({what})")
             else:
                 _record_failure(trial, result, paths)
                 error = (result.error or "").strip().splitlines() or ["unknown error"]
                 summary.failed[trial.name] = result.error or ""
-                display.line(f"FAILED {trial.name}: {error[-1]} "
-                             f"(traceback: {paths.run_dir(trial) / ERROR_FILE})")
+                order.finished(trial.name, f"FAILED {trial.name}: {error[-1]} "
+                               f"(traceback: {paths.run_dir(trial) / ERROR_FILE})")
+        order.flush()
 
 
 def sweep_status(experiment: Experiment, root: str | Path = ".",

@@ -19,6 +19,19 @@ def local_ray():
     ray.shutdown()
 
 
+def assert_lines_in_causal_order(lines: list[str], cpus: int) -> None:
+    """Each trial starts before it is done, and no more trials run at once than there are CPUs."""
+    running: set[str] = set()
+    for line in lines:
+        kind, name = line.split()[:2]
+        if kind == "start":
+            running.add(name)
+            assert len(running) <= cpus, f"{line!r} with {sorted(running)} running: {lines}"
+        elif kind == "done":
+            assert name in running, f"{line!r} before its start: {lines}"
+            running.discard(name)
+
+
 def test_two_methods_two_seeds_on_ray_with_pretraining_dependencies(tmp_path, local_ray):
     exp = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), frames=512,
                           overrides={"pretraining": {"per_seed": False}})   # one module, 2 seeds
@@ -33,6 +46,7 @@ def test_two_methods_two_seeds_on_ray_with_pretraining_dependencies(tmp_path, lo
         assert record["threads"] == 1 and record["frames"] == trial.frames
         assert log_updates(results / trial.name / "log.csv") == [1, 2]
     assert len(names) == 5
+    assert_lines_in_causal_order(lines, cpus=2)
     for seed in (1, 2):   # each gnn-pre trial received the pretraining's final module
         pre, dep = "bootcamp-avoidance-gnn-s1", f"letterworld-avoidance-gnn-pre-s{seed}"
         assert (runs / dep / "pretrained_ltl_module.pt").read_bytes() == \
