@@ -64,7 +64,8 @@ class Bench:
 
     def cycle(self, clock=time.perf_counter) -> tuple[float, float]:
         """One rollout and one PPO update; the seconds (by ``clock``) each took."""
-        stats: dict[str, list] = {"return": [], "disc": [], "len": [], "sat": []}
+        new_stats = getattr(R, "new_stats", None)   # older checkouts: the same keys, inline
+        stats = new_stats() if new_stats else {"return": [], "disc": [], "len": [], "sat": []}
         start = clock()
         self.model.eval()
         batch = R.collect_rollout(self.model, self.live, self.cfg.steps_per_env, self.cfg.ppo, stats)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 
@@ -87,6 +88,18 @@ class PPOConfig:
     """Bootstrap time-outs from the value; False treats them as terminal (value 0), as torch-ac."""
 
 
+# ModelConfig defaults that changed, newest first: a config.json older than ``before`` (its
+# config_version), of a method that ``applies`` to, was made with ``defaults``.
+LEGACY_MODEL_DEFAULTS: tuple[tuple[int, Callable[[MethodSpec], bool], dict[str, Any]], ...] = (
+    # 4 (2026-12-18): the recurrent baselines' memory is as wide as the env module's output
+    (4, lambda spec: spec.recurrent, {"memory_size": 128}),
+    # 3 (2026-12-15): padded-last RNNs pad PPO minibatches to the rollout's longest formula
+    (3, lambda spec: spec.encoder in ("gru", "lstm"), {"rnn_padding": "minibatch"}),
+    # 2: n-ary operators nested to the left
+    (2, lambda spec: True, {"nesting": "right"}),
+)
+
+
 @dataclass
 class TrainConfig:
     """Everything one training run needs; saved as ``config.json`` in the run directory."""
@@ -134,13 +147,9 @@ class TrainConfig:
     preset: str = ""
     """Which table column the PPO part came from."""
     config_version: int = 4
-    """Which ModelConfig defaults the run was made with: 4 (since 2026-12-18): the recurrent
-    baselines' memory is as wide as the env module's output; 3 (since 2026-12-15, second
-    change): 128 wide, and padded-last RNNs pad PPO minibatches to the rollout's longest
-    formula; 2: to the
-    minibatch's, n-ary operators nested to the left; 1 (a config.json without this field):
-    nested to the right. An older config.json is read with the defaults of its time, where
-    they apply (the padding only to GRU/LSTM methods)."""
+    """Which ModelConfig defaults the run was made with (``LEGACY_MODEL_DEFAULTS``): a
+    config.json without this field is version 1, and an older one is read with the defaults
+    of its time."""
 
     @property
     def env_tasks(self) -> str | None:
@@ -211,12 +220,9 @@ class TrainConfig:
         data.setdefault("task_streams", "independent")  # runs from before the option had these
         version = data.setdefault("config_version", 1)
         spec = METHOD_SPECS.get(str(data.get("method")))
-        if version < 4 and spec is not None and spec.recurrent:
-            data["model"] = {"memory_size": 128, **data.get("model", {})}
-        if version < 3 and spec is not None and spec.encoder in ("gru", "lstm"):
-            data["model"] = {"rnn_padding": "minibatch", **data.get("model", {})}
-        if version < 2:
-            data["model"] = {"nesting": "right", **data.get("model", {})}
+        for before, applies, defaults in LEGACY_MODEL_DEFAULTS:
+            if version < before and spec is not None and applies(spec):
+                data["model"] = {**defaults, **data.get("model", {})}
         ppo = data.pop("ppo", {})
         if not isinstance(ppo, dict):
             raise UserError(f"config field 'ppo' must be an object of PPO fields, got {ppo!r}")
