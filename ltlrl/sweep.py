@@ -341,6 +341,17 @@ class TrialState:
     state: str            # done | partial | failed | pending
     frames: int = 0
     detail: str = ""
+    fps: float = 0.0      # a partial trial's frames per second over its last logged updates
+
+    def remaining(self) -> str:
+        """About how long a partial trial needs to its frames at its recent speed ('' if
+        unknown)."""
+        if self.state != "partial" or self.fps <= 0 or self.frames >= self.trial.frames:
+            return ""
+        seconds = (self.trial.frames - self.frames) / self.fps
+        span = f"about {seconds / 3600:.1f} h" if seconds >= 5400 else \
+            f"about {seconds / 60:.0f} min" if seconds >= 60 else "under a minute"
+        return f"{span} more at {self.fps:,.0f} frames/s"
 
 
 def _record_matches(trial: Trial, record: Path) -> bool:
@@ -360,24 +371,31 @@ def trial_state(trial: Trial, paths: SweepPaths) -> TrialState:
     if _record_matches(trial, results / RECORD_FILE) and \
             all((results / name).is_file() for name in evals):
         return TrialState(trial, "done", trial.frames)
-    frames = _logged_frames(runs / "log.csv")
+    frames, fps = _log_tail(runs / "log.csv")
     if (runs / ERROR_FILE).is_file():
         lines = (runs / ERROR_FILE).read_text().strip().splitlines()
         return TrialState(trial, "failed", frames, lines[-1] if lines else "")
     if frames:
-        return TrialState(trial, "partial", frames)
+        return TrialState(trial, "partial", frames, fps=fps)
     return TrialState(trial, "pending")
 
 
-def _logged_frames(log: Path) -> int:
-    """The frames of the last row of a log.csv (0 when there is none)."""
+def _log_tail(log: Path, rows: int = 10) -> tuple[int, float]:
+    """The frames of a log.csv's last row, and the median frames/s of its last ``rows`` rows
+    ((0, 0.0) when there are none)."""
     if not log.is_file():
-        return 0
+        return 0, 0.0
     lines = log.read_text().strip().splitlines()
+    if len(lines) < 2:
+        return 0, 0.0
+    header = lines[0].split(",")
     try:
-        return int(lines[-1].split(",")[1]) if len(lines) > 1 else 0
+        frames = int(lines[-1].split(",")[header.index("frames")])
+        column = header.index("fps")
+        speeds = sorted(float(line.split(",")[column]) for line in lines[1:][-rows:])
     except (ValueError, IndexError):
-        return 0
+        return 0, 0.0
+    return frames, speeds[len(speeds) // 2]
 
 
 def _record(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
@@ -615,7 +633,7 @@ def format_status(experiment: Experiment, states: list[TrialState], root: str | 
         frames = f"{s.frames:>12,} / {s.trial.frames:,} frames"
         needs = f" (needs {s.trial.pretrained_from})" if s.trial.pretrained_from and \
             s.state != "done" else ""
-        detail = f": {s.detail}" if s.detail else ""
+        detail = f": {s.detail}" if s.detail else f" ({s.remaining()})" if s.remaining() else ""
         lines.append(f"{s.trial.name:<{width}}  {s.state:<8} {frames}{needs}{detail}")
     kinds = ("done", "partial", "failed", "pending")
     counts = {k: sum(s.state == k for s in states) for k in kinds}

@@ -118,6 +118,7 @@ def test_interrupted_sweep_resumes_and_trains_each_trial_once(tmp_path):
     states = {s.trial.name: s for s in sweep_status(exp, tmp_path)}
     assert states[first].state == "done"
     assert states[second].state == "partial" and states[second].frames == 512
+    assert states[second].fps > 0 and "more at" in states[second].remaining()
 
     counting = Counting()
     summary, lines = sweep(exp, tmp_path, counting)
@@ -128,6 +129,23 @@ def test_interrupted_sweep_resumes_and_trains_each_trial_once(tmp_path):
     assert record["resumed_from"] == 512 and record["frames"] == 1024
     for name in (first, second):           # every update logged (and trained) exactly once
         assert log_updates(results / name / "log.csv") == [1, 2, 3, 4]
+
+
+def test_a_partial_trial_s_time_left_comes_from_its_recent_speed(tmp_path):
+    from ltlrl.sweep import SweepPaths, TrialState, trial_state
+    exp = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=10_000)
+    trial = expand(exp)[0]
+    run = SweepPaths.of(exp, tmp_path).run_dir(trial)
+    run.mkdir(parents=True)
+    speeds = [1000.0] * 9 + [10.0] * 3                     # the median of the last 10 rows
+    rows = [f"{i + 1},{(i + 1) * 500},{fps},0.5" for i, fps in enumerate(speeds)]
+    (run / "log.csv").write_text("update,frames,fps,time\n" + "\n".join(rows) + "\n")
+    state = trial_state(trial, SweepPaths.of(exp, tmp_path))
+    assert (state.state, state.frames, state.fps) == ("partial", 6000, 1000.0)
+    assert state.remaining() == "under a minute more at 1,000 frames/s"
+    slow = TrialState(trial, "partial", 1000, fps=1.0)
+    assert slow.remaining() == "about 2.5 h more at 1 frames/s"
+    assert TrialState(trial, "pending").remaining() == ""
 
 
 def test_a_failing_trial_is_reported_and_the_others_finish(tmp_path):
