@@ -5,9 +5,9 @@ need at the speed this machine's trials have logged.
     .venv/bin/python bench/reproduction.py [--scale local] [--write]
 
 A trial's state is ``ltlrl sweep --status``'s: done from the committed ``results/``, partial
-or failed from ``runs/`` on this machine. The speed of a (env, method) pair is the median of
-the ``fps`` column (wall clock, one core, with whatever else ran beside it) over every
-``log.csv`` of that pair under ``results/`` and ``runs/``. ``--write`` puts the table in
+or failed from ``runs/`` on this machine. The speed of a (env, method) pair comes from the
+``fps`` column of its logs (wall clock, one core, with whatever else ran beside it): the median
+over its three sweep trials recorded last of each one's median (``logged_speeds``). ``--write`` puts the table in
 docs/results.md (section ``bench:reproduction``).
 """
 
@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import statistics
 import sys
 from collections import defaultdict
@@ -30,21 +31,34 @@ from ltlrl.sweep import sweep_status  # noqa: E402
 EXPERIMENTS = ("fig3", "fig4", "table1", "fig5", "doors", "ablations")
 
 
-def logged_speeds() -> dict[tuple[str, str], float]:
-    """Median logged frames/s per (env, method) over every training log of this checkout."""
-    speeds: dict[tuple[str, str], list[float]] = defaultdict(list)
+def logged_speeds(newest: int = 3) -> dict[tuple[str, str], float]:
+    """Frames/s per (env, method): the median, over the ``newest`` sweep trials that finished
+    last (their ``trial.json``), of each one's median logged frames/s; pairs with no finished
+    sweep trial use every training log of this checkout (older runs ran older, slower code)."""
+    logs: dict[tuple[str, str], list[tuple[str, float]]] = defaultdict(list)
     for log in [*ROOT.glob("results/*/*/log.csv"), *ROOT.glob("runs/*/*/log.csv")]:
-        parts = log.parent.name.split("-")
-        if len(parts) < 4:
-            continue
-        env = parts[0]
         method = _method_of(log.parent.name)
         if method is None:
             continue
         with open(log, newline="") as handle:
-            speeds[(env, method)] += [float(r["fps"]) for r in csv.DictReader(handle)
-                                      if r.get("fps")]
-    return {key: statistics.median(values) for key, values in speeds.items() if values}
+            fps = [float(r["fps"]) for r in csv.DictReader(handle) if r.get("fps")]
+        if fps:
+            logs[(log.parent.name.split("-")[0], method)].append(
+                (_finished(log.parent), statistics.median(fps)))
+    speeds = {}
+    for key, runs in logs.items():
+        recorded = sorted(r for r in runs if r[0])
+        chosen = recorded[-newest:] if recorded else runs
+        speeds[key] = statistics.median(fps for _, fps in chosen)
+    return speeds
+
+
+def _finished(trial: Path) -> str:
+    """When a sweep recorded this trial (ISO time; '' for runs that no sweep recorded)."""
+    try:
+        return str(json.loads((trial / "trial.json").read_text())["finished"])
+    except (OSError, ValueError, KeyError):
+        return ""
 
 
 def _method_of(name: str) -> str | None:
@@ -94,9 +108,10 @@ def main(argv: list[str] | None = None) -> int:
         "### Reproduction status (bench/reproduction.py)", "",
         f"Every shipped experiment at `--scale {args.scale}`: its trials by state (done: results "
         "committed; partial, failed: a run under `runs/` on the machine that wrote this), the "
-        "frames trained of those planned, and the core-hours still to train at the median "
-        "frames/s that this machine's trials of each method logged (two trials on two "
-        "cores, other work beside them). Rebuild with `.venv/bin/python bench/reproduction.py "
+        "frames trained of those planned, and the core-hours still to train at the frames/s "
+        "that this machine's trials of each method logged (the median over its three sweep "
+        "trials recorded last, else over all its logs; two trials on two cores, other work "
+        "beside them). Rebuild with `.venv/bin/python bench/reproduction.py "
         f"--scale {args.scale} --write`. Figure 4 and Table 1 share their `gnn`, `gru` and "
         "`myopic` trials (and Figure 4 its pretrainings) with Figure 3 and the parity runs: "
         "`--adopt runs/fig3-local --adopt runs/parity` takes those over instead of training "
@@ -104,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
         "| experiment | trials | done | partial | failed | pending | frames | core-hours left |",
         "|---|---:|---:|---:|---:|---:|---:|---|"]
     lines += [row(name, args.scale, speeds) for name in EXPERIMENTS]
-    lines += ["", "| env | method | logged frames/s (median) |", "|---|---|---:|"]
+    lines += ["", "| env | method | logged frames/s |", "|---|---|---:|"]
     lines += [f"| {env} | `{method}` | {fps:,.0f} |" for (env, method), fps in sorted(speeds.items())]
     text = "\n".join(lines)
     print(text)
