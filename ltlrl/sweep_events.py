@@ -54,10 +54,10 @@ class EventOrder:
 
     Events wait ``hold`` seconds after they arrive (0 when they come from this process, in
     the order they happened), so that an earlier one still on its way from another worker
-    can overtake them. A trial's ``end`` event waits for the driver's line
-    about its result (:meth:`finished`), and everything after it waits too, so "done A" comes
-    before "start B" even when B's start reaches the driver first. A result whose trial posted
-    no end (its worker died) is shown ``hold`` seconds after it comes.
+    can overtake them. A trial's ``end`` event waits for the driver's line about its result
+    (:meth:`finished`), and everything after it waits too, so "done A" comes before "start B"
+    even when B's start reaches the driver first. A result whose trial posted no end (its
+    worker died) is shown ``hold`` seconds after it comes.
     """
 
     def __init__(self, show: Callable[[Event], None], line: Callable[[str], None],
