@@ -44,6 +44,7 @@ class TrialResults:
     config: dict[str, Any]
     log: list[dict[str, float]]
     evaluations: dict[str, dict[str, Any]] = field(default_factory=dict)
+    training: bool = False   # a trial still training: its log under runs/, not yet recorded
 
     @property
     def panel(self) -> tuple[str, str]:
@@ -58,11 +59,26 @@ class TrialResults:
         return name[len(prefix):] if name.startswith(prefix) else name
 
 
-def load_results(folder: str | Path) -> list[TrialResults]:
-    """Every trial folder under ``folder`` that holds a config.json and a log.csv."""
+def load_results(folder: str | Path, training: str | Path | None = None) -> list[TrialResults]:
+    """Every trial folder under ``folder`` that holds a config.json and a log.csv; with
+    ``training`` (a sweep's ``runs/<experiment>``), also its trials not recorded in ``folder``
+    yet, marked as still training."""
     folder = Path(folder)
     if not folder.is_dir():
         raise UserError(f"no results folder {folder}")
+    trials = _trial_folders(folder, training=False)
+    if training is not None:
+        if not Path(training).is_dir():
+            raise UserError(f"no runs folder {training} (the trials still training live there)")
+        recorded = {t.path.name for t in trials}
+        trials += [t for t in _trial_folders(Path(training), training=True)
+                   if t.path.name not in recorded]
+    if not trials:
+        raise UserError(f"{folder} holds no trial results (folders with config.json and log.csv)")
+    return sorted(trials, key=lambda t: t.path.name)
+
+
+def _trial_folders(folder: Path, training: bool) -> list[TrialResults]:
     trials = []
     for path in sorted(p for p in folder.iterdir() if p.is_dir()):
         if not ((path / "config.json").is_file() and (path / "log.csv").is_file()):
@@ -70,9 +86,7 @@ def load_results(folder: str | Path) -> list[TrialResults]:
         evaluations = {p.stem[len("eval-"):]: json.loads(p.read_text())
                        for p in sorted(path.glob("eval-*.json"))}
         trials.append(TrialResults(path, json.loads((path / "config.json").read_text()),
-                                   read_log(path), evaluations))
-    if not trials:
-        raise UserError(f"{folder} holds no trial results (folders with config.json and log.csv)")
+                                   read_log(path), evaluations, training))
     return trials
 
 
@@ -147,9 +161,10 @@ def display_name(label: str) -> str:
 class ReportBuilder:
     """Builds the report of one results folder (see the module docstring)."""
 
-    def __init__(self, folder: str | Path, reference_dir: str | Path | None = None) -> None:
+    def __init__(self, folder: str | Path, reference_dir: str | Path | None = None,
+                 training: str | Path | None = None) -> None:
         self.folder = Path(folder)
-        self.trials = load_results(self.folder)
+        self.trials = load_results(self.folder, training)
         meta = self.folder / "experiment.json"
         self.experiment = json.loads(meta.read_text()) if meta.is_file() else {}
         self.spec = self.experiment.get("report", {})
@@ -207,8 +222,9 @@ class ReportBuilder:
             for x in at:
                 values = [window_mean(t.log, x, self.metric) for t in trials]
                 cells.append(_cell(*mean_ci(v for v in values if not math.isnan(v))))
-            lines.append(f"| {display_name(label)}, ours | {len(trials)} | "
-                         + " | ".join(cells) + " |")
+            running = sum(t.training for t in trials)
+            seeds = f"{len(trials)} ({running} training)" if running else f"{len(trials)}"
+            lines.append(f"| {display_name(label)}, ours | {seeds} | " + " | ".join(cells) + " |")
             ref = self.reference(env, tasks, label)
             cells = [_cell(interpolate(ref, x), math.nan) for x in at] if ref else []
             if any(cell != "–" for cell in cells):
@@ -322,13 +338,21 @@ def replace_section(doc: Path, marker: str, body: str) -> None:
 
 
 def write_report(folder: str | Path, doc: str | Path | None = None,
-                 reference_dir: str | Path | None = None) -> Report:
+                 reference_dir: str | Path | None = None, training: bool = False) -> Report:
     """Write ``<folder>/report.md`` and its figures; with ``doc``, also the section
-    ``<!-- report:NAME -->`` of that document (links relative to it)."""
+    ``<!-- report:NAME -->`` of that document (links relative to it). With ``training``, the
+    report also draws the trials still training (``runs/<experiment>/`` beside the results
+    folder's ``results/``) and goes to that runs folder instead: never to the committed
+    results, nor to ``doc``."""
     folder = Path(folder)
-    builder = ReportBuilder(folder, reference_dir)
-    report = builder.build(folder, folder)
-    with atomic_output(folder / "report.md") as tmp:
+    if training and doc is not None:
+        raise UserError("a report with the trials still training is not for a document: "
+                        "leave out --doc (or --training)")
+    runs = folder.resolve().parent.parent / "runs" / folder.name if training else None
+    builder = ReportBuilder(folder, reference_dir, runs)
+    out = runs or folder
+    report = builder.build(out, out)
+    with atomic_output(out / "report.md") as tmp:
         tmp.write_text(report.markdown)
     if doc is not None:
         doc = Path(doc)

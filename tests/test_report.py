@@ -98,6 +98,28 @@ def test_ltlrl_report_writes_report_figure_and_doc_section(tmp_path, capsys):
     assert doc.read_text() == text                                  # rebuilt, not appended
 
 
+def test_a_report_with_the_trials_still_training_goes_to_runs_not_to_results(tmp_path, capsys):
+    folder = write_fixture(tmp_path)
+    runs = tmp_path / "runs" / "fix"
+    shutil.copytree(folder / "letterworld-avoidance-gnn-s1", runs / "letterworld-avoidance-gnn-s1")
+    training = runs / "letterworld-avoidance-gnn-s4"     # a fourth seed, half-way
+    shutil.copytree(folder / "letterworld-avoidance-gnn-s3", training)
+    for stale in training.glob("eval-*.json"):
+        stale.unlink()
+    before = sorted(p.name for p in folder.iterdir())
+    assert main(["report", str(folder), "--training", "--quiet"]) == 0
+    report = (runs / "report.md").read_text()
+    assert "| GNN_prog (`gnn`), ours | 4 (1 training) | 0.23 ± 0.11 | 0.53 ± 0.11 |" in report
+    assert "| Myopic (`myopic`), ours | 3 |" in report                  # no myopic run training
+    assert (runs / "fix-letterworld-avoidance.png").is_file()
+    assert sorted(p.name for p in folder.iterdir()) == before       # results/ untouched
+    assert main(["report", str(folder), "--training", "--doc", str(tmp_path / "d.md")]) == 2
+    assert "not for a document" in capsys.readouterr().err
+    shutil.rmtree(tmp_path / "runs")
+    assert main(["report", str(folder), "--training"]) == 2
+    assert "no runs folder" in capsys.readouterr().err
+
+
 def test_report_errors_and_helpers(tmp_path, capsys):
     assert main(["report", str(tmp_path / "none")]) == 2
     assert "no results folder" in capsys.readouterr().err

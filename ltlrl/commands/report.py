@@ -13,6 +13,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                  "file (e.g. docs/results.md)")
     p.add_argument("--reference", metavar="DIR",
                    help="folder of the reference CSVs (default: results/reference beside RESULTS)")
+    p.add_argument("--training", action="store_true",
+                   help="also the trials still training (their logs under runs/EXPERIMENT/); "
+                        "the report then goes to runs/EXPERIMENT/report.md, not to RESULTS")
     p.add_argument("--quiet", action="store_true", help="do not print the markdown")
     p.set_defaults(func=run)
 
@@ -20,9 +23,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..report import write_report
 
-    report = write_report(args.results, doc=args.doc, reference_dir=args.reference)
+    report = write_report(args.results, doc=args.doc, reference_dir=args.reference,
+                          training=args.training)
     if not args.quiet:
         print(report.markdown)
-    print(f"wrote {args.results}/report.md and {len(report.images)} figure(s)"
+    where = report.images[0].parent if report.images else args.results
+    print(f"wrote {where}/report.md and {len(report.images)} figure(s)"
           + (f"; section report:{report.name} of {args.doc}" if args.doc else ""))
     return 0
