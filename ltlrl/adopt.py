@@ -12,6 +12,10 @@ the trial's in everything but where it was written and how long it trained:
 
 Its files are copied into the sweep's run folder (the source is left as it is), with an
 ``adopted.json`` saying where they came from; the trial's record repeats it.
+
+Another sweep's *results* of the very same trial (its ``trial.json`` record, e.g. Figure 3's
+``gnn`` trials, which Figure 4 runs too) are adopted as they are, without a run
+(:func:`adopt_results`).
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ from typing import Any
 from .atomic_write import atomic_output
 
 ADOPTED_FILE = "adopted.json"
+RECORD_FILE = "trial.json"   # a sweep's record of a finished trial (ltlrl.sweep)
 RUN_FILES = ("config.json", "log.csv", "checkpoint.pt", "checkpoint.prev.pt", "model.pt",
              "ltl_module.pt")
 # Settings that say where and how long a run trained, not what it trained.
@@ -146,6 +151,54 @@ def adopt_runs(trials: Iterable[Any], pending: set[str], run_dir: Any, sources: 
             write(f"adopted {source} as {trial.name}")
             break
     return done
+
+
+def adopt_results(trials: Iterable[Any], pending: set[str], result_dir: Any,
+                  sources: Iterable[Path], recorded: Any, write: Any = print) -> list[Adoption]:
+    """Adopt, for each trial named in ``pending``, the results that another sweep recorded for
+    the very same trial: ``DIR/<trial name>/`` with a record (``trial.json``), when
+    ``recorded(trial, DIR/<trial name>)`` holds (the record is of this trial, and the results
+    it needs are there). Its files are copied into ``result_dir(trial)``, the
+    record last (it marks the trial done) with ``adopted_from`` naming the source. No model
+    comes with them, so a trial that still needs one (a ``*-pre`` trial, whose module must be
+    this sweep's) is left to :func:`adopt_runs`."""
+    done: list[Adoption] = []
+    for trial in trials:
+        if trial.name not in pending:
+            continue
+        for folder in sources:
+            source = Path(folder) / trial.name
+            record = source / RECORD_FILE
+            if not record.is_file():
+                continue                         # not recorded results (a run, or nothing)
+            if trial.pretrained_from:
+                write(f"not adopting {source}: the results of a *-pre trial come only with "
+                      "its run (adopt that from runs/), whose module can be checked")
+                continue
+            if not recorded(trial, source):
+                write(f"not adopting {source}: recorded for other settings (or its "
+                      "evaluations are missing)")
+                continue
+            _copy_results(source, result_dir(trial))
+            saved = json.loads(record.read_text())
+            done.append(Adoption(trial.name, source, int(saved.get("frames", 0))))
+            write(f"adopted {source} as {trial.name}")
+            break
+    return done
+
+
+def _copy_results(source: Path, dest: Path) -> None:
+    """Copy a trial's recorded files into ``dest`` (each atomically), its record last, saying
+    where it came from."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for path in sorted(source.iterdir()):
+        if path.is_file() and path.name != RECORD_FILE:
+            with atomic_output(dest / path.name) as tmp:
+                shutil.copyfile(path, tmp)
+    record = json.loads((source / RECORD_FILE).read_text())
+    record["adopted_from"] = str(source)
+    with atomic_output(dest / RECORD_FILE) as tmp:
+        tmp.write_text(json.dumps(record, indent=2) + "\n")
 
 
 def adopted_from(run: Path) -> str | None:

@@ -29,7 +29,7 @@ from typing import Any, Protocol
 
 import torch
 
-from .adopt import adopt_runs, adopted_from
+from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from
 from .atomic_write import atomic_output
 from .errors import UserError
 from .experiment import Experiment, Trial, expand
@@ -39,7 +39,6 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"
 MODULE_FILE = "ltl_module.pt"
 PRETRAINED_FILE = "pretrained_ltl_module.pt"   # a *-pre trial's copy of its pretraining's module
 ERROR_FILE = "error.txt"
-RECORD_FILE = "trial.json"
 
 
 class SweepLocked(UserError):
@@ -363,13 +362,18 @@ def _record_matches(trial: Trial, record: Path) -> bool:
     return saved == json.loads(json.dumps(trial.to_dict()))
 
 
+def _recorded(trial: Trial, results: Path) -> bool:
+    """Whether ``results`` holds this trial's record and every evaluation it asks for."""
+    evals = trial.evaluation.files() if trial.evaluation else []
+    return _record_matches(trial, results / RECORD_FILE) and \
+        all((results / name).is_file() for name in evals)
+
+
 def trial_state(trial: Trial, paths: SweepPaths) -> TrialState:
     """done: its results are recorded; failed: its last attempt raised; partial: a run was
     started (it resumes from its checkpoint); pending: nothing yet."""
     results, runs = paths.result_dir(trial), paths.run_dir(trial)
-    evals = trial.evaluation.files() if trial.evaluation else []
-    if _record_matches(trial, results / RECORD_FILE) and \
-            all((results / name).is_file() for name in evals):
+    if _recorded(trial, results):
         return TrialState(trial, "done", trial.frames)
     frames, fps = _log_tail(runs / "log.csv")
     if (runs / ERROR_FILE).is_file():
@@ -552,8 +556,12 @@ def run_sweep(experiment: Experiment, executor: Executor | None = None, root: st
                     json.dumps(experiment.to_dict(), indent=2) + "\n")
         states = {t.name: trial_state(t, paths) for t in trials}
         if adopt:
+            sources = [Path(a) for a in adopt]
             pending = {name for name, s in states.items() if s.state == "pending"}
-            adopt_runs(trials, pending, paths.run_dir, [Path(a) for a in adopt],
+            adopt_results(trials, pending, paths.result_dir, sources, _recorded, write)
+            states = {t.name: trial_state(t, paths) for t in trials}
+            pending = {name for name, s in states.items() if s.state == "pending"}
+            adopt_runs(trials, pending, paths.run_dir, sources,
                        lambda t: _expected_config(t, paths), write)
             states = {t.name: trial_state(t, paths) for t in trials}
         todo, modules = _plan(trials, states, paths)

@@ -103,3 +103,32 @@ def test_runs_of_other_settings_are_left_with_the_reason(tmp_path, source):
     shorter = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=256, name="short")
     _, lines = sweep(shorter, tmp_path / "c", adopt=[source])
     assert any("more than the trial's 256" in line for line in lines)
+
+
+def test_recorded_results_of_the_same_trials_are_adopted_without_their_runs(tmp_path, source):
+    """Another sweep's results/ (what a fresh clone has): the same trials' records and files
+    are copied, nothing is trained; a *-pre trial's results are refused (its module cannot be
+    checked), so it trains, after its pretraining (adopted from results) trains again."""
+    recorded = source.parent.parent / "results" / "tiny"
+    other = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), seeds=1, frames=512,
+                            name="other")
+    summary, lines = sweep(other, tmp_path / "b", adopt=[recorded])
+    assert not summary.failed
+    adopted = sorted(line.split(" as ")[1] for line in lines if line.startswith("adopted "))
+    assert adopted == ["bootcamp-avoidance-gnn-s1", "letterworld-avoidance-myopic-s1"]
+    assert any("gnn-pre-s1: the results of a *-pre trial come only with its run" in line
+               for line in lines)
+    started = [line.split()[1] for line in lines if line.startswith("start")]
+    assert started == ["bootcamp-avoidance-gnn-s1", "letterworld-avoidance-gnn-pre-s1"]
+    results = tmp_path / "b" / "results" / "other"
+    myopic = "letterworld-avoidance-myopic-s1"
+    record = json.loads((results / myopic / "trial.json").read_text())
+    assert record["adopted_from"] == str(recorded / myopic)
+    assert (results / myopic / "log.csv").read_text() == (recorded / myopic / "log.csv").read_text()
+    assert not (tmp_path / "b" / "runs" / "other" / myopic).exists()    # no run came with it
+
+    longer = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=768, name="longer")
+    _, lines = sweep(longer, tmp_path / "c", adopt=[recorded])
+    assert any(f"not adopting {recorded / myopic}: recorded for other settings" in line
+               for line in lines)
+    assert not any(line.startswith("adopted ") for line in lines)

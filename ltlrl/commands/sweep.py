@@ -28,7 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar, only lines")
     p.add_argument("--adopt", action="append", default=[], metavar="DIR",
                    help="before training, adopt finished runs in DIR/<trial name>/ whose "
-                        "settings equal a pending trial's (copied; see ltlrl.adopt); repeatable")
+                        "settings equal a pending trial's, or another sweep's recorded results "
+                        "of the same trial (copied; see ltlrl.adopt); repeatable")
     p.add_argument("--only", action="append", default=[], metavar="PATTERN",
                    help="run (or list) only the trials whose names match this shell pattern, "
                         "e.g. '*-gru-s[12]', with the pretrainings they need; the experiment "
