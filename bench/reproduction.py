@@ -29,6 +29,10 @@ from ltlrl.report import replace_section  # noqa: E402
 from ltlrl.sweep import sweep_status  # noqa: E402
 
 EXPERIMENTS = ("fig3", "fig4", "table1", "fig5", "doors", "ablations")
+# A method without logged trials is taken to train as fast as one with the same networks: a
+# pretrained LTL module starts elsewhere but costs the same, and No LTL's cost is the memory
+# it shares with the GRU without progression (docs/performance.md).
+SAME_COST = {"gnn-pre": "gnn", "gru-pre": "gru", "no-ltl": "gru-noprog"}
 
 
 def logged_speeds(newest: int = 3) -> dict[tuple[str, str], float]:
@@ -86,7 +90,8 @@ def row(name: str, scale: str, speeds: dict[tuple[str, str], float]) -> str:
     hours, unknown = 0.0, set()
     for s in states:
         left = s.trial.frames - min(s.frames, s.trial.frames)
-        speed = speeds.get((s.trial.env, s.trial.method))
+        speed = speeds.get((s.trial.env, s.trial.method)) or \
+            speeds.get((s.trial.env, SAME_COST.get(s.trial.method, "")))
         if left and speed is None:
             unknown.add(f"{s.trial.env} {s.trial.method}")
         elif left:
@@ -111,7 +116,8 @@ def main(argv: list[str] | None = None) -> int:
         "frames trained of those planned, and the core-hours still to train at the frames/s "
         "that this machine's trials of each method logged (the median over its three sweep "
         "trials recorded last, else over all its logs; two trials on two cores, other work "
-        "beside them). Rebuild with `.venv/bin/python bench/reproduction.py "
+        "beside them; `gnn-pre`, `gru-pre` and `no-ltl` without logs of their own at the "
+        "speed of `gnn`, `gru` and `gru-noprog`). Rebuild with `.venv/bin/python bench/reproduction.py "
         f"--scale {args.scale} --write`. Figure 4 and Table 1 share their `gnn`, `gru` and "
         "`myopic` trials (and Figure 4 its pretrainings) with Figure 3 and the parity runs: "
         "`--adopt runs/fig3-local --adopt runs/parity` takes those over instead of training "
