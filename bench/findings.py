@@ -49,6 +49,7 @@ COMPARISONS = (
     Comparison("(a) Myopic falls behind", "doors", "avoidance", "gnn", "myopic", 2.0,
                metric="return_mean", paper="1.0 against 0.5 total reward (Figure 1b, "
                                             "results/reference/README.md)"),
+    Comparison("(b) progression helps", "letterworld", "avoidance", "gru", "gru-noprog", 1.0),
     Comparison("(b) progression helps", "letterworld", "avoidance", "gru", "gru-noprog", 2.0),
     Comparison("(c) pretraining speeds learning", "letterworld", "avoidance", "gnn-pre", "gnn",
                0.5),
