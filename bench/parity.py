@@ -332,14 +332,15 @@ def read_log(path: Path) -> list[dict[str, float]]:
 
 
 def runs_of(env: str, tasks: str, method: str) -> list[Path]:
-    """Result folders of every seed of (env, tasks, method): the parity runs', then the
-    sweeps' (``SWEEP_RESULTS``)."""
-    found: dict[str, Path] = {}
-    for folder in (RESULTS, *SWEEP_RESULTS):  # a seed run in two places counts once
+    """Result folders of every seed of (env, tasks, method), from the parity runs and the
+    sweeps (``SWEEP_RESULTS``); a seed found in several counts once, with its longest log."""
+    found: dict[str, tuple[float, Path]] = {}
+    for folder in (RESULTS, *SWEEP_RESULTS):
         for p in sorted(folder.glob(f"{env}-{tasks}-{method}-s*")):
-            if (p / "log.csv").exists():
-                found.setdefault(p.name, p)
-    return [found[name] for name in sorted(found)]
+            rows = read_log(p / "log.csv")
+            if rows and (p.name not in found or rows[-1]["frames"] > found[p.name][0]):
+                found[p.name] = (rows[-1]["frames"], p)
+    return [found[name][1] for name in sorted(found)]
 
 
 def parity_table() -> str:
