@@ -23,10 +23,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from parity import MIN_SEEDS, ROOT, read_log, reference_points, runs_of  # noqa: E402
+from parity import MIN_SEEDS, read_log, reference_points, runs_of  # noqa: E402
+from report import RESULTS, publish  # noqa: E402
 
 from ltlrl.evaluation import t_quantile_90  # noqa: E402
-from ltlrl.report import interpolate, replace_section, window_mean  # noqa: E402
+from ltlrl.report import interpolate, window_mean  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -118,18 +119,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="update docs/results.md")
     args = parser.parse_args(argv)
-    text = "\n".join([
-        "### Against these runs (bench/findings.py)", "",
-        "Training discounted return (the door world: total reward) at the frames named, per "
-        "seed the mean over the updates logged within ±10% of them; each side's mean over "
-        "seeds, and the 90% Welch CI of the difference. *holds*: the CI lies above 0; "
-        f"*needs seeds*: a side has fewer than {MIN_SEEDS}. Local scale, so a finding the "
-        "authors saw only after 2M frames cannot show here. Rebuild with "
-        "`.venv/bin/python bench/findings.py --write`.", "",
-        table()])
-    print(text)
-    if args.write:
-        replace_section(ROOT / "docs" / "results.md", "bench:findings", text)
+    intro = ("Training discounted return (the door world: total reward) at the frames named, "
+             "per seed the mean over the updates logged within ±10% of them; each side's mean "
+             "over seeds, and the 90% Welch CI of the difference. *holds*: the CI lies above 0; "
+             f"*needs seeds*: a side has fewer than {MIN_SEEDS}. Local scale, so a finding the "
+             "authors saw only after 2M frames cannot show here. Rebuild with "
+             "`.venv/bin/python bench/findings.py --write`.")
+    publish("findings", "Against these runs", f"{intro}\n\n{table()}", args.write, RESULTS)
     return 0
 
 

@@ -21,9 +21,13 @@ def replace_section(name: str, body: str, doc: Path = PERFORMANCE) -> None:
     replace_marked(doc, f"bench:{name}", body)
 
 
-def publish(name: str, title: str, text: str, write: bool) -> None:
-    """Print a benchmark's ``text``; with ``write``, also make it section ``name`` under ``title``."""
+RESULTS = ROOT / "docs" / "results.md"
+
+
+def publish(name: str, title: str, text: str, write: bool, doc: Path = PERFORMANCE) -> None:
+    """Print a benchmark's ``text``; with ``write``, also make it section ``name`` of ``doc``
+    under ``title``."""
     print(text)
     if write:
         script = Path(sys.argv[0]).name
-        replace_section(name, f"### {title} (bench/{script})\n\n{text}")
+        replace_section(name, f"### {title} (bench/{script})\n\n{text}", doc)

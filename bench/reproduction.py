@@ -25,8 +25,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ltlrl.experiment import load_experiment  # noqa: E402
-from ltlrl.report import replace_section  # noqa: E402
 from ltlrl.sweep import sweep_status  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "bench"))
+from report import RESULTS, publish  # noqa: E402
 
 EXPERIMENTS = ("fig3", "fig4", "table1", "fig5", "doors", "ablations")
 # A method without logged trials is taken to train as fast as one with the same networks: a
@@ -110,7 +112,6 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     speeds = logged_speeds()
     lines = [
-        "### Reproduction status (bench/reproduction.py)", "",
         f"Every shipped experiment at `--scale {args.scale}`: its trials by state (done: results "
         "committed; partial, failed: a run under `runs/` on the machine that wrote this), the "
         "frames trained of those planned, and the core-hours still to train at the frames/s "
@@ -127,10 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += [row(name, args.scale, speeds) for name in EXPERIMENTS]
     lines += ["", "| env | method | logged frames/s |", "|---|---|---:|"]
     lines += [f"| {env} | `{method}` | {fps:,.0f} |" for (env, method), fps in sorted(speeds.items())]
-    text = "\n".join(lines)
-    print(text)
-    if args.write:
-        replace_section(ROOT / "docs" / "results.md", "bench:reproduction", text)
+    publish("reproduction", "Reproduction status", "\n".join(lines), args.write, RESULTS)
     return 0
 
 
