@@ -98,6 +98,24 @@ def table(rows: list[dict], before: dict[str, dict] | None = None) -> str:
     return head + body
 
 
+def section(rows: list[dict], updates: int, threads: int, load: float,
+            before: dict[str, dict] | None = None, before_file: str | None = None) -> str:
+    """The docs section for measured ``rows`` (``load``: the load average when they were)."""
+    return (f"LetterWorld, Avoidance tasks, the paper's presets "
+            f"(2048 frames/update = 16 envs x 128 steps), {updates} updates after one warm-up, "
+            f"torch threads={threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
+            f"load average at the end {load:.1f}.\n"
+            f"Command: `.venv/bin/python bench/training.py --updates {updates} --threads {threads}`\n\n"
+            + table(rows, before) +
+            "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
+            "(its rollout part uses the per-formula embedding cache), env step excludes progression. "
+            "frames/CPU-s counts this process's CPU time only, so it varies less with other load "
+            "on the machine than frames/s (wall clock).\n"
+            + (f"\n\"frames/s before\": rows of `--before {before_file}`, i.e. the same benchmark run "
+               "on an earlier checkout just before this one, in the same session (the machine is "
+               "shared: repeated runs vary by about ±15%).\n" if before else ""))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -127,20 +145,7 @@ def main() -> None:
         tmp = Path(args.json + ".tmp")
         tmp.write_text(json.dumps(rows, indent=1))
         os.replace(tmp, args.json)
-    load = os.getloadavg()[0]
-    text = (f"LetterWorld, Avoidance tasks, the paper's presets "
-            f"(2048 frames/update = 16 envs x 128 steps), {args.updates} updates after one warm-up, "
-            f"torch threads={args.threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
-            f"load average at the end {load:.1f}.\n"
-            f"Command: `.venv/bin/python bench/training.py --updates {args.updates} --threads {args.threads}`\n\n"
-            + table(rows, before) +
-            "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
-            "(its rollout part uses the per-formula embedding cache), env step excludes progression. "
-            "frames/CPU-s counts this process's CPU time only, so it varies less with other load "
-            "on the machine than frames/s (wall clock).\n"
-            + (f"\n\"frames/s before\": rows of `--before {args.before}`, i.e. the same benchmark run "
-               "on an earlier checkout just before this one, in the same session (the machine is "
-               "shared: repeated runs vary by about ±15%).\n" if before else ""))
+    text = section(rows, args.updates, args.threads, os.getloadavg()[0], before, args.before)
     publish("training", "Training", text, args.write_docs)
 
 

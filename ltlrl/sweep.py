@@ -557,12 +557,14 @@ def run_sweep(experiment: Experiment, executor: Executor | None = None, root: st
         states = {t.name: trial_state(t, paths) for t in trials}
         if adopt:
             sources = [Path(a) for a in adopt]
-            pending = {name for name, s in states.items() if s.state == "pending"}
-            adopt_results(trials, pending, paths.result_dir, sources, _recorded, write)
-            states = {t.name: trial_state(t, paths) for t in trials}
+            # runs first: a pretraining's run brings the module that its *-pre trials load,
+            # its recorded results do not (the pretraining would train again)
             pending = {name for name, s in states.items() if s.state == "pending"}
             adopt_runs(trials, pending, paths.run_dir, sources,
                        lambda t: _expected_config(t, paths), write)
+            states = {t.name: trial_state(t, paths) for t in trials}
+            pending = {name for name, s in states.items() if s.state == "pending"}
+            adopt_results(trials, pending, paths.result_dir, sources, _recorded, write)
             states = {t.name: trial_state(t, paths) for t in trials}
         todo, modules = _plan(trials, states, paths)
         todo_names = {t.name for t in todo}

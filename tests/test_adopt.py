@@ -132,3 +132,16 @@ def test_recorded_results_of_the_same_trials_are_adopted_without_their_runs(tmp_
     assert any(f"not adopting {recorded / myopic}: recorded for other settings" in line
                for line in lines)
     assert not any(line.startswith("adopted ") for line in lines)
+
+
+def test_a_pretraining_offered_as_results_and_as_a_run_comes_with_its_run(tmp_path, source):
+    """Both folders of another sweep, its results/ named first: the runs are adopted before
+    the records, so the pretraining brings its module and nothing trains again."""
+    recorded = source.parent.parent / "results" / "tiny"
+    other = tiny_experiment(tmp_path, methods=("gnn-pre", "myopic"), seeds=1, frames=512,
+                            name="other")
+    summary, lines = sweep(other, tmp_path / "b", adopt=[recorded, source])
+    assert not summary.failed and sorted(summary.finished) == sorted(t.name for t in expand(other))
+    adopted = {line.split(" as ")[0].split()[-1] for line in lines if line.startswith("adopted ")}
+    assert adopted == {str(source / t.name) for t in expand(other)}
+    assert not any(line.startswith("start") for line in lines)
