@@ -54,10 +54,19 @@ COMPARISONS = (
     Comparison("(b) progression helps", "letterworld", "avoidance", "gru", "gru-noprog", 2.0),
     Comparison("(c) pretraining speeds learning", "letterworld", "avoidance", "gnn-pre", "gnn",
                0.5),
+    Comparison("(c) pretraining speeds learning", "letterworld", "avoidance", "gnn-pre", "gnn",
+               1.0),
     Comparison("(d) GNN beats the sequence models", "letterworld", "avoidance", "gnn", "gru",
                2.0),
     Comparison("(d) GNN beats the sequence models", "letterworld", "avoidance", "gnn", "lstm",
                2.0),
+    # Partially-Ordered tasks: Myopic leads early there (Figure 3: 0.28 against 0.16 at 0.25M)
+    Comparison("(a) Myopic falls behind", "letterworld", "partially-ordered", "gnn", "myopic",
+               2.0),
+    Comparison("(c) pretraining speeds learning", "letterworld", "partially-ordered", "gnn-pre",
+               "gnn", 0.5),
+    Comparison("(d) GNN beats the sequence models", "letterworld", "partially-ordered", "gnn",
+               "gru", 2.0),
 )
 
 
