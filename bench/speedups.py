@@ -15,6 +15,9 @@ Speed-ups (``TOGGLES``; "off" is named in each):
 * ``grouped-memory``: the recurrent baselines' memory cell runs its input part once per
   distinct observation (``model._lstm_step``, ``_gru_step``); off: ``nn.LSTMCell`` over every
   row. Only ``gru-noprog`` and ``no-ltl`` have a memory.
+* ``gathered-rgcn``: each R-GCN step gathers every node's neighbour states side by side and
+  multiplies once by the stacked W_r (``RGCNEncoder.encode_union``); off: every node times all
+  four W_r, then the messages gathered and summed. Only ``gnn`` (and ``gnn-pre``) has one.
 
 Times are this process's CPU seconds, which vary less than wall-clock time when other work
 shares the machine; the first two updates are a warm-up. ``--write`` puts the tables in
@@ -68,9 +71,38 @@ def _grouped_memory_off() -> Iterator[None]:
         yield
 
 
+def _messages_then_gather(self, graph):
+    """The R-GCN step before 2026-12-18: every node times all four W_r, then each node's four
+    messages gathered and summed (the same sums as ``RGCNEncoder.encode_union``)."""
+    import torch
+
+    n, h = graph.num_nodes, self.hidden
+    x0 = self.node_inputs(graph.tokens)
+    x0 = torch.cat([x0, x0.new_zeros(1, h)])
+    w_state = self.weight[:, :h, :].permute(1, 0, 2).reshape(h, 4 * h)
+    const = x0 @ self.weight[:, h:, :].permute(1, 0, 2).reshape(h, 4 * h)
+    sentinel = graph.tokens.new_full((1,), n)
+    kids = [torch.cat([k, sentinel]) for k in (graph.unary, graph.left, graph.right)]
+    rows = torch.stack([torch.arange(n + 1) * 4, kids[0] * 4 + 1, kids[1] * 4 + 2,
+                        kids[2] * 4 + 3], dim=1).reshape(-1)
+    bias = None if self.bias is None else torch.cat([self.bias.expand(n, h), x0.new_zeros(1, h)])
+    x = x0
+    for _ in range(self.steps):
+        m = torch.addmm(const, x, w_state).view(4 * (n + 1), h)
+        total = m.index_select(0, rows).view(n + 1, 4, h).sum(dim=1)
+        x = torch.tanh(total if bias is None else total + bias)
+    return x[graph.roots]
+
+
+def _gathered_rgcn_off() -> contextlib.AbstractContextManager:
+    from ltlrl.agents.encoders import RGCNEncoder
+
+    return _patched(RGCNEncoder, "encode_union", _messages_then_gather)
+
+
 TOGGLES: dict[str, Callable[[], contextlib.AbstractContextManager]] = {
     "env-cache": _env_cache_off, "grouped-heads": _grouped_heads_off,
-    "grouped-memory": _grouped_memory_off}
+    "grouped-memory": _grouped_memory_off, "gathered-rgcn": _gathered_rgcn_off}
 
 
 def compare(method: str, toggle: str, updates: int) -> dict[str, float]:

@@ -215,30 +215,32 @@ class RGCNEncoder(FormulaEncoder):
     def encode_union(self, graph: UnionGraph) -> torch.Tensor:
         """Eq. 2 over the DAG of distinct subformulas, T steps; returns the roots' x^T.
 
-        One matmul per step computes [x^t; x^0] W_r for all four edge types at once (the x^0 half
-        is the same at every step, so it is computed once), and one gather picks each node's
-        self/unary/left/right messages. Row n is an all-zero "no such child" node: its x^0 is
-        zero, its messages come from itself and it gets no bias, so it stays zero at every step
-        and a missing child sends no message.
+        Each step is one gather and one matmul: node v's row holds the states of its self,
+        unary, left and right neighbours side by side, ``[x_v; x_u; x_l; x_r]`` (4 hidden
+        wide), and the four W_r stacked make ``sum_r W_r x_r`` a single product. The x^0 half
+        of the messages, and the bias, are the same at every step, so they are computed once.
+        Row n is an all-zero "no such child" node: its x^0 is zero, its neighbours are itself
+        and it gets no bias, so it stays zero at every step and a missing child sends nothing.
         """
         n, h = graph.num_nodes, self.hidden
         x0 = self.node_inputs(graph.tokens)
         x0 = torch.cat([x0, x0.new_zeros(1, h)])
-        w_state = self.weight[:, :h, :].permute(1, 0, 2).reshape(h, 4 * h)
-        const = x0 @ self.weight[:, h:, :].permute(1, 0, 2).reshape(h, 4 * h)
-        # message rows in m.view(4 (n + 1), h): node v's relation r is row 4 v + r
         sentinel = graph.tokens.new_full((1,), n)
-        kids = [torch.cat([k, sentinel]) for k in (graph.unary, graph.left, graph.right)]
-        rows = torch.stack([torch.arange(n + 1, device=x0.device) * 4, kids[0] * 4 + 1,
-                            kids[1] * 4 + 2, kids[2] * 4 + 3], dim=1).reshape(-1)
-        bias = None
+        neighbours = torch.stack([torch.arange(n + 1, device=x0.device),
+                                  *(torch.cat([k, sentinel])
+                                    for k in (graph.unary, graph.left, graph.right))],
+                                 dim=1).reshape(-1)
+
+        def side_by_side(x: torch.Tensor) -> torch.Tensor:
+            return x.index_select(0, neighbours).view(n + 1, 4 * h)
+
+        w_state = self.weight[:, :h, :].reshape(4 * h, h)
+        const = side_by_side(x0) @ self.weight[:, h:, :].reshape(4 * h, h)
         if self.bias is not None:
-            bias = torch.cat([self.bias.expand(n, h), x0.new_zeros(1, h)])
+            const = const + torch.cat([self.bias.expand(n, h), x0.new_zeros(1, h)])
         x = x0
         for _ in range(self.steps):
-            m = torch.addmm(const, x, w_state).view(4 * (n + 1), h)
-            total = m.index_select(0, rows).view(n + 1, 4, h).sum(dim=1)
-            x = torch.tanh(total if bias is None else total + bias)
+            x = torch.tanh(torch.addmm(const, side_by_side(x), w_state))
         return x[graph.roots]
 
     def encode_tree_by_tree(self, formulas: Sequence[Formula]) -> torch.Tensor:
