@@ -58,7 +58,9 @@ def smooth(values: np.ndarray, window: int) -> np.ndarray:
 
 def pooled_curves(paths: Sequence[Path], metric: str, smoothing: int, points: int = 200,
                   labels: Sequence[str] | None = None) -> dict[str, tuple[np.ndarray, ...]]:
-    """Per label: (frame grid, mean, CI half-width, number of seeds)."""
+    """Per label: (frame grid, mean, CI half-width, seeds at each grid point). The grid runs
+    to the longest seed's end; past a shorter seed's end the pool holds the seeds that got
+    there (a sweep still training, or seeds run to other lengths)."""
     groups: dict[str, list[tuple[np.ndarray, np.ndarray]]] = defaultdict(list)
     for i, path in enumerate(paths):
         frames, values = read_curve(path, metric)
@@ -67,16 +69,38 @@ def pooled_curves(paths: Sequence[Path], metric: str, smoothing: int, points: in
             groups[label].append((frames, smooth(values, smoothing)))
     pooled: dict[str, tuple[np.ndarray, ...]] = {}
     for label, curves in groups.items():
-        end = min(f[-1] for f, _ in curves)
         start = max(f[0] for f, _ in curves)
+        end = max(f[-1] for f, _ in curves)
         grid = np.linspace(start, end, points) if end > start else np.array([end])
         stack = np.stack([np.interp(grid, f, v) for f, v in curves])
-        mean = stack.mean(axis=0)
-        n = stack.shape[0]
-        half = (t_quantile_90(n - 1) * stack.std(axis=0, ddof=1) / np.sqrt(n)
-                if n > 1 else np.zeros_like(mean))
-        pooled[label] = (grid, mean, half, np.array(n))
+        there = np.stack([grid <= f[-1] for f, _ in curves])
+        n = there.sum(axis=0)
+        mean = np.where(there, stack, 0.0).sum(axis=0) / n
+        var = np.where(there, (stack - mean) ** 2, 0.0).sum(axis=0) / np.maximum(n - 1, 1)
+        t = np.array([t_quantile_90(k - 1) if k > 1 else 0.0 for k in n])
+        pooled[label] = (grid, mean, t * np.sqrt(var / n), n)
     return pooled
+
+
+def _draw_pooled(ax, label: str, grid: np.ndarray, mean: np.ndarray, half: np.ndarray,
+                 n: np.ndarray) -> str:
+    """One pooled curve with its CI band; past the shortest seed's end (fewer seeds), thinner
+    and fainter. Returns its colour."""
+    full = n == n.max()
+    x = grid / 1e6
+    most = int(n.max())
+    legend = f"{label}, {most} seed{'s' * (most > 1)}"
+    if not full.all():
+        legend += f" (fewer past {x[full][-1]:.2g}M)"
+    line, = ax.plot(x[full], mean[full], label=legend)
+    colour = line.get_color()
+    ax.fill_between(x[full], (mean - half)[full], (mean + half)[full], color=colour, alpha=0.2)
+    if not full.all():
+        rest = slice(int(np.flatnonzero(full)[-1]), None)   # joined to the full-pool part
+        ax.plot(x[rest], mean[rest], color=colour, linewidth=0.8, alpha=0.6)
+        ax.fill_between(x[rest], (mean - half)[rest], (mean + half)[rest], color=colour,
+                        alpha=0.08)
+    return colour
 
 
 def plot_runs(paths: Sequence[str | Path], out: str | Path, metric: str = METRICS[0],
@@ -106,9 +130,7 @@ def plot_runs(paths: Sequence[str | Path], out: str | Path, metric: str = METRIC
     fig, ax = plt.subplots(figsize=(6, 4))
     colours = {}
     for label, (grid, mean, half, n) in pooled.items():
-        line, = ax.plot(grid / 1e6, mean, label=f"{label}, {int(n)} seed{'s' * (int(n) > 1)}")
-        ax.fill_between(grid / 1e6, mean - half, mean + half, color=line.get_color(), alpha=0.2)
-        colours[label] = line.get_color()
+        colours[label] = _draw_pooled(ax, label, grid, mean, half, n)
     right = max((grid[-1] / 1e6 for grid, *_ in pooled.values()), default=0.0)
     for label, points in (reference or {}).items():
         shown = [(x, y) for x, y in points if x <= 1.05 * right]

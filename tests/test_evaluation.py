@@ -2,6 +2,7 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -136,7 +137,30 @@ def test_smoothing_and_pooling(runs):
     assert smooth(np.array([0.0, 2.0, 4.0]), 2).tolist() == [0.0, 1.0, 3.0]
     pooled = pooled_curves([r.path for r in runs], "discounted_return_mean", smoothing=1)
     (grid, mean, half, n), = pooled.values()
-    assert int(n) == 2 and grid.shape == mean.shape == half.shape
+    assert (n == 2).all() and grid.shape == mean.shape == half.shape == n.shape
+
+
+def _log(folder: Path, frames: list[int], values: list[float]) -> Path:
+    folder.mkdir(parents=True)
+    rows = "".join(f"{f},{v}\n" for f, v in zip(frames, values))
+    (folder / "log.csv").write_text("frames,discounted_return_mean\n" + rows)
+    return folder
+
+
+def test_pooling_runs_to_the_longest_seed_with_the_seeds_that_got_there(tmp_path):
+    short = _log(tmp_path / "a", [0, 100], [0.0, 1.0])
+    long = _log(tmp_path / "b", [0, 100, 200], [1.0, 2.0, 5.0])
+    other = _log(tmp_path / "c", [0, 200], [3.0, 3.0])
+    pooled = pooled_curves([short, long, other], "discounted_return_mean", smoothing=1,
+                           points=3, labels=["x", "x", "y"])
+    grid, mean, half, n = pooled["x"]
+    assert grid.tolist() == [0, 100, 200] and n.tolist() == [2, 2, 1]
+    assert mean.tolist() == [0.5, 1.5, 5.0]          # past 100 only the longer seed
+    assert half[0] == pytest.approx(6.314 * np.std([0.0, 1.0], ddof=1) / np.sqrt(2), rel=1e-3)
+    assert half[2] == 0.0
+    assert pooled["y"][3].tolist() == [1, 1, 1]
+    out = plot_runs([short, long], tmp_path / "curves.png", labels=["x", "x"], smoothing=1)
+    assert out.is_file()
 
 
 def test_plot_command(runs, tmp_path, capsys):
