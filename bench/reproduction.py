@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import argparse
 import csv
+import fnmatch
 import json
 import statistics
 import sys
 from collections import defaultdict
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,14 +83,41 @@ def _method_of(name: str) -> str | None:
     return None
 
 
-def row(name: str, scale: str, speeds: dict[tuple[str, str], float]) -> str:
-    """One table row: the experiment's trials by state, frames, and core-hours left."""
-    experiment = load_experiment(ROOT / "experiments" / f"{name}.toml", scale)
-    states = sweep_status(experiment, ROOT)
+# What issue 8 §3 asks this machine to run (3 seeds each): (the paper's item, the experiment
+# that trains it, its trials' name patterns, the pretrainings of *-pre trials included).
+REQUIRED = (
+    ("Figure 3, Avoidance", "fig3", ["letterworld-avoidance-gnn-s[123]",
+                                     "letterworld-avoidance-gru-s[123]",
+                                     "letterworld-avoidance-lstm-s[123]",
+                                     "letterworld-avoidance-myopic-s[123]",
+                                     "letterworld-avoidance-gru-noprog-s[123]",
+                                     "letterworld-avoidance-no-ltl-s[123]"]),
+    ("Figure 3, Partially-Ordered", "fig3", ["letterworld-partially-ordered-gnn-s[123]",
+                                             "letterworld-partially-ordered-gru-s[123]",
+                                             "letterworld-partially-ordered-myopic-s[123]"]),
+    ("Figure 4, Avoidance", "fig4", ["bootcamp-avoidance-*-s[123]",
+                                     "letterworld-avoidance-g??-pre-s[123]"]),
+    ("Figure 4, Partially-Ordered", "fig4", ["bootcamp-partially-ordered-gnn-s[123]",
+                                             "letterworld-partially-ordered-gnn-pre-s[123]"]),
+    ("Table 1a (10M frames)", "table1", ["*"]),
+    ("Figure 1b (door world)", "doors", ["*"]),
+)
+
+
+@dataclass
+class Tally:
+    """Trials by state, frames trained of those planned, and the core-hours left."""
+
+    counts: dict[str, int]
+    trained: int
+    planned: int
+    hours: str
+
+
+def tally(states: list, speeds: dict[tuple[str, str], float]) -> Tally:
+    """The :class:`Tally` of ``states`` at the logged ``speeds``."""
     counts = {k: sum(s.state == k for s in states) for k in ("done", "partial", "failed",
-                                                               "pending")}
-    planned = sum(s.trial.frames for s in states)
-    trained = sum(min(s.frames, s.trial.frames) for s in states)
+                                                             "pending")}
     hours, unknown = 0.0, set()
     for s in states:
         left = s.trial.frames - min(s.frames, s.trial.frames)
@@ -98,11 +127,32 @@ def row(name: str, scale: str, speeds: dict[tuple[str, str], float]) -> str:
             unknown.add(f"{s.trial.env} {s.trial.method}")
         elif left:
             hours += left / speed / 3600
-    estimate = f"{hours:,.1f}" + (f" + {', '.join(sorted(unknown))} (no speed logged)"
-                                  if unknown else "")
-    return (f"| `{experiment.name}` | {len(states)} | {counts['done']} | {counts['partial']} | "
-            f"{counts['failed']} | {counts['pending']} | {trained / 1e6:,.1f}M / "
-            f"{planned / 1e6:,.1f}M | {estimate} |")
+    return Tally(counts, sum(min(s.frames, s.trial.frames) for s in states),
+                 sum(s.trial.frames for s in states),
+                 f"{hours:,.1f}" + (f" + {', '.join(sorted(unknown))} (no speed logged)"
+                                    if unknown else ""))
+
+
+def row(name: str, scale: str, speeds: dict[tuple[str, str], float]) -> str:
+    """One table row: the experiment's trials by state, frames, and core-hours left."""
+    experiment = load_experiment(ROOT / "experiments" / f"{name}.toml", scale)
+    states = sweep_status(experiment, ROOT)
+    t = tally(states, speeds)
+    c = t.counts
+    return (f"| `{experiment.name}` | {len(states)} | {c['done']} | {c['partial']} | "
+            f"{c['failed']} | {c['pending']} | {t.trained / 1e6:,.1f}M / "
+            f"{t.planned / 1e6:,.1f}M | {t.hours} |")
+
+
+def required_row(item: str, name: str, patterns: list[str], scale: str,
+                 speeds: dict[tuple[str, str], float]) -> str:
+    """One row of the issue's runs: those trials of experiment ``name`` by state."""
+    experiment = load_experiment(ROOT / "experiments" / f"{name}.toml", scale)
+    states = [s for s in sweep_status(experiment, ROOT)
+              if any(fnmatch.fnmatchcase(s.trial.name, p) for p in patterns)]
+    t = tally(states, speeds)
+    return (f"| {item} | `{experiment.name}` | {len(states)} | {t.counts['done']} | "
+            f"{t.counts['partial']} | {t.counts['pending']} | {t.hours} |")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,6 +176,11 @@ def main(argv: list[str] | None = None) -> int:
         "| experiment | trials | done | partial | failed | pending | frames | core-hours left |",
         "|---|---:|---:|---:|---:|---:|---:|---|"]
     lines += [row(name, args.scale, speeds) for name in EXPERIMENTS]
+    lines += ["", "What issue 8 §3 asks for, 3 seeds each (trials shared between experiments "
+              "counted once, in the experiment named):", "",
+              "| paper | experiment | trials | done | partial | pending | core-hours left |",
+              "|---|---|---:|---:|---:|---:|---|"]
+    lines += [required_row(*req, args.scale, speeds) for req in REQUIRED]
     lines += ["", "| env | method | logged frames/s |", "|---|---|---:|"]
     lines += [f"| {env} | `{method}` | {fps:,.0f} |" for (env, method), fps in sorted(speeds.items())]
     publish("reproduction", "Reproduction status", "\n".join(lines), args.write, RESULTS)
