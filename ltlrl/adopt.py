@@ -110,6 +110,11 @@ def _same_module(run: Path, module: Path | None) -> bool:
     return used is not None and used == pretrained_digest(str(module))
 
 
+def _recorded_results(folder: Path) -> bool:
+    """Whether ``folder`` holds a sweep's recorded results of a trial, without its run."""
+    return (folder / RECORD_FILE).is_file() and not (folder / "model.pt").exists()
+
+
 def _copy_run(source: Path, dest: Path) -> None:
     """Copy a run's files into ``dest`` (each atomically), then mark it adopted."""
     dest.mkdir(parents=True, exist_ok=True)
@@ -140,8 +145,8 @@ def adopt_runs(trials: Iterable[Any], pending: set[str], run_dir: Any, sources: 
             continue
         for folder in sources:
             source = Path(folder) / trial.name
-            if not source.is_dir():
-                continue
+            if not source.is_dir() or _recorded_results(source):
+                continue                 # nothing, or another sweep's results (adopt_results)
             reason = why_not(trial, source, expected_config(trial), module)
             if reason:
                 write(f"not adopting {source}: {reason}")

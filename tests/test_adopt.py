@@ -145,3 +145,4 @@ def test_a_pretraining_offered_as_results_and_as_a_run_comes_with_its_run(tmp_pa
     adopted = {line.split(" as ")[0].split()[-1] for line in lines if line.startswith("adopted ")}
     assert adopted == {str(source / t.name) for t in expand(other)}
     assert not any(line.startswith("start") for line in lines)
+    assert not any(line.startswith("not adopting") for line in lines)   # no noise either
