@@ -152,6 +152,12 @@ def _cell(mean: float, half: float, digits: int = 2) -> str:
     return f"{mean:.{digits}f}" + ("" if math.isnan(half) else f" ± {half:.{digits}f}")
 
 
+def _group_ends(groups: dict[str, list[TrialResults]]) -> set[float]:
+    """Millions of frames at which each group's shortest trial stopped."""
+    return {min(t.log[-1]["frames"] for t in ts if t.log) / 1e6
+            for ts in groups.values() if any(t.log for t in ts)}
+
+
 def display_name(label: str) -> str:
     """The paper's column name of a method label (``gnn-pre`` -> ``GNN_prog^pre``)."""
     spec = METHOD_SPECS.get(label)
@@ -210,8 +216,11 @@ class ReportBuilder:
         """Ours (mean ± 90% CI over seeds of the window means) beside the reference, per point."""
         ends = [t.log[-1]["frames"] / 1e6 for ts in groups.values() for t in ts if t.log]
         chosen = self.spec.get("at", []) if env == self.experiment.get("env") else []
+        # a panel without points of its own (a pretraining's): the reference's points, and
+        # where each method's training ended, so a short pretraining is read at its end too
         at = [float(x) for x in chosen] or \
-            sorted({x for label in groups for x, _ in self.reference(env, tasks, label)})
+            sorted({x for label in groups for x, _ in self.reference(env, tasks, label)}
+                   | {float(f"{end:.2g}") for end in _group_ends(groups)})
         at = [x for x in at if x <= 1.1 * max(ends, default=0)] or \
             [float(f"{min(ends, default=0):.3g}")]
         own = env == self.experiment.get("env") and bool(self.spec.get("points"))

@@ -131,3 +131,23 @@ def test_report_errors_and_helpers(tmp_path, capsys):
     replace_section(doc, "x", "body")
     replace_section(doc, "x", "new body")
     assert doc.read_text() == "<!-- x -->\nnew body\n<!-- /x -->\n"
+
+
+def test_a_pretraining_panel_is_read_at_the_reference_points_and_where_it_ended(tmp_path):
+    """LTLBootcamp has no points of its own in the experiment: its table takes the figure's
+    points and the frames at which the pretraining stopped (0.003M here)."""
+    folder = write_fixture(tmp_path)
+    run = folder / "bootcamp-avoidance-gnn-s1"
+    run.mkdir()
+    (run / "config.json").write_text(json.dumps(
+        {"env": "bootcamp", "tasks": "avoidance", "method": "gnn", "seed": 1}))
+    (run / "log.csv").write_text("update,frames,discounted_return_mean,return_mean\n"
+                                 "1,1000,0.1,0.1\n2,3000,0.7,0.7\n")
+    with open(tmp_path / "results" / "reference" / "ltl2action-learning-curves.csv", "a") as f:
+        f.write("fig7,bootcamp,avoidance,gnn,0.001,0.5\nfig7,bootcamp,avoidance,gnn,0.01,0.8\n")
+    builder = ReportBuilder(folder)
+    groups = builder.panels()[("bootcamp", "avoidance")]
+    head, _, ours, paper = builder.curve_table("bootcamp", "avoidance", groups).splitlines()
+    assert head == "| method | seeds | @0.001M | @0.003M |"
+    assert ours == "| GNN_prog (`gnn`), ours | 1 | 0.10 | 0.70 |"
+    assert paper.startswith("| GNN_prog (`gnn`), paper | 30 | 0.50 | 0.57 |")
