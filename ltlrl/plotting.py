@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -82,7 +83,7 @@ def pooled_curves(paths: Sequence[Path], metric: str, smoothing: int, points: in
     return pooled
 
 
-def _draw_pooled(ax, label: str, grid: np.ndarray, mean: np.ndarray, half: np.ndarray,
+def _draw_pooled(ax: Any, label: str, grid: np.ndarray, mean: np.ndarray, half: np.ndarray,
                  n: np.ndarray) -> str:
     """One pooled curve with its CI band; past the shortest seed's end (fewer seeds), thinner
     and fainter. Returns its colour."""
