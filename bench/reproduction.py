@@ -20,6 +20,7 @@ import json
 import statistics
 import sys
 from collections import defaultdict
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -133,13 +134,19 @@ def tally(states: list, speeds: dict[tuple[str, str], float]) -> Tally:
                                     if unknown else ""))
 
 
+def _states(name: str, scale: str, patterns: Sequence[str] = ("*",)) -> tuple[str, list]:
+    """The experiment's name at ``scale`` and its trials' states, those matching ``patterns``."""
+    experiment = load_experiment(ROOT / "experiments" / f"{name}.toml", scale)
+    return experiment.name, [s for s in sweep_status(experiment, ROOT)
+                             if any(fnmatch.fnmatchcase(s.trial.name, p) for p in patterns)]
+
+
 def row(name: str, scale: str, speeds: dict[tuple[str, str], float]) -> str:
     """One table row: the experiment's trials by state, frames, and core-hours left."""
-    experiment = load_experiment(ROOT / "experiments" / f"{name}.toml", scale)
-    states = sweep_status(experiment, ROOT)
+    label, states = _states(name, scale)
     t = tally(states, speeds)
     c = t.counts
-    return (f"| `{experiment.name}` | {len(states)} | {c['done']} | {c['partial']} | "
+    return (f"| `{label}` | {len(states)} | {c['done']} | {c['partial']} | "
             f"{c['failed']} | {c['pending']} | {t.trained / 1e6:,.1f}M / "
             f"{t.planned / 1e6:,.1f}M | {t.hours} |")
 
@@ -147,11 +154,9 @@ def row(name: str, scale: str, speeds: dict[tuple[str, str], float]) -> str:
 def required_row(item: str, name: str, patterns: list[str], scale: str,
                  speeds: dict[tuple[str, str], float]) -> str:
     """One row of the issue's runs: those trials of experiment ``name`` by state."""
-    experiment = load_experiment(ROOT / "experiments" / f"{name}.toml", scale)
-    states = [s for s in sweep_status(experiment, ROOT)
-              if any(fnmatch.fnmatchcase(s.trial.name, p) for p in patterns)]
+    label, states = _states(name, scale, patterns)
     t = tally(states, speeds)
-    return (f"| {item} | `{experiment.name}` | {len(states)} | {t.counts['done']} | "
+    return (f"| {item} | `{label}` | {len(states)} | {t.counts['done']} | "
             f"{t.counts['partial']} | {t.counts['pending']} | {t.hours} |")
 
 
