@@ -87,6 +87,35 @@ def test_zone_model_is_gaussian_with_mlp_env_module() -> None:
     assert np.allclose(ev.log_probs.detach().numpy(), res.log_probs, atol=1e-4)
 
 
+def test_zone_gaussian_heads_follow_the_authors_or_stay_plain() -> None:
+    space = gym.spaces.Dict({"obs": gym.spaces.Box(-np.inf, np.inf, (40,), np.float32),
+                             "task": formula_space()})
+    actions = gym.spaces.Box(-1, 1, (2,), np.float32)
+    obs = {"obs": np.random.default_rng(1).normal(size=(64, 40)).astype(np.float32),
+           "task": (TASKS * 64)[:64]}
+    for head in ("authors", "independent"):
+        model = build_model(space, actions, LETTERS, ModelConfig(gaussian_head=head))
+        with torch.no_grad():  # large head weights drive the squashing to its bounds
+            model.mean_head.weight.mul_(50)
+            model.std_head.weight.mul_(50)
+        acts = torch.zeros(64, 2)
+        ev = model.evaluate_actions(obs, acts)
+        dist, _, _ = model(obs)
+        mean, std = dist.base_dist.loc, dist.base_dist.scale
+        per_dim = dist.base_dist.entropy()
+        assert torch.allclose(ev.log_probs, dist.base_dist.log_prob(acts).sum(-1))
+        if head == "authors":  # 2 tanh(Linear), softplus(tanh(Linear)) + 1e-3, mean entropy
+            assert mean.abs().max() <= 2 and mean.abs().max() > 1.9
+            low, high = (torch.nn.functional.softplus(torch.tensor(v)) + 1e-3 for v in (-1., 1.))
+            assert std.min() >= low - 1e-6 and std.max() <= high + 1e-6
+            assert torch.allclose(ev.entropy, per_dim.mean(-1))
+        else:
+            assert mean.abs().max() > 2 and std.max() > 2
+            assert torch.allclose(ev.entropy, per_dim.sum(-1))
+    with pytest.raises(ValueError, match="gaussian_head must be one of"):
+        ModelConfig(gaussian_head="squashed")
+
+
 def test_bootcamp_model_has_linear_heads_and_no_env_module() -> None:
     space = gym.spaces.Dict({"task": formula_space()})
     model = build_model(space, gym.spaces.Discrete(12), LETTERS)

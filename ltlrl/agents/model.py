@@ -44,6 +44,7 @@ ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
 INITS = ("unit-rows", "torch")
+GAUSSIAN_HEADS = ("authors", "independent")
 
 
 @dataclass
@@ -98,6 +99,11 @@ class ModelConfig:
     """Linear+tanh layers over the Myopic progress vector (empty: the vector as is)."""
     env_mlp_hidden: tuple[int, ...] = (128, 64)
     """ZoneEnv's env module layers (the authors' code; the paper's text says 128, 128)."""
+    gaussian_head: Literal["authors", "independent"] = "authors"
+    """Continuous actions: ``authors`` is their ``PolicyNetwork`` with torch-ac's loss (mean
+    2·tanh(Linear), std softplus(tanh(Linear)) + 1e-3, the entropy averaged over the action
+    dimensions); ``independent`` a plain diagonal Gaussian (mean Linear, std
+    softplus(Linear) + 1e-3, the joint entropy, summed over the dimensions)."""
     actor_hidden: tuple[int, ...] = (64, 64, 64)
     """Hidden layers of the actor head."""
     critic_hidden: tuple[int, ...] = (64, 64)
@@ -118,6 +124,7 @@ class ModelConfig:
         _choice("proposition_encoding", self.proposition_encoding, ENCODINGS)
         _choice("nesting", self.nesting, NESTINGS)
         _choice("rnn_padding", self.rnn_padding, RNN_PADDINGS)
+        _choice("gaussian_head", self.gaussian_head, GAUSSIAN_HEADS)
         for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
                      "rnn_layers", "rnn_embedding", "cache_size"):
             value = getattr(self, name)
@@ -146,6 +153,14 @@ class ModelConfig:
 def _choice(name: str, value: object, allowed: Sequence[str]) -> None:
     if value not in allowed:
         raise UserError(f"ModelConfig.{name} must be one of {tuple(allowed)}, got {value!r}")
+
+
+class _DimensionMeanEntropy(Independent):
+    """A diagonal Gaussian as torch-ac trained it: log-probabilities summed over the action
+    dimensions (the PPO ratio), the entropy bonus averaged over them."""
+
+    def entropy(self) -> torch.Tensor:
+        return self.base_dist.entropy().mean(-1)
 
 
 ENV_CACHE_ROWS = 4096   # distinct observations whose env features one weight version keeps
@@ -512,9 +527,13 @@ class ActorCritic(nn.Module):
     def _distribution(self, hidden: torch.Tensor) -> Distribution:
         if not self.continuous:
             return Categorical(logits=self.logits(hidden), validate_args=False)
-        std = nn.functional.softplus(self.std_head(hidden)) + 1e-3
-        return Independent(Normal(self.mean_head(hidden), std, validate_args=False), 1,
-                           validate_args=False)
+        mean, spread = self.mean_head(hidden), self.std_head(hidden)
+        authors = self.config.gaussian_head == "authors"
+        if authors:
+            mean, spread = 2 * torch.tanh(mean), torch.tanh(spread)
+        std = nn.functional.softplus(spread) + 1e-3
+        joint = _DimensionMeanEntropy if authors else Independent
+        return joint(Normal(mean, std, validate_args=False), 1, validate_args=False)
 
     # --- trainer API ------------------------------------------------------------------------
     @torch.no_grad()

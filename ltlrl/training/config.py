@@ -89,14 +89,17 @@ class PPOConfig:
 
 
 # ModelConfig defaults that changed, newest first: a config.json older than ``before`` (its
-# config_version), of a method that ``applies`` to, was made with ``defaults``.
-LEGACY_MODEL_DEFAULTS: tuple[tuple[int, Callable[[MethodSpec], bool], dict[str, Any]], ...] = (
+# config_version), of a method and env that ``applies`` to, was made with ``defaults``.
+LEGACY_MODEL_DEFAULTS: tuple[tuple[int, Callable[[MethodSpec, str], bool], dict[str, Any]],
+                             ...] = (
+    # 5 (2026-12-18): continuous actions (ZoneEnv) through the authors' Gaussian head
+    (5, lambda spec, env: env == "zones", {"gaussian_head": "independent"}),
     # 4 (2026-12-18): the recurrent baselines' memory is as wide as the env module's output
-    (4, lambda spec: spec.recurrent, {"memory_size": 128}),
+    (4, lambda spec, env: spec.recurrent, {"memory_size": 128}),
     # 3 (2026-12-15): padded-last RNNs pad PPO minibatches to the rollout's longest formula
-    (3, lambda spec: spec.encoder in ("gru", "lstm"), {"rnn_padding": "minibatch"}),
+    (3, lambda spec, env: spec.encoder in ("gru", "lstm"), {"rnn_padding": "minibatch"}),
     # 2: n-ary operators nested to the left
-    (2, lambda spec: True, {"nesting": "right"}),
+    (2, lambda spec, env: True, {"nesting": "right"}),
 )
 
 
@@ -146,7 +149,7 @@ class TrainConfig:
     """The PPO hyperparameters (the paper's preset unless overridden)."""
     preset: str = ""
     """Which table column the PPO part came from."""
-    config_version: int = 4
+    config_version: int = 5
     """Which ModelConfig defaults the run was made with (``LEGACY_MODEL_DEFAULTS``): a
     config.json without this field is version 1, and an older one is read with the defaults
     of its time."""
@@ -221,7 +224,7 @@ class TrainConfig:
         version = data.setdefault("config_version", 1)
         spec = METHOD_SPECS.get(str(data.get("method")))
         for before, applies, defaults in LEGACY_MODEL_DEFAULTS:
-            if version < before and spec is not None and applies(spec):
+            if version < before and spec is not None and applies(spec, str(data.get("env"))):
                 data["model"] = {**defaults, **data.get("model", {})}
         ppo = data.pop("ppo", {})
         if not isinstance(ppo, dict):
