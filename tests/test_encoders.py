@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gymnasium as gym
 import pytest
 import torch
 from hypothesis import given
@@ -11,12 +12,14 @@ from strategies import formulas
 from ltlcore.formula import (
     FALSE,
     TRUE,
+    Always,
     And,
     Atom,
     Eventually,
     Next,
     Not,
     Or,
+    Release,
     Until,
 )
 from ltlrl.agents.encoders import (
@@ -33,7 +36,9 @@ from ltlrl.agents.graph_batch import (
     UnionGraphBuilder,
     tree_graph,
 )
+from ltlrl.agents.model import ModelConfig, build_model
 from ltlrl.agents.vocabulary import OPERATOR_TOKENS, Vocabulary, binary_children
+from ltlrl.envs.spaces import FormulaSpace
 
 LETTERS = tuple("abcdefghijkl")
 a, b, c, d, j, k, p, r = (Atom(x) for x in "abcdjkpr")
@@ -59,6 +64,29 @@ def test_vocabulary_tokens_and_features() -> None:
     assert vocab.token_id(a) == 16 and vocab.token_id(Atom("l")) == 27
     assert vocab.tokens[vocab.token_id(TRUE)] == "true"
     assert vocab.tokens[vocab.token_id(Until(a, b))] == "until"
+
+
+def test_authors_token_set_is_their_22_entry_one_hot() -> None:
+    vocab = Vocabulary(LETTERS, token_set="authors")
+    feats = vocab.feature_matrix()
+    assert vocab.feature_dim == 22 and feats.shape == (28, 22)  # 7 + 2 + 12 + one dummy
+    used = [Until(a, b), And(a, b), Or(a, b), Not(a), Next(a), Eventually(a), Always(a),
+            TRUE, FALSE, *(Atom(x) for x in LETTERS)]
+    rows = feats[[vocab.token_id(f) for f in used]]
+    assert torch.equal(rows.sum(1), torch.ones(21))  # one-hot rows ...
+    assert torch.equal(rows.sum(0), torch.eye(22)[:21].sum(0))  # in distinct columns; a dummy
+    with pytest.raises(ValueError, match="operator 'release' has no column.*token_set='ltlcore'"):
+        vocab.token_id(Release(a, b))
+    assert Vocabulary(("a", "b"), token_set="authors").feature_dim == 7 + 15
+    with pytest.raises(ValueError, match="token_set must be one of"):
+        Vocabulary(LETTERS, token_set="spot")
+    space = gym.spaces.Dict({"task": FormulaSpace(LETTERS)})
+    model = build_model(space, gym.spaces.Discrete(4), LETTERS, ModelConfig(token_set="authors"))
+    x0 = model.ltl_module.input_layer
+    # the unit-row init spreads each row over 22 columns: a token's x^0 has norm sqrt(32/22)
+    assert x0.in_features == 22
+    assert torch.allclose(x0.weight[:, :21].norm(dim=0).mean(), torch.tensor((32 / 22) ** 0.5),
+                          atol=0.1)
 
 
 def test_vocabulary_rejects_unknown_proposition_naming_allowed() -> None:

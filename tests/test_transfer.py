@@ -111,6 +111,18 @@ def test_modules_and_models_saved_before_nesting_was_recorded_load_right_nested(
     assert load_model(whole, space, gym.spaces.Discrete(4)).vocab.nesting == "right"
 
 
+def test_a_module_loads_only_into_its_own_token_set(tmp_path) -> None:
+    path = save_ltl_module(bootcamp(token_set="authors"), tmp_path / "ltl.pt")
+    with pytest.raises(TransferError, match="token features: saved 'authors', target 'ltlcore'"):
+        load_ltl_module(letterworld(), path)
+    assert load_ltl_module(letterworld(token_set="authors"), path).vocab.token_set == "authors"
+    old = save_ltl_module(bootcamp(), tmp_path / "old.pt")
+    payload = torch.load(old, weights_only=True)
+    del payload["vocabulary"]["token_set"]  # as written before the option existed
+    torch.save(payload, old)
+    assert load_ltl_module(letterworld(), old).vocab.token_set == "ltlcore"
+
+
 def test_mismatched_sizes_are_refused_with_differences(tmp_path) -> None:
     path = save_ltl_module(bootcamp(), tmp_path / "ltl.pt")
     with pytest.raises(

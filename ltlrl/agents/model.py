@@ -36,7 +36,7 @@ from .encoders import (
 )
 from .env_modules import build_env_module, resolve_env_module
 from .policy import ActResult, EvalResult
-from .vocabulary import ENCODINGS, Vocabulary
+from .vocabulary import ENCODINGS, TOKEN_SETS, Vocabulary
 
 RNN_PADDINGS = ("rollout", "minibatch")
 Encoder = Literal["gnn", "gru", "lstm", "none", "myopic"]
@@ -73,6 +73,11 @@ class ModelConfig:
     """Seed of the random proposition vectors (shared with the env's projection)."""
     nesting: Literal["left", "right"] = "left"
     """How n-ary ``&``/``|`` are binarized: to the left (the authors' code, via Spot) or right."""
+    token_set: Literal["ltlcore", "authors"] = "ltlcore"
+    """Columns of the tokens' one-hot features: ltlcore's operators and constants (16, then the
+    propositions), or the authors' 7 operators, the constants, the propositions and dummy
+    entries up to 15 terminals (22 with 12 propositions). Unused columns change nothing but the
+    unit-row init's scale of the R-GCN's input layer."""
     gnn_hidden: int = 32
     """Width of the graph network's node states."""
     gnn_steps: int = 8
@@ -125,6 +130,7 @@ class ModelConfig:
         _choice("nesting", self.nesting, NESTINGS)
         _choice("rnn_padding", self.rnn_padding, RNN_PADDINGS)
         _choice("gaussian_head", self.gaussian_head, GAUSSIAN_HEADS)
+        _choice("token_set", self.token_set, TOKEN_SETS)
         for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
                      "rnn_layers", "rnn_embedding", "cache_size"):
             value = getattr(self, name)
@@ -286,7 +292,8 @@ class ActorCritic(nn.Module):
         self.observation_space, self.action_space = observation_space, action_space
         self.propositions = tuple(propositions)
         self.vocab = Vocabulary(self.propositions, config.proposition_encoding,
-                                config.random_dim, config.random_seed, config.nesting)
+                                config.random_dim, config.random_seed, config.nesting,
+                                config.token_set)
         env_space = observation_space.spaces.get("obs")
         if env_space is not None and env_space.shape is not None and not np.prod(env_space.shape):
             env_space = None  # a zero-size observation (bare LTLBootcamp) is no observation

@@ -89,7 +89,7 @@ def save_ltl_module(target: ActorCritic | FormulaEncoder, path: str | os.PathLik
 
 
 # What files written before a field existed meant by its absence.
-LEGACY_MODEL_FIELDS = {"nesting": "right"}
+LEGACY_MODEL_FIELDS = {"nesting": "right", "token_set": "ltlcore"}
 
 
 def _vocabulary_differences(saved: dict, target: dict) -> list[str]:
@@ -98,6 +98,10 @@ def _vocabulary_differences(saved: dict, target: dict) -> list[str]:
     if saved_nesting != target["nesting"]:
         diffs.append(f"n-ary nesting: saved {saved_nesting!r}, target {target['nesting']!r} "
                      f"(train with --model nesting={saved_nesting} to use this module)")
+    saved_set = saved.get("token_set", LEGACY_MODEL_FIELDS["token_set"])
+    if saved_set != target["token_set"]:
+        diffs.append(f"token features: saved {saved_set!r}, target {target['token_set']!r} "
+                     f"(train with --model token_set={saved_set} to use this module)")
     if saved["encoding"] != target["encoding"]:
         return [f"proposition encoding: saved {saved['encoding']!r}, target {target['encoding']!r}"]
     if saved["encoding"] == "onehot":
@@ -163,7 +167,8 @@ def read_ltl_module(path: str | os.PathLike) -> FormulaEncoder:
     vocab = Vocabulary(vocab_saved["propositions"], encoding=vocab_saved["encoding"],
                        random_dim=vocab_saved.get("random_dim") or 3,
                        seed=vocab_saved.get("seed") or 0,
-                       nesting=vocab_saved.get("nesting", LEGACY_MODEL_FIELDS["nesting"]))
+                       nesting=vocab_saved.get("nesting", LEGACY_MODEL_FIELDS["nesting"]),
+                       token_set=vocab_saved.get("token_set", LEGACY_MODEL_FIELDS["token_set"]))
     kind = hp.pop("kind")
     if kind == "gnn":
         kwargs = {"hidden": hp["hidden"], "steps": hp["steps"], "input_mode": hp["input"],

@@ -36,6 +36,12 @@ OPERATOR_TOKENS: tuple[str, ...] = (
 OP_TOKEN: dict[Op, str] = {op: info.word for op, info in OPS.items() if op is not Op.AP}
 
 ENCODINGS = ("onehot", "random")
+TOKEN_SETS = ("ltlcore", "authors")
+# The authors' ASTBuilder: a one-hot over 7 operators and at least 15 terminals (the constants,
+# the propositions, then dummy entries): 22 entries for LetterWorld's 12 letters.
+AUTHORS_OPERATORS: tuple[str, ...] = (
+    "not", "and", "or", "next", "until", "eventually", "always", "true", "false")
+AUTHORS_TERMINALS = 15
 
 
 def proposition_vector(name: str, dim: int, seed: int = 0) -> np.ndarray:
@@ -56,10 +62,13 @@ class Vocabulary:
         random_dim: int = 3,
         seed: int = 0,
         nesting: str = "left",
+        token_set: str = "ltlcore",
     ) -> None:
         props = tuple(propositions)
         if encoding not in ENCODINGS:
             raise UserError(f"proposition_encoding must be one of {ENCODINGS}, got {encoding!r}")
+        if token_set not in TOKEN_SETS:
+            raise UserError(f"token_set must be one of {TOKEN_SETS}, got {token_set!r}")
         if nesting not in NESTINGS:
             raise UserError(f"nesting must be one of {NESTINGS}, got {nesting!r}")
         if not all(isinstance(p, str) and p for p in props):
@@ -76,9 +85,11 @@ class Vocabulary:
         self.random_dim = int(random_dim)
         self.seed = int(seed)
         self.nesting = nesting
+        self.token_set = token_set
         self.tokens: tuple[str, ...] = OPERATOR_TOKENS + props
         self.index: dict[str, int] = {t: i for i, t in enumerate(self.tokens)}
-        self._op_index = {op: self.index[tok] for op, tok in OP_TOKEN.items()}
+        self._op_index = {op: self.index[tok] for op, tok in OP_TOKEN.items()
+                          if token_set == "ltlcore" or tok in AUTHORS_OPERATORS}
 
     # --- sizes and features ---------------------------------------------------------------
     def __len__(self) -> int:
@@ -90,9 +101,18 @@ class Vocabulary:
         return len(self.propositions) if self.encoding == "onehot" else self.random_dim
 
     @property
+    def operator_columns(self) -> tuple[str, ...]:
+        """The operators and constants that own a column of the token features."""
+        return OPERATOR_TOKENS if self.token_set == "ltlcore" else AUTHORS_OPERATORS
+
+    @property
     def feature_dim(self) -> int:
-        """Width of a token's input feature vector."""
-        return len(OPERATOR_TOKENS) + self.proposition_dim
+        """Width of a token's input feature vector: ltlcore's 16 operator columns and the
+        propositions', or the authors' 7 operators and at least 15 terminal columns."""
+        if self.token_set == "ltlcore":
+            return len(OPERATOR_TOKENS) + self.proposition_dim
+        terminals = 2 + self.proposition_dim  # true, false, the propositions
+        return len(AUTHORS_OPERATORS) - 2 + max(AUTHORS_TERMINALS, terminals)
 
     def proposition_matrix(self) -> torch.Tensor:
         """(P, proposition_dim) encodings of the propositions, in ``propositions`` order."""
@@ -103,10 +123,13 @@ class Vocabulary:
 
     def feature_matrix(self) -> torch.Tensor:
         """(len(vocab), feature_dim) input feature of every token."""
-        n_ops = len(OPERATOR_TOKENS)
+        columns = self.operator_columns
         feats = torch.zeros(len(self.tokens), self.feature_dim)
-        feats[:n_ops, :n_ops] = torch.eye(n_ops)
-        feats[n_ops:, n_ops:] = self.proposition_matrix()
+        for column, token in enumerate(columns):
+            feats[self.index[token], column] = 1.0
+        n_props = self.proposition_dim
+        feats[len(OPERATOR_TOKENS):, len(columns):len(columns) + n_props] = \
+            self.proposition_matrix()
         return feats
 
     # --- tokens -----------------------------------------------------------------------------
@@ -120,7 +143,12 @@ class Vocabulary:
                     f"allowed: {', '.join(self.propositions)}"
                 )
             return idx
-        return self._op_index[node.op]
+        try:
+            return self._op_index[node.op]
+        except KeyError:
+            raise UserError(f"operator {OP_TOKEN[node.op]!r} has no column in the authors' "
+                            f"token features ({', '.join(AUTHORS_OPERATORS)}); use "
+                            f"token_set='ltlcore' for formulas with it") from None
 
     def prefix_ids(self, formula: Formula) -> list[int]:
         """Token ids of the binarized formula in prefix (Polish) notation."""
@@ -143,8 +171,10 @@ class Vocabulary:
             "seed": self.seed if self.encoding == "random" else None,
             "feature_dim": self.feature_dim,
             "nesting": self.nesting,
+            "token_set": self.token_set,
         }
 
     def __repr__(self) -> str:
         return (f"Vocabulary({list(self.propositions)!r}, encoding={self.encoding!r}, "
-                f"feature_dim={self.feature_dim}, nesting={self.nesting!r})")
+                f"feature_dim={self.feature_dim}, nesting={self.nesting!r}, "
+                f"token_set={self.token_set!r})")
