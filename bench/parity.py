@@ -383,7 +383,9 @@ ABLATIONS = {
          "gnn"),
         ("right-nested n-ary operators (the preset until 2026-12-15)", "gnn-right-nesting"),
         ("right-nested, independent task streams, sequential-placement map (before section 2)",
-         "gnn-indep-seqmaps")],
+         "gnn-indep-seqmaps"),
+        ("the authors' 22-entry token one-hot instead of ltlcore's 28 (`token_set=\"authors\"`)",
+         "gnn-authors-tokens")],
     ("avoidance", "gnn-pre"): [
         ("preset (left-nested; LTL module pretrained 0.3M frames)", "gnn-pre"),
         ("right-nested, pretrained 0.3M frames", "gnn-pre-right-nesting"),
