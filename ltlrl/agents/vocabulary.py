@@ -3,7 +3,8 @@
 Tokens are the LTL operators, the constants ``true``/``false`` and the propositions (in the
 environment's ``propositions`` order). Each token has a fixed input feature vector:
 
-* ``"onehot"`` (default, Section 4.1): the one-hot vector of the token, ``dim = 16 + P``.
+* ``"onehot"`` (default, Section 4.1): the one-hot vector of the token, ``dim = 16 + P``
+  (``token_set="authors"``: the authors' layout, 7 operators and at least 15 terminals).
 * ``"random"`` (Appendix C.1): operators and constants stay one-hot; each proposition is a fixed
   random unit vector in R^d (``dim = 16 + d``), derived only from the proposition's *name* and a
   seed, so an unseen letter gets its own vector and the env observation (whose letter channels
