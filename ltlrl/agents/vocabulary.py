@@ -41,7 +41,8 @@ TOKEN_SETS = ("ltlcore", "authors")
 # The authors' ASTBuilder: a one-hot over 7 operators and at least 15 terminals (the constants,
 # the propositions, then dummy entries): 22 entries for LetterWorld's 12 letters.
 AUTHORS_OPERATORS: tuple[str, ...] = (
-    "not", "and", "or", "next", "until", "eventually", "always", "true", "false")
+    "not", "and", "or", "next", "until", "eventually", "always")
+CONSTANTS: tuple[str, ...] = ("true", "false")
 AUTHORS_TERMINALS = 15
 
 
@@ -90,7 +91,7 @@ class Vocabulary:
         self.tokens: tuple[str, ...] = OPERATOR_TOKENS + props
         self.index: dict[str, int] = {t: i for i, t in enumerate(self.tokens)}
         self._op_index = {op: self.index[tok] for op, tok in OP_TOKEN.items()
-                          if token_set == "ltlcore" or tok in AUTHORS_OPERATORS}
+                          if tok in self.operator_columns}
 
     # --- sizes and features ---------------------------------------------------------------
     def __len__(self) -> int:
@@ -104,7 +105,7 @@ class Vocabulary:
     @property
     def operator_columns(self) -> tuple[str, ...]:
         """The operators and constants that own a column of the token features."""
-        return OPERATOR_TOKENS if self.token_set == "ltlcore" else AUTHORS_OPERATORS
+        return OPERATOR_TOKENS if self.token_set == "ltlcore" else AUTHORS_OPERATORS + CONSTANTS
 
     @property
     def feature_dim(self) -> int:
@@ -112,8 +113,8 @@ class Vocabulary:
         propositions', or the authors' 7 operators and at least 15 terminal columns."""
         if self.token_set == "ltlcore":
             return len(OPERATOR_TOKENS) + self.proposition_dim
-        terminals = 2 + self.proposition_dim  # true, false, the propositions
-        return len(AUTHORS_OPERATORS) - 2 + max(AUTHORS_TERMINALS, terminals)
+        terminals = len(CONSTANTS) + self.proposition_dim
+        return len(AUTHORS_OPERATORS) + max(AUTHORS_TERMINALS, terminals)
 
     def proposition_matrix(self) -> torch.Tensor:
         """(P, proposition_dim) encodings of the propositions, in ``propositions`` order."""
