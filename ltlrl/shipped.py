@@ -84,6 +84,24 @@ def default_module(env: str, family: str | None, encoder: str) -> str | None:
     return PREFIX + name if name in shipped_modules() else None
 
 
+def module_of_run(config: dict[str, Any]) -> Path | None:
+    """The shipped module that a run with this ``config.json`` trained, if one ships: its card
+    records the same config (training is deterministic, so the same module)."""
+    from .training.config import TrainConfig
+
+    def settings(data: dict[str, Any]) -> dict[str, Any]:
+        return {k: v for k, v in TrainConfig.from_dict(data).to_dict().items() if k != "out"}
+
+    try:
+        wanted = settings(config)
+    except UserError:
+        return None
+    for name, path in shipped_modules().items():
+        if settings(card(name)["config"]) == wanted:
+            return path
+    return None
+
+
 def load_pretrained(encoder: str = "gnn", family: str = "avoidance"):
     """The shipped LTL module for ``encoder`` ('gnn', 'gru') and task ``family``, as a formula
     encoder in eval mode (``module([formula, ...])`` gives one embedding per formula)."""

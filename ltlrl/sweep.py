@@ -33,6 +33,7 @@ from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from
 from .atomic_write import atomic_output
 from .errors import UserError
 from .experiment import Experiment, Trial, expand
+from .shipped import module_of_run
 from .sweep_events import Board, Event, EventOrder
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
@@ -512,19 +513,31 @@ class SweepSummary:
 def _plan(trials: list[Trial], states: dict[str, TrialState], paths: SweepPaths,
           ) -> tuple[list[Trial], dict[str, Path]]:
     """The trials to run, and the recorded pretrainings whose module a trial to run loads
-    from disk. A recorded pretraining whose module is not on this machine runs again."""
+    from disk. A recorded pretraining whose module is not on this machine (a fresh clone)
+    takes the shipped module that the same run made, if one ships, else runs again."""
     todo = [t for t in trials if states[t.name].state != "done"]
     needed = {t.pretrained_from for t in todo if t.pretrained_from}
     modules = {}
     for trial in trials:
         if trial.name in needed and states[trial.name].state == "done":
             module = paths.run_dir(trial) / MODULE_FILE
+            if not module.is_file():
+                module = _shipped_module(paths.result_dir(trial)) or module
             if module.is_file():
                 modules[trial.name] = module
             else:
                 todo.append(trial)
     order = {t.name: i for i, t in enumerate(trials)}
     return sorted(todo, key=lambda t: order[t.name]), modules
+
+
+def _shipped_module(results: Path) -> Path | None:
+    """The shipped module that the recorded pretraining in ``results`` made, if one ships."""
+    try:
+        config = json.loads((results / "config.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return module_of_run(config)
 
 
 def select(trials: list[Trial], only: Sequence[str]) -> list[Trial]:
@@ -574,6 +587,11 @@ def run_sweep(experiment: Experiment, executor: Executor | None = None, root: st
         selected = f" (of {len(every)}, --only)" if len(trials) < len(every) else ""
         display.line(f"sweep {experiment.name}: {len(trials)} trials{selected}, "
                      f"{len(summary.skipped)} already done, {len(todo)} to run")
+        for trial in trials:
+            module = modules.get(trial.name)
+            if module is not None and module != paths.run_dir(trial) / MODULE_FILE:
+                display.line(f"{trial.name}: its module is not in runs/; using the shipped "
+                             f"{module.stem}, which that run made")
         executor = executor or RayExecutor()
         order = EventOrder(display.event, display.line, hold=executor.hold)
         try:

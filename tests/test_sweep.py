@@ -204,6 +204,39 @@ def test_only_runs_the_matching_trials_and_their_pretraining(tmp_path):
         run_sweep(exp, LocalExecutor(counting), root=tmp_path, progress=False, only=["*-gru-*"])
 
 
+def test_a_recorded_pretraining_without_its_module_uses_the_shipped_one_it_made(
+        tmp_path, monkeypatch):
+    """On a fresh clone runs/ is empty: a *-pre trial still to run takes the shipped module
+    that its recorded pretraining made instead of training the pretraining again."""
+    import shutil
+
+    from ltlrl import shipped
+
+    exp = tiny_experiment(tmp_path, methods=("gnn-pre",), seeds=1, frames=512)
+    pretraining, dependant = [t.name for t in expand(exp)]
+    sweep(exp, tmp_path)
+    results, runs = tmp_path / "results" / "tiny", tmp_path / "runs" / "tiny"
+    monkeypatch.setattr(shipped, "MODULES", tmp_path / "pretrained")
+    module = shipped.ship_module(runs / pretraining)
+    shutil.rmtree(runs)
+    shutil.rmtree(results / dependant)
+
+    counting = Counting()
+    summary, lines = sweep(exp, tmp_path, counting)
+    assert counting.calls == [dependant] and summary.skipped == [pretraining]
+    assert f"{pretraining}: its module is not in runs/; using the shipped {module.stem}, " \
+           "which that run made" in lines
+    assert (runs / dependant / "pretrained_ltl_module.pt").read_bytes() == module.read_bytes()
+
+    other = dict(json.loads((results / pretraining / "config.json").read_text()), seed=9)
+    (results / pretraining / "config.json").write_text(json.dumps(other))
+    shutil.rmtree(runs)
+    shutil.rmtree(results / dependant)
+    counting = Counting()
+    sweep(exp, tmp_path, counting)                   # no shipped module made that run
+    assert counting.calls == [pretraining, dependant]
+
+
 def _cli(*args, **kwargs):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.Popen([sys.executable, "-m", "ltlrl.cli", *args], env=env,
