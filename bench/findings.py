@@ -9,7 +9,7 @@ reward). A seed's value is its mean over the updates logged between 0.9x and 1.1
 Welch CI of their difference. Verdicts: *holds* when that CI lies above 0, *reversed* when it
 lies below, *not resolved* when it straddles 0, and *needs seeds* when a side has fewer than 3.
 The seeds are every trial folder of the parity runs and the local-scale sweeps
-(``parity.runs_of``). ``--write`` puts the table in docs/results.md (section ``findings``).
+(``parity.runs_of``), Table 1a's 10M-frame trials included. ``--write`` puts the table in docs/results.md (section ``findings``).
 """
 
 from __future__ import annotations
@@ -27,6 +27,9 @@ from parity import MIN_SEEDS, read_log, reference_points, runs_of  # noqa: E402
 from report import RESULTS, publish  # noqa: E402
 
 from ltlrl.evaluation import t_quantile_90  # noqa: E402
+
+# Table 1a's trials continue those of Figures 3 and 4 to 10M frames
+LONG_RESULTS = (Path(__file__).resolve().parents[1] / "results" / "table1-local",)
 from ltlrl.report import interpolate, window_mean  # noqa: E402
 
 
@@ -56,6 +59,12 @@ COMPARISONS = (
                0.5),
     Comparison("(c) pretraining speeds learning", "letterworld", "avoidance", "gnn-pre", "gnn",
                1.0),
+    Comparison("(c) pretraining speeds learning", "letterworld", "avoidance", "gru-pre", "gru",
+               0.5),
+    Comparison("(c) pretraining speeds learning", "letterworld", "avoidance", "gru-pre", "gru",
+               1.0),
+    # Table 1a's pair, on its 10M-frame training curves
+    Comparison("(a) Myopic falls behind", "letterworld", "avoidance", "gnn-pre", "myopic", 5.0),
     Comparison("(d) GNN beats the sequence models", "letterworld", "avoidance", "gnn", "gru",
                2.0),
     Comparison("(d) GNN beats the sequence models", "letterworld", "avoidance", "gnn", "lstm",
@@ -72,7 +81,8 @@ COMPARISONS = (
 
 def seed_values(env: str, tasks: str, method: str, at: float, metric: str) -> list[float]:
     """Each seed's window mean at ``at`` (seeds that did not reach it are left out)."""
-    values = [window_mean(read_log(p / "log.csv"), at, metric) for p in runs_of(env, tasks, method)]
+    values = [window_mean(read_log(p / "log.csv"), at, metric)
+              for p in runs_of(env, tasks, method, more=LONG_RESULTS)]
     return [v for v in values if not math.isnan(v)]
 
 

@@ -331,11 +331,12 @@ def read_log(path: Path) -> list[dict[str, float]]:
 
 
 
-def runs_of(env: str, tasks: str, method: str) -> list[Path]:
-    """Result folders of every seed of (env, tasks, method), from the parity runs and the
-    sweeps (``SWEEP_RESULTS``); a seed found in several counts once, with its longest log."""
+def runs_of(env: str, tasks: str, method: str, more: tuple[Path, ...] = ()) -> list[Path]:
+    """Result folders of every seed of (env, tasks, method), from the parity runs, the
+    sweeps (``SWEEP_RESULTS``) and ``more``; a seed found in several counts once, with its
+    longest log."""
     found: dict[str, tuple[float, Path]] = {}
-    for folder in (RESULTS, *SWEEP_RESULTS):
+    for folder in (RESULTS, *SWEEP_RESULTS, *more):
         for p in sorted(folder.glob(f"{env}-{tasks}-{method}-s*")):
             rows = read_log(p / "log.csv")
             if rows and (p.name not in found or rows[-1]["frames"] > found[p.name][0]):
