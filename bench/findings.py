@@ -9,7 +9,8 @@ reward). A seed's value is its mean over the updates logged between 0.9x and 1.1
 Welch CI of their difference. Verdicts: *holds* when that CI lies above 0, *reversed* when it
 lies below, *not resolved* when it straddles 0, and *needs seeds* when a side has fewer than 3.
 The seeds are every trial folder of the parity runs and the local-scale sweeps
-(``parity.runs_of``), Table 1a's 10M-frame trials included. ``--write`` puts the table in docs/results.md (section ``findings``).
+(``parity.runs_of``), Table 1a's 10M-frame trials included. ``--write`` puts the table in
+docs/results.md (section ``findings``).
 """
 
 from __future__ import annotations
@@ -27,10 +28,10 @@ from parity import MIN_SEEDS, read_log, reference_points, runs_of  # noqa: E402
 from report import RESULTS, publish  # noqa: E402
 
 from ltlrl.evaluation import t_quantile_90  # noqa: E402
+from ltlrl.report import interpolate, window_mean  # noqa: E402
 
 # Table 1a's trials continue those of Figures 3 and 4 to 10M frames
 LONG_RESULTS = (Path(__file__).resolve().parents[1] / "results" / "table1-local",)
-from ltlrl.report import interpolate, window_mean  # noqa: E402
 
 
 @dataclass(frozen=True)
