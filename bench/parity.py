@@ -41,7 +41,7 @@ SEEDS = (1, 2, 3)
 # trials too, so no run is trained twice. `ltlrl sweep experiments/doors.toml --scale local`
 # gives the door world, `experiments/fig3.toml --scale local` GRU_prog and the other baselines.
 SWEEP_RESULTS = tuple(ROOT / "results" / f"{name}-local"
-                      for name in ("fig3", "fig4", "doors", "ablations"))
+                      for name in ("fig3", "fig4", "fig5", "doors", "ablations"))
 MIN_SEEDS = 3  # issue 7: a check holds or fails only over at least this many seeds
 EVAL_SPLITS = ("iid", "depth", "conjuncts")
 EVAL_EPISODES = 200
@@ -522,8 +522,9 @@ def pretraining_table(threshold: float = 0.70) -> str:
 
 def reference_points(env: str, tasks: str, method: str) -> list[tuple[float, float]]:
     """The authors' (frames in millions, discounted return) points of one curve: Figure 3
-    (LetterWorld) or 7 (LTLBootcamp) first; the pretrained curves are only in Figure 4."""
-    for figure in ("fig3", "fig7", "fig4"):
+    (LetterWorld) or 7 (LTLBootcamp) first; the pretrained curves are only in Figure 4, and
+    ZoneEnv's only in Figure 5."""
+    for figure in ("fig3", "fig7", "fig4", "fig5"):
         points = figure_points(REFERENCE, figure, env, tasks, method)
         if points:
             return points
