@@ -317,9 +317,12 @@ class ReportBuilder:
                 self.figure(env, tasks, groups, image)
             images.append(image)
             link = os.path.relpath(image, link_from)
+            compared = any(self.reference(env, tasks, label) for label in groups)
+            source = self.reference_source(env) if compared else \
+                "none (no curve of the authors' matches these trials)"
             parts += [f"#### {env}, {tasks}", "",
                       f"Trained to {'/'.join(f'{f / 1e6:.3g}M' for f in frames)} frames; "
-                      f"reference: {self.reference_source(env)}.", "",
+                      f"reference: {source}.", "",
                       self.curve_table(env, tasks, groups), "", f"![{env} {tasks}]({link})", ""]
         table = self.table1() if self.spec.get("table", True) else ""
         if table:

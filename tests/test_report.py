@@ -151,3 +151,20 @@ def test_a_pretraining_panel_is_read_at_the_reference_points_and_where_it_ended(
     assert head == "| method | seeds | @0.001M | @0.003M |"
     assert ours == "| GNN_prog (`gnn`), ours | 1 | 0.10 | 0.70 |"
     assert paper.startswith("| GNN_prog (`gnn`), paper | 30 | 0.50 | 0.57 |")
+
+
+def test_a_panel_without_a_reference_curve_names_no_reference_source(tmp_path):
+    """A pretraining on tasks the authors drew no curve of: its panel says so, while the
+    panel with a curve names the figure its points come from."""
+    folder = write_fixture(tmp_path)
+    run = folder / "bootcamp-zones-avoidance-gnn-s1"
+    run.mkdir()
+    (run / "config.json").write_text(json.dumps(
+        {"env": "bootcamp", "tasks": "zones-avoidance", "method": "gnn", "seed": 1}))
+    (run / "log.csv").write_text("update,frames,discounted_return_mean,return_mean\n"
+                                 "1,1000,0.1,0.1\n")
+    markdown = ReportBuilder(folder).build(tmp_path, tmp_path, draw=False).markdown
+    lines = [line for line in markdown.splitlines() if "reference:" in line]
+    assert len(lines) == 2
+    assert "reference: ltl2action-learning-curves.csv, fig3" in lines[0]
+    assert "reference: none (no curve of the authors' matches these trials)" in lines[1]
