@@ -51,6 +51,15 @@ def write_fixture(root: Path) -> Path:
     return folder
 
 
+def add_pretraining(folder: Path, tasks: str, rows: str) -> None:
+    """A GNN LTLBootcamp trial (seed 1) on ``tasks`` with the log ``rows`` in ``folder``."""
+    run = folder / f"bootcamp-{tasks}-gnn-s1"
+    run.mkdir()
+    (run / "config.json").write_text(json.dumps(
+        {"env": "bootcamp", "tasks": tasks, "method": "gnn", "seed": 1}))
+    (run / "log.csv").write_text("update,frames,discounted_return_mean,return_mean\n" + rows)
+
+
 CURVE_TABLE = """\
 | method | seeds | @0.001M | @0.002M |
 |---|---:|---:|---:|
@@ -137,12 +146,7 @@ def test_a_pretraining_panel_is_read_at_the_reference_points_and_where_it_ended(
     """LTLBootcamp has no points of its own in the experiment: its table takes the figure's
     points and the frames at which the pretraining stopped (0.003M here)."""
     folder = write_fixture(tmp_path)
-    run = folder / "bootcamp-avoidance-gnn-s1"
-    run.mkdir()
-    (run / "config.json").write_text(json.dumps(
-        {"env": "bootcamp", "tasks": "avoidance", "method": "gnn", "seed": 1}))
-    (run / "log.csv").write_text("update,frames,discounted_return_mean,return_mean\n"
-                                 "1,1000,0.1,0.1\n2,3000,0.7,0.7\n")
+    add_pretraining(folder, "avoidance", "1,1000,0.1,0.1\n2,3000,0.7,0.7\n")
     with open(tmp_path / "results" / "reference" / "ltl2action-learning-curves.csv", "a") as f:
         f.write("fig7,bootcamp,avoidance,gnn,0.001,0.5\nfig7,bootcamp,avoidance,gnn,0.01,0.8\n")
     builder = ReportBuilder(folder)
@@ -157,12 +161,7 @@ def test_a_panel_without_a_reference_curve_names_no_reference_source(tmp_path):
     """A pretraining on tasks the authors drew no curve of: its panel says so, while the
     panel with a curve names the figure its points come from."""
     folder = write_fixture(tmp_path)
-    run = folder / "bootcamp-zones-avoidance-gnn-s1"
-    run.mkdir()
-    (run / "config.json").write_text(json.dumps(
-        {"env": "bootcamp", "tasks": "zones-avoidance", "method": "gnn", "seed": 1}))
-    (run / "log.csv").write_text("update,frames,discounted_return_mean,return_mean\n"
-                                 "1,1000,0.1,0.1\n")
+    add_pretraining(folder, "zones-avoidance", "1,1000,0.1,0.1\n")
     markdown = ReportBuilder(folder).build(tmp_path, tmp_path, draw=False).markdown
     lines = [line for line in markdown.splitlines() if "reference:" in line]
     assert len(lines) == 2
