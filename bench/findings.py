@@ -77,7 +77,7 @@ COMPARISONS = (
                "gnn", 0.5),
     Comparison("(d) GNN beats the sequence models", "letterworld", "partially-ordered", "gnn",
                "gru", 2.0),
-    # ZoneEnv (Figure 5) at its local scale's 5M frames, where Myopic still leads the GNN
+    # ZoneEnv (Figure 5) at its local scale's 5M frames; none for Myopic: theirs leads there
     Comparison("(c) pretraining speeds learning", "zones", "avoidance", "gnn-pre", "gnn", 5.0),
 )
 
