@@ -42,7 +42,12 @@ def profile_cycle(method: str, warmup: int, rows: int, sort: str) -> str:
     head = (f"{method}: rollout {rollout * 1e3:.0f} ms, update {update * 1e3:.0f} ms of CPU time "
             f"per {frames:,} frames ({frames / (rollout + update):,.0f} frames per CPU second, "
             f"mean of {TIMED_CYCLES} cycles after {warmup} warm-up ones)")
-    return head + "\n" + prof.key_averages().table(sort_by=sort, row_limit=rows)
+    averages = prof.key_averages()
+    aten = sum(e.count for e in averages if e.key.startswith("aten::"))
+    minibatches = bench.cfg.ppo.epochs * -(-frames // bench.cfg.ppo.minibatch_size)
+    head += (f"\n{aten:,} ATen operator calls in the profiled cycle, {aten / minibatches:,.0f} "
+             f"per PPO minibatch ({minibatches} minibatches, rollout included)")
+    return head + "\n" + averages.table(sort_by=sort, row_limit=rows)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -15,7 +15,7 @@ import json
 import math
 import os
 import re
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -205,7 +205,10 @@ class ReportBuilder:
         chosen = self.spec.get("reference", {}).get(env)
         return tuple(dict.fromkeys(((chosen,) if chosen else ()) + DEFAULT_FIGURES.get(env, ())))
 
-    def reference_source(self, env: str) -> str:
+    def reference_source(self, env: str, tasks: str, labels: Iterable[str]) -> str:
+        """Where a panel's reference points come from, or "none" when no curve matches."""
+        if not any(self.reference(env, tasks, label) for label in labels):
+            return "none (no curve of the authors' matches these trials)"
         if env == self.experiment.get("env") and self.spec.get("points"):
             return self.spec.get("points_source", "the experiment file's points")
         figures = " (else ".join(self.figures(env)) + ")" * (len(self.figures(env)) - 1)
@@ -317,12 +320,9 @@ class ReportBuilder:
                 self.figure(env, tasks, groups, image)
             images.append(image)
             link = os.path.relpath(image, link_from)
-            compared = any(self.reference(env, tasks, label) for label in groups)
-            source = self.reference_source(env) if compared else \
-                "none (no curve of the authors' matches these trials)"
             parts += [f"#### {env}, {tasks}", "",
                       f"Trained to {'/'.join(f'{f / 1e6:.3g}M' for f in frames)} frames; "
-                      f"reference: {source}.", "",
+                      f"reference: {self.reference_source(env, tasks, groups)}.", "",
                       self.curve_table(env, tasks, groups), "", f"![{env} {tasks}]({link})", ""]
         table = self.table1() if self.spec.get("table", True) else ""
         if table:
