@@ -78,9 +78,14 @@ def test_task_streams_are_shared_by_default_and_old_configs_read_as_independent(
 
 def test_old_configs_read_with_right_nesting_and_model_overrides_come_from_the_cli(capsys):
     cfg = make_config("letterworld", "avoidance", "gnn")
-    assert cfg.config_version == 5 and cfg.model == {}  # the ModelConfig defaults of today
+    assert cfg.config_version == 6 and cfg.model == {}  # the ModelConfig defaults of today
     zones = {**make_config("zones", "avoidance", "gnn").to_dict(), "config_version": 4}
     assert TrainConfig.from_dict(zones).model == {"gaussian_head": "independent"}
+    assert TrainConfig.from_dict(zones).env_kwargs == {"robot": "simple"}  # before calibration
+    zones_v5 = {**zones, "config_version": 5, "env_kwargs": {"lidar_bins": 8}}
+    assert TrainConfig.from_dict(zones_v5).env_kwargs == {"robot": "simple", "lidar_bins": 8}
+    assert TrainConfig.from_dict({**zones, "config_version": 6}).env_kwargs == {}
+    assert TrainConfig.from_dict({**cfg.to_dict(), "config_version": 5}).env_kwargs == {}
     assert TrainConfig.from_dict({**cfg.to_dict(), "config_version": 4}).model == {}
     noprog = {**make_config("letterworld", "avoidance", "gru-noprog").to_dict(),
               "config_version": 3}  # before the memory was as wide as the env features

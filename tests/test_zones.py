@@ -18,7 +18,8 @@ from ltlrl.envs.zones import DEFAULT_COLOURS, ZoneEnv, ZoneParams, labeller
 from ltlrl.errors import UserError
 
 BLUE, GREEN, YELLOW, MAGENTA = (Atom(c) for c in DEFAULT_COLOURS)
-N_OBS = 4 * 16 + 5
+N_SENSORS = 12  # the point robot: accelerometer, velocimeter, gyro, magnetometer, 3 axes each
+N_OBS = 4 * 16 + N_SENSORS
 
 
 def rollout(env: ZoneEnv, seed: int, steps: int) -> list[np.ndarray]:
@@ -57,13 +58,18 @@ def test_spaces_and_propositions():
     obs, info = env.reset(seed=3)
     assert obs.dtype == np.float32 and obs.shape == (N_OBS,) and info == {}
     assert np.all(obs[:64] >= 0) and np.all(obs[:64] <= 1) and obs[:64].max() > 0
-    assert np.all(obs[64:] == 0)  # at rest at reset
+    heading = env.robot_pose[2]  # at rest at reset: only gravity and the magnetic field read
+    expected = [0, 0, 9.81, 0, 0, 0, 0, 0, 0, -0.5 * math.sin(heading), -0.5 * math.cos(heading), 0]
+    assert obs[64:] == pytest.approx(expected, abs=1e-6)
+    simple = ZoneEnv(robot="simple")
+    obs, _ = simple.reset(seed=3)
+    assert obs.shape == (4 * 16 + 5,) and np.all(obs[64:] == 0)
 
 
 def test_configurable_colours_zone_count_and_bins():
     env = ZoneEnv(colours=("red", "cyan", "orange"), zones_per_colour=3, lidar_bins=8)
     obs, _ = env.reset(seed=0)
-    assert obs.shape == (3 * 8 + 5,)
+    assert obs.shape == (3 * 8 + N_SENSORS,)
     assert sorted(c for *_, c in env.zones) == sorted(["red", "cyan", "orange"] * 3)
 
 
@@ -97,11 +103,32 @@ OLD_DEFAULTS = {
 }
 
 
-def test_zone_params_defaults_are_the_old_keyword_defaults():
-    assert dataclasses.asdict(ZoneParams()) == OLD_DEFAULTS
-    env = ZoneEnv()
-    assert env.params == ZoneParams() and env.propositions == DEFAULT_COLOURS
+def test_the_simple_robot_has_the_old_keyword_defaults():
+    simple = dataclasses.asdict(ZoneParams(robot="simple"))
+    assert {k: v for k, v in simple.items() if k in OLD_DEFAULTS} == OLD_DEFAULTS
+    env = ZoneEnv(robot="simple")
+    assert env.params == ZoneParams(robot="simple") and env.propositions == DEFAULT_COLOURS
     assert all(getattr(env, k) == v for k, v in OLD_DEFAULTS.items() if k != "colours")
+
+
+def test_the_default_robot_is_the_calibrated_point_robot():
+    p = ZoneParams()
+    assert p.robot == "point" and p.sensors == "3d" and p.placement == "safety-gym"
+    assert p.half_size == 2.4 and p.thrust_saturation == 0.05 and p.wall_friction == 1.0
+    assert ZoneParams(max_force=3.0).max_force == 3.0  # a field set by hand wins over the robot's
+
+
+def test_naming_another_robot_resets_the_fields_the_base_took_from_its_robot():
+    base = ZoneParams(lidar_bins=8, max_force=3.0)
+    simple = ZoneParams.from_options({"robot": "simple"}, base)
+    assert simple.lidar_bins == 8 and simple.max_force == 3.0  # set by hand: kept
+    assert simple.half_size == 2.5 and simple.sensors == "planar" and simple.wall_friction == 0.0
+    assert ZoneParams.from_options({"robot": "point"}, simple) == dataclasses.replace(
+        base, lidar_bins=8)
+    with pytest.raises(UserError, match="robot must be one of.*'point'.*'wheeled'"):
+        ZoneParams(robot="wheeled")
+    with pytest.raises(UserError, match="sensors must be one of"):
+        ZoneParams(sensors="2d")
 
 
 @pytest.mark.parametrize(
@@ -139,7 +166,7 @@ def test_unknown_zone_option_lists_the_allowed_ones():
 def test_keyword_options_replace_fields_of_params():
     env = ZoneEnv(ZoneParams(lidar_bins=8, zone_radius=0.3), lidar_bins=4)
     assert env.params == ZoneParams(lidar_bins=4, zone_radius=0.3)
-    assert env.observation_space.shape == (4 * 4 + 5,) and env.zone_radius == 0.3
+    assert env.observation_space.shape == (4 * 4 + N_SENSORS,) and env.zone_radius == 0.3
 
 
 @pytest.mark.parametrize("env_id", ["ltlrl/ZoneEnv-bare-v0", "ltlrl/ZoneEnv-v0"])
@@ -157,7 +184,7 @@ def test_gym_make_with_keywords_equals_zone_params(env_id):
     if isinstance(first[0], dict):
         assert first[0]["task"] == first[1]["task"]
         first = [obs["obs"] for obs in first]
-    assert first[0].shape == (4 * 8 + 5,) and np.array_equal(first[0], first[1])
+    assert first[0].shape == (4 * 8 + N_SENSORS,) and np.array_equal(first[0], first[1])
 
 
 def test_infeasible_layout_is_a_clear_error():
@@ -264,20 +291,24 @@ def test_lidar_nearer_zone_gives_larger_value_and_aliasing_spreads():
     assert np.count_nonzero(obs[:16]) == 0  # beyond lidar_max_dist
 
 
-def test_forward_action_accelerates_along_heading_and_sensors_report_it():
-    env = ZoneEnv()
+@pytest.mark.parametrize("robot", ["point", "simple"])
+def test_forward_action_accelerates_along_heading_and_sensors_report_it(robot):
+    env = ZoneEnv(robot=robot)
     env.reset(seed=0, options={"zones": [], "robot": (0.0, 0.0, math.pi / 2)})
+    gyro = env.gyro_index
+    sensors = 64  # accelerometer forward, left; (gravity;) velocimeter forward, left
+    v_fwd = sensors + (3 if robot == "point" else 2)
     obs, *_ = env.step([1.0, 0.0])
-    assert obs[-5] > 0 and abs(obs[-4]) < 1e-4  # forward acceleration, no sideways
+    assert obs[sensors] > 0 and abs(obs[sensors + 1]) < 1e-4  # forward acceleration, no sideways
     for _ in range(100):
         obs, *_ = env.step([1.0, 0.0])
     x, y, heading = env.robot_pose
     assert y > 0.8 and abs(x) < 1e-6 and heading == pytest.approx(math.pi / 2)
-    assert obs[-3] == pytest.approx(
+    assert obs[v_fwd] == pytest.approx(
         env.max_force / env.robot_mass / env.linear_damping, rel=0.05
     )  # terminal speed
     obs, *_ = env.step([0.0, 1.0])
-    assert obs[-1] > 0  # gyro: turning left
+    assert obs[gyro] > 0  # gyro: turning left
     for _ in range(20):
         env.step([0.0, -1.0])
     assert env.robot_pose[2] < math.pi / 2

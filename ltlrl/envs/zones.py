@@ -21,12 +21,18 @@ from gymnasium import spaces
 from ..errors import UserError
 from .render import zone_ansi, zone_rgb
 from .taskable import events_labeller
+from .zone_robots import ROBOT_FIELDS, robot_model, servo_at
 
 __all__ = ["DEFAULT_COLOURS", "ZoneEnv", "ZoneParams", "labeller"]
 
 DEFAULT_COLOURS: tuple[str, ...] = ("blue", "green", "yellow", "magenta")
 TWO_PI = 2.0 * math.pi
 _NO_EVENTS: frozenset[str] = frozenset()
+PLACEMENTS = ("safety-gym", "uniform")
+YAW_SERVOS = ("safety-gym", "linear")
+SENSOR_LAYOUTS = ("3d", "planar")
+MAGNETIC_FIELD = 0.5
+"""Strength of MuJoCo's default magnetic field, which points along -y (its units)."""
 
 
 def labeller(env: gym.Env, action: Any) -> frozenset[str]:
@@ -87,11 +93,17 @@ class ZoneParams:
     """Keep-out radius of the robot at placement (m)."""
     robot_radius: float = 0.1
     """Radius of the robot's disc (m)."""
-    half_size: float = 2.5
-    """Half the side of the walled square plane (m)."""
-    placement_extent: float = 2.0
-    """Zones and the robot are placed uniformly in ``±placement_extent`` (m);
-    ``placement_extent + robot_radius`` may not exceed ``half_size``."""
+    robot: str = "point"
+    """Which robot model gives the fields below that are left at None (``ltlrl.envs.zone_robots``):
+    ``point``, calibrated to Safety Gym's Point robot (docs/zones.md), or ``simple``, the robot of
+    every run before ``config_version`` 6."""
+    half_size: float | None = None
+    """Half the side of the square the walls enclose (m); point 2.4, simple 2.5."""
+    placement: str | None = None
+    """``safety-gym``: the robot first, then the zones, each uniform in ``±(placement_extent -
+    its keep-out)``; ``uniform``: zones first, then the robot, all in ``±placement_extent``."""
+    placement_extent: float | None = None
+    """Extent of the placement square (m); point 2.5 (robot ±2.1, zones ±1.95), simple 2.0."""
     lidar_bins: int = 16
     """Pseudo-lidar bins per colour, around the robot from its heading."""
     lidar_max_dist: float | None = None
@@ -104,14 +116,35 @@ class ZoneParams:
     that the reading varies smoothly as the robot turns."""
     robot_mass: float = 1.0
     """The robot's mass (kg)."""
-    max_force: float = 2.0
-    """Force along the heading at action ``a[0] = ±1`` (N)."""
-    linear_damping: float = 2.0
-    """Viscous damping rate k (1/s): velocity decays as ``exp(-k t)``."""
-    max_turn_rate: float = 4.0
-    """Yaw rate commanded at action ``a[1] = ±1`` (rad/s)."""
-    turn_time_constant: float = 0.05
+    max_force: float | None = None
+    """Force along the heading at full thrust (N); point 2.89 (top speed 1.5 m/s), simple 2.0."""
+    linear_damping: float | None = None
+    """Viscous damping rate k (1/s): velocity decays as ``exp(-k t)``; point 1.927, simple 2."""
+    thrust_saturation: float | None = None
+    """``|a[0]|`` at which the thrust is full: the force is ``clip(a[0] / thrust_saturation, -1,
+    1) * max_force``; point 0.05 (Safety Gym's force range), simple 1 (proportional)."""
+    yaw_servo: str | None = None
+    """``safety-gym``: the yaw rate follows the Point robot's measured response to ``a[1]``
+    (dead zone below 0.08); ``linear``: ``a[1] * max_turn_rate``."""
+    max_turn_rate: float | None = None
+    """Yaw rate at ``|a[1]| = 1`` (rad/s); point 2.998, simple 4."""
+    turn_time_constant: float | None = None
     """Time constant of the first-order lag by which the yaw rate follows the command (s)."""
+    gyro_chatter: bool | None = None
+    """With the ``safety-gym`` servo, the gyro reads the servo's chatter as measured (a mean
+    offset and a spread per command) instead of the yaw rate; point True."""
+    wall_friction: float | None = None
+    """Friction coefficient between the robot and the walls; point 1, simple 0."""
+    sensors: str | None = None
+    """``3d``: Safety Gym's 3-axis accelerometer, velocimeter, gyro (and magnetometer);
+    ``planar``: forward and leftward acceleration and velocity, and the yaw rate."""
+    accelerometer_gravity: float | None = None
+    """The accelerometer's z reading (m/s^2, ``3d`` sensors): 9.81 as MuJoCo's, or 0."""
+    magnetometer: bool | None = None
+    """Include the magnetometer (``3d`` sensors): MuJoCo's field (0, -0.5, 0) in the robot's
+    frame, which tells the heading."""
+    clip_sensors: bool | None = None
+    """Clip sensor readings to the declared bounds (simple) or leave them raw (point)."""
     substeps: int = 2
     """pymunk steps per env step."""
     substep_dt: float = 0.01
@@ -125,6 +158,13 @@ class ZoneParams:
     def __post_init__(self) -> None:
         set_field = object.__setattr__  # the dataclass is frozen: store the checked values
         set_field(self, "colours", _check_colours(self.colours))
+        try:
+            model = robot_model(self.robot)
+        except ValueError as err:
+            raise UserError(f"ZoneEnv: {err}") from None
+        for name in ROBOT_FIELDS:
+            if getattr(self, name) is None:
+                set_field(self, name, getattr(model, name))
         _count("zones_per_colour", self.zones_per_colour)
         _count("lidar_bins", self.lidar_bins)
         _count("substeps", self.substeps)
@@ -134,25 +174,56 @@ class ZoneParams:
         for name in ("zone_radius", "zone_keepout", "robot_keepout", "robot_radius",
                      "half_size", "placement_extent"):
             set_field(self, name, _positive(name, getattr(self, name)))
-        if self.placement_extent + self.robot_radius > self.half_size:
-            raise UserError("ZoneEnv: placement_extent + robot_radius must not exceed half_size "
-                             f"(got {self.placement_extent} + {self.robot_radius} > "
-                             f"{self.half_size})")
+        for name, allowed in (("placement", PLACEMENTS), ("yaw_servo", YAW_SERVOS),
+                              ("sensors", SENSOR_LAYOUTS)):
+            if getattr(self, name) not in allowed:
+                raise UserError(f"ZoneEnv: {name} must be one of {list(allowed)}, "
+                                 f"got {getattr(self, name)!r}")
+        reach = self.robot_start_extent + self.robot_radius
+        if reach > float(self.half_size):  # type: ignore[arg-type]
+            raise UserError(f"ZoneEnv: the robot's placement (placement_extent "
+                             f"{self.placement_extent:g}, ±{self.robot_start_extent:g} with "
+                             f"placement {self.placement!r}) plus robot_radius must not exceed "
+                             f"half_size (got {reach:g} > {self.half_size:g})")
+        if min(self.robot_start_extent, self.zone_extent) <= 0:
+            raise UserError(f"ZoneEnv: placement_extent {self.placement_extent:g} leaves no room "
+                             "inside the keep-outs")
         if self.lidar_max_dist is not None:
             set_field(self, "lidar_max_dist", _positive("lidar_max_dist", self.lidar_max_dist))
         for name in ("lidar_exp_gain", "robot_mass", "max_force", "linear_damping",
-                     "max_turn_rate", "turn_time_constant", "substep_dt"):
+                     "thrust_saturation", "max_turn_rate", "turn_time_constant", "substep_dt"):
             set_field(self, name, _positive(name, getattr(self, name)))
-        set_field(self, "lidar_alias", bool(self.lidar_alias))
+        for name in ("wall_friction", "accelerometer_gravity"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise UserError(f"ZoneEnv: {name} must be a number >= 0, got {value!r}")
+            set_field(self, name, float(value))
+        for name in ("lidar_alias", "gyro_chatter", "magnetometer", "clip_sensors"):
+            set_field(self, name, bool(getattr(self, name)))
         set_field(self, "render_size", int(_positive("render_size", self.render_size)))
+
+    @property
+    def robot_start_extent(self) -> float:
+        """The robot's start is drawn uniformly in ± this (m)."""
+        if self.placement == "uniform":
+            return float(self.placement_extent)  # type: ignore[arg-type]
+        return float(self.placement_extent) - self.robot_keepout  # type: ignore[arg-type]
+
+    @property
+    def zone_extent(self) -> float:
+        """Zone centres are drawn uniformly in ± this (m)."""
+        if self.placement == "uniform":
+            return float(self.placement_extent)  # type: ignore[arg-type]
+        return float(self.placement_extent) - self.zone_keepout  # type: ignore[arg-type]
 
     @classmethod
     def from_options(cls, options: Mapping[str, Any], base: ZoneParams | None = None, *,
                      owner: str = "ZoneEnv", also_allowed: Iterable[str] = ()) -> ZoneParams:
         """``base`` (default: the defaults) with the fields named in ``options`` replaced.
 
-        An unknown name is an error naming ``owner`` and every allowed name (the fields and
-        ``also_allowed``, the other options the caller takes).
+        Naming another ``robot`` resets the fields ``base`` took from its robot, so they follow
+        the new one. An unknown name is an error naming ``owner`` and every allowed name (the
+        fields and ``also_allowed``, the other options the caller takes).
         """
         if base is not None and not isinstance(base, ZoneParams):
             raise UserError(f"{owner}: params must be a ZoneParams, got {base!r}")
@@ -161,7 +232,14 @@ class ZoneParams:
         if unknown:
             allowed = sorted({*names, *also_allowed})
             raise UserError(f"unknown option(s) {unknown} for {owner}; allowed: {allowed}")
-        return cls(**options) if base is None else dataclasses.replace(base, **options)
+        if base is None:
+            return cls(**options)
+        if "robot" in options and options["robot"] != base.robot:
+            inherited = robot_model(base.robot)
+            reset: dict[str, Any] = {n: None for n in ROBOT_FIELDS
+                                     if getattr(base, n) == getattr(inherited, n)}
+            base = dataclasses.replace(base, **reset, robot=options["robot"])
+        return dataclasses.replace(base, **options)
 
 
 def _wrap_angle(a: float) -> float:
@@ -182,14 +260,16 @@ class ZoneEnv(gym.Env):
 
     ## Observation space
     float32: for each colour (in ``propositions`` order) ``lidar_bins`` pseudo-lidar values in
-    [0, 1], then accelerometer (2: forward, left; m/s^2), velocimeter (2: forward, left; m/s)
-    and gyro (1: yaw rate, rad/s), all in the robot's frame.
+    [0, 1], then the sensors in the robot's frame. ``3d`` (the point robot): accelerometer (3,
+    m/s^2, gravity in z), velocimeter (3, m/s), gyro (3, rad/s) and magnetometer (3), raw;
+    ``planar`` (the simple robot): accelerometer (2: forward, left), velocimeter (2) and gyro (1:
+    yaw rate), clipped.
 
     ## Rewards
     Always 0 here; the Taskable env adds +1 / -1 when the task is satisfied / falsified.
 
     ## Starting state
-    Zones and robot placed uniformly at random with keep-out distances (or as
+    Robot and zones placed uniformly at random with keep-out distances (or as
     ``reset(options={"zones": ..., "robot": ...})`` says).
 
     ## Episode end
@@ -208,8 +288,8 @@ class ZoneEnv(gym.Env):
     >>> env = ZoneEnv()
     >>> obs, _ = env.reset(seed=0)
     >>> obs.shape, env.action_space.shape, env.propositions
-    ((69,), (2,), ('blue', 'green', 'yellow', 'magenta'))
-    >>> ZoneEnv(ZoneParams(lidar_bins=8)).observation_space.shape
+    ((76,), (2,), ('blue', 'green', 'yellow', 'magenta'))
+    >>> ZoneEnv(ZoneParams(lidar_bins=8, robot="simple")).observation_space.shape
     (37,)
     """
 
@@ -226,28 +306,40 @@ class ZoneEnv(gym.Env):
         self.zones_per_colour = p.zones_per_colour
         self.zone_radius, self.zone_keepout = p.zone_radius, p.zone_keepout
         self.robot_keepout, self.robot_radius = p.robot_keepout, p.robot_radius
-        self.half_size, self.placement_extent = p.half_size, p.placement_extent
+        self.half_size: float = p.half_size  # type: ignore[assignment]
+        self.placement_extent: float = p.placement_extent  # type: ignore[assignment]
         self.lidar_bins, self.lidar_max_dist = p.lidar_bins, p.lidar_max_dist
         self.lidar_exp_gain, self.lidar_alias = p.lidar_exp_gain, p.lidar_alias
-        self.robot_mass, self.max_force = p.robot_mass, p.max_force
-        self.linear_damping = p.linear_damping
-        self.max_turn_rate, self.turn_time_constant = p.max_turn_rate, p.turn_time_constant
+        self.robot_mass: float = p.robot_mass
+        self.max_force: float = p.max_force  # type: ignore[assignment]
+        self.linear_damping: float = p.linear_damping  # type: ignore[assignment]
+        self.max_turn_rate: float = p.max_turn_rate  # type: ignore[assignment]
+        self.turn_time_constant: float = p.turn_time_constant  # type: ignore[assignment]
         self.substeps, self.substep_dt = p.substeps, p.substep_dt
         self.dt = self.substeps * self.substep_dt
         self.timeout = p.timeout
         self.render_mode = render_mode
         self.render_size = p.render_size
         self.caption = ""
+        self._thrust_gain = 1.0 / p.thrust_saturation  # type: ignore[operator]
+        self._servo_curve = p.yaw_servo == "safety-gym"
+        self._chatter = self._servo_curve and bool(p.gyro_chatter)
+        self._sensors_3d = p.sensors == "3d"
+        self._gravity = float(p.accelerometer_gravity)  # type: ignore[arg-type]
+        self._magnetometer = self._sensors_3d and bool(p.magnetometer)
+        self._clip = bool(p.clip_sensors)
 
         n_lidar = len(self.propositions) * self.lidar_bins
-        # Sensor bounds: twice the terminal speed F/(m k); an env step cannot change the velocity
-        # by more than twice that; the yaw rate never exceeds the commanded maximum. Readings are
-        # clipped to them.
+        # Sensor bounds: twice the terminal speed F/(m k); the velocity change that allows over
+        # an env step (clipped readings) or over one substep (raw 3-D readings, which the
+        # accelerometer reads per substep); the yaw rate's maximum (twice that with chatter).
         self._v_lim = 2.0 * self.max_force / (self.robot_mass * self.linear_damping)
-        self._a_lim = 2.0 * self._v_lim / self.dt
-        sensor_high = [self._a_lim, self._a_lim, self._v_lim, self._v_lim, self.max_turn_rate]
-        low = np.concatenate([np.zeros(n_lidar), -np.array(sensor_high)]).astype(np.float32)
-        high = np.concatenate([np.ones(n_lidar), np.array(sensor_high)]).astype(np.float32)
+        raw_3d = self._sensors_3d and not self._clip
+        self._a_lim = 2.0 * self._v_lim / (self.substep_dt if raw_3d else self.dt)
+        self._sensor_high = self._sensor_bounds()
+        sensor_high = np.array(self._sensor_high)
+        low = np.concatenate([np.zeros(n_lidar), -sensor_high]).astype(np.float32)
+        high = np.concatenate([np.ones(n_lidar), sensor_high]).astype(np.float32)
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), dtype=np.float32)
 
@@ -259,9 +351,20 @@ class ZoneEnv(gym.Env):
         self._body: pymunk.Body | None = None
         self._heading = 0.0
         self._omega = 0.0
+        self._gyro = 0.0
         self._vel = (0.0, 0.0)
+        self._noise: list[float] = []
         self._events = _NO_EVENTS
         self._t = 0
+
+    def _sensor_bounds(self) -> list[float]:
+        """The bound of each sensor reading, in observation order (its clip when clipping)."""
+        a, v, w = self._a_lim, self._v_lim, self.max_turn_rate * (2.0 if self._chatter else 1.0)
+        if not self._sensors_3d:
+            return [a, a, v, v, w]
+        g = self._gravity + a
+        bounds = [a, a, g, v, v, v, w, w, w]
+        return bounds + [MAGNETIC_FIELD] * 3 if self._magnetometer else bounds
 
     # ------------------------------------------------------------------ world state
 
@@ -275,6 +378,17 @@ class ZoneEnv(gym.Env):
         """The robot's (x, y, heading) in metres/radians."""
         x, y = self._require_reset().position
         return float(x), float(y), self._heading
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        """The robot's velocity in the world frame (m/s)."""
+        vx, vy = self._require_reset().velocity
+        return float(vx), float(vy)
+
+    @property
+    def gyro_index(self) -> int:
+        """Where the gyro's yaw-rate reading sits in the observation."""
+        return len(self.propositions) * self.lidar_bins + (8 if self._sensors_3d else 4)
 
     @property
     def steps(self) -> int:
@@ -298,16 +412,25 @@ class ZoneEnv(gym.Env):
     # ------------------------------------------------------------------ layout
 
     def _sample_layout(self) -> tuple[list[tuple[float, float, int]], tuple[float, float, float]]:
-        """Zones and robot pose uniformly at random, keep-out circles disjoint (by rejection)."""
+        """Zones and robot pose uniformly at random, keep-out circles disjoint (by rejection).
+
+        ``uniform`` placement draws the zones first, then the robot, all in the same square;
+        ``safety-gym`` the robot first, each object in the square shrunk by its keep-out.
+        """
         rng = self.np_random
-        e = self.placement_extent
+        p = self.params
+        zone_order = [c for c in range(len(self.propositions))
+                      for _ in range(self.zones_per_colour)]
+        order = [-1] + zone_order if p.placement == "safety-gym" else zone_order + [-1]
+        extents = {-1: p.robot_start_extent, 0: p.zone_extent}
         for _ in range(10):  # restarts; each object gets 1000 tries per restart
             placed: list[tuple[float, float, float]] = []  # x, y, keep-out radius
             zones: list[tuple[float, float, int]] = []
+            robot = (0.0, 0.0)
             ok = True
-            order = [c for c in range(len(self.propositions)) for _ in range(self.zones_per_colour)]
-            for c in order + [-1]:
+            for c in order:
                 keep = self.robot_keepout if c < 0 else self.zone_keepout
+                e = extents[min(c, 0)]
                 for _ in range(1000):
                     x, y = (float(v) for v in rng.uniform(-e, e, 2))
                     if all(
@@ -320,9 +443,11 @@ class ZoneEnv(gym.Env):
                 placed.append((x, y, keep))
                 if c >= 0:
                     zones.append((x, y, c))
+                else:
+                    robot = (x, y)
             if ok:
                 heading = float(rng.uniform(-math.pi, math.pi))
-                return zones, (x, y, heading)
+                return zones, (robot[0], robot[1], heading)
         raise UserError("ZoneEnv: could not place the zones and robot without overlap; use fewer "
                          "zones, smaller keep-outs or a larger placement_extent")
 
@@ -369,13 +494,13 @@ class ZoneEnv(gym.Env):
         ]
         for a, b in zip(corners, corners[1:] + corners[:1]):
             wall = pymunk.Segment(space.static_body, a, b, thick)
-            wall.friction = 0.0
+            wall.friction = float(self.params.wall_friction)  # type: ignore[arg-type]
             wall.elasticity = 0.0
             space.add(wall)
         body = pymunk.Body(self.robot_mass, float("inf"))
         body.position = robot[0], robot[1]
         disc = pymunk.Circle(body, self.robot_radius)
-        disc.friction = 0.0
+        disc.friction = 1.0 if self.params.wall_friction else 0.0  # pymunk multiplies the two
         disc.elasticity = 0.0
         space.add(body, disc)
         self._space, self._body = space, body
@@ -391,15 +516,23 @@ class ZoneEnv(gym.Env):
         self._build_space(robot)
         self._heading = robot[2]
         self._omega = 0.0
+        self._gyro = 0.0
         self._vel = (0.0, 0.0)
+        self._noise = []
         self._t = 0
         obs = self._observe(robot[0], robot[1], 0.0, 0.0, 0.0, 0.0)
         return obs, {}
 
+    def _chatter_noise(self) -> float:
+        """A standard normal draw for the gyro's chatter, from the env's seeded generator."""
+        if not self._noise:  # clipped at 4 sigma, so the gyro stays inside its declared bound
+            self._noise = np.clip(self.np_random.standard_normal(1024), -4.0, 4.0).tolist()
+        return self._noise.pop()
+
     # ------------------------------------------------------------------ dynamics
 
     def step(self, action):
-        """Apply (force, turn) for ``substeps`` pymunk steps: obs, 0.0, False, truncated, {}."""
+        """Apply (thrust, turn) for ``substeps`` pymunk steps: obs, 0.0, False, truncated, {}."""
         self._require_reset()
         if len(action) != 2:
             raise ValueError(f"ZoneEnv.step: action must have 2 components, got {action!r}")
@@ -408,27 +541,62 @@ class ZoneEnv(gym.Env):
             raise ValueError(f"ZoneEnv.step: action must be finite, got {action!r}")
         fwd = -1.0 if fwd < -1.0 else 1.0 if fwd > 1.0 else fwd
         turn = -1.0 if turn < -1.0 else 1.0 if turn > 1.0 else turn
-        force = fwd * self.max_force
-        target = turn * self.max_turn_rate
+        thrust = fwd * self._thrust_gain
+        thrust = -1.0 if thrust < -1.0 else 1.0 if thrust > 1.0 else thrust
+        force = thrust * self.max_force
+        if self._servo_curve:
+            rate, gyro_mean, gyro_std = servo_at(abs(turn))
+            target = math.copysign(rate * self.max_turn_rate, turn)
+        else:
+            target = turn * self.max_turn_rate
         alpha, dt = self._turn_alpha, self.substep_dt
         body, space = self._body, self._space
         omega, heading = self._omega, self._heading
-        for _ in range(self.substeps):
+        last = self.substeps - 1
+        last_v = self._vel
+        for i in range(self.substeps):
             omega += (target - omega) * alpha
             heading += omega * dt
             body.force = (force * math.cos(heading), force * math.sin(heading))
+            if i == last and self._sensors_3d:
+                last_v = body.velocity
             space.step(dt)
         heading = _wrap_angle(heading)
         self._omega, self._heading = omega, heading
+        self._gyro = omega
+        if self._chatter and turn:
+            gyro = math.copysign(gyro_mean, turn) + gyro_std * self._chatter_noise()
+            self._gyro = gyro * self.max_turn_rate
         x, y = body.position
         vx, vy = body.velocity
-        pvx, pvy = self._vel
+        if self._sensors_3d:  # the acceleration of the last substep, as MuJoCo's sensor reads
+            inv = 1.0 / dt
+            ax, ay = (vx - last_v[0]) * inv, (vy - last_v[1]) * inv
+        else:  # the velocity change over the env step
+            inv = 1.0 / self.dt
+            ax, ay = (vx - self._vel[0]) * inv, (vy - self._vel[1]) * inv
         self._vel = (vx, vy)
-        inv = 1.0 / self.dt
-        obs = self._observe(x, y, vx, vy, (vx - pvx) * inv, (vy - pvy) * inv)
+        obs = self._observe(x, y, vx, vy, ax, ay)
         self._t += 1
         truncated = self.timeout is not None and self._t >= self.timeout
         return obs, 0.0, False, truncated, {}
+
+    def _sensor_values(self, vx: float, vy: float, ax: float, ay: float) -> list[float]:
+        """The robot-frame sensor readings in observation order, clipped if the params say so."""
+        heading = self._heading
+        cos_h, sin_h = math.cos(heading), math.sin(heading)
+        a_fwd, a_left = cos_h * ax + sin_h * ay, -sin_h * ax + cos_h * ay
+        v_fwd, v_left = cos_h * vx + sin_h * vy, -sin_h * vx + cos_h * vy
+        if not self._sensors_3d:
+            values = [a_fwd, a_left, v_fwd, v_left, self._gyro]
+        else:
+            values = [a_fwd, a_left, self._gravity, v_fwd, v_left, 0.0, 0.0, 0.0, self._gyro]
+            if self._magnetometer:
+                values += [-MAGNETIC_FIELD * sin_h, -MAGNETIC_FIELD * cos_h, 0.0]
+        if self._clip:
+            values = [-lim if v < -lim else lim if v > lim else v
+                      for v, lim in zip(values, self._sensor_high)]
+        return values
 
     def _observe(
         self, x: float, y: float, vx: float, vy: float, ax: float, ay: float
@@ -481,14 +649,8 @@ class ZoneEnv(gym.Env):
             self._events = frozenset(self.propositions[c] for c in inside)
         else:
             self._events = self._singletons[self.propositions[inside]]
-        cos_h, sin_h = math.cos(heading), math.sin(heading)
-        a_lim, v_lim = self._a_lim, self._v_lim
-        for value, lim in ((cos_h * ax + sin_h * ay, a_lim), (-sin_h * ax + cos_h * ay, a_lim),
-                           (cos_h * vx + sin_h * vy, v_lim), (-sin_h * vx + cos_h * vy, v_lim)):
-            lidar.append(-lim if value < -lim else lim if value > lim else value)
-        lidar.append(self._omega)
-        obs = np.array(lidar, dtype=np.float32)
-        return obs
+        lidar += self._sensor_values(vx, vy, ax, ay)
+        return np.array(lidar, dtype=np.float32)
 
     # ------------------------------------------------------------------ rendering
 

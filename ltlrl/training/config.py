@@ -102,6 +102,13 @@ LEGACY_MODEL_DEFAULTS: tuple[tuple[int, Callable[[MethodSpec, str], bool], dict[
     (2, lambda spec, env: True, {"nesting": "right"}),
 )
 
+# Env defaults that changed, newest first: a config.json older than ``before``, of an env that
+# ``applies`` to, was made with ``env_kwargs`` of ``defaults``.
+LEGACY_ENV_DEFAULTS: tuple[tuple[int, Callable[[str], bool], dict[str, Any]], ...] = (
+    # 6 (2026-12-21): ZoneEnv's robot calibrated to Safety Gym's Point robot (docs/zones.md)
+    (6, lambda env: env == "zones", {"robot": "simple"}),
+)
+
 
 @dataclass
 class TrainConfig:
@@ -149,8 +156,9 @@ class TrainConfig:
     """The PPO hyperparameters (the paper's preset unless overridden)."""
     preset: str = ""
     """Which table column the PPO part came from."""
-    config_version: int = 5
-    """Which ModelConfig defaults the run was made with (``LEGACY_MODEL_DEFAULTS``): a
+    config_version: int = 6
+    """Which ModelConfig and env defaults the run was made with (``LEGACY_MODEL_DEFAULTS``,
+    ``LEGACY_ENV_DEFAULTS``): a
     config.json without this field is version 1, and an older one is read with the defaults
     of its time."""
 
@@ -226,6 +234,9 @@ class TrainConfig:
         for before, applies, defaults in LEGACY_MODEL_DEFAULTS:
             if version < before and spec is not None and applies(spec, str(data.get("env"))):
                 data["model"] = {**defaults, **data.get("model", {})}
+        for before, env_applies, env_defaults in LEGACY_ENV_DEFAULTS:
+            if version < before and env_applies(str(data.get("env"))):
+                data["env_kwargs"] = {**env_defaults, **data.get("env_kwargs", {})}
         ppo = data.pop("ppo", {})
         if not isinstance(ppo, dict):
             raise UserError(f"config field 'ppo' must be an object of PPO fields, got {ppo!r}")
