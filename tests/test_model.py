@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -114,6 +116,27 @@ def test_zone_gaussian_heads_follow_the_authors_or_stay_plain() -> None:
             assert torch.allclose(ev.entropy, per_dim.sum(-1))
     with pytest.raises(ValueError, match="gaussian_head must be one of"):
         ModelConfig(gaussian_head="squashed")
+
+
+def test_the_logstd_head_has_one_learned_std_per_dimension_without_a_ceiling() -> None:
+    space = gym.spaces.Dict({"obs": gym.spaces.Box(-np.inf, np.inf, (40,), np.float32),
+                             "task": formula_space()})
+    actions = gym.spaces.Box(-1, 1, (2,), np.float32)
+    obs = {"obs": np.random.default_rng(1).normal(size=(64, 40)).astype(np.float32),
+           "task": (TASKS * 64)[:64]}
+    model = build_model(space, actions, LETTERS, ModelConfig(gaussian_head="logstd"))
+    assert not hasattr(model, "std_head")
+    dist, _, _ = model(obs)
+    std = dist.base_dist.scale
+    assert torch.allclose(std, torch.full_like(std, 0.6941), atol=1e-4)  # the authors' start
+    with torch.no_grad():
+        model.log_std.fill_(1.0)  # e: past the authors' ceiling of 1.314
+    dist, _, _ = model(obs)
+    assert torch.allclose(dist.base_dist.scale, torch.full_like(std, math.e))
+    ev = model.evaluate_actions(obs, torch.zeros(64, 2))
+    assert torch.allclose(ev.entropy, dist.base_dist.entropy().mean(-1))  # as the authors'
+    ev.entropy.mean().backward()
+    assert model.log_std.grad is not None and model.log_std.grad.abs().min() > 0
 
 
 def test_bootcamp_model_has_linear_heads_and_no_env_module() -> None:

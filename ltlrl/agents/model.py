@@ -13,6 +13,7 @@ call); besides, ``forward(obs, state, done_mask)`` gives ``(dist, value, new_sta
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from typing import Any, Literal, get_args
@@ -44,7 +45,9 @@ ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
 INITS = ("unit-rows", "torch")
-GAUSSIAN_HEADS = ("authors", "independent")
+GAUSSIAN_HEADS = ("authors", "independent", "logstd")
+LOGSTD_INIT = math.log(math.log(2.0) + 1e-3)
+"""log of the authors' head's std at a zero pre-activation, softplus(tanh(0)) + 1e-3 = 0.694."""
 
 
 @dataclass
@@ -104,11 +107,13 @@ class ModelConfig:
     """Linear+tanh layers over the Myopic progress vector (empty: the vector as is)."""
     env_mlp_hidden: tuple[int, ...] = (128, 64)
     """ZoneEnv's env module layers (the authors' code; the paper's text says 128, 128)."""
-    gaussian_head: Literal["authors", "independent"] = "authors"
+    gaussian_head: Literal["authors", "independent", "logstd"] = "authors"
     """Continuous actions: ``authors`` is their ``PolicyNetwork`` with torch-ac's loss (mean
     2·tanh(Linear), std softplus(tanh(Linear)) + 1e-3, the entropy averaged over the action
     dimensions); ``independent`` a plain diagonal Gaussian (mean Linear, std
-    softplus(Linear) + 1e-3, the joint entropy, summed over the dimensions)."""
+    softplus(Linear) + 1e-3, the joint entropy, summed over the dimensions); ``logstd`` the
+    authors' head with a state-independent std, ``exp`` of one learned parameter per dimension
+    that starts at the authors' initial std (0.694) and has no ceiling (docs/zones.md)."""
     actor_hidden: tuple[int, ...] = (64, 64, 64)
     """Hidden layers of the actor head."""
     critic_hidden: tuple[int, ...] = (64, 64)
@@ -381,7 +386,11 @@ class ActorCritic(nn.Module):
         elif isinstance(action_space, gym.spaces.Box) and len(action_space.shape) == 1:
             self.continuous = True
             dim = int(action_space.shape[0])
-            self.mean_head, self.std_head = nn.Linear(width, dim), nn.Linear(width, dim)
+            self.mean_head = nn.Linear(width, dim)
+            if self.config.gaussian_head == "logstd":
+                self.log_std = nn.Parameter(torch.full((dim,), LOGSTD_INIT))
+            else:
+                self.std_head = nn.Linear(width, dim)
         else:
             raise UserError(f"action space must be Discrete or a 1-d Box, got {action_space!r}")
 
@@ -534,12 +543,17 @@ class ActorCritic(nn.Module):
     def _distribution(self, hidden: torch.Tensor) -> Distribution:
         if not self.continuous:
             return Categorical(logits=self.logits(hidden), validate_args=False)
-        mean, spread = self.mean_head(hidden), self.std_head(hidden)
-        authors = self.config.gaussian_head == "authors"
-        if authors:
-            mean, spread = 2 * torch.tanh(mean), torch.tanh(spread)
-        std = nn.functional.softplus(spread) + 1e-3
-        joint = _DimensionMeanEntropy if authors else Independent
+        head = self.config.gaussian_head
+        mean = self.mean_head(hidden)
+        if head == "logstd":
+            mean = 2 * torch.tanh(mean)
+            std = self.log_std.exp().expand_as(mean)
+        else:
+            spread = self.std_head(hidden)
+            if head == "authors":
+                mean, spread = 2 * torch.tanh(mean), torch.tanh(spread)
+            std = nn.functional.softplus(spread) + 1e-3
+        joint = _DimensionMeanEntropy if head != "independent" else Independent
         return joint(Normal(mean, std, validate_args=False), 1, validate_args=False)
 
     # --- trainer API ------------------------------------------------------------------------
