@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 from math import comb, factorial, perm
 from typing import Any, Protocol, runtime_checkable
 
-from .formula import And, Atom, Eventually, Formula, Not, Op, Or, Until, rebuild
+from .formula import Always, And, Atom, Eventually, Formula, Implies, Not, Op, Or, Until, rebuild
 from .parser import as_formula
 
 __all__ = [
     "LETTERS", "CONVENTIONS", "PRESETS", "PartiallyOrdered", "Avoidance", "FixedTasks",
+    "Recurrence", "Persistence", "Response", "RECURRENCE_KINDS",
     "preset", "preset_names", "canonical", "TaskSpecError", "TaskSampler",
 ]
 
@@ -301,6 +302,152 @@ def _compositions(k: int, low: int, high: int) -> dict[int, int]:
     return ways
 
 
+# --------------------------------------------------------------------------- infinite horizon
+RECURRENCE_KINDS = ("reach", "sequence", "reach-avoid")
+"""What a recurrence conjunct repeats: ``G F a``, ``G F (a & F b)`` or ``G F (!a U b)``."""
+_KIND_LETTERS = {"reach": 1, "sequence": 2, "reach-avoid": 2}
+
+
+def _safety(props: Sequence[str]) -> Formula:
+    """``G !(a | b | ...)`` over ``props``: never touch any of them."""
+    return Always(Not(Or(*(Atom(p) for p in props))))
+
+
+def _check_letters(what: str, need: int, props: tuple[str, ...]) -> None:
+    """A TaskSpecError when a task may need more distinct propositions than there are."""
+    if need > len(props):
+        raise TaskSpecError(f"{what} use up to {need} distinct propositions (none repeated), "
+                            f"but only {len(props)} were given")
+
+
+def _draw_safety(r: _Rng, low: int, high: int, pool: list[str]) -> Formula | None:
+    """A safety constraint over ``low..high`` letters taken from ``pool`` (None for none)."""
+    n = r.randint(low, high)
+    if not n:
+        return None
+    avoid, pool[:] = pool[:n], pool[n:]
+    return _safety(avoid)
+
+
+@dataclass(frozen=True)
+class Recurrence:
+    """Recurrence tasks: ``G F`` of ``min..max_conjuncts`` sub-tasks, each of a kind drawn
+    from ``kinds`` (``RECURRENCE_KINDS``), conjoined with a safety constraint ``G !(s1 | ...)``
+    over ``min..max_safety`` other propositions. No proposition occurs twice in a task.
+
+    Never co-safe: progression never reaches true, so these tasks need the automaton-tracked
+    reward (one per accepting visit), not the co-safe rule.
+    """
+
+    propositions: tuple[str, ...] = LETTERS
+    min_conjuncts: int = 1
+    max_conjuncts: int = 2
+    kinds: tuple[str, ...] = RECURRENCE_KINDS
+    min_safety: int = 0
+    max_safety: int = 0
+
+    def __post_init__(self) -> None:
+        _set_attr(self, "propositions", _propositions(self.propositions))
+        _range("conjuncts", self.min_conjuncts, self.max_conjuncts)
+        kinds = tuple(self.kinds)
+        bad = [k for k in kinds if k not in RECURRENCE_KINDS]
+        if not kinds or bad:
+            raise TaskSpecError(f"recurrence kinds must be some of {list(RECURRENCE_KINDS)}, "
+                                f"got {list(kinds)}")
+        _set_attr(self, "kinds", kinds)
+        if not 0 <= self.min_safety <= self.max_safety:
+            raise TaskSpecError(f"safety: need 0 <= min <= max, got {self.min_safety}.."
+                                f"{self.max_safety}")
+        widest = max(_KIND_LETTERS[k] for k in kinds)
+        _check_letters(f"recurrence tasks with up to {self.max_conjuncts} conjunct(s) and "
+                       f"{self.max_safety} safety letter(s)",
+                       widest * self.max_conjuncts + self.max_safety, self.propositions)
+
+    def sample(self, rng: Any) -> Formula:
+        """One task: the recurring conjuncts, then the safety constraint, over fresh letters."""
+        r = as_rng(rng)
+        k = r.randint(self.min_conjuncts, self.max_conjuncts)
+        kinds = [self.kinds[r.randint(0, len(self.kinds) - 1)] for _ in range(k)]
+        need = sum(_KIND_LETTERS[kind] for kind in kinds) + self.max_safety
+        pool = r.sample(self.propositions, need)
+        parts: list[Formula] = []
+        for kind in kinds:
+            n = _KIND_LETTERS[kind]
+            letters, pool = [Atom(p) for p in pool[:n]], pool[n:]
+            if kind == "reach":
+                body = letters[0]
+            elif kind == "sequence":
+                body = And(letters[0], Eventually(letters[1]))
+            else:
+                body = Until(Not(letters[0]), letters[1])
+            parts.append(Always(Eventually(body)))
+        safety = _draw_safety(r, self.min_safety, self.max_safety, pool)
+        return And(*parts, *([safety] if safety is not None else []))
+
+    __call__ = sample
+
+
+@dataclass(frozen=True)
+class Persistence:
+    """Persistence tasks: ``F G (a | ...)``, eventually stay among ``min..max_targets``
+    propositions for good, conjoined with a safety constraint over ``min..max_safety`` others.
+    """
+
+    propositions: tuple[str, ...] = LETTERS
+    min_targets: int = 1
+    max_targets: int = 1
+    min_safety: int = 0
+    max_safety: int = 0
+
+    def __post_init__(self) -> None:
+        _set_attr(self, "propositions", _propositions(self.propositions))
+        _range("targets", self.min_targets, self.max_targets)
+        if not 0 <= self.min_safety <= self.max_safety:
+            raise TaskSpecError(f"safety: need 0 <= min <= max, got {self.min_safety}.."
+                                f"{self.max_safety}")
+        _check_letters(f"persistence tasks with up to {self.max_targets} target(s) and "
+                       f"{self.max_safety} safety letter(s)",
+                       self.max_targets + self.max_safety, self.propositions)
+
+    def sample(self, rng: Any) -> Formula:
+        """One task: the targets to stay among, then the safety constraint."""
+        r = as_rng(rng)
+        n = r.randint(self.min_targets, self.max_targets)
+        pool = r.sample(self.propositions, n + self.max_safety)
+        stay = Eventually(Always(Or(*(Atom(p) for p in pool[:n]))))
+        safety = _draw_safety(r, self.min_safety, self.max_safety, pool[n:])
+        return stay if safety is None else And(stay, safety)
+
+    __call__ = sample
+
+
+@dataclass(frozen=True)
+class Response:
+    """Response tasks: ``min..max_conjuncts`` obligations ``G (x -> F y)`` over fresh letters:
+    whenever ``x`` happens, ``y`` must follow. Each may be met vacuously, by never seeing ``x``.
+    """
+
+    propositions: tuple[str, ...] = LETTERS
+    min_conjuncts: int = 1
+    max_conjuncts: int = 2
+
+    def __post_init__(self) -> None:
+        _set_attr(self, "propositions", _propositions(self.propositions))
+        _range("conjuncts", self.min_conjuncts, self.max_conjuncts)
+        _check_letters(f"response tasks with up to {self.max_conjuncts} conjunct(s)",
+                       2 * self.max_conjuncts, self.propositions)
+
+    def sample(self, rng: Any) -> Formula:
+        """One task: the obligations, each over two fresh letters."""
+        r = as_rng(rng)
+        k = r.randint(self.min_conjuncts, self.max_conjuncts)
+        pool = [Atom(p) for p in r.sample(self.propositions, 2 * k)]
+        return And(*(Always(Implies(pool[2 * i], Eventually(pool[2 * i + 1])))
+                     for i in range(k)))
+
+    __call__ = sample
+
+
 # --------------------------------------------------------------------------- fixed lists
 @dataclass(frozen=True)
 class FixedTasks:
@@ -379,6 +526,24 @@ PRESETS: dict[str, tuple[str, Callable[[tuple[str, ...]], Any]]] = {
     "zones-avoidance": (
         "ZoneEnv reduced avoidance: 1 sequence of depth 1-2",
         _av(min_depth=1, max_depth=2, min_conjuncts=1, max_conjuncts=1)),
+    "recurrence": (
+        "infinite horizon: G F of 1-3 reach, sequence or reach-avoid sub-tasks",
+        lambda props: Recurrence(props, 1, 3)),
+    "recurrence-safety": (
+        "infinite horizon: G F of 1-2 sub-tasks, never touching 1-2 other letters",
+        lambda props: Recurrence(props, 1, 2, min_safety=1, max_safety=2)),
+    "persistence": (
+        "infinite horizon: F G of one letter (or either of two), avoiding 0-1 other",
+        lambda props: Persistence(props, 1, 2, 0, 1)),
+    "response": (
+        "infinite horizon: 1-2 obligations G (x -> F y)",
+        lambda props: Response(props, 1, 2)),
+    "zones-recurrence": (
+        "ZoneEnv infinite horizon: G F of 1-2 reach or sequence sub-tasks",
+        lambda props: Recurrence(props, 1, 2, kinds=("reach", "sequence"))),
+    "zones-persistence": (
+        "ZoneEnv infinite horizon: F G of one colour, avoiding 0-1 other",
+        lambda props: Persistence(props, 1, 1, 0, 1)),
 }
 
 

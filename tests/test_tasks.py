@@ -396,3 +396,72 @@ def test_following_the_myopic_vector_solves_sampled_tasks(name):
             vec = myopic_vector(f, sampler.propositions)
             f = progress(f, {rng.choice([p for p, v in zip(sampler.propositions, vec) if v == 1])})
         assert f is TRUE
+
+
+# --------------------------------------------------------------------------- infinite horizon
+INFINITE = ["recurrence", "recurrence-safety", "persistence", "response"]
+
+
+def _letters_once(f) -> bool:
+    """Whether no proposition occurs at two places of the formula tree."""
+    seen: list[str] = []
+
+    def walk(node) -> None:
+        if node.op is Op.AP:
+            seen.append(node.name)
+        for child in node.children:
+            walk(child)
+    walk(f)
+    return len(seen) == len(set(seen))
+
+
+@pytest.mark.parametrize("name", INFINITE)
+def test_infinite_presets_are_seeded_never_cosafe_and_use_each_letter_once(name):
+    from ltlcore.hierarchy import is_cosafe
+    sampler = tasks.preset(name)
+    draws = [sampler.sample(random.Random(seed)) for seed in range(200)]
+    assert draws == [sampler.sample(random.Random(seed)) for seed in range(200)]
+    assert len(set(draws)) > 20
+    assert all(not is_cosafe(f) and _letters_once(f) for f in draws)
+    assert all(f.atoms <= set(tasks.LETTERS) for f in draws)
+    assert pickle.loads(pickle.dumps(sampler)) == sampler
+
+
+def test_recurrence_draws_each_kind_and_its_safety_constraint():
+    sampler = tasks.Recurrence(tasks.LETTERS, 1, 1, min_safety=2, max_safety=2)
+    shapes = {str(sampler.sample(random.Random(seed))).split(" & G")[0][:5]
+              for seed in range(100)}
+    assert any(s.startswith("GF(!") for s in shapes)      # reach-avoid
+    assert any(s.startswith("GF(") and "!" not in s for s in shapes)  # sequence
+    assert any(not s.startswith("GF(") for s in shapes)   # reach
+    f = sampler.sample(random.Random(0))
+    safety = [c for c in f.children if c.op is Op.ALWAYS and c.children[0].op is Op.NOT]
+    assert len(safety) == 1 and len(safety[0].children[0].children[0].children) == 2
+
+
+def test_persistence_and_response_shapes():
+    f = tasks.Persistence(("a", "b", "c"), 2, 2).sample(random.Random(1))
+    assert f.op is Op.EVENTUALLY and f.children[0].op is Op.ALWAYS
+    assert f.children[0].children[0].op is Op.OR
+    g = tasks.Response(("a", "b", "c", "d"), 2, 2).sample(random.Random(1))
+    assert g.op is Op.AND and all(c.op is Op.ALWAYS for c in g.children)
+    assert all(c.children[0].op is Op.IMPLIES for c in g.children)
+
+
+@pytest.mark.parametrize("make, word", [
+    (lambda: tasks.Recurrence(("a", "b", "c"), 2, 2), "up to 4 distinct"),
+    (lambda: tasks.Recurrence(tasks.LETTERS, kinds=("loop",)), "kinds must be some of"),
+    (lambda: tasks.Persistence(("a",), 1, 1, 1, 1), "up to 2 distinct"),
+    (lambda: tasks.Response(("a", "b", "c"), 2, 2), "up to 4 distinct"),
+    (lambda: tasks.Recurrence(tasks.LETTERS, min_safety=2, max_safety=1), "safety"),
+])
+def test_infinite_samplers_reject_what_they_cannot_draw(make, word):
+    with pytest.raises(tasks.TaskSpecError, match=word):
+        make()
+
+
+def test_the_zones_infinite_presets_fit_four_colours():
+    colours = ("blue", "green", "yellow", "magenta")
+    for name in ("zones-recurrence", "zones-persistence"):
+        sampler = tasks.preset(name, colours)
+        assert all(sampler.sample(random.Random(s)).atoms <= set(colours) for s in range(50))
