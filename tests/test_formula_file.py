@@ -28,7 +28,8 @@ def test_a_bad_formula_names_the_file_and_line(tmp_path):
         read_formula_file(path)
 
 
-@pytest.mark.parametrize("text, message", [("", "no formula"), ("# only a comment\n", "no formula")])
+@pytest.mark.parametrize("text, message",
+                         [("", "no formula"), ("# only a comment\n", "no formula")])
 def test_a_file_without_formulas_is_an_error(tmp_path, text, message):
     path = tmp_path / "empty.ltl"
     path.write_text(text)
