@@ -35,9 +35,9 @@ sys.path.insert(0, str(ROOT / "tests"))
 from report import replace_section  # noqa: E402
 
 from ltlcore import tasks  # noqa: E402
-from ltlcore.buchi import AutomatonTooLarge, to_buchi  # noqa: E402
-from ltlcore.decide import equivalent  # noqa: E402
-from ltlcore.dfa import to_dfa  # noqa: E402
+from ltlcore.automata.buchi import AutomatonTooLarge, to_buchi  # noqa: E402
+from ltlcore.automata.decide import equivalent  # noqa: E402
+from ltlcore.automata.dfa import to_dfa  # noqa: E402
 from ltlcore.parser import parse  # noqa: E402
 
 DOC = ROOT / "docs" / "ltlcore.md"

@@ -8,8 +8,8 @@ Depends only on lark.
 """
 
 from . import printer, tasks  # noqa: F401  (printer first: it installs str(formula))
-from .buchi import AutomatonTooLarge, Buchi, to_buchi
-from .decide import (
+from .automata.buchi import AutomatonTooLarge, Buchi, to_buchi
+from .automata.decide import (
     equivalent,
     equivalent_finite,
     implies,
@@ -19,7 +19,7 @@ from .decide import (
     is_valid,
     is_valid_finite,
 )
-from .dfa import DFA, to_dfa
+from .automata.dfa import DFA, to_dfa
 from .formula import (
     FALSE,
     TRUE,

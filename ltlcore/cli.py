@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, NoReturn, TextIO
 from .formula import OPS, Formula, Op
 
 if TYPE_CHECKING:
-    from .decide import Trace, Word
+    from .automata.decide import Trace, Word
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
 
@@ -225,8 +225,8 @@ def show_trace(steps: Sequence[frozenset[str]]) -> str:
 
 def cmd_dfa(args: argparse.Namespace, out: TextIO) -> int:
     """Print the (minimised) progression DFA as a table, DOT, HOA or a reward machine."""
-    from .dfa import to_dfa
-    from .guards import dnf_text
+    from .automata.dfa import to_dfa
+    from .automata.guards import dnf_text
 
     f = read_formula(args.formula)
     raw = to_dfa(f, finite=args.finite, exact=args.exact, max_states=args.max_states)
@@ -254,7 +254,7 @@ def cmd_dfa(args: argparse.Namespace, out: TextIO) -> int:
 
 def cmd_buchi(args: argparse.Namespace, out: TextIO) -> int:
     """Print the generalised (or, degeneralised, state-based) Büchi automaton in HOA."""
-    from .buchi import to_buchi
+    from .automata.buchi import to_buchi
 
     a = to_buchi(read_formula(args.formula), max_states=args.max_states)
     out.write((a.degeneralize() if args.degeneralize else a).to_hoa())
@@ -273,7 +273,7 @@ def _print_word(word: Word | Trace, out: TextIO) -> None:
 
 def cmd_sat(args: argparse.Namespace, out: TextIO) -> int:
     """Print ``satisfiable`` and a witness word, or ``unsatisfiable``."""
-    from .decide import is_satisfiable, is_satisfiable_finite
+    from .automata.decide import is_satisfiable, is_satisfiable_finite
 
     f = read_formula(args.formula)
     word = (is_satisfiable_finite if args.finite else is_satisfiable)(f, args.max_states)
@@ -287,7 +287,7 @@ def cmd_sat(args: argparse.Namespace, out: TextIO) -> int:
 
 def cmd_equiv(args: argparse.Namespace, out: TextIO) -> int:
     """Print ``equivalent``, or ``not equivalent`` and a word on which they differ."""
-    from .decide import equivalent, equivalent_finite
+    from .automata.decide import equivalent, equivalent_finite
     from .semantics import evaluate, evaluate_finite
 
     a, b = read_formula(args.formula), read_formula(args.other)
@@ -409,7 +409,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _add_automata_commands(add: Callable[..., argparse.ArgumentParser]) -> None:
-    """The sub-commands of ``ltlcore.dfa``, ``ltlcore.buchi``, ``ltlcore.decide``, random."""
+    """The sub-commands of ``ltlcore.automata``, random."""
     def cap(q: argparse.ArgumentParser, default: int) -> None:
         q.add_argument("--max-states", type=_positive_int, default=default,
                        help=f"state cap of the automaton (default {default})")
@@ -458,7 +458,7 @@ def _error(message: str) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ltl`` script; returns the exit status."""
-    from .buchi import AutomatonTooLarge
+    from .automata.buchi import AutomatonTooLarge
     from .parser import ParseError
     from .tasks import TaskSpecError
 

@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from strategies import formulas, lassos
 
 from ltlcore import classify, parse
-from ltlcore.buchi import AutomatonTooLarge, to_buchi
-from ltlcore.decide import equivalent, implies, is_satisfiable, is_valid
+from ltlcore.automata.buchi import AutomatonTooLarge, to_buchi
+from ltlcore.automata.decide import equivalent, implies, is_satisfiable, is_valid
 from ltlcore.formula import And, Not
 from ltlcore.semantics import all_lassos, evaluate, evaluate_many
 
@@ -124,7 +124,7 @@ def test_automata_modules_import_only_lark_and_the_standard_library():
     import subprocess
     import sys
 
-    code = ("import sys, ltlcore, ltlcore.hoa, ltlcore.cli; "
+    code = ("import sys, ltlcore, ltlcore.automata.hoa, ltlcore.cli; "
             "names = {m.split('.')[0] for m in sys.modules}; "
             "print(sorted(n for n in names if n not in sys.stdlib_module_names "
             "and n not in ('ltlcore', 'lark') and not n.startswith('_')))")

@@ -9,9 +9,14 @@ from hypothesis import given, settings
 from strategies import formulas, lassos
 
 from ltlcore import parse
-from ltlcore.buchi import AutomatonTooLarge
-from ltlcore.decide import equivalent_finite, implies_finite, is_satisfiable_finite, is_valid
-from ltlcore.dfa import to_dfa
+from ltlcore.automata.buchi import AutomatonTooLarge
+from ltlcore.automata.decide import (
+    equivalent_finite,
+    implies_finite,
+    is_satisfiable_finite,
+    is_valid,
+)
+from ltlcore.automata.dfa import to_dfa
 from ltlcore.formula import TRUE, Formula
 from ltlcore.progression import progress_trace
 from ltlcore.semantics import evaluate, evaluate_finite

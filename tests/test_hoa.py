@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from strategies import finite_traces, formulas, lassos
 
 from ltlcore import parse
-from ltlcore.buchi import to_buchi
-from ltlcore.decide import is_satisfiable
-from ltlcore.dfa import to_dfa
+from ltlcore.automata.buchi import to_buchi
+from ltlcore.automata.decide import is_satisfiable
+from ltlcore.automata.dfa import to_dfa
 from ltlcore.semantics import evaluate
 
 

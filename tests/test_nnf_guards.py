@@ -7,10 +7,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlcore.decide import equivalent, equivalent_finite
+from ltlcore.automata.decide import equivalent, equivalent_finite
+from ltlcore.automata.guards import cube_holds, dnf_text, minimal_dnf
+from ltlcore.automata.nnf import nnf
 from ltlcore.formula import Op
-from ltlcore.guards import cube_holds, dnf_text, minimal_dnf
-from ltlcore.nnf import nnf
 from ltlcore.semantics import evaluate
 from ltlcore.simplifier import simplify
 

@@ -7,7 +7,7 @@ double the size per nesting level (the automaton cap bounds what that costs late
 
 from __future__ import annotations
 
-from .formula import (
+from ..formula import (
     FALSE,
     TRUE,
     Always,

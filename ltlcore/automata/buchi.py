@@ -14,12 +14,12 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
+from ..formula import FALSE, TRUE, Formula, Op
+from ..semantics import Lasso
+from ..simplifier import simplify
 from .emptiness import accepting_lasso
-from .formula import FALSE, TRUE, Formula, Op
 from .guards import Cube, cube_holds, letter_of, mask_of
 from .nnf import nnf
-from .semantics import Lasso
-from .simplifier import simplify
 
 __all__ = ["AutomatonTooLarge", "Buchi", "to_buchi", "MAX_STATES"]
 

@@ -28,12 +28,12 @@ from collections import deque
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
+from ..formula import FALSE, TRUE, Formula, Op
+from ..progression import progress, progress_raw
+from ..semantics import as_assignment, evaluate_finite
+from ..simplifier import simplify
 from .buchi import AutomatonTooLarge, abbreviate
-from .formula import FALSE, TRUE, Formula, Op
 from .guards import Cube, letter_of, local_to_global, mask_of, minimal_dnf
-from .progression import progress, progress_raw
-from .semantics import as_assignment, evaluate_finite
-from .simplifier import simplify
 
 __all__ = ["DFA", "to_dfa", "MAX_STATES", "MAX_STATE_ATOMS"]
 

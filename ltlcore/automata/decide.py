@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Literal
 
-from .formula import And, Formula, Not, Xor
-from .semantics import evaluate, evaluate_finite
+from ..formula import And, Formula, Not, Xor
+from ..semantics import evaluate, evaluate_finite
 
 __all__ = ["is_satisfiable", "is_valid", "implies", "equivalent", "is_satisfiable_finite",
            "is_valid_finite", "implies_finite", "equivalent_finite", "WitnessError"]
