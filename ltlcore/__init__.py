@@ -8,7 +8,7 @@ Depends only on lark.
 """
 
 from . import printer, tasks  # noqa: F401  (printer first: it installs str(formula))
-from .automata.buchi import AutomatonTooLarge, Buchi, to_buchi
+from .automata.buchi import Buchi, to_buchi
 from .automata.decide import (
     equivalent,
     equivalent_finite,
@@ -20,6 +20,7 @@ from .automata.decide import (
     is_valid_finite,
 )
 from .automata.dfa import DFA, to_dfa
+from .automata.errors import AutomatonTooLarge
 from .formula import (
     FALSE,
     TRUE,

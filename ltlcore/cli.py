@@ -458,7 +458,7 @@ def _error(message: str) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ltl`` script; returns the exit status."""
-    from .automata.buchi import AutomatonTooLarge
+    from .automata.errors import AutomatonTooLarge
     from .parser import ParseError
     from .tasks import TaskSpecError
 

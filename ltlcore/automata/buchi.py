@@ -18,7 +18,9 @@ from ..formula import FALSE, TRUE, Formula, Op
 from ..semantics import Lasso
 from ..simplifier import simplify
 from .emptiness import accepting_lasso
+from .errors import AutomatonTooLarge, abbreviate
 from .guards import Cube, cube_holds, letter_of, mask_of
+from .hoa import buchi_to_hoa
 from .nnf import nnf
 
 __all__ = ["AutomatonTooLarge", "Buchi", "to_buchi", "MAX_STATES"]
@@ -30,10 +32,6 @@ _PRUNE_LIMIT = 64  # subsumption pruning is quadratic: only on term lists this s
 # a term: (positive atoms, negative atoms, next obligations, postponed eventualities)
 Term = tuple[int, int, frozenset, int]
 _NONE: frozenset = frozenset()
-
-
-class AutomatonTooLarge(ValueError):
-    """An automaton construction passed its state (or term) cap."""
 
 
 @dataclass
@@ -128,9 +126,7 @@ class Buchi:
         return Buchi(self.formula, self.atoms, labels, 0, edges, ("accepting",), True)
 
     def to_hoa(self, name: str | None = None) -> str:
-        """The automaton in the HOA format (see ``ltlcore.hoa``)."""
-        from .hoa import buchi_to_hoa
-
+        """The automaton in the HOA format (see ``ltlcore.automata.hoa``)."""
         return buchi_to_hoa(self, name)
 
 
@@ -305,9 +301,3 @@ def _bisimulation_quotient(a: Buchi) -> Buchi:
     labels = [a.labels[rep[b]] for b in sorted(rep, key=lambda b: rep[b])]
     return Buchi(a.formula, a.atoms, labels, number[block[a.initial]], edges, a.acceptance,
                  a.state_based)
-
-
-def abbreviate(f: Formula, width: int = 60) -> str:
-    """The formula's text, cut to ``width`` characters for error messages."""
-    text = str(f)
-    return text if len(text) <= width else text[:width - 3] + "..."

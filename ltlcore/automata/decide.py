@@ -1,7 +1,7 @@
 """Satisfiability, validity, implication and equivalence, with witness words.
 
-On infinite words the formula's generalised Büchi automaton (``ltlcore.buchi``) is checked
-for emptiness by SCCs; on finite traces its progression DFA (``ltlcore.dfa``) is searched
+On infinite words the formula's generalised Büchi automaton (``ltlcore.automata.buchi``) is checked
+for emptiness by SCCs; on finite traces its progression DFA (``ltlcore.automata.dfa``) is searched
 for an accepting state. Every witness is re-checked with ``evaluate`` /
 ``evaluate_finite`` before it is returned, so a wrong answer raises instead of lying.
 """
@@ -12,6 +12,7 @@ from typing import Literal
 
 from ..formula import And, Formula, Not, Xor
 from ..semantics import evaluate, evaluate_finite
+from . import buchi, dfa
 
 __all__ = ["is_satisfiable", "is_valid", "implies", "equivalent", "is_satisfiable_finite",
            "is_valid_finite", "implies_finite", "equivalent_finite", "WitnessError"]
@@ -32,10 +33,8 @@ def _check(f: object, where: str) -> Formula:
 
 def is_satisfiable(f: Formula, max_states: int | None = None) -> Word | None:
     """A lasso ``(prefix, loop)`` satisfying ``f`` on infinite words, or ``None``."""
-    from .buchi import MAX_STATES, to_buchi
-
     _check(f, "is_satisfiable")
-    word = to_buchi(f, max_states or MAX_STATES, reduce=False).accepting_word()
+    word = buchi.to_buchi(f, max_states or buchi.MAX_STATES, reduce=False).accepting_word()
     if word is not None and not evaluate(f, *word):
         raise WitnessError(f"the automaton's word {word} does not satisfy {f}")
     return word
@@ -70,10 +69,8 @@ def equivalent(a: Formula, b: Formula, max_states: int | None = None) -> Word | 
 
 def is_satisfiable_finite(f: Formula, max_states: int | None = None) -> Trace | None:
     """A shortest non-empty finite trace satisfying ``f`` (LTLf), or ``None``."""
-    from .dfa import MAX_STATES, to_dfa
-
     _check(f, "is_satisfiable_finite")
-    trace = to_dfa(f, finite=True, max_states=max_states or MAX_STATES).accepted_trace()
+    trace = dfa.to_dfa(f, finite=True, max_states=max_states or dfa.MAX_STATES).accepted_trace()
     if trace is not None and not evaluate_finite(f, trace):
         raise WitnessError(f"the DFA's trace {trace} does not satisfy {f}")
     return trace

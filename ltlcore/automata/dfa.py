@@ -18,7 +18,7 @@ through it, so a state's moves depend only on the letter restricted to its own a
 
 Residuals are identified up to propositional equivalence over their temporal subformulas
 (:func:`boolean_class`), which keeps the state space finite. Edges are grouped per target
-into a small DNF (``ltlcore.guards``). ``minimize()`` is Moore's partition refinement over
+into a small DNF (``ltlcore.automata.guards``). ``minimize()`` is Moore's partition refinement over
 the whole alphabet.
 """
 
@@ -28,12 +28,14 @@ from collections import deque
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from ..formula import FALSE, TRUE, Formula, Op
+from ..formula import FALSE, TRUE, Formula, Not, Op
 from ..progression import progress, progress_raw
 from ..semantics import as_assignment, evaluate_finite
 from ..simplifier import simplify
-from .buchi import AutomatonTooLarge, abbreviate
+from .buchi import to_buchi
+from .errors import AutomatonTooLarge, abbreviate
 from .guards import Cube, letter_of, local_to_global, mask_of, minimal_dnf
+from .hoa import dfa_to_dot, dfa_to_hoa, dfa_to_reward_machine
 
 __all__ = ["DFA", "to_dfa", "MAX_STATES", "MAX_STATE_ATOMS"]
 
@@ -156,18 +158,12 @@ class DFA:
         return _minimize(self)
 
     def to_dot(self) -> str:
-        from .hoa import dfa_to_dot
-
         return dfa_to_dot(self)
 
     def to_hoa(self, name: str | None = None) -> str:
-        from .hoa import dfa_to_hoa
-
         return dfa_to_hoa(self, name)
 
     def to_reward_machine(self) -> str:
-        from .hoa import dfa_to_reward_machine
-
         return dfa_to_reward_machine(self)
 
 
@@ -227,11 +223,9 @@ class _Builder:
             else:
                 hit = self.classes.setdefault(key, hit)
             if self.exact and not hit.is_constant:
-                from .decide import is_satisfiable, is_valid
-
-                if is_valid(hit) is True:
+                if to_buchi(Not(hit), reduce=False).is_empty():  # valid
                     hit = TRUE
-                elif is_satisfiable(hit) is None:
+                elif to_buchi(hit, reduce=False).is_empty():  # unsatisfiable
                     hit = FALSE
             self.canonical[psi] = hit
         return hit
@@ -294,7 +288,7 @@ def to_dfa(f: Formula, finite: bool = True, *, exact: bool = False,
     ``letters`` restricts the alphabet (e.g. an environment's possible events; atoms not in
     a letter are false); ``exact`` (good prefixes only) decides each residual's validity;
     ``minimize`` returns :meth:`DFA.minimize` of the result. Raises
-    :class:`~ltlcore.buchi.AutomatonTooLarge` past ``max_states`` states.
+    :class:`~ltlcore.automata.errors.AutomatonTooLarge` past ``max_states`` states.
     """
     if not isinstance(f, Formula):
         raise TypeError(f"to_dfa expects a Formula, got {type(f).__name__}: {f!r}")

@@ -1,6 +1,6 @@
 """Negation normal form on infinite words: negations only on atoms, no ``xor``/``->``/``<->``.
 
-The tableau of ``ltlcore.buchi`` expands NNF formulas only. ``X[!]`` becomes ``X`` (they
+The tableau of ``ltlcore.automata.buchi`` expands NNF formulas only. ``X[!]`` becomes ``X`` (they
 coincide on infinite words); ``xor`` and ``<->`` are expanded into ``&``/``|``, which can
 double the size per nesting level (the automaton cap bounds what that costs later).
 """

@@ -1,0 +1,10 @@
+"""Deprecated alias of :mod:`ltlcore.automata.dfa` (moved in 0.2; the alias goes in 0.3)."""
+
+import sys
+import warnings
+
+from .automata import dfa as _moved
+
+warnings.warn("ltlcore.dfa moved to ltlcore.automata.dfa; import it from there "
+              "(or the public names from ltlcore)", DeprecationWarning, stacklevel=2)
+sys.modules[__name__] = _moved
