@@ -3,7 +3,8 @@
 Parser for Spot's infix syntax, hash-consed formulas, automaton-free semantics on lasso words
 and finite traces, Bacchus–Kabanza progression for full LTL, a rewrite-rule simplifier and the
 LTL2Action task samplers; syntactic Manna–Pnueli classes, progression DFAs, Büchi automata,
-satisfiability and equivalence with witness words, and a seeded random-formula generator.
+limit-deterministic Büchi automata with reach-avoid sequences, satisfiability and equivalence
+with witness words, and a seeded random-formula generator.
 Depends only on lark.
 """
 
@@ -21,6 +22,7 @@ from .automata.decide import (
 )
 from .automata.dfa import DFA, to_dfa
 from .automata.errors import AutomatonTooLarge
+from .automata.ldba import LDBA, to_ldba
 from .formula import (
     FALSE,
     TRUE,
@@ -62,7 +64,7 @@ __all__ = [
     # automata and decision procedures
     "AutomatonTooLarge", "Buchi", "DFA", "equivalent", "equivalent_finite", "implies",
     "implies_finite", "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite",
-    "random_formulas", "to_buchi", "to_dfa",
+    "random_formulas", "to_buchi", "to_dfa", "LDBA", "to_ldba",
 ]
 
 __version__ = "0.1.0"

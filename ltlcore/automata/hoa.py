@@ -18,8 +18,10 @@ from .guards import dnf_text
 if TYPE_CHECKING:  # pragma: no cover
     from .buchi import Buchi
     from .dfa import DFA
+    from .ldba import LDBA
 
-__all__ = ["buchi_to_hoa", "dfa_to_hoa", "dfa_to_dot", "dfa_to_reward_machine"]
+__all__ = ["buchi_to_hoa", "dfa_to_hoa", "dfa_to_dot", "dfa_to_reward_machine", "ldba_to_hoa",
+           "ldba_to_dot"]
 
 
 def _quote(text: str) -> str:
@@ -139,4 +141,46 @@ def dfa_to_reward_machine(d: DFA) -> str:
             reward = int(target in d.accepting and q not in d.accepting)
             text = dnf_text(guard, d.atoms, "rm")
             lines.append(f"({q},{target},{text!r},ConstantRewardFunction({reward}))")
+    return "\n".join(lines) + "\n"
+
+
+def ldba_to_hoa(a: LDBA, name: str | None = None) -> str:
+    """The LDBA in HOA: transition-based Büchi; each ε-jump is an edge line with no label,
+    the convention of Rabinizer 4's ``ltl2ldba -e`` (which DeepLTL's reader follows)."""
+    numbers = [str(i) for i in range(len(a.atoms))]
+    props = "trans-labels explicit-labels trans-acc" + (
+        " deterministic" if a.is_deterministic else "")
+    lines = _header(name or str(a.formula), len(a), a.atoms, "1 Inf(0)", "Buchi", props)
+    lines.append(f"/* limit-deterministic ({a.construction}); accepting part: "
+                 f"{' '.join(map(str, sorted(a.accepting_part)))}; an unlabelled edge is an "
+                 "ε-jump */")
+    lines.append("--BODY--")
+    for q in a.states:  # the initial state is 0
+        lines.append(f"State: {q} {_quote(str(a.labels[q]))}")
+        for target, accepting, guard in a.edges(q):
+            lines.append(f"[{dnf_text(guard, numbers, 'hoa')}] {target}"
+                         + (" {0}" if accepting else ""))
+        lines += [str(t) for t in a.epsilon(q)]
+    lines.append("--END--")
+    return "\n".join(lines) + "\n"
+
+
+def ldba_to_dot(a: LDBA) -> str:
+    """Graphviz DOT: accepting-part states boxed, the sink grey, accepting edges bold,
+    ε-jumps dashed."""
+    lines = [f"digraph {_quote(str(a.formula))} {{", "  rankdir=LR;",
+             "  node [shape=circle];", '  init [shape=point, label=""];',
+             f"  init -> {a.initial};"]
+    for q in a.states:
+        style = ", shape=box" if q in a.accepting_part else ""
+        if a.is_sink(q):
+            style += ", style=filled, fillcolor=grey"
+        lines.append(f"  {q} [label={_quote(f'{q}: {a.labels[q]}')}{style}];")
+    for q in a.states:
+        for target, accepting, guard in a.edges(q):
+            bold = ", style=bold" if accepting else ""
+            lines.append(f"  {q} -> {target} [label={_quote(dnf_text(guard, a.atoms))}{bold}];")
+        for target in a.epsilon(q):
+            lines.append(f'  {q} -> {target} [label="ε", style=dashed];')
+    lines.append("}")
     return "\n".join(lines) + "\n"
