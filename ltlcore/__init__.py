@@ -23,6 +23,7 @@ from .automata.decide import (
 from .automata.dfa import DFA, to_dfa
 from .automata.errors import AutomatonTooLarge
 from .automata.ldba import LDBA, to_ldba
+from .automata.reach_avoid import ReachAvoid, Step, reach_avoid
 from .formula import (
     FALSE,
     TRUE,
@@ -65,6 +66,7 @@ __all__ = [
     "AutomatonTooLarge", "Buchi", "DFA", "equivalent", "equivalent_finite", "implies",
     "implies_finite", "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite",
     "random_formulas", "to_buchi", "to_dfa", "LDBA", "to_ldba",
+    "ReachAvoid", "Step", "reach_avoid",
 ]
 
 __version__ = "0.1.0"

@@ -13,7 +13,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import ATOMS, formulas, lassos
 
-from ltlcore import FALSE, And, Not, evaluate, is_satisfiable, parse, random_formulas, to_buchi
+from ltlcore import (
+    FALSE,
+    Always,
+    And,
+    Eventually,
+    Implies,
+    Not,
+    Or,
+    evaluate,
+    is_satisfiable,
+    parse,
+    random_formulas,
+    to_buchi,
+)
 from ltlcore.automata.buchi import Buchi
 from ltlcore.automata.emptiness import accepting_lasso
 from ltlcore.automata.errors import AutomatonTooLarge
@@ -67,6 +80,22 @@ def test_forced_breakpoint_construction_accepts_exactly_the_models(f, word):
 @given(formulas(max_leaves=10), one_hot_lassos())
 def test_one_hot_ldba_accepts_exactly_the_one_hot_models(f, word):
     assert built(f, "one-hot").accepts(*word) == evaluate(f, *word)
+
+
+SHAPES = [lambda f, g: And(Always(Eventually(f)), Always(Eventually(g))),
+          lambda f, g: Eventually(Always(Or(f, g))),
+          lambda f, g: Always(Implies(f, Eventually(g))),
+          lambda f, g: And(Always(Eventually(f)), Eventually(Always(g)))]
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.sampled_from(SHAPES), formulas(max_leaves=4), formulas(max_leaves=4), lassos(),
+       st.sampled_from([None, "one-hot"]))
+def test_recurrence_and_persistence_shapes(shape, f, g, word, letters):
+    h = shape(f, g)
+    if letters == "one-hot":
+        word = tuple([x for x in part if len(x) <= 1] or [frozenset()] for part in word)
+    assert built(h, letters).accepts(*word) == evaluate(h, *word)
 
 
 @pytest.mark.parametrize("size", [5, 10, 20])
