@@ -174,7 +174,8 @@ def _simple_lassos(ldba: LDBA, q: int, allowed: set[frozenset[str]], max_sequenc
         return options[u]
 
     on_path = {q: 0}  # state -> its position on the path
-    path, steps = [q], []
+    path: list[int] = [q]
+    steps: list[Step] = []
     stack = [iter(out(q))]
     budget = _WORK_PER_SEQUENCE * max_sequences
     while stack:
