@@ -3,8 +3,10 @@ LTL tasks; build automata, decide satisfiability and equivalence, generate rando
 
 Formulas are given in Spot syntax (``-`` reads one from standard input). Traces are steps
 separated by ``;`` with the true atoms of a step separated by ``,``; an empty step or ``-``
-means no atom is true (so ``"a;"`` is two steps: ``{a}`` then ``{}``). Bad input exits
-with status 2 and a short message on standard error, never a traceback.
+means no atom is true (so ``"a;"`` is two steps: ``{a}`` then ``{}``). Exit status: 0 for
+success (and a "yes": satisfiable, equivalent, a sequence exists), 1 for a "no" of ``sat``,
+``equiv`` and ``reach-avoid``, and 2 for any error, with a short message on standard error,
+never a traceback.
 """
 
 from __future__ import annotations
@@ -19,8 +21,9 @@ from .formula import OPS, Formula, Op
 
 if TYPE_CHECKING:
     from .automata.decide import Trace, Word
+    from .automata.ldba import LDBA
 
-EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_NO, EXIT_USAGE = 0, 1, 2  # success / a "no" verdict / any error
 
 
 
@@ -46,14 +49,20 @@ def read_formula(text: str) -> Formula:
     return parse(text)
 
 
-def parse_step(text: str) -> frozenset[str]:
-    """One step: comma-separated atoms; ``""`` or ``-`` for none."""
+def parse_step(text: str, known: frozenset[str] = frozenset()) -> frozenset[str]:
+    """One step: comma-separated atoms; ``""`` or ``-`` for none. An atom with white space
+    is refused unless it is one of the formula's ``known`` atoms (``"a b"`` is a typo for
+    ``"a,b"`` far more often than a quoted atom)."""
     text = text.strip()
     if text in ("", "-"):
         return frozenset()
     atoms = [a.strip() for a in text.split(",")]
     if any(not a for a in atoms):
         raise UsageError(f"empty atom name in step {text!r} (write atoms as 'a,b', '-' for none)")
+    for a in atoms:
+        if any(c.isspace() for c in a) and a not in known:
+            raise UsageError(f"step {text!r}: atom {a!r} contains a space; separate a step's "
+                             "atoms with commas ('a,b') and give each step as its own argument")
     return frozenset(atoms)
 
 
@@ -120,7 +129,7 @@ def cmd_progress(args: argparse.Namespace, out: TextIO) -> int:
     from .progression import progress
 
     f = read_formula(args.formula)
-    steps = [parse_step(s) for s in args.steps]
+    steps = [parse_step(s, f.atoms) for s in args.steps]
     width = len(str(len(steps)))
     print(f"{0:>{width}}  {'':<{_step_width(steps)}}  {f}", file=out)
     for i, step in enumerate(steps, 1):
@@ -168,7 +177,7 @@ def cmd_tree(args: argparse.Namespace, out: TextIO) -> int:
         except ImportError as exc:
             print(f"ltl: cannot draw {args.out}: {exc} (needs networkx and matplotlib: "
                   "pip install networkx matplotlib)", file=sys.stderr)
-            return EXIT_ERROR
+            return EXIT_USAGE
         print(f"wrote {args.out}", file=out)
     return EXIT_OK
 
@@ -279,9 +288,9 @@ def cmd_sat(args: argparse.Namespace, out: TextIO) -> int:
     word = (is_satisfiable_finite if args.finite else is_satisfiable)(f, args.max_states)
     if word is None:
         print("unsatisfiable", file=out)
-    else:
-        print("satisfiable", file=out)
-        _print_word(word, out)
+        return EXIT_NO
+    print("satisfiable", file=out)
+    _print_word(word, out)
     return EXIT_OK
 
 
@@ -299,7 +308,7 @@ def cmd_equiv(args: argparse.Namespace, out: TextIO) -> int:
     print(f"not equivalent: the first formula is {'true' if holds else 'false'} and the "
           f"second {'false' if holds else 'true'} on", file=out)
     _print_word(answer, out)
-    return EXIT_OK
+    return EXIT_NO
 
 
 def _weights_arg(text: str) -> dict[str, float]:
@@ -335,9 +344,82 @@ def cmd_rand(args: argparse.Namespace, out: TextIO) -> int:
                                    weights=weights, allow_trivial=args.allow_trivial,
                                    unique=not args.allow_duplicates)
     except ValueError as exc:  # the arguments, as random_formulas checked them
-        raise UsageError(str(exc)) from None
+        raise UsageError(_flag_names(str(exc), _RAND_FLAGS)) from None
     for f in formulas:
         print(f, file=out)
+    return EXIT_OK
+
+
+# random_formulas' parameter names as the flags of `ltl rand` (longest first)
+_RAND_FLAGS = (("allow_trivial", "--allow-trivial"), ("unique=False", "--allow-duplicates"),
+               ("weights", "--weights"), ("atoms must", "--atoms must"),
+               ("size must", "--size must"), ("a range (lo, hi)", "a range lo..hi"),
+               ("a larger size", "a larger --size"), ("more atoms", "more --atoms"),
+               ("n must", "-n must"))
+# the automata constructions' parameter names as the flags of the automata commands
+_CAP_FLAGS = (("raise max_states", "raise --max-states"),
+              ("pass letters= to restrict the alphabet", "restrict the letters: --letters one-hot"),
+              ("raise max_sequences", "raise --max-sequences"),
+              ("restrict letters", "restrict them with --letters one-hot"))
+_NO_LETTERS_FLAG = (("raise max_states", "raise --max-states"),
+                    ("pass letters= to restrict the alphabet",
+                     "ltl reads every letter; ltlcore's letters= restricts them"))
+
+
+def _flag_names(message: str, names: Sequence[tuple[str, str]]) -> str:
+    """An error message of the library with its Python parameter names as CLI flags."""
+    for python, flag in names:
+        message = message.replace(python, flag)
+    return message
+
+
+def cmd_ldba(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the LDBA as a table (parts, labels, guarded edges, ε-jumps), HOA or DOT."""
+    from .automata.ldba import to_ldba
+
+    a = to_ldba(read_formula(args.formula), args.letters, max_states=args.max_states)
+    if args.format == "hoa":
+        out.write(a.to_hoa())
+    elif args.format == "dot":
+        out.write(a.to_dot())
+    else:
+        _print_ldba(a, out)
+    return EXIT_OK
+
+
+def _print_ldba(a: LDBA, out: TextIO) -> None:
+    from .automata.guards import dnf_text
+
+    jumps = sum(len(a.epsilon(q)) for q in a.states)
+    print(f"LDBA ({a.construction}) of {a.formula}: {len(a)} states, {jumps} ε-jumps, "
+          f"initial {a.initial}, accepting part {sorted(a.accepting_part)}, sink "
+          f"{'none' if a.sink is None else a.sink}", file=out)
+    for q in a.states:
+        sink = " (rejecting sink)" if a.is_sink(q) else ""
+        print(f"{'*' if q in a.accepting_part else ' '}{q}: {a.labels[q]}{sink}", file=out)
+        for target, accepting, guard in a.edges(q):
+            print(f"    [{dnf_text(guard, a.atoms)}] -> {target}"
+                  + (" (accepting)" if accepting else ""), file=out)
+        for target in a.epsilon(q):
+            print(f"    ε -> {target}", file=out)
+
+
+def cmd_reach_avoid(args: argparse.Namespace, out: TextIO) -> int:
+    """Print the reach-avoid sequences from a state, one per line, shortest first."""
+    from .automata.ldba import to_ldba
+    from .automata.reach_avoid import reach_avoid
+
+    a = to_ldba(read_formula(args.formula), args.letters, max_states=args.max_states)
+    q = a.initial if args.state is None else args.state
+    if not 0 <= q < len(a):
+        raise UsageError(f"--state {q}: the LDBA has states 0..{len(a) - 1} (see 'ltl ldba')")
+    seqs = reach_avoid(a, q, max_sequences=args.max_sequences)
+    print(f"state {q}: {a.labels[q]}", file=out)
+    if not seqs:
+        print("no reach-avoid sequence: no word satisfies the task from this state", file=out)
+        return EXIT_NO
+    for i, seq in enumerate(seqs, 1):
+        print(f"{i}. {seq}", file=out)
     return EXIT_OK
 
 
@@ -429,13 +511,36 @@ def _add_automata_commands(add: Callable[..., argparse.ArgumentParser]) -> None:
     q.add_argument("--hoa", action="store_true", help="HOA output (the default and only format)")
     q.add_argument("--degeneralize", action="store_true", help="state-based, one set")
     cap(q, 20_000)
-    q = add("sat", cmd_sat, "decide satisfiability and print a witness word")
+    q = add("sat", cmd_sat, "decide satisfiability and print a witness word (exit 0 if "
+            "satisfiable, 1 if not)")
     q.add_argument("--finite", action="store_true", help="on finite traces (LTLf)")
     cap(q, 20_000)
-    q = add("equiv", cmd_equiv, "decide equivalence and print a word where they differ")
+    q = add("equiv", cmd_equiv, "decide equivalence and print a word where they differ (exit "
+            "0 if equivalent, 1 if not)")
     q.add_argument("other", help="the second formula")
     q.add_argument("--finite", action="store_true", help="on finite traces (LTLf)")
     cap(q, 20_000)
+    for name, fn, text in (
+            ("ldba", cmd_ldba, "print the limit-deterministic Büchi automaton (ε-jumps into its "
+             "accepting part)"),
+            ("reach-avoid", cmd_reach_avoid, "print the reach-avoid sequences of the LDBA from a "
+             "state (exit 1 if there is none)")):
+        q = add(name, fn, text)
+        q.add_argument("--letters", choices=("all", "one-hot"), default="all",
+                       help="the letters an environment can produce: every set of atoms, or at "
+                            "most one atom true (default all)")
+        cap(q, 5_000)
+        if name == "ldba":
+            fmt = q.add_mutually_exclusive_group()
+            fmt.add_argument("--hoa", dest="format", action="store_const", const="hoa",
+                             help="HOA (ε-jumps as unlabelled edges, as Rabinizer 4 writes them)")
+            fmt.add_argument("--dot", dest="format", action="store_const", const="dot",
+                             help="Graphviz DOT")
+        else:
+            q.add_argument("--state", type=int, default=None, metavar="Q",
+                           help="the LDBA state to start from (default: the initial state)")
+            q.add_argument("--max-sequences", type=_positive_int, default=1_000,
+                           help="cap on the sequences enumerated (default 1000)")
     q = add("rand", cmd_rand, "print random formulas (seeded, like randltl)", formula=False)
     q.add_argument("--atoms", type=_propositions_arg, required=True, help="e.g. a,b,c")
     q.add_argument("-n", type=int, default=10, help="number of formulas (default 10)")
@@ -459,6 +564,7 @@ def _error(message: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ltl`` script; returns the exit status."""
     from .automata.errors import AutomatonTooLarge
+    from .automata.reach_avoid import TooManySequences
     from .parser import ParseError
     from .tasks import TaskSpecError
 
@@ -470,13 +576,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.run(args, sys.stdout)
     except ParseError as exc:
         return _error(f"cannot parse formula: {exc}")
-    except (UsageError, TaskSpecError, AutomatonTooLarge) as exc:  # others are bugs: traceback
+    except (AutomatonTooLarge, TooManySequences) as exc:
+        flags = _CAP_FLAGS if args.command in ("ldba", "reach-avoid") else _NO_LETTERS_FLAG
+        return _error(_flag_names(str(exc), flags))
+    except (UsageError, TaskSpecError) as exc:  # others are bugs: traceback
         return _error(str(exc))
     except BrokenPipeError:  # output closed early (e.g. piped into head)
         return EXIT_OK
     except OSError as exc:
-        print(f"ltl: error: {exc}", file=sys.stderr)
-        return EXIT_ERROR
+        return _error(str(exc))
     except RecursionError:
         return _error("formula too deeply nested")
     except KeyboardInterrupt:

@@ -118,7 +118,7 @@ def test_tree_image_without_dependencies_exits_1(capsys, tmp_path, monkeypatch):
 
     monkeypatch.setattr(graph, "draw", missing)
     code, out, err = run(capsys, "tree", "F a", "--out", str(tmp_path / "t.png"))
-    assert code == 1 and "networkx" in err and "Traceback" not in err
+    assert code == 2 and "networkx" in err and "Traceback" not in err
     assert out.startswith("F\n")  # the text tree is still printed
 
 
@@ -220,14 +220,58 @@ def test_cli_buchi_sat_equiv():
     code, out, _ = _run_cli(["buchi", "G F a", "--hoa"])
     assert code == 0 and "Acceptance: 1 Inf(0)" in out
     code, out, _ = _run_cli(["sat", "G a & F !a"])
-    assert (code, out) == (0, "unsatisfiable\n")
+    assert (code, out) == (1, "unsatisfiable\n")
     code, out, _ = _run_cli(["sat", "a U b"])
     assert code == 0 and out.splitlines() == ["satisfiable", "prefix: b", "loop: -"]
     code, out, _ = _run_cli(["equiv", "G F a", "F G a"])
-    assert code == 0 and out.startswith("not equivalent: the first formula is true")
+    assert code == 1 and out.startswith("not equivalent: the first formula is true")
     code, out, _ = _run_cli(["equiv", "X a", "X[!] a", "--finite"])
-    assert code == 0 and out.splitlines()[-1] == "trace: -"
-    assert _run_cli(["equiv", "a W b", "(a U b) | G a"])[1] == "equivalent\n"
+    assert code == 1 and out.splitlines()[-1] == "trace: -"
+    assert _run_cli(["equiv", "a W b", "(a U b) | G a"]) == (0, "equivalent\n", "")
+    assert _run_cli(["sat", "X a", "--finite"])[0] == 0
+    assert _run_cli(["sat", "a & !a", "--finite"])[0] == 1
+
+
+def test_cli_ldba_table_hoa_and_dot():
+    code, out, _ = _run_cli(["ldba", "F G a", "--letters", "one-hot"])
+    lines = out.splitlines()
+    assert code == 0 and lines[0].startswith("LDBA (breakpoint) of FG a: 4 states, 1 ε-jumps")
+    assert any(line.strip().startswith("ε -> ") for line in lines)
+    assert any(line.startswith("*") and "(rejecting sink)" in line for line in lines)
+    code, out, _ = _run_cli(["ldba", "G F a & G F b & G !c", "--hoa"])
+    assert code == 0 and out.startswith("HOA: v1") and "deterministic" in out
+    code, out, _ = _run_cli(["ldba", "F G a", "--dot"])
+    assert code == 0 and out.startswith("digraph") and "style=dashed" in out
+
+
+def test_cli_reach_avoid_exit_codes_and_state():
+    code, out, _ = _run_cli(["reach-avoid", "G F a & G F b & G !c", "--letters", "one-hot"])
+    assert code == 0 and out.splitlines()[1].startswith("1. ") and "avoid {c}" in out
+    code, out, _ = _run_cli(["reach-avoid", "G a & F !a"])
+    assert code == 1 and "no reach-avoid sequence" in out
+    code, out, _ = _run_cli(["reach-avoid", "F G a", "--state", "2"])
+    assert code == 0 and out.startswith("state 2: G a")
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["reach-avoid", "F G a", "--state", "9"], "--state 9: the LDBA has states 0..3"),
+    (["reach-avoid", "G(a -> F b)", "--max-sequences", "1"], "raise --max-sequences"),
+    (["ldba", "G F (a & (!b U c))", "--max-states", "2"], "raise --max-states"),
+    (["ldba", "F a", "--letters", "two-hot"], "invalid choice"),
+    (["progress", "F(a & F b)", "a b"], "separate a step's atoms with commas"),
+    (["eval", "F a", "--loop", "a b"], "separate a step's atoms with commas"),
+    (["rand", "--atoms", "a", "-n", "50", "--size", "1"], "--allow-trivial, --allow-duplicates"),
+    (["rand", "--atoms", "a", "--size", "0"], "--size must be an int >= 1 or a range lo..hi"),
+])
+def test_cli_errors_name_flags(argv, message):
+    code, out, err = _run_cli(argv)
+    assert code == 2 and message in err and "Traceback" not in err, err
+    assert "max_states" not in err and "allow_trivial" not in err and "unique=" not in err
+
+
+def test_progress_accepts_a_quoted_atom_with_a_space():
+    code, out, _ = _run_cli(["progress", '"a b" U c', "a b", "c"])
+    assert code == 0 and out.splitlines()[-1].endswith("1")
 
 
 def test_cli_rand():
