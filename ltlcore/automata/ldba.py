@@ -396,6 +396,7 @@ class _Tableau:
                          else TRUE for s in a.labels]
         self.eventualities: list[Formula] = [e for e in a.acceptance if isinstance(e, Formula)]
         self.memo: dict[tuple[int, int], dict[int, int]] = {}
+        self.posts: dict[tuple[frozenset[int], int, int], frozenset[int]] = {}
 
     def reads(self, states: Iterable[int]) -> tuple[int, ...]:
         mask = 0
@@ -416,13 +417,20 @@ class _Tableau:
             self.memo[key] = hit
         return hit
 
-    def post(self, states: Iterable[int], letter: int, level: int | None = None,
-             ) -> frozenset[int]:
-        """The successors on ``letter``; with ``level``, only through edges of that set."""
-        if level is None:
-            return frozenset(t for q in states for t in self.moves(q, letter))
-        return frozenset(t for q in states for t, m in self.moves(q, letter).items()
-                         if m >> level & 1)
+    def post(self, states: frozenset[int], letter: int, level: int = -1) -> frozenset[int]:
+        """The successors on ``letter``; with a ``level`` >= 0, only through edges of that
+        acceptance set (memoized: many breakpoint states share their tracked set)."""
+        key = (states, letter, level)
+        hit = self.posts.get(key)
+        if hit is None:
+            if level < 0:
+                hit = frozenset(t for q in states for t in self.moves(q, letter))
+            else:
+                hit = frozenset(t for q in states for t, m in self.moves(q, letter).items()
+                                if m >> level & 1)
+            if len(self.posts) < 1 << 20:
+                self.posts[key] = hit
+        return hit
 
     def formula(self, states: Iterable[int]) -> Formula:
         return Or(*sorted({self.formulas[q] for q in states}, key=Formula.sort_key))
@@ -564,8 +572,56 @@ def _finish(f: Formula, atoms: tuple[str, ...], raw: _Raw, construction: str,
         if raw.labels[q].part == "accepting":
             accepting_part.add(number[q])
     sink = number.get(-1)
-    return LDBA(f, atoms, tuple(labels), frozenset(accepting_part), tuple(reads),
-                tuple(moves), tuple(jumps), sink, construction, letters)
+    a = LDBA(f, atoms, tuple(labels), frozenset(accepting_part), tuple(reads),
+             tuple(moves), tuple(jumps), sink, construction, letters)
+    return _bisimulation_quotient(a)
+
+
+MAX_QUOTIENT_TABLE = 500_000  # states x letters the bisimulation quotient may tabulate
+
+
+def _bisimulation_quotient(a: LDBA) -> LDBA:
+    """Merge bisimilar states (same part; on every letter, equivalent targets through edges
+    of the same acceptance; equivalent ε-targets): bisimilar states have the same runs, so
+    the language and limit-determinism are kept. Skipped past ``MAX_QUOTIENT_TABLE``."""
+    masks = [mask_of(x, a._index) for x in a.alphabet()]
+    n = len(a)
+    if n * len(masks) > MAX_QUOTIENT_TABLE or n < 2:
+        return a
+    table = [[a.move_mask(q, m) for m in masks] for q in a.states]
+    block = [int(q in a.accepting_part) for q in a.states]
+    count = len(set(block))
+    while True:
+        signature: dict[tuple, int] = {}
+        new = [signature.setdefault(
+            (block[q], tuple(block[p >> 1] << 1 | p & 1 for p in table[q]),
+             frozenset(block[t] for t in a.jumps[q])), len(signature)) for q in a.states]
+        block = new
+        if len(signature) == count:
+            break
+        count = len(signature)
+    if count == n:
+        return a
+    rep: dict[int, int] = {}
+    for q in a.states:
+        rep.setdefault(block[q], q)
+    order = [block[a.initial]]
+    number = {order[0]: 0}
+    for b in order:  # breadth-first over the blocks, from the initial one
+        q = rep[b]
+        for t in [p >> 1 for p in table[q]] + list(a.jumps[q]):
+            if block[t] not in number:
+                number[block[t]] = len(order)
+                order.append(block[t])
+    reps = [rep[b] for b in order]
+    renum = [number[block[q]] for q in a.states]
+    return LDBA(a.formula, a.atoms, tuple(a.labels[q] for q in reps),
+                frozenset(renum[q] for q in a.accepting_part),
+                tuple(a.reads[q] for q in reps),
+                tuple({k: renum[p >> 1] << 1 | p & 1 for k, p in a.moves[q].items()}
+                      for q in reps),
+                tuple(tuple(sorted({renum[t] for t in a.jumps[q]})) for q in reps),
+                None if a.sink is None else renum[a.sink], a.construction, a.letters)
 
 
 def to_ldba(f: Formula, letters: Letters = None, *, max_states: int = MAX_STATES,
