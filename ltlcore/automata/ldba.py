@@ -11,8 +11,8 @@ takes accepting edges infinitely often.
 * ``cosafe`` (``is_cosafe(f)``): the exact good-prefix progression DFA (``to_dfa(f,
   finite=False, exact=True)``); the residual ``true`` is the accepting part, with an
   accepting self-loop. Deterministic, and every state is a progressed formula.
-* ``deterministic`` (the tableau has no eventuality, or every reachable subset of its states
-  is one state): the breakpoint automaton below started at the initial tableau state, with no
+* ``deterministic`` (the tableau has no eventuality, as for safety formulas, or every
+  reachable subset of its states is one state): the breakpoint automaton below started at the initial tableau state, with no
   initial part and no ε-jump.
 * ``breakpoint`` (otherwise): the Courcoubetis–Yannakakis semi-determinisation of the
   generalised Büchi tableau of ``to_buchi``. The initial part is its subset construction; from
@@ -21,7 +21,8 @@ takes accepting edges infinitely often.
   through an edge of acceptance set ``i`` since the last breakpoint; when ``B`` catches up
   with ``R`` the edge is accepting and the level moves to ``i + 1`` (mod the number of sets).
 
-States from which no accepting cycle can be reached are merged into one rejecting sink.
+States from which no accepting cycle can be reached are merged into one rejecting sink, and
+bisimilar states into one.
 ``letters=`` restricts the alphabet to the letters an environment can produce, which also
 prunes the edges and states that only other letters reach.
 """
