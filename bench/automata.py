@@ -8,12 +8,16 @@
 3. Progression DFAs (good prefixes) of tasks sampled from the paper's presets, before and
    after minimisation: over LetterWorld's alphabet (no letter or one of the 12) for every
    preset, and over the full alphabet ``2^atoms`` for the small presets.
+4. ``to_ldba`` (``--ldba``, written to the ``bench:ldba`` section of docs/performance.md):
+   DeepLTL's infinite-horizon task shapes (median of repeated builds, all letters and
+   one-hot letters) and the 335 corpus formulas (one cold build each), sizes beside
+   ``to_buchi``'s; the baseline in the same process is ``to_buchi`` of the same formula.
 
 Times are ``time.process_time`` of this process (other load on the machine does not count);
 run it under ``nice`` on a shared machine. Writes the ``bench:automata`` section of
 docs/ltlcore.md unless ``--no-write``.
 
-Usage: ``python bench/automata.py [--tasks 10] [--seed 0] [--no-write]``
+Usage: ``python bench/automata.py [--tasks 10] [--seed 0] [--no-write] [--ldba]``
 """
 
 from __future__ import annotations
@@ -35,12 +39,24 @@ sys.path.insert(0, str(ROOT / "tests"))
 from report import replace_section  # noqa: E402
 
 from ltlcore import tasks  # noqa: E402
-from ltlcore.automata.buchi import AutomatonTooLarge, to_buchi  # noqa: E402
+from ltlcore.automata.buchi import to_buchi  # noqa: E402
 from ltlcore.automata.decide import equivalent  # noqa: E402
 from ltlcore.automata.dfa import to_dfa  # noqa: E402
+from ltlcore.automata.errors import AutomatonTooLarge  # noqa: E402
+from ltlcore.automata.ldba import to_ldba  # noqa: E402
+from ltlcore.automata.reach_avoid import TooManySequences, reach_avoid  # noqa: E402
 from ltlcore.parser import parse  # noqa: E402
 
 DOC = ROOT / "docs" / "ltlcore.md"
+PERFORMANCE = ROOT / "docs" / "performance.md"
+# DeepLTL's (ICLR 2025) infinite-horizon task shapes: recurrence (patrol), persistence (stay),
+# response, each with and without a safety constraint
+DEEPLTL_SHAPES = ("G F a & G F b & G !c", "F G a", "F G a & G !b", "G F (a & (!b U c))",
+                  "G(a -> F b)", "G F a & G F b & G F c & G F d & G !e", "F G a | F G b",
+                  "G F a & F G !b", "G(a -> X(!a U b)) & G F a",
+                  "F (a & F (b & F c)) & G !d")
+LDBA_REPEATS = 7
+TARGET_LDBA_MEDIAN_MS, TARGET_LDBA_SMALL_S = 20.0, 1.0
 CORPUS = Path(os.environ.get("LTL_CORPUS", ROOT.parent / "shared" / "data" / "ltl-corpus"))
 TARGET_MEDIAN_MS, TARGET_TOTAL_S = 20.0, 60.0
 FULL_ALPHABET_PRESETS = ("partially-ordered", "avoidance", "avoidance-depth",
@@ -182,16 +198,138 @@ def render(p: dict, b: dict, t: list[dict], args: argparse.Namespace) -> str:
     return "\n".join(lines)
 
 
+def _timed(fn, *args, **kw) -> tuple[object, float]:
+    t = time.process_time()
+    out = fn(*args, **kw)
+    return out, time.process_time() - t
+
+
+def bench_ldba_shapes() -> list[dict]:
+    """Each shape: LDBA and tableau sizes, the median of ``LDBA_REPEATS`` builds of each
+    (warm caches, as an agent rebuilding tasks sees) and the first, cold one."""
+    rows = []
+    for text in DEEPLTL_SHAPES:
+        f = parse(text)
+        a, cold = _timed(to_ldba, f)
+        one_hot = to_ldba(f, "one-hot")
+        b, _ = _timed(to_buchi, f)
+        times = [_timed(to_ldba, f)[1] for _ in range(LDBA_REPEATS)]
+        base = [_timed(to_buchi, f)[1] for _ in range(LDBA_REPEATS)]
+        try:
+            seqs = len(reach_avoid(one_hot))
+        except TooManySequences:
+            seqs = -1
+        rows.append({"formula": text, "construction": a.construction, "states": len(a),
+                     "one_hot": len(one_hot), "jumps": sum(map(len, a.jumps)),
+                     "buchi": len(b.states), "cold": cold,
+                     "median": statistics.median(times), "base": statistics.median(base),
+                     "sequences": seqs})
+    return rows
+
+
+def bench_ldba_corpus() -> dict:
+    """One cold ``to_ldba`` per corpus formula (default caps), and ``to_buchi`` beside it."""
+    rows = read_tsv("formulas.tsv")
+    out = {"n": len(rows), "times": [], "base": [], "states": [], "buchi": [], "capped": [],
+           "slow_small": [], "constructions": {}, "times_small": []}
+    for _, text in rows:
+        f = parse(text)
+        try:
+            a, secs = _timed(to_ldba, f)
+        except AutomatonTooLarge as exc:
+            out["capped"].append((len(f.atoms), str(exc)))
+            continue
+        try:
+            b, base = _timed(to_buchi, f)
+            out["base"].append(base)
+            out["buchi"].append(len(b.states))
+        except AutomatonTooLarge:
+            pass
+        out["times"].append(secs)
+        out["states"].append(len(a))
+        out["constructions"][a.construction] = out["constructions"].get(a.construction, 0) + 1
+        if len(f.atoms) <= 6:
+            out["times_small"].append(secs)
+            if secs > TARGET_LDBA_SMALL_S:
+                out["slow_small"].append((secs, len(a), text))
+    return out
+
+
+def render_ldba(shapes: list[dict], corpus: dict) -> str:
+    ok = lambda cond: "met" if cond else "**missed**"  # noqa: E731
+    med = statistics.median(corpus["times"]) * 1000
+    lines = [
+        "## LDBAs (`bench/automata.py --ldba`)",
+        "",
+        f"Measured with `nice -n 10 .venv/bin/python bench/automata.py --ldba` on the shared "
+        f"2-core machine ({platform.python_implementation()} {platform.python_version()}) "
+        "while RL trainings ran; times are the process's CPU time (`time.process_time`). "
+        "The baseline in the same process is `to_buchi` of the same formula (the tableau the "
+        "LDBA is built from, or beside, for co-safe formulas), timed after `to_ldba`, so its "
+        "simplifier caches are warm. The machine is noisy: repeated runs have differed by up "
+        "to 2.5x in the totals.",
+        "",
+        f"**DeepLTL's infinite-horizon task shapes.** Time: the first (cold) build, and the "
+        f"median of {LDBA_REPEATS} more (warm caches); ratio: that median over `to_buchi`'s "
+        "median in the same process. Sequences: `reach_avoid` from the initial state of the "
+        "one-hot LDBA.",
+        "",
+        "| formula | construction | LDBA states (all / one-hot) | ε-jumps | `to_buchi` states "
+        "| cold ms | median ms | ratio to `to_buchi` | sequences |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in shapes:
+        lines.append(
+            f"| `{r['formula']}` | {r['construction']} | {r['states']} / {r['one_hot']} | "
+            f"{r['jumps']} | {r['buchi']} | {r['cold'] * 1000:.2f} | {r['median'] * 1000:.3f} "
+            f"| {r['median'] / max(r['base'], 1e-9):.1f}x | {r['sequences']} |")
+    small = corpus["times_small"]
+    lines += [
+        "",
+        f"**The {corpus['n']} corpus formulas** (one cold build each, default caps): "
+        f"{len(corpus['times'])} built, {len(corpus['capped'])} over a cap; constructions "
+        + ", ".join(f"{k} {v}" for k, v in sorted(corpus["constructions"].items()))
+        + f". Time median / 95th percentile / max: {_stats(corpus['times'], 1000, '.2f')} ms "
+        f"(target median <= {TARGET_LDBA_MEDIAN_MS:.0f} ms {ok(med <= TARGET_LDBA_MEDIAN_MS)}); "
+        f"total {sum(corpus['times']):.1f} s against {sum(corpus['base']):.1f} s for "
+        f"`to_buchi` ({sum(corpus['times']) / max(sum(corpus['base']), 1e-9):.1f}x). LDBA "
+        f"states {_stats(corpus['states'], 1, '.0f')}; `to_buchi` states "
+        f"{_stats(corpus['buchi'], 1, '.0f')}.",
+        "",
+        f"Formulas with <= 6 propositions: {len(small)} built, "
+        f"{len(corpus['slow_small'])} over {TARGET_LDBA_SMALL_S:.0f} s (target: none "
+        f"{ok(not corpus['slow_small'])})"
+        + ("" if not corpus["slow_small"] else ": " + "; ".join(
+            f"`{t[:60]}{'...' if len(t) > 60 else ''}` {s:.2f} s, {n} states"
+            for s, n, t in sorted(corpus["slow_small"], reverse=True)))
+        + ".",
+    ]
+    if corpus["capped"]:
+        lines += ["", "Over a cap: " + "; ".join(
+            f"{msg} ({atoms} propositions)" for atoms, msg in corpus["capped"]) + "."]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tasks", type=int, default=10, help="tasks per preset (default 10)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--no-write", action="store_true", help="do not update docs/ltlcore.md")
+    ap.add_argument("--no-write", action="store_true", help="do not update the docs")
+    ap.add_argument("--ldba", action="store_true",
+                    help="only the LDBA benchmark (written to docs/performance.md)")
     args = ap.parse_args(argv)
     if args.tasks < 1:
         ap.error("--tasks must be >= 1")
     if not (CORPUS / "equivalences.tsv").is_file():
         ap.error(f"the LTL corpus is not at {CORPUS} (set LTL_CORPUS)")
+    if args.ldba:
+        print("LDBAs of the task shapes and the corpus ...", file=sys.stderr)
+        body = render_ldba(bench_ldba_shapes(), bench_ldba_corpus())
+        print(body)
+        if not args.no_write:
+            replace_section("ldba", body, PERFORMANCE)
+            print(f"\nwrote the bench:ldba section of {PERFORMANCE}")
+        return 0
     print("equivalence pairs ...", file=sys.stderr)
     pairs = bench_pairs()
     print("Büchi automata of the corpus formulas ...", file=sys.stderr)

@@ -12,8 +12,8 @@ takes accepting edges infinitely often.
   finite=False, exact=True)``); the residual ``true`` is the accepting part, with an
   accepting self-loop. Deterministic, and every state is a progressed formula.
 * ``deterministic`` (the tableau has no eventuality, as for safety formulas, or every
-  reachable subset of its states is one state): the breakpoint automaton below started at the initial tableau state, with no
-  initial part and no ε-jump.
+  reachable subset of its states is one state): the breakpoint automaton below started at
+  the initial tableau state, with no initial part and no ε-jump.
 * ``breakpoint`` (otherwise): the Courcoubetis–Yannakakis semi-determinisation of the
   generalised Büchi tableau of ``to_buchi``. The initial part is its subset construction; from
   a subset ``S`` an ε-jump goes to ``({q}, {}, 0)`` for each ``q`` in ``S``. An accepting state
@@ -74,7 +74,7 @@ class StateLabel:
     def __str__(self) -> str:
         if self.eventuality is None:
             return str(self.formula)
-        return f"{self.formula}  [waiting for {self.eventuality}: {self.waiting}]"
+        return f"{self.formula}  (awaiting {self.eventuality} in: {self.waiting})"
 
 
 @dataclass(eq=False)

@@ -35,7 +35,8 @@ class TooManySequences(ValueError):
 
 
 def _letters_text(letters: LetterSet) -> str:
-    return " | ".join("{" + ",".join(sorted(x)) + "}"
+    """Letters as ``{a} | {a,b}``; the letter with no true atom is ``∅``."""
+    return " | ".join("{" + ",".join(sorted(x)) + "}" if x else "∅"
                       for x in sorted(letters, key=lambda x: (len(x), sorted(x))))
 
 
