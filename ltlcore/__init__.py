@@ -3,13 +3,14 @@
 Parser for Spot's infix syntax, hash-consed formulas, automaton-free semantics on lasso words
 and finite traces, Bacchus–Kabanza progression for full LTL, a rewrite-rule simplifier and the
 LTL2Action task samplers; syntactic Manna–Pnueli classes, progression DFAs, Büchi automata,
-satisfiability and equivalence with witness words, and a seeded random-formula generator.
+limit-deterministic Büchi automata with reach-avoid sequences, satisfiability and equivalence
+with witness words, and a seeded random-formula generator.
 Depends only on lark.
 """
 
 from . import printer, tasks  # noqa: F401  (printer first: it installs str(formula))
-from .buchi import AutomatonTooLarge, Buchi, to_buchi
-from .decide import (
+from .automata.buchi import Buchi, to_buchi
+from .automata.decide import (
     equivalent,
     equivalent_finite,
     implies,
@@ -19,7 +20,10 @@ from .decide import (
     is_valid,
     is_valid_finite,
 )
-from .dfa import DFA, to_dfa
+from .automata.dfa import DFA, to_dfa
+from .automata.errors import AutomatonTooLarge
+from .automata.ldba import LDBA, to_ldba
+from .automata.reach_avoid import ReachAvoid, Step, reach_avoid
 from .formula import (
     FALSE,
     TRUE,
@@ -61,7 +65,8 @@ __all__ = [
     # automata and decision procedures
     "AutomatonTooLarge", "Buchi", "DFA", "equivalent", "equivalent_finite", "implies",
     "implies_finite", "is_satisfiable", "is_satisfiable_finite", "is_valid", "is_valid_finite",
-    "random_formulas", "to_buchi", "to_dfa",
+    "random_formulas", "to_buchi", "to_dfa", "LDBA", "to_ldba",
+    "ReachAvoid", "Step", "reach_avoid",
 ]
 
 __version__ = "0.1.0"
