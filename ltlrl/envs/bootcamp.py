@@ -52,6 +52,8 @@ class LTLBootcamp(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
+    event_letters = "one-hot"
+    """At most one proposition is true at a time (the automata of its tasks need no more)."""
     has_observation = False
 
     def __init__(

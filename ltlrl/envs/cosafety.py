@@ -43,16 +43,18 @@ def warn_if_not_cosafe(task: Formula, stacklevel: int = 3) -> None:
     article = "an" if kind[0] in "aeiou" else "a"
     warnings.warn(f"task {task} is not co-safe (its syntax makes it {article} {kind} "
                   "property): progression may never reach true, so it may never earn the +1 "
-                  "reward, only the -1 of a violation", TaskWarning, stacklevel=stacklevel)
+                  "reward, only the -1 of a violation; the automaton-tracked env rewards it "
+                  "(automaton=True)", TaskWarning, stacklevel=stacklevel)
 
 
 class CoSafetyCheck:
     """The check for one env's sampler: done once for a fixed list of tasks, per drawn task
     for other samplers, never for the paper's samplers (co-safe by construction)."""
 
-    def __init__(self, sampler: Any) -> None:
-        self.per_draw = not isinstance(sampler, (PartiallyOrdered, Avoidance, FixedTasks))
-        if isinstance(sampler, FixedTasks):
+    def __init__(self, sampler: Any, enabled: bool = True) -> None:
+        self.per_draw = enabled and not isinstance(sampler,
+                                                   (PartiallyOrdered, Avoidance, FixedTasks))
+        if enabled and isinstance(sampler, FixedTasks):
             for task in sampler.formulas:
                 warn_if_not_cosafe(task, stacklevel=4)
 

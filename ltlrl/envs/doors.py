@@ -84,6 +84,8 @@ class LockingDoors(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
+    event_letters = "one-hot"
+    """At most one proposition is true at a time (the automata of its tasks need no more)."""
 
     def __init__(self, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:

@@ -10,6 +10,7 @@ from typing import Any
 
 from ltlcore.tasks import FixedTasks
 
+from .automaton import AutomatonTaskableEnv
 from .bootcamp import LTLBootcamp
 from .doors import LockingDoors
 from .doors import default_tasks as default_door_tasks
@@ -29,9 +30,12 @@ def _taskable(spec: WorldSpec, world: Any, o: dict[str, Any], tasks: Any = None)
     """``world`` with the task options ``o`` (``tasks`` overrides the world's default tasks)."""
     source = o["tasks"] or tasks or spec.default_tasks
     assert source is not None, f"{spec.name} has no default tasks"
-    return TaskableEnv(world, events_labeller, source,
-                       task_observation=o["task_observation"],
-                       max_steps=o["timeout"] or spec.timeout, task_seed=o["task_seed"])
+    common = {"task_observation": o["task_observation"],
+              "max_steps": o["timeout"] or spec.timeout, "task_seed": o["task_seed"]}
+    if o["automaton"]:
+        return AutomatonTaskableEnv(world, events_labeller, source, automaton=o["automaton"],
+                                    **common)
+    return TaskableEnv(world, events_labeller, source, **common)
 
 
 def _world_part(spec: WorldSpec, o: dict[str, Any]) -> dict[str, Any]:

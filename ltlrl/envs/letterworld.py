@@ -403,6 +403,8 @@ class LetterWorld(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array", "ansi"], "render_fps": 4}
+    event_letters = "one-hot"
+    """At most one proposition is true at a time (the automata of its tasks need no more)."""
 
     def __init__(self, size: int = 7, letters: Sequence[str] | str = LETTERS, copies: int = 2,
                  map_mode: str = "fixed", map_seed: int | None = None,

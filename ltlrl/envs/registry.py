@@ -24,7 +24,7 @@ __all__ = ["TASKABLE_OPTIONS", "WORLDS", "WorldSpec", "find_world", "register_wo
 # authors' forked workers did; None: each env's stream comes from its own reset seed
 TASKABLE_OPTIONS: Mapping[str, Any] = MappingProxyType(
     {"tasks": None, "task_observation": "full", "timeout": None, "render_mode": None,
-     "task_seed": None})
+     "task_seed": None, "automaton": False})
 """The options every Taskable env takes, with their defaults (None: the world's default)."""
 
 

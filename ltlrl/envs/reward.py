@@ -5,6 +5,12 @@ After each step the task is progressed through the step's events. A task progres
 falsified: reward -1, it terminates. Otherwise the reward is 0 (plus the world's own), and
 the episode is truncated once it has lasted ``max_steps`` steps. The episode's last info
 says which of the two ended it, under ``OUTCOME_KEYS``.
+
+A task that is not co-safe (``G F a``, ``F G a``, ``G !c``) never progresses to true, so the
+automaton-tracked env (``ltlrl.envs.automaton``) rewards it by its LDBA instead: +1 for each
+accepting transition (with eventual discounting, the k-th earns ``gamma**k``, Voloshin et al.
+2023), -1 and the end of the episode when the run enters the rejecting sink. Co-safe tasks keep
+the rule above in that env too.
 """
 
 from __future__ import annotations
@@ -15,11 +21,12 @@ import numpy as np
 
 from ltlcore.formula import FALSE, TRUE, Formula
 
-__all__ = ["SATISFIED_REWARD", "FALSIFIED_REWARD", "OUTCOME_KEYS", "task_reward", "task_over",
-           "timed_out", "outcome", "batch_outcome"]
+__all__ = ["SATISFIED_REWARD", "FALSIFIED_REWARD", "ACCEPTING_REWARD", "OUTCOME_KEYS",
+           "task_reward", "task_over", "timed_out", "outcome", "batch_outcome", "accepting_reward"]
 
 SATISFIED_REWARD = 1.0
 FALSIFIED_REWARD = -1.0
+ACCEPTING_REWARD = 1.0
 #: the info keys of an ended episode: whether the task was satisfied, falsified
 OUTCOME_KEYS = ("satisfied", "falsified")
 
@@ -55,3 +62,17 @@ def batch_outcome(progressed: Sequence[Formula]) -> tuple[np.ndarray, np.ndarray
     falsified = np.fromiter((f is FALSE for f in progressed), bool, n)
     rewards = np.fromiter(map(task_reward, progressed), np.float64, n)
     return rewards, satisfied, falsified
+
+
+def accepting_reward(accepting: bool, lost: bool, visits_before: int,
+                     eventual_discount: float | None = None) -> float:
+    """An infinite task's part of the step's reward: -1 on entering the rejecting sink, +1 for
+    an accepting transition (``eventual_discount ** visits_before`` with eventual discounting),
+    else 0."""
+    if lost:
+        return FALSIFIED_REWARD
+    if not accepting:
+        return 0.0
+    if eventual_discount is None:
+        return ACCEPTING_REWARD
+    return ACCEPTING_REWARD * eventual_discount ** visits_before

@@ -139,6 +139,10 @@ class TaskableEnv(gym.Wrapper):
     (parse('F b'), (1.0, True), parse('1'))
     """
 
+    rewards_infinite_tasks = False
+    """Whether tasks that are not co-safe earn rewards here (the automaton-tracked env): if
+    not, drawing one warns."""
+
     def __init__(
         self,
         env: gym.Env,
@@ -162,7 +166,7 @@ class TaskableEnv(gym.Wrapper):
         self._prop_set = frozenset(self.propositions)
         self.labeller = labeller
         self.sampler = resolve_sampler(sampler, self.propositions)
-        self._cosafety = CoSafetyCheck(self.sampler)
+        self._cosafety = CoSafetyCheck(self.sampler, enabled=not self.rewards_infinite_tasks)
         extra = set(getattr(self.sampler, "propositions", ())) - self._prop_set
         if extra:
             raise UserError(
@@ -215,7 +219,8 @@ class TaskableEnv(gym.Wrapper):
             self._task_rng = random.Random(seed if self.task_seed is None else self.task_seed)
         if task is not None:
             self._task = self.check_task(task)
-            warn_if_not_cosafe(self._task)
+            if not self.rewards_infinite_tasks:
+                warn_if_not_cosafe(self._task)
         else:
             self._task = self.sampler.sample(self._task_rng)
             self._cosafety.drawn(self._task)
@@ -240,6 +245,18 @@ class TaskableEnv(gym.Wrapper):
 
     def step(self, action: Any) -> tuple[dict, SupportsFloat, bool, bool, dict]:
         """Step the world, progress the task with the step's events, add the task reward."""
+        obs, reward, terminated, truncated, info = self._world_step(action)
+        formula = self._formula
+        reward = float(reward) + task_reward(formula)
+        terminated = terminated or task_over(formula)
+        truncated = truncated or bool(not terminated and timed_out(self._steps, self.max_steps))
+        if terminated or truncated:
+            info.update(outcome(formula))
+        return self._observe(obs), reward, bool(terminated), bool(truncated), info
+
+    def _world_step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
+        """Step the world with a checked action, read its events and progress the task: the
+        world's observation, reward, end flags and the info with task, progressed and events."""
         if not self._was_reset:
             raise RuntimeError("call reset() before step()")
         if not (
@@ -258,23 +275,19 @@ class TaskableEnv(gym.Wrapper):
             )
         formula = self._formula = progress(self._formula, events)
         self._steps += 1
-        reward = float(reward) + task_reward(formula)
-        terminated = terminated or task_over(formula)
-        truncated = truncated or bool(not terminated and timed_out(self._steps, self.max_steps))
         info = dict(info)
         info.update(task=self._task, progressed=formula, events=events)
-        if terminated or truncated:
-            info.update(outcome(formula))
-        return self._observe(obs), reward, bool(terminated), bool(truncated), info
+        return obs, float(reward), bool(terminated), bool(truncated), info
 
     def _check_action(self, action: Any) -> None:
-        """Raise a clear error for an action outside the action space."""
+        """Raise a clear error for an action outside the world's action space."""
+        space = self.env.action_space
         try:
-            ok = self.action_space.contains(action)
+            ok = space.contains(action)
         except Exception:  # noqa: BLE001 - a malformed action is just "not contained"
             ok = False
         if not ok:
-            raise ValueError(f"action {action!r} is outside the action space {self.action_space}")
+            raise ValueError(f"action {action!r} is outside the action space {space}")
 
     def _observe(self, obs: Any) -> dict:
         """The Dict observation for the configured task observation mode."""

@@ -318,6 +318,13 @@ class BatchedTaskableEnv(VectorEnv):
         return out
 
 
+def _no_automaton(world: str, automaton: Any) -> None:
+    """The native batches know only the co-safe rule: a clear error when asked for more."""
+    if automaton:
+        raise UserError(f"the batched {world} has no automaton-tracked mode; "
+                        "ltlrl.envs.make_vec(..., automaton=...) batches single envs instead")
+
+
 class LetterWorldVectorEnv(BatchedTaskableEnv):
     """N LetterWorlds stepped together with numpy (see ``ltlrl.envs.letterworld.LetterWorld``).
 
@@ -330,7 +337,8 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
                  copies: int = 2, map_mode: str = "fixed", map_seed: int | None = None,
                  seed: int | None = None, render_mode: str | None = None,
                  exclude_maps: Sequence[np.ndarray] | None = None, task_seed: int | None = None,
-                 pinned_map: np.ndarray | None = None) -> None:
+                 pinned_map: np.ndarray | None = None, automaton: Any = False) -> None:
+        _no_automaton("LetterWorld", automaton)
         if map_mode not in MAP_MODES:
             raise UserError(f"unknown map_mode {map_mode!r}; allowed: {list(MAP_MODES)}")
         if render_mode is not None:
@@ -415,7 +423,8 @@ class BootcampVectorEnv(BatchedTaskableEnv):
     def __init__(self, num_envs: int, tasks: Any = "avoidance", task_observation: str = "full",
                  timeout: int | None = 76, propositions: Sequence[str] | str = LETTERS,
                  seed: int | None = None, render_mode: str | None = None,
-                 task_seed: int | None = None) -> None:
+                 task_seed: int | None = None, automaton: Any = False) -> None:
+        _no_automaton("LTLBootcamp", automaton)
         if render_mode is not None:
             raise UserError(
                 f"the batched LTLBootcamp does not render (render_mode={render_mode!r})"
@@ -465,7 +474,8 @@ class TaskSyncVectorEnv(SyncVectorEnv):
 def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool = True,
              **kwargs: Any) -> VectorEnv:
     """A batched Taskable env: the world's native numpy one (``gym.make_vec``) where it has
-    one and ``native``, else a ``TaskSyncVectorEnv`` of single envs.
+    one and ``native``, else a ``TaskSyncVectorEnv`` of single envs (always for the
+    automaton-tracked env, ``automaton=...``).
 
     ``env_id`` is a registered id or a short name of ``WORLDS``; ``seed`` seeds the first reset
     (sub-env ``i`` gets ``seed + i``, as gymnasium's vector envs do).
@@ -475,6 +485,8 @@ def make_vec(env_id: str, num_envs: int, seed: int | None = None, native: bool =
     if env_id not in gym.registry or not env_id.startswith("ltlrl/"):
         raise UserError(f"unknown env id {env_id!r}; allowed: {sorted(WORLDS)} or "
                         f"{sorted(w.env_id for w in WORLDS.values())}")
+    if kwargs.get("automaton"):  # the native batches know only the co-safe rule
+        native = False
     if native and world is not None and world.vector_class is not None:
         return gym.make_vec(env_id, num_envs, seed=seed, **kwargs)
     if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:

@@ -380,6 +380,12 @@ class ZoneEnv(gym.Env):
         return float(x), float(y), self._heading
 
     @property
+    def event_letters(self) -> str:
+        """``one-hot`` when the keep-outs keep zones from overlapping (at most one colour is
+        true at a time), else ``all``."""
+        return "one-hot" if self.zone_keepout >= self.zone_radius else "all"
+
+    @property
     def velocity(self) -> tuple[float, float]:
         """The robot's velocity in the world frame (m/s)."""
         vx, vy = self._require_reset().velocity
