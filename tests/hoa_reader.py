@@ -1,6 +1,8 @@
 """A small HOA v1 reader for the tests: the subset ltlcore writes (explicit labels,
-one start state, acceptance ``t`` or a conjunction of ``Inf(i)``), read independently of
-ltlcore so that the written text, not the objects behind it, is what is checked."""
+one start state, acceptance ``t`` or a conjunction of ``Inf(i)``, optional state names, and
+the LDBAs' ε-jumps as edge lines with no label, Rabinizer 4's convention), read
+independently of ltlcore so that the written text, not the objects behind it, is what is
+checked."""
 
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ class Hoa:
     sets: int  # number of Inf(i) conjuncts (0: accept every infinite run)
     state_acc: dict[int, set[int]] = field(default_factory=dict)
     edges: dict[int, list[tuple[str, int, set[int]]]] = field(default_factory=dict)
+    epsilon: dict[int, list[int]] = field(default_factory=dict)
 
     def moves(self, q: int, letter: set[str]) -> list[tuple[int, set[int]]]:
         true = {i for i, a in enumerate(self.aps) if a in letter}
@@ -36,6 +39,7 @@ class Hoa:
                 continue
             q, i = node
             succ[node] = [((t, nxt(i)), m) for t, m in self.moves(q, word[i])]
+            succ[node] += [((t, i), set()) for t in self.epsilon.get(q, [])]
             todo.extend(n for n, _ in succ[node])
         reach = {n: _reachable(succ, n) for n in succ}
         for n in succ:
@@ -127,11 +131,14 @@ def read_hoa(text: str) -> Hoa:
     state = None
     for line in body.strip().splitlines():
         line = line.strip()
-        m = re.fullmatch(r"State: (\d+)(?: \{([\d ]*)\})?", line)
+        m = re.fullmatch(r'State: (\d+)(?: "(?:[^"\\]|\\.)*")?(?: \{([\d ]*)\})?', line)
         if m:
             state = int(m.group(1))
             if m.group(2) is not None:
                 hoa.state_acc[state] = {int(x) for x in m.group(2).split()}
+            continue
+        if re.fullmatch(r"\d+", line) and state is not None:  # an ε-jump
+            hoa.epsilon.setdefault(state, []).append(int(line))
             continue
         m = re.fullmatch(r"\[(.*)\] (\d+)(?: \{([\d ]*)\})?", line)
         assert m and state is not None, line

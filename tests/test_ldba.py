@@ -9,6 +9,7 @@ import re
 
 import pytest
 from corpus import CORPUS, needs_corpus
+from hoa_reader import read_hoa
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import ATOMS, formulas, lassos
@@ -303,6 +304,18 @@ def test_hoa_writes_epsilon_jumps_as_unlabelled_edges():
     assert "acc-name: Buchi" in text and "Acceptance: 1 Inf(0)" in text
     assert f"States: {len(a)}" in text and "{0}" in text
     assert "deterministic" in built(parse("G F a")).to_hoa()
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.one_of(formulas(max_leaves=8),
+                 st.builds(lambda sh, f, g: sh(f, g), st.sampled_from(SHAPES),
+                           formulas(max_leaves=3), formulas(max_leaves=3))), lassos())
+def test_the_hoa_text_accepts_exactly_the_models(f, word):
+    a = built(f)
+    hoa = read_hoa(a.to_hoa())  # read back independently of ltlcore
+    assert hoa.states == len(a) and hoa.sets == 1
+    assert sum(map(len, hoa.epsilon.values())) == sum(len(a.epsilon(q)) for q in a.states)
+    assert hoa.accepts_lasso(*word) == evaluate(f, *word)
 
 
 def test_dot_shows_parts_accepting_edges_and_jumps():

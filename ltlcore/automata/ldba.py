@@ -103,6 +103,7 @@ class LDBA:
     _index: dict[str, int] = field(default_factory=dict, repr=False)
     _masks: frozenset[int] | None = field(default=None, repr=False)
     _memo: dict[tuple[int, frozenset[str]], int] = field(default_factory=dict, repr=False)
+    _alphabet: tuple[frozenset[str], ...] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         self._index = {a: i for i, a in enumerate(self.atoms)}
@@ -202,12 +203,13 @@ class LDBA:
 
     # ---------------------------------------------------------------- the letters
     def alphabet(self) -> list[frozenset[str]]:
-        """Every letter the automaton reads (``letters``, or all ``2^atoms``), sorted."""
-        if self.letters is not None:
-            return sorted({letter_of(m, self.atoms) for m in self._masks or ()},
-                          key=lambda x: (len(x), sorted(x)))
-        return sorted((letter_of(m, self.atoms) for m in range(1 << len(self.atoms))),
-                      key=lambda x: (len(x), sorted(x)))
+        """Every letter the automaton reads (``letters`` restricted to ``atoms``, or all
+        ``2^atoms``), sorted by size then name."""
+        if self._alphabet is None:
+            masks = range(1 << len(self.atoms)) if self._masks is None else self._masks
+            self._alphabet = tuple(sorted({letter_of(m, self.atoms) for m in masks},
+                                          key=lambda x: (len(x), sorted(x))))
+        return list(self._alphabet)
 
     def successors(self, q: int) -> dict[tuple[int, bool], list[frozenset[str]]]:
         """The letters of ``q`` grouped by ``(target, accepting)``, in :meth:`alphabet` order."""

@@ -44,7 +44,8 @@ def _letters_text(letters: LetterSet) -> str:
 class Step:
     """One step from ``source`` to ``target``: a letter of ``reach`` and never one of
     ``avoid``; an ε-step (``epsilon``) is a jump that reads no letter. ``accepting`` says
-    the edge is accepting."""
+    the edge is accepting. Letters are sets of the formula's atoms (an environment's other
+    propositions do not matter to the task)."""
 
     source: int
     target: int
