@@ -219,7 +219,9 @@ def bench_ldba_shapes() -> list[dict]:
             seqs = len(reach_avoid(one_hot))
         except TooManySequences:
             seqs = -1
+        forced = len(to_ldba(f, construction="breakpoint"))
         rows.append({"formula": text, "construction": a.construction, "states": len(a),
+                     "forced": forced,
                      "one_hot": len(one_hot), "jumps": sum(map(len, a.jumps)),
                      "buchi": len(b.states), "cold": cold,
                      "median": statistics.median(times), "base": statistics.median(base),
@@ -231,7 +233,7 @@ def bench_ldba_corpus() -> dict:
     """One cold ``to_ldba`` per corpus formula (default caps), and ``to_buchi`` beside it."""
     rows = read_tsv("formulas.tsv")
     out = {"n": len(rows), "times": [], "base": [], "states": [], "buchi": [], "capped": [],
-           "slow_small": [], "constructions": {}, "times_small": []}
+           "slow_small": [], "constructions": {}, "times_small": [], "pairs": []}
     for _, text in rows:
         f = parse(text)
         try:
@@ -248,6 +250,13 @@ def bench_ldba_corpus() -> dict:
         out["times"].append(secs)
         out["states"].append(len(a))
         out["constructions"][a.construction] = out["constructions"].get(a.construction, 0) + 1
+        if a.construction != "breakpoint":  # the same formula through the general construction
+            try:
+                out["pairs"].append((a.construction, len(a),
+                                     len(to_ldba(f, construction="breakpoint")),
+                                     a.is_deterministic))
+            except AutomatonTooLarge:
+                pass
         if len(f.atoms) <= 6:
             out["times_small"].append(secs)
             if secs > TARGET_LDBA_SMALL_S:
@@ -274,14 +283,14 @@ def render_ldba(shapes: list[dict], corpus: dict) -> str:
         "median in the same process. Sequences: `reach_avoid` from the initial state of the "
         "one-hot LDBA.",
         "",
-        "| formula | construction | LDBA states (all / one-hot) | ε-jumps | `to_buchi` states "
-        "| cold ms | median ms | ratio to `to_buchi` | sequences |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| formula | construction | LDBA states (all / one-hot) | forced `breakpoint` states "
+        "| ε-jumps | `to_buchi` states | cold ms | median ms | ratio to `to_buchi` | sequences |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in shapes:
         lines.append(
             f"| `{r['formula']}` | {r['construction']} | {r['states']} / {r['one_hot']} | "
-            f"{r['jumps']} | {r['buchi']} | {r['cold'] * 1000:.2f} | {r['median'] * 1000:.3f} "
+            f"{r['forced']} | {r['jumps']} | {r['buchi']} | {r['cold'] * 1000:.2f} | {r['median'] * 1000:.3f} "
             f"| {r['median'] / max(r['base'], 1e-9):.1f}x | {r['sequences']} |")
     small = corpus["times_small"]
     lines += [
@@ -304,6 +313,14 @@ def render_ldba(shapes: list[dict], corpus: dict) -> str:
             for s, n, t in sorted(corpus["slow_small"], reverse=True)))
         + ".",
     ]
+    for kind in ("cosafe", "deterministic"):
+        pairs = [p for p in corpus["pairs"] if p[0] == kind]
+        if pairs:
+            lines += ["", f"*{kind}* formulas ({len(pairs)}), both constructions: states "
+                      f"{_stats([p[1] for p in pairs], 1, '.0f')} as built, "
+                      f"{_stats([p[2] for p in pairs], 1, '.0f')} with "
+                      "`construction=\"breakpoint\"` (median / p95 / max); deterministic: "
+                      f"{sum(p[3] for p in pairs)} of {len(pairs)}."]
     if corpus["capped"]:
         lines += ["", "Over a cap: " + "; ".join(
             f"{msg} ({atoms} propositions)" for atoms, msg in corpus["capped"]) + "."]
