@@ -56,6 +56,7 @@ DEEPLTL_SHAPES = ("G F a & G F b & G !c", "F G a", "F G a & G !b", "G F (a & (!b
                   "G F a & F G !b", "G(a -> X(!a U b)) & G F a",
                   "F (a & F (b & F c)) & G !d")
 LDBA_REPEATS = 7
+PIPE = "\\|"
 TARGET_LDBA_MEDIAN_MS, TARGET_LDBA_SMALL_S = 20.0, 1.0
 CORPUS = Path(os.environ.get("LTL_CORPUS", ROOT.parent / "shared" / "data" / "ltl-corpus"))
 TARGET_MEDIAN_MS, TARGET_TOTAL_S = 20.0, 60.0
@@ -288,8 +289,9 @@ def render_ldba(shapes: list[dict], corpus: dict) -> str:
         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in shapes:
+        cell = r["formula"].replace("|", PIPE)  # a bare | would split the table cell
         lines.append(
-            f"| `{r['formula']}` | {r['construction']} | {r['states']} / {r['one_hot']} | "
+            f"| `{cell}` | {r['construction']} | {r['states']} / {r['one_hot']} | "
             f"{r['forced']} | {r['jumps']} | {r['buchi']} | {r['cold'] * 1000:.2f} | {r['median'] * 1000:.3f} "
             f"| {r['median'] / max(r['base'], 1e-9):.1f}x | {r['sequences']} |")
     small = corpus["times_small"]
