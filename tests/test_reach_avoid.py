@@ -34,6 +34,11 @@ SHAPES = [lambda f, g: And(Always(Eventually(f)), Always(Eventually(g))),
 AT_MOST_ONE = parse("G(!(a & b) & !(a & c) & !(b & c))")
 
 
+def built(f, letters=None, **kw) -> LDBA:
+    """``to_ldba`` with its limit-determinism checked (every automaton of these tests)."""
+    return to_ldba(f, letters, **kw).check()
+
+
 def follow(a: LDBA, seq: ReachAvoid, rng: random.Random, wait: bool,
            ) -> tuple[list[frozenset[str]], list[frozenset[str]]]:
     """A lasso word that follows ``seq`` (a random reach letter per step; with ``wait``,
@@ -58,8 +63,7 @@ def follow(a: LDBA, seq: ReachAvoid, rng: random.Random, wait: bool,
 
 def check_sound(f, letters, rng: random.Random, construction: str = "auto",
                 ) -> list[ReachAvoid]:
-    a = to_ldba(f, letters, construction=construction)
-    a.check()
+    a = built(f, letters, construction=construction)
     try:
         seqs = reach_avoid(a)
     except TooManySequences:
@@ -94,7 +98,7 @@ def test_sequences_of_infinite_horizon_shapes_are_sound(shape, f, g, rng):
 @given(formulas(max_leaves=9))
 def test_a_sequence_exists_exactly_when_satisfiable_under_the_restriction(f):
     for letters, constraint in ((None, None), ("one-hot", AT_MOST_ONE)):
-        a = to_ldba(f, letters)
+        a = built(f, letters)
         try:
             seqs = reach_avoid(a)
         except TooManySequences:
@@ -112,7 +116,7 @@ def test_deepltl_shapes_have_sound_sequences(text):
 
 
 def test_patrol_sequence_reads_as_the_task():
-    a = to_ldba(parse("G F a & G F b & G !c"), "one-hot")
+    a = built(parse("G F a & G F b & G !c"), "one-hot")
     (seq,) = reach_avoid(a)
     assert not seq.prefix and len(seq.loop) == 2
     assert {s.reach for s in seq.loop} == {frozenset({frozenset({"a"})}),
@@ -122,7 +126,7 @@ def test_patrol_sequence_reads_as_the_task():
 
 
 def test_persistence_sequence_takes_the_epsilon_jump():
-    a = to_ldba(parse("F G a"), "one-hot")
+    a = built(parse("F G a"), "one-hot")
     seqs = reach_avoid(a)
     assert seqs and all(any(s.epsilon for s in seq.prefix) for seq in seqs)
     assert all(not s.epsilon for seq in seqs for s in seq.loop)
@@ -131,7 +135,7 @@ def test_persistence_sequence_takes_the_epsilon_jump():
 
 
 def test_from_another_state_and_from_the_sink():
-    a = to_ldba(parse("F G a & G !b"), "one-hot")
+    a = built(parse("F G a & G !b"), "one-hot")
     q = a.step(a.initial, {"a"})
     assert all(seq.steps[0].source == q for seq in reach_avoid(a, q))
     assert reach_avoid(a, a.sink) == []
@@ -142,7 +146,7 @@ def test_from_another_state_and_from_the_sink():
 
 
 def test_letters_restrict_further():
-    a = to_ldba(parse("G F a & G F b"))
+    a = built(parse("G F a & G F b"))
     only = reach_avoid(a, letters=[{"a"}, {"b"}])
     assert only and all(s.reach <= {frozenset({"a"}), frozenset({"b"})}
                         for seq in only for s in seq.steps)
@@ -150,7 +154,7 @@ def test_letters_restrict_further():
 
 
 def test_the_cap_is_a_clear_error():
-    a = to_ldba(parse("G(a -> F b)"))
+    a = built(parse("G(a -> F b)"))
     assert len(reach_avoid(a)) > 1
     with pytest.raises(TooManySequences, match="raise max_sequences"):
         reach_avoid(a, max_sequences=1)
