@@ -20,6 +20,7 @@ import warnings
 from collections.abc import Callable, Iterator
 
 from ltlcore.cli import OneLineParser
+from ltlcore.formula_file import FormulaFileError
 from ltlcore.parser import ParseError
 from ltlcore.tasks import TaskSpecError
 
@@ -28,7 +29,7 @@ from .errors import RunMigrated, UserError
 
 __all__ = ["UserError", "build_parser", "main"]
 
-USER_ERRORS = (UserError, ParseError, TaskSpecError)
+USER_ERRORS = (UserError, ParseError, TaskSpecError, FormulaFileError)
 
 
 def build_parser() -> OneLineParser:

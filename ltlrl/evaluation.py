@@ -3,6 +3,8 @@
 ``evaluate(run, tasks="depth", episodes=100)`` plays a fixed number of episodes per run and
 returns an :class:`EpisodeStats`; ``aggregate`` pools runs (seeds) into means with 90%
 confidence intervals; ``format_table`` prints them in the paper's "total (discounted)" style.
+``evaluate_formulas(run, "suite.ltl")`` plays each formula of a formula file; a task that is not
+co-safe plays in the automaton-tracked env and is scored by its accepting visits.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import dataclasses
 import math
 import pickle
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +23,8 @@ import torch
 
 from ltlcore import parse
 from ltlcore import tasks as ltl_tasks
+from ltlcore.formula_file import FormulaLine, read_formula_file
+from ltlcore.hierarchy import is_cosafe
 
 from .agents.policy import Actor, ActResult
 from .errors import UserError
@@ -48,12 +52,15 @@ class EpisodeStats:
     lengths: list[int]
     satisfied: list[bool]
     falsified: list[bool]
+    visits: list[int] = field(default_factory=list)
+    """Accepting visits per episode (infinite tasks, in the automaton-tracked env)."""
 
     def summary(self) -> dict[str, float]:
-        """Means over episodes (steps to success averaged over successful episodes only)."""
+        """Means over episodes (steps to success averaged over successful episodes only); for
+        infinite tasks also the accepting visits and the share of episodes never violated."""
         n = len(self.rewards)
         wins = [l for l, s in zip(self.lengths, self.satisfied) if s]
-        return {
+        out = {
             "episodes": n,
             "total_reward": float(np.mean(self.rewards)),
             "discounted_return": float(np.mean(self.discounted)),
@@ -61,6 +68,10 @@ class EpisodeStats:
             "violation_rate": float(np.mean(self.falsified)),
             "mean_steps_to_success": float(np.mean(wins)) if wins else math.nan,
         }
+        if self.visits:
+            out["accepting_visits"] = float(np.mean(self.visits))
+            out["never_violated"] = 1.0 - out["violation_rate"]
+        return out
 
 
 def task_sampler(config: Any, split: str, propositions: Sequence[str]) -> Any:
@@ -86,13 +97,14 @@ def _quotas(episodes: int, num_envs: int) -> np.ndarray:
 
 
 def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int | None = None,
-             num_envs: int = 16, deterministic: bool = False, formula: str | None = None,
+             num_envs: int = 16, deterministic: bool = False, formula: str | Any = None,
              recorder: Any = None, maps: str = "train") -> EpisodeStats:
     """Play ``episodes`` episodes of ``run``'s policy on a task split, a sampler or one formula.
 
     ``maps`` (LetterWorld): ``"train"`` plays on the run's training map (fixed mode: the map drawn
     from the run's seed, whatever ``seed`` is), ``"fresh"`` on a new map every episode that is
-    not the training map. ``seed`` defaults to the run's own seed.
+    not the training map. ``seed`` defaults to the run's own seed. A ``formula`` that is not
+    co-safe plays in the automaton-tracked env (as does every task of a run trained in it).
     """
     from .training.factories import make_envs, propositions_of
 
@@ -104,8 +116,10 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     probe = make_envs(dataclasses.replace(config, num_envs=1), seed)
     props = propositions_of(probe)
     probe.close()
+    infinite = False
     if formula is not None:
-        sampler, split = ltl_tasks.FixedTasks((parse(formula),)), formula
+        f = parse(formula) if isinstance(formula, str) else formula
+        sampler, split, infinite = ltl_tasks.FixedTasks((f,)), str(formula), not is_cosafe(f)
     elif isinstance(tasks, str):
         sampler, split = task_sampler(config, tasks, props), tasks
     else:
@@ -114,6 +128,8 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     if sampler is not None:
         env_kwargs["tasks"] = sampler
     env_kwargs.update(map_options(run, maps))
+    if infinite and not env_kwargs.get("automaton"):
+        env_kwargs["automaton"] = True
     # episodes of independent tasks, whatever stream the run trained with
     envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs,
                                          task_streams="independent"), seed)
@@ -193,6 +209,8 @@ def _play(run: Run, envs: Any, quotas: np.ndarray, split: str, seed: int, determ
         for i in np.flatnonzero(ended):
             if done_count[i] < quotas[i]:
                 sat, fal = _outcome(infos, int(i))
+                if _final(infos, "automaton_state", int(i)) is not None:  # an infinite task
+                    stats.visits.append(int(_final(infos, "accepting_visits", int(i))))
                 stats.rewards.append(float(ret[i]))
                 stats.discounted.append(float(disc[i]))
                 stats.lengths.append(int(length[i]))
@@ -255,6 +273,27 @@ def _outcome(infos: dict, i: int) -> tuple[bool, bool]:
     return values[0], values[1]
 
 
+def _final(infos: dict, key: str, i: int) -> Any:
+    """Env i's ``key`` in the info of its ended episode (None where it has none)."""
+    final = infos.get("final_info", {})
+    if isinstance(final, dict) and key in final and bool(np.asarray(final.get(f"_{key}",
+                                                                             True))[i]):
+        value = np.asarray(final[key], dtype=object)[i]
+        return None if value is None else value
+    return None
+
+
+def evaluate_formulas(run: Any, formulas: str | Path | Sequence[FormulaLine],
+                      episodes: int = 100, seed: int | None = None, deterministic: bool = False,
+                      maps: str = "train") -> list[tuple[FormulaLine, EpisodeStats]]:
+    """Each formula of a formula file (or of its parsed lines), played for ``episodes``
+    episodes; infinite tasks in the automaton-tracked env."""
+    lines = read_formula_file(formulas) if isinstance(formulas, (str, Path)) else list(formulas)
+    return [(line, evaluate(run, episodes=episodes, seed=seed, deterministic=deterministic,
+                            formula=line.formula, maps=maps))
+            for line in lines]
+
+
 def t_quantile_90(df: int) -> float:
     """Two-sided 90% Student-t quantile for ``df`` degrees of freedom."""
     if df <= 0:
@@ -278,7 +317,9 @@ def aggregate(results: Sequence[EpisodeStats]) -> dict[str, dict[str, float]]:
     summaries = [r.summary() for r in results]
     table: dict[str, dict[str, float]] = {}
     for key in ("total_reward", "discounted_return", "success_rate", "violation_rate",
-                "mean_steps_to_success"):
+                "mean_steps_to_success", "accepting_visits", "never_violated"):
+        if key not in summaries[0]:
+            continue
         mean, half = mean_ci(s[key] for s in summaries)
         table[key] = {"mean": mean, "ci90": half}
     table["runs"] = {"mean": float(len(results)), "ci90": math.nan}

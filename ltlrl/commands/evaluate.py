@@ -7,8 +7,17 @@ import json
 import math
 from collections import defaultdict
 from pathlib import Path
+from typing import Any
 
-from ..evaluation import MAP_SPLITS, SPLITS, aggregate, evaluate, format_table
+from ..evaluation import (
+    MAP_SPLITS,
+    SPLITS,
+    aggregate,
+    evaluate,
+    evaluate_formulas,
+    format_table,
+    mean_ci,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -18,6 +27,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tasks", default="iid",
                    help=f"task split: {', '.join(SPLITS)} or any task preset (default iid)")
     p.add_argument("--formula", help="evaluate on this one task instead of a split")
+    p.add_argument("--formulas", metavar="FILE",
+                   help="evaluate on each formula of this file (one per line, '#' comments), "
+                        "per formula and pooled; tasks that are not co-safe are scored by "
+                        "accepting visits (e.g. experiments/suites/infinite.ltl)")
     p.add_argument("--episodes", type=int, default=100, help="episodes per run (default 100)")
     p.add_argument("--seed", type=int, help="env seed (default: each run's training seed)")
     p.add_argument("--maps", choices=MAP_SPLITS, default="train",
@@ -37,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
     from ..training.checkpoint import load_run
 
     runs = [load_run(Path(p)) for p in args.runs]
+    if args.formulas:
+        return run_suite(runs, args)
     per_run, groups = {}, defaultdict(list)
     for r in runs:
         stats = evaluate(r, tasks=args.tasks, episodes=args.episodes, seed=args.seed,
@@ -84,6 +99,76 @@ def _finite(value):
     """NaN (no data, or a CI from one run) becomes JSON null."""
     if isinstance(value, dict):
         return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
     if isinstance(value, float) and math.isnan(value):
         return None
     return value
+
+
+FINITE_METRICS = ("success_rate", "violation_rate", "mean_steps_to_success")
+INFINITE_METRICS = ("accepting_visits", "never_violated")
+
+
+def run_suite(runs: list, args: argparse.Namespace) -> int:
+    """``--formulas FILE``: every formula for every run, then pooled over runs and formulas."""
+    results = [evaluate_formulas(r, args.formulas, episodes=args.episodes, seed=args.seed,
+                                 deterministic=args.deterministic, maps=args.maps) for r in runs]
+    rows: list[dict[str, Any]] = []
+    for i, (line, _) in enumerate(results[0]):
+        stats = [per_run[i][1] for per_run in results]
+        infinite = bool(stats[0].visits)
+        table = aggregate(stats)
+        metrics = INFINITE_METRICS if infinite else FINITE_METRICS
+        rows.append({"line": line.line, "formula": line.text,
+                     "kind": "infinite" if infinite else "finite",
+                     **{m: table[m]["mean"] for m in metrics},
+                     **{f"{m}_ci90": table[m]["ci90"] for m in metrics},
+                     "per_run": {str(r.path): s.summary() for r, s in zip(runs, stats)}})
+    pooled = {kind: {m: mean_ci(row[m] for row in rows if row["kind"] == kind)[0]
+                     for m in metrics}
+              for kind, metrics in (("finite", FINITE_METRICS), ("infinite", INFINITE_METRICS))
+              if any(row["kind"] == kind for row in rows)}
+    if args.json:
+        print(json.dumps(_finite({"formulas": str(args.formulas), "maps": args.maps,
+                                  "episodes": args.episodes, "runs": len(runs),
+                                  "pooled": pooled, "per_formula": rows}),
+                         indent=2, allow_nan=False))
+    else:
+        print(f"formulas: {args.formulas}, maps: {args.maps}, {args.episodes} episodes per run "
+              f"and formula, {len(runs)} run(s) (± = 90% CI over runs)")
+        print(format_suite(rows, pooled))
+    return 0
+
+
+def _num(value: float, ci: float = math.nan, digits: int = 2) -> str:
+    """A mean with its CI half-width, or '-' for no data."""
+    if math.isnan(value):
+        return "-"
+    return f"{value:.{digits}f}" + ("" if math.isnan(ci) else f" ± {ci:.{digits}f}")
+
+
+def format_suite(rows: list[dict], pooled: dict) -> str:
+    """One line per formula (finite: success, violation, steps; infinite: visits, never
+    violated), then the pooled means per kind."""
+    head = ("line", "formula", "success", "violation", "steps", "visits", "never violated")
+    body = [head]
+    for row in rows:
+        cells = [str(row["line"]), row["formula"]]
+        for metric, digits in (("success_rate", 2), ("violation_rate", 2),
+                               ("mean_steps_to_success", 1), ("accepting_visits", 2),
+                               ("never_violated", 2)):
+            cells.append(_num(row[metric], row[f"{metric}_ci90"], digits)
+                         if metric in row else "")
+        body.append(tuple(cells))
+    for kind, means in pooled.items():
+        cells = ["", f"mean over {kind} formulas"]
+        for metric, digits in (("success_rate", 2), ("violation_rate", 2),
+                               ("mean_steps_to_success", 1), ("accepting_visits", 2),
+                               ("never_violated", 2)):
+            cells.append(_num(means[metric], digits=digits) if metric in means else "")
+        body.append(tuple(cells))
+    widths = [max(len(r[i]) for r in body) for i in range(len(head))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in body]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -183,7 +183,8 @@ class AutomatonTaskableEnv(TaskableEnv):
 
     ## Action space
     The world's plus the ε-jump: ``Discrete(n + epsilon_actions)``, or a ``Box`` with one more
-    component (> 0: jump). An ε-jump does not step the world but counts toward the time limit.
+    component (> 0: jump; an action of the world's own shape never jumps). An ε-jump does not
+    step the world but counts toward the time limit.
     ``info["action_mask"]`` (Discrete) marks which actions are legal now.
 
     ## Observation space
@@ -315,6 +316,8 @@ class AutomatonTaskableEnv(TaskableEnv):
                                  f"{self.action_space}")
             return a - self._epsilon_base if a >= self._epsilon_base else None
         arr = np.asarray(action, dtype=np.float64)
+        if arr.shape == self.env.action_space.shape:  # a world action (a policy without ε)
+            return None
         if arr.shape != self.action_space.shape:
             raise ValueError(f"action {action!r} is outside the action space {self.action_space}")
         return 0 if arr[-1] > 0 else None
@@ -323,7 +326,8 @@ class AutomatonTaskableEnv(TaskableEnv):
         """The part of ``action`` the world takes."""
         if self._epsilon_base >= 0:
             return int(action)
-        return np.asarray(action, dtype=self.env.action_space.dtype)[:-1]
+        arr = np.asarray(action, dtype=self.env.action_space.dtype)
+        return arr if arr.shape == self.env.action_space.shape else arr[:-1]
 
     def action_mask(self) -> np.ndarray:
         """Legal actions now (Discrete): every world action, and the ε-actions with a jump."""

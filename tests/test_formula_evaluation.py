@@ -1,0 +1,64 @@
+"""``ltlrl evaluate --formulas FILE``: per formula and pooled, finite and infinite metrics."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ltlrl.cli import main
+from ltlrl.evaluation import evaluate_formulas
+from ltlrl.training.config import make_config
+from ltlrl.training.trainer import train
+
+SUITE = "# one of each kind\nF (a & F b)\nG F a & G !b\n"
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """A LetterWorld GNN trained for two updates on recurrence tasks, automaton-tracked."""
+    out = tmp_path_factory.mktemp("runs") / "rec"
+    config = make_config("letterworld", "recurrence", "gnn", frames=4096, out=str(out),
+                         env_kwargs={"automaton": True, "map_mode": "fresh"},
+                         progress_bar=False, tensorboard=False,
+                         ppo_overrides={"steps_per_update": 2048})
+    return train(config)
+
+
+def test_finite_formulas_get_success_and_infinite_ones_accepting_visits(run, tmp_path):
+    path = tmp_path / "suite.ltl"
+    path.write_text(SUITE)
+    (finite_line, finite), (infinite_line, infinite) = evaluate_formulas(run, path, episodes=4,
+                                                                         maps="fresh")
+    assert (finite_line.line, infinite_line.line) == (2, 3)
+    assert not finite.visits and "accepting_visits" not in finite.summary()
+    assert len(infinite.visits) == 4 and not any(infinite.satisfied)
+    summary = infinite.summary()
+    assert summary["accepting_visits"] == sum(infinite.visits) / 4
+    assert summary["never_violated"] == 1 - summary["violation_rate"]
+    # +1 per accepting visit, -1 for a violation: the episode's reward says the same
+    assert infinite.rewards == [v - f for v, f in zip(infinite.visits, infinite.falsified)]
+
+
+def test_the_cli_prints_per_formula_rows_and_pooled_means_as_json(run, tmp_path, capsys):
+    path = tmp_path / "suite.ltl"
+    path.write_text(SUITE)
+    assert main(["evaluate", str(run.path), "--formulas", str(path), "--episodes", "3",
+                 "--maps", "fresh", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    kinds = [(row["line"], row["kind"]) for row in out["per_formula"]]
+    assert kinds == [(2, "finite"), (3, "infinite")]
+    assert set(out["pooled"]) == {"finite", "infinite"}
+    assert set(out["pooled"]["infinite"]) == {"accepting_visits", "never_violated"}
+    assert main(["evaluate", str(run.path), "--formulas", str(path), "--episodes", "2",
+                 "--maps", "fresh"]) == 0
+    text = capsys.readouterr().out
+    assert "mean over finite formulas" in text and "G F a & G !b" in text
+
+
+def test_a_bad_formula_file_is_a_clear_error_naming_file_and_line(run, tmp_path, capsys):
+    path = tmp_path / "bad.ltl"
+    path.write_text("F a\nG F (a &\n")
+    assert main(["evaluate", str(run.path), "--formulas", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:2: not a formula" in err and "Traceback" not in err
