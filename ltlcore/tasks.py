@@ -290,6 +290,18 @@ class Avoidance:
         return total
 
 
+def _compositions_of(k: int, sizes: Sequence[int]) -> dict[int, int]:
+    """``{total: number of ordered k-tuples drawn from sizes (with repeats) summing to it}``."""
+    ways = {0: 1}
+    for _ in range(k):
+        step: dict[int, int] = {}
+        for total, w in ways.items():
+            for d in sizes:
+                step[total + d] = step.get(total + d, 0) + w
+        ways = step
+    return ways
+
+
 def _compositions(k: int, low: int, high: int) -> dict[int, int]:
     """``{total: number of ordered k-tuples in [low, high]^k summing to total}``."""
     ways = {0: 1}
@@ -386,6 +398,21 @@ class Recurrence:
 
     __call__ = sample
 
+    def count(self, convention: str = "syntax") -> int:
+        """Exact number of distinct formulas this sampler can produce (see docs/ltlcore.md):
+        conjuncts over disjoint letters are pairwise distinct, so modulo ``&``/``|`` order each
+        task arises from ``k!`` conjunct orders and ``s!`` orders of its safety letters."""
+        convention = _convention(convention)
+        n, total = len(self.propositions), 0
+        for k in range(self.min_conjuncts, self.max_conjuncts + 1):
+            letters = _compositions_of(k, [_KIND_LETTERS[kind] for kind in self.kinds])
+            for used, ways in letters.items():
+                for safe in range(self.min_safety, self.max_safety + 1):
+                    trees = ways * perm(n, used + safe)
+                    total += trees if convention == "syntax" else \
+                        trees // (factorial(k) * factorial(safe))
+        return total
+
 
 @dataclass(frozen=True)
 class Persistence:
@@ -420,6 +447,17 @@ class Persistence:
 
     __call__ = sample
 
+    def count(self, convention: str = "syntax") -> int:
+        """Exact number of distinct formulas this sampler can produce (see docs/ltlcore.md)."""
+        convention = _convention(convention)
+        n, total = len(self.propositions), 0
+        for t in range(self.min_targets, self.max_targets + 1):
+            for safe in range(self.min_safety, self.max_safety + 1):
+                trees = perm(n, t + safe)
+                total += trees if convention == "syntax" else \
+                    trees // (factorial(t) * factorial(safe))
+        return total
+
 
 @dataclass(frozen=True)
 class Response:
@@ -446,6 +484,13 @@ class Response:
                      for i in range(k)))
 
     __call__ = sample
+
+    def count(self, convention: str = "syntax") -> int:
+        """Exact number of distinct formulas this sampler can produce (see docs/ltlcore.md)."""
+        convention = _convention(convention)
+        n = len(self.propositions)
+        return sum(perm(n, 2 * k) // (1 if convention == "syntax" else factorial(k))
+                   for k in range(self.min_conjuncts, self.max_conjuncts + 1))
 
 
 # --------------------------------------------------------------------------- fixed lists

@@ -465,3 +465,15 @@ def test_the_zones_infinite_presets_fit_four_colours():
     for name in ("zones-recurrence", "zones-persistence"):
         sampler = tasks.preset(name, colours)
         assert all(sampler.sample(random.Random(s)).atoms <= set(colours) for s in range(50))
+
+
+@pytest.mark.parametrize("sampler", [
+    tasks.Response(("a", "b", "c", "d"), 1, 2),
+    tasks.Recurrence(("a", "b", "c"), 1, 1, min_safety=0, max_safety=1),
+    tasks.Recurrence(("a", "b", "c", "d"), 1, 2, kinds=("reach", "sequence")),
+    tasks.Persistence(("a", "b", "c", "d"), 1, 2, 0, 1),
+], ids=lambda s: type(s).__name__)
+def test_infinite_counts_equal_the_distinct_draws_modulo_and_or_order(sampler):
+    seen = {canonical(sampler.sample(random.Random(seed))) for seed in range(20_000)}
+    assert len(seen) == sampler.count("commutative") == sampler.count("set")
+    assert sampler.count("syntax") >= sampler.count("commutative")
