@@ -28,7 +28,7 @@ from parity import MIN_SEEDS, read_log, reference_points, runs_of  # noqa: E402
 from report import RESULTS, publish  # noqa: E402
 
 from ltlrl.evaluation import t_quantile_90  # noqa: E402
-from ltlrl.report import interpolate, window_mean  # noqa: E402
+from ltlrl.experiments.report import interpolate, window_mean  # noqa: E402
 
 # Table 1a's trials continue those of Figures 3 and 4 to 10M frames
 LONG_RESULTS = (Path(__file__).resolve().parents[1] / "results" / "table1-local",)

@@ -29,8 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ltlrl.evaluation import mean_ci  # noqa: E402
-from ltlrl.report import reference_points as figure_points  # noqa: E402
-from ltlrl.report import window_mean  # noqa: E402
+from ltlrl.experiments.report import reference_points as figure_points  # noqa: E402
+from ltlrl.experiments.report import window_mean  # noqa: E402
 
 RUNS = ROOT / "runs" / "parity"
 RESULTS = ROOT / "results" / "parity"
@@ -539,7 +539,7 @@ def plot(env: str, tasks: str, methods: tuple[str, ...], target: Path) -> None:
     import numpy as np
 
     from ltlrl.atomic_write import atomic_output
-    from ltlrl.plotting import smooth
+    from ltlrl.experiments.plotting import smooth
     fig, ax = plt.subplots(figsize=(6, 4))
     logs = [read_log(p / "log.csv") for m in methods for p in runs_of(env, tasks, m)]
     ends = [log[-1]["frames"] / 1e6 for log in logs if log]

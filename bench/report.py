@@ -13,7 +13,7 @@ def replace_section(name: str, body: str, doc: Path = PERFORMANCE) -> None:
     """Put ``body`` between ``<!-- bench:NAME -->`` markers (appended if absent), atomically."""
     if str(ROOT) not in sys.path:
         sys.path.insert(0, str(ROOT))
-    from ltlrl.report import replace_section as replace_marked
+    from ltlrl.experiments.report import replace_section as replace_marked
 
     if not doc.exists():
         doc.parent.mkdir(parents=True, exist_ok=True)

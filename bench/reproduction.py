@@ -27,8 +27,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ltlrl.experiment import load_experiment  # noqa: E402
-from ltlrl.sweep import sweep_status  # noqa: E402
+from ltlrl.experiments.files import load_experiment  # noqa: E402
+from ltlrl.experiments.sweep import sweep_status  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "bench"))
 from report import RESULTS, publish  # noqa: E402

@@ -25,9 +25,9 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from report import publish  # noqa: E402
 
-from ltlrl.experiment import Trial  # noqa: E402
-from ltlrl.sweep import _ActorBoard, execute_trial  # noqa: E402
-from ltlrl.sweep_events import Board, Event  # noqa: E402
+from ltlrl.experiments.events import Board, Event  # noqa: E402
+from ltlrl.experiments.files import Trial  # noqa: E402
+from ltlrl.experiments.sweep import _ActorBoard, execute_trial  # noqa: E402
 
 
 def trial(frames: int) -> Trial:

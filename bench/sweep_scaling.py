@@ -28,8 +28,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from report import publish  # noqa: E402
 
-from ltlrl.experiment import load_experiment  # noqa: E402
-from ltlrl.sweep import RayExecutor, run_sweep  # noqa: E402
+from ltlrl.experiments.files import load_experiment  # noqa: E402
+from ltlrl.experiments.sweep import RayExecutor, run_sweep  # noqa: E402
 
 EXPERIMENT = """
 description = "bench/sweep_scaling.py"

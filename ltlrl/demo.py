@@ -14,7 +14,7 @@ from typing import Any
 
 from .errors import UserError
 from .evaluation import SPLITS, aggregate, evaluate, format_table, random_run
-from .plotting import plot_runs
+from .experiments.plotting import plot_runs
 from .training.config import make_config
 from .training.trainer import pretrain, train
 

@@ -6,7 +6,7 @@ import csv
 import json
 from pathlib import Path
 
-from ltlrl.experiment import load_experiment
+from ltlrl.experiments.files import load_experiment
 
 TINY = """
 env = "letterworld"

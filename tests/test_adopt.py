@@ -7,8 +7,8 @@ import shutil
 import pytest
 from sweep_fixtures import log_updates, tiny_experiment
 
-from ltlrl.experiment import expand
-from ltlrl.sweep import LocalExecutor, run_sweep
+from ltlrl.experiments.files import expand
+from ltlrl.experiments.sweep import LocalExecutor, run_sweep
 
 
 def sweep(experiment, root, adopt=()):

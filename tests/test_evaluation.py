@@ -20,7 +20,7 @@ from ltlrl.evaluation import (
     t_quantile_90,
     task_sampler,
 )
-from ltlrl.plotting import plot_runs, pooled_curves, smooth
+from ltlrl.experiments.plotting import plot_runs, pooled_curves, smooth
 from ltlrl.training import load_run, make_config, train
 
 

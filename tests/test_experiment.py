@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from ltlrl.experiment import expand, load_experiment
+from ltlrl.experiments.files import expand, load_experiment
 
 EXPERIMENTS = Path(__file__).resolve().parents[1] / "experiments"
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from ltlrl.cli import main
-from ltlrl.report import ReportBuilder, interpolate, replace_section
+from ltlrl.experiments.report import ReportBuilder, interpolate, replace_section
 
 REFERENCE = Path(__file__).resolve().parents[1] / "results" / "reference"
 CURVE = {"gnn": ((0.1, 0.4), (0.2, 0.5), (0.3, 0.6)),

@@ -11,7 +11,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from reproduction import REQUIRED  # noqa: E402
 
-from ltlrl.experiment import expand, load_experiment  # noqa: E402
+from ltlrl.experiments.files import expand, load_experiment  # noqa: E402
 
 
 @pytest.mark.parametrize("item, name, patterns", REQUIRED)

@@ -16,8 +16,8 @@ import pytest
 from sweep_fixtures import log_updates, tiny_experiment
 
 from ltlrl.errors import UserError
-from ltlrl.experiment import expand, load_experiment
-from ltlrl.sweep import (
+from ltlrl.experiments.files import expand, load_experiment
+from ltlrl.experiments.sweep import (
     LocalExecutor,
     SweepLocked,
     execute_trial,
@@ -132,7 +132,7 @@ def test_interrupted_sweep_resumes_and_trains_each_trial_once(tmp_path):
 
 
 def test_a_partial_trial_s_time_left_comes_from_its_recent_speed(tmp_path):
-    from ltlrl.sweep import SweepPaths, TrialState, trial_state
+    from ltlrl.experiments.sweep import SweepPaths, TrialState, trial_state
     exp = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=10_000)
     trial = expand(exp)[0]
     run = SweepPaths.of(exp, tmp_path).run_dir(trial)

@@ -1,6 +1,6 @@
 """EventOrder: a sweep's lines in the order things happened, whatever order they arrive in."""
 
-from ltlrl.sweep_events import Board, Event, EventOrder
+from ltlrl.experiments.events import Board, Event, EventOrder
 
 
 class Clock:

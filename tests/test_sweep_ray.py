@@ -5,8 +5,8 @@ import json
 import pytest
 from sweep_fixtures import log_updates, tiny_experiment
 
-from ltlrl.experiment import expand
-from ltlrl.sweep import RayExecutor, run_sweep, sweep_status
+from ltlrl.experiments.files import expand
+from ltlrl.experiments.sweep import RayExecutor, run_sweep, sweep_status
 
 ray = pytest.importorskip("ray")
 

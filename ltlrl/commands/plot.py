@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..plotting import METRICS, plot_runs
+from ..experiments.plotting import METRICS, plot_runs
 
 
 def register(sub: argparse._SubParsersAction) -> None:

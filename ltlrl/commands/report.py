@@ -21,7 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report import write_report
+    from ..experiments.report import write_report
 
     report = write_report(args.results, doc=args.doc, reference_dir=args.reference,
                           training=args.training)

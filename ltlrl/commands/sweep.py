@@ -57,8 +57,8 @@ def parse_sets(items: list[str]) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..experiment import load_experiment
-    from ..sweep import (
+    from ..experiments.files import load_experiment
+    from ..experiments.sweep import (
         Executor,
         LocalExecutor,
         RayExecutor,

@@ -29,12 +29,12 @@ from typing import Any, Protocol
 
 import torch
 
+from ..atomic_write import atomic_output
+from ..errors import UserError
+from ..shipped import module_of_run
 from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from
-from .atomic_write import atomic_output
-from .errors import UserError
-from .experiment import Experiment, Trial, expand
-from .shipped import module_of_run
-from .sweep_events import Board, Event, EventOrder
+from .events import Board, Event, EventOrder
+from .files import Experiment, Trial, expand
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 MODULE_FILE = "ltl_module.pt"
@@ -145,13 +145,13 @@ def _model_frames(out: Path) -> int:
 
 
 def _checkpoint_frames(out: Path) -> int:
-    from .training.checkpoint import load_checkpoint
+    from ..training.checkpoint import load_checkpoint
     return int(load_checkpoint(out / "checkpoint.pt")["frames"])
 
 
 def _train(trial: Trial, config: Any, out: Path, board: Any) -> tuple[int, bool]:
     """Train unless a finished model is there; resume from the checkpoint if one is."""
-    from .training import pretrain, train
+    from ..training import pretrain, train
     if _model_frames(out) >= trial.frames and (not trial.is_pretraining
                                                or (out / MODULE_FILE).is_file()):
         return 0, False
@@ -173,8 +173,8 @@ def _evaluate(trial: Trial, out: Path) -> dict[str, str]:
     """Each (split, maps) evaluation of the trained model, as JSON text (cached in ``out``)."""
     if trial.evaluation is None:
         return {}
-    from .evaluation import evaluate
-    from .training import load_run
+    from ..evaluation import evaluate
+    from ..training import load_run
     spec, files, run = trial.evaluation, {}, None
     for split in spec.splits:
         for maps in spec.maps:

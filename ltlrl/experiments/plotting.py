@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from .atomic_write import atomic_output
-from .errors import RunFileError, UserError
-from .evaluation import t_quantile_90
+from ..atomic_write import atomic_output
+from ..errors import RunFileError, UserError
+from ..evaluation import t_quantile_90
 
 METRICS = ("discounted_return_mean", "return_mean")
 _TITLES = {"discounted_return_mean": "Discounted return", "return_mean": "Total reward"}
@@ -23,7 +23,7 @@ _TITLES = {"discounted_return_mean": "Discounted return", "return_mean": "Total 
 
 def run_label(path: Path) -> str:
     """A run's label: its method and task family from config.json, else the folder name."""
-    from .training.runfiles import read_config
+    from ..training.runfiles import read_config
 
     if (path / "config.json").is_file():
         config, _ = read_config(path)      # a damaged config.json is an error naming it
@@ -33,7 +33,7 @@ def run_label(path: Path) -> str:
 
 def read_curve(path: Path, metric: str) -> tuple[np.ndarray, np.ndarray]:
     """(frames, metric) from a run's log.csv, rows without a value dropped."""
-    from .training.logging import read_log
+    from ..training.logging import read_log
 
     if not (path / "log.csv").is_file():
         raise RunFileError(path, "no log.csv: is it a training run directory?")

@@ -20,11 +20,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .atomic_write import atomic_output
-from .errors import UserError
-from .evaluation import mean_ci
-from .training.config import METHOD_SPECS
-from .training.logging import read_log
+from ..atomic_write import atomic_output
+from ..errors import UserError
+from ..evaluation import mean_ci
+from ..training.config import METHOD_SPECS
+from ..training.logging import read_log
 
 CURVES_FILE = "ltl2action-learning-curves.csv"
 TABLE1_FILE = "ltl2action-table1.csv"

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .errors import UserError
-from .training.config import METHOD_SPECS, TrainConfig, check_name, make_config
+from ..errors import UserError
+from ..training.config import METHOD_SPECS, TrainConfig, check_name, make_config
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -287,7 +287,7 @@ def _check_evaluation(evaluation: Evaluation, env: str) -> None:
     """Refuse split and map names that evaluation would only reject after training."""
     from ltlcore.tasks import preset_names
 
-    from .evaluation import MAP_SPLITS, SPLITS
+    from ..evaluation import MAP_SPLITS, SPLITS
     for split in evaluation.splits:
         check_name("evaluation split", split, (*SPLITS, *preset_names()))
     for maps in evaluation.maps:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .atomic_write import atomic_output
+from ..atomic_write import atomic_output
 
 ADOPTED_FILE = "adopted.json"
 RECORD_FILE = "trial.json"   # a sweep's record of a finished trial (ltlrl.sweep)
@@ -64,8 +64,8 @@ def _finished_frames(run: Path) -> int | None:
 
 def _read_config(run: Path) -> dict[str, Any] | None:
     """The run's config as the trainer reads it (legacy fields filled in), or None."""
-    from .errors import UserError
-    from .training.runfiles import read_config
+    from ..errors import UserError
+    from ..training.runfiles import read_config
 
     try:
         return read_config(run)[0].to_dict()
@@ -97,9 +97,9 @@ def why_not(trial: Any, source: Path, expected: dict[str, Any], module: Path | N
 
 def _same_module(run: Path, module: Path | None) -> bool:
     """Whether ``run`` started from the LTL module ``module`` (the same bytes)."""
-    from .errors import UserError
-    from .training.checkpoint import load_checkpoint, started_from
-    from .training.factories import pretrained_digest
+    from ..errors import UserError
+    from ..training.checkpoint import load_checkpoint, started_from
+    from ..training.factories import pretrained_digest
 
     if module is None or not module.is_file():
         return False
