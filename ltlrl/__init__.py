@@ -9,14 +9,19 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from . import envs  # noqa: F401  (registers the environments with gymnasium)
+from . import (
+    envs,  # noqa: F401  (registers the environments with gymnasium)
+    moved,
+)
+
+moved.install()  # ltlrl.sweep, ltlrl.report ... keep working for one release
 
 __version__ = "0.1.0"
 
 _LAZY = {
     "make_config": "ltlrl.training.config",
     "TrainConfig": "ltlrl.training.config",
-    "PPOConfig": "ltlrl.training.config",
+    "PPOConfig": "ltlrl.agents.ppo",
     "train": "ltlrl.training.trainer",
     "pretrain": "ltlrl.training.trainer",
     "load_run": "ltlrl.training.trainer",

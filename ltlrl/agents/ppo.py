@@ -6,22 +6,57 @@ models truncated back-propagation through ``recurrence`` consecutive steps of on
 
 The model is used through one call, ``model.evaluate_actions(obs, actions, state, episode_start)``
 returning ``(log_probs, entropy, values, new_state)`` (see :func:`evaluate`), so this module
-knows nothing about formulas or environments. ``ppo_update`` reads its knobs from the run's
-``ltlrl.training.config.PPOConfig`` itself.
+knows nothing about formulas or environments. ``ppo_update`` reads its knobs from a
+:class:`PPOConfig`, owned here (the algorithm's hyperparameters) and composed by the training
+config (``TrainConfig.ppo``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import torch
 from torch import nn
 
-if TYPE_CHECKING:  # the knobs read here: epochs, minibatch_size, clip, the loss weights, ...
-    from ..training.config import PPOConfig
+
+@dataclass
+class PPOConfig:
+    """PPO hyperparameters (names follow the paper's tables)."""
+
+    steps_per_update: int = 2048
+    """Env steps per update, all envs together."""
+    epochs: int = 4
+    """Passes over each rollout."""
+    minibatch_size: int = 256
+    """Steps per gradient step."""
+    discount: float = 0.94
+    """Discount factor gamma."""
+    lr: float = 3e-4
+    """Adam learning rate."""
+    gae_lambda: float = 0.95
+    """GAE's lambda."""
+    entropy_coef: float = 0.01
+    """Weight of the entropy bonus."""
+    value_coef: float = 0.5
+    """Weight of the value loss."""
+    max_grad_norm: float = 0.5
+    """Gradients are clipped to this global norm."""
+    clip: float = 0.2
+    """PPO's clip range epsilon."""
+    adam_eps: float = 1e-8
+    """Adam's epsilon."""
+    clip_value: bool = True
+    """Clip the value loss with the same epsilon (torch-ac does)."""
+    normalize_advantages: bool = False
+    """Normalise advantages per minibatch (torch-ac does not)."""
+    recurrence: int = 1
+    """BPTT length in steps: 4 for the recurrent baselines."""
+    truncation_bootstrap: bool = False
+    """Bootstrap time-outs from the value; False treats them as terminal (value 0), as torch-ac."""
+
 
 # --------------------------------------------------------------------------- advantages
 

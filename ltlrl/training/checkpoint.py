@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from .. import shipped
+from .. import artefacts
 from ..agents.policy import Actor
 from ..atomic_write import atomic_output
 from ..errors import RunFileError, UserError, brief
@@ -267,7 +267,7 @@ def load_run(path: str | Path, env_factory: EnvFactory | None = None,
     too new one raises a ``RunFileError`` naming it; older run formats are read with a note.
     ``shipped:<name>`` loads a policy that ships with the package.
     """
-    path = shipped.resolve(path)
+    path = artefacts.resolve(path)
     config, config_format = read_config(path)
     weights = path / "model.pt"
     if weights.is_file():

@@ -13,9 +13,10 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 
+from ..agents.ppo import PPOConfig
+from ..artefacts import MODULE_ENVS, default_module, shipped_modules
 from ..envs.registry import WORLDS
 from ..errors import UserError
-from ..shipped import MODULE_ENVS, default_module, shipped_modules
 
 if TYPE_CHECKING:
     from ..agents.model import Encoder
@@ -50,42 +51,6 @@ METHOD_SPECS: dict[str, MethodSpec] = {
     "no-ltl": MethodSpec("none", "drop", True, False, "No LTL"),
     "myopic": MethodSpec("myopic", "partial", False, False, "Myopic"),
 }
-
-
-@dataclass
-class PPOConfig:
-    """PPO hyperparameters (names follow the paper's tables)."""
-
-    steps_per_update: int = 2048
-    """Env steps per update, all envs together."""
-    epochs: int = 4
-    """Passes over each rollout."""
-    minibatch_size: int = 256
-    """Steps per gradient step."""
-    discount: float = 0.94
-    """Discount factor gamma."""
-    lr: float = 3e-4
-    """Adam learning rate."""
-    gae_lambda: float = 0.95
-    """GAE's lambda."""
-    entropy_coef: float = 0.01
-    """Weight of the entropy bonus."""
-    value_coef: float = 0.5
-    """Weight of the value loss."""
-    max_grad_norm: float = 0.5
-    """Gradients are clipped to this global norm."""
-    clip: float = 0.2
-    """PPO's clip range epsilon."""
-    adam_eps: float = 1e-8
-    """Adam's epsilon."""
-    clip_value: bool = True
-    """Clip the value loss with the same epsilon (torch-ac does)."""
-    normalize_advantages: bool = False
-    """Normalise advantages per minibatch (torch-ac does not)."""
-    recurrence: int = 1
-    """BPTT length in steps: 4 for the recurrent baselines."""
-    truncation_bootstrap: bool = False
-    """Bootstrap time-outs from the value; False treats them as terminal (value 0), as torch-ac."""
 
 
 # ModelConfig defaults that changed, newest first: a config.json older than ``before`` (its

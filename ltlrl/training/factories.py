@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import torch
 
-from .. import shipped
+from .. import artefacts
 from ..errors import RunFileError, UserError
 from .config import TrainConfig
 
@@ -107,7 +107,7 @@ def load_pretrained(model, path: str, freeze: bool) -> None:
     """Load an LTL module saved by ``ltlrl pretrain`` (or a shipped one, ``shipped:<name>``)
     into ``model``, optionally frozen."""
     from ..agents import transfer
-    file = shipped.resolve(path)
+    file = artefacts.resolve(path)
     if not file.is_file():
         raise RunFileError(path, "no such file (the --pretrained LTL module)")
     transfer.load_ltl_module(model, file, freeze=freeze)
@@ -120,7 +120,7 @@ def pretrained_digest(ref: str | None) -> str | None:
     if not ref:
         return None
     try:
-        file = shipped.resolve(ref)
+        file = artefacts.resolve(ref)
         return hashlib.sha256(file.read_bytes()).hexdigest() if file.is_file() else None
     except UserError:
         return None

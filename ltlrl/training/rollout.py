@@ -17,8 +17,7 @@ import numpy as np
 import torch
 
 from ..agents.policy import ActResult, Policy
-from ..agents.ppo import Rollout, compute_gae, select_obs, select_state
-from .config import PPOConfig
+from ..agents.ppo import PPOConfig, Rollout, compute_gae, select_obs, select_state
 
 __all__ = ["Live", "fresh_live", "new_stats", "collect_rollout", "final_obs_rows",
            "evaluate_fn", "summarize_episodes"]

@@ -1,0 +1,57 @@
+"""No import cycle in ltlrl: the layers import downwards only (the rule: tests/import_graph.py).
+
+Imports inside functions count (a lazy import hides a cycle from the interpreter, not from the
+design); imports under ``if TYPE_CHECKING:`` do not. ``ltlcore`` can join the list below once its
+automata live in one folder (issue 30; ``decide`` and ``dfa`` import each other today).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from import_graph import cycles, import_graph
+
+
+@pytest.mark.parametrize("package", ["ltlrl"])
+def test_no_import_cycle(package: str) -> None:
+    found = cycles(import_graph(package))
+    assert not found, f"import cycles in {package}: " + "; ".join(" <-> ".join(c) for c in found)
+
+
+def test_experiment_layer_is_one_folder() -> None:
+    """The experiment layer lives in ltlrl.experiments, and nothing below it imports it."""
+    graph = import_graph("ltlrl")
+    layer = {m for m in graph if m.startswith("ltlrl.experiments")}
+    assert {"ltlrl.experiments.files", "ltlrl.experiments.sweep", "ltlrl.experiments.events",
+            "ltlrl.experiments.adopt", "ltlrl.experiments.report",
+            "ltlrl.experiments.plotting"} <= layer
+    below = ("ltlrl.training", "ltlrl.agents", "ltlrl.envs", "ltlrl.evaluation", "ltlrl.shipped",
+             "ltlrl.artefacts")
+    users = {m for m, targets in graph.items() if targets & layer and m.startswith(below)}
+    assert not users
+
+
+def _package(root: Path, files: dict[str, str]) -> None:
+    """A throw-away package ``cyc`` under ``root`` with these modules."""
+    for name, text in {"__init__.py": "", **files}.items():
+        path = root / "cyc" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+
+
+def test_the_rule(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A lazy import closes a cycle; a TYPE_CHECKING one does not; ``from . import x`` names x."""
+    _package(tmp_path, {
+        "a.py": "from . import b\n",
+        "b.py": "def f():\n    from .sub import c\n",
+        "sub/__init__.py": "",
+        "sub/c.py": "from .. import a\nfrom typing import TYPE_CHECKING\n"
+                    "if TYPE_CHECKING:\n    from ..d import D\n",
+        "d.py": "import cyc.sub.c\n",
+    })
+    monkeypatch.syspath_prepend(str(tmp_path))
+    graph = import_graph("cyc")
+    assert graph["cyc.a"] == {"cyc.b"} and graph["cyc.b"] == {"cyc.sub.c"}
+    assert graph["cyc.sub.c"] == {"cyc.a"} and graph["cyc.d"] == {"cyc.sub.c"}
+    assert cycles(graph) == [["cyc.a", "cyc.b", "cyc.sub.c"]]
