@@ -18,6 +18,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from . import artefacts
 from .artefacts import (
     DATA,
     MODULE_ENVS,
@@ -135,10 +136,11 @@ def ship_module(run: Path) -> Path:
 
     config = _run_config(run)
     name = module_name(config["method"], config["tasks"])
-    MODULES.mkdir(parents=True, exist_ok=True)
-    dest = save_ltl_module(read_ltl_module(run / "ltl_module.pt"), MODULES / f"{name}.pt")
+    modules = artefacts.MODULES     # read here, so that a test can point the lookup elsewhere
+    modules.mkdir(parents=True, exist_ok=True)
+    dest = save_ltl_module(read_ltl_module(run / "ltl_module.pt"), modules / f"{name}.pt")
     info = _card(run, config, name, "ltl-module") | {"sha256": _sha256(dest)}
-    _write_json(MODULES / f"{name}.json", info)
+    _write_json(modules / f"{name}.json", info)
     return dest
 
 
@@ -152,7 +154,7 @@ def ship_policy(run: Path, name: str | None = None) -> Path:
 
     config = _run_config(run)
     name = name or f"{config['env']}-{config['tasks']}-{config['method']}"
-    dest = POLICIES / name
+    dest = artefacts.POLICIES / name
     loaded = load_run(run)
     shipped_config = dataclasses.replace(loaded.config, out=PREFIX + name)
     write_config(shipped_config, dest)

@@ -2,6 +2,7 @@
 settings, each trained no further than its trial, and never trained twice."""
 
 import json
+import os
 import shutil
 
 import pytest
@@ -37,7 +38,8 @@ def test_finished_runs_of_the_same_settings_are_adopted_not_trained_again(tmp_pa
     results = tmp_path / "b" / "results" / "other"
     for name in names:
         record = json.loads((results / name / "trial.json").read_text())
-        assert record["adopted_from"] == str((source / name).resolve())
+        assert record["adopted_from"] == os.path.relpath((source / name).resolve(),
+                                                         (tmp_path / "b").resolve())
         assert (results / name / "log.csv").read_text() == (source / name / "log.csv").read_text()
 
 
@@ -123,7 +125,8 @@ def test_recorded_results_of_the_same_trials_are_adopted_without_their_runs(tmp_
     results = tmp_path / "b" / "results" / "other"
     myopic = "letterworld-avoidance-myopic-s1"
     record = json.loads((results / myopic / "trial.json").read_text())
-    assert record["adopted_from"] == str(recorded / myopic)
+    assert record["adopted_from"] == os.path.relpath((recorded / myopic).resolve(),
+                                                     (tmp_path / "b").resolve())
     assert (results / myopic / "log.csv").read_text() == (recorded / myopic / "log.csv").read_text()
     assert not (tmp_path / "b" / "runs" / "other" / myopic).exists()    # no run came with it
 

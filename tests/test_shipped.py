@@ -10,7 +10,7 @@ import pytest
 import torch
 
 from ltlcore import parse
-from ltlrl import shipped
+from ltlrl import artefacts, shipped
 from ltlrl.agents.encoders import RGCNEncoder, SequenceEncoder
 from ltlrl.agents.transfer import read_ltl_module, save_ltl_module
 from ltlrl.cli import main
@@ -120,7 +120,7 @@ def test_ship_module_writes_the_module_and_its_card(tmp_path, monkeypatch) -> No
     config = dict(shipped.card("gnn-avoidance")["config"], tasks="partially-ordered")
     (run / "config.json").write_text(json.dumps(config))
     (run / "log.csv").write_text("update,frames,discounted_return_mean\n1,8192,0.5\n2,16384,0.7\n")
-    monkeypatch.setattr(shipped, "MODULES", tmp_path / "pretrained")
+    monkeypatch.setattr(artefacts, "MODULES", tmp_path / "pretrained")
     dest = shipped.ship_module(run)
     assert dest.name == "gnn-partially-ordered.pt"
     info = json.loads((tmp_path / "pretrained" / "gnn-partially-ordered.json").read_text())

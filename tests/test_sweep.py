@@ -91,7 +91,7 @@ def test_sweep_runs_trials_records_results_and_a_rerun_skips_them(tmp_path):
         assert copy.read_bytes() == module
         config = json.loads((results / f"letterworld-avoidance-gnn-pre-s{seed}" /
                              "config.json").read_text())
-        assert config["pretrained"] == str(copy.resolve())
+        assert config["pretrained"] == f"{copy.parent.name}/{copy.name}"   # from runs/tiny/
     assert {s.state for s in sweep_status(exp, tmp_path)} == {"done"}
 
     again = Counting()
@@ -210,13 +210,13 @@ def test_a_recorded_pretraining_without_its_module_uses_the_shipped_one_it_made(
     that its recorded pretraining made instead of training the pretraining again."""
     import shutil
 
-    from ltlrl import shipped
+    from ltlrl import artefacts, shipped
 
     exp = tiny_experiment(tmp_path, methods=("gnn-pre",), seeds=1, frames=512)
     pretraining, dependant = [t.name for t in expand(exp)]
     sweep(exp, tmp_path)
     results, runs = tmp_path / "results" / "tiny", tmp_path / "runs" / "tiny"
-    monkeypatch.setattr(shipped, "MODULES", tmp_path / "pretrained")
+    monkeypatch.setattr(artefacts, "MODULES", tmp_path / "pretrained")
     module = shipped.ship_module(runs / pretraining)
     shutil.rmtree(runs)
     shutil.rmtree(results / dependant)

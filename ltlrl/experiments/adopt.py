@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from ..atomic_write import atomic_output
+from .portable import committed_text, source_path
 
 ADOPTED_FILE = "adopted.json"
 RECORD_FILE = "trial.json"   # a sweep's record of a finished trial (ltlrl.sweep)
@@ -199,16 +200,19 @@ def _copy_results(source: Path, dest: Path) -> None:
     for path in sorted(source.iterdir()):
         if path.is_file() and path.name != RECORD_FILE:
             with atomic_output(dest / path.name) as tmp:
-                shutil.copyfile(path, tmp)
+                tmp.write_bytes(path.read_bytes() if path.name != "config.json" else
+                                committed_text(path.name, path.read_text()).encode())
     record = json.loads((source / RECORD_FILE).read_text())
-    record["adopted_from"] = str(source)
+    record["adopted_from"] = source_path(source, dest.parents[2])   # root/results/<exp>/<trial>
     with atomic_output(dest / RECORD_FILE) as tmp:
         tmp.write_text(json.dumps(record, indent=2) + "\n")
 
 
-def adopted_from(run: Path) -> str | None:
-    """The source a trial's run folder was adopted from (None: trained here)."""
+def adopted_from(run: Path, root: Path) -> str | None:
+    """The source a trial's run folder was adopted from, relative to the sweep's ``root``
+    (None: trained here)."""
     try:
-        return json.loads((run / ADOPTED_FILE).read_text())["source"]
+        source = json.loads((run / ADOPTED_FILE).read_text())["source"]
     except (OSError, ValueError, KeyError):
         return None
+    return source_path(Path(source), root)

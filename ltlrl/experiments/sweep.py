@@ -35,6 +35,7 @@ from ..shipped import module_of_run
 from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from
 from .events import Board, Event, EventOrder
 from .files import Experiment, Trial, expand
+from .portable import committed_text
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 MODULE_FILE = "ltl_module.pt"
@@ -74,6 +75,11 @@ class SweepPaths:
     def of(cls, experiment: Experiment, root: str | Path = ".") -> SweepPaths:
         root = Path(root)
         return cls(root / "runs" / experiment.name, root / "results" / experiment.name)
+
+    @property
+    def root(self) -> Path:
+        """The folder holding ``runs/`` and ``results/``."""
+        return self.results.parent.parent
 
     def run_dir(self, trial: Trial) -> Path:
         return self.runs / trial.name
@@ -407,7 +413,7 @@ def _record(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
     """Write a finished trial's results (atomically, ``trial.json`` last: it marks them done)."""
     folder = paths.result_dir(trial)
     for name, text in result.files.items():
-        _write_text(folder / name, text)
+        _write_text(folder / name, committed_text(name, text))
     runs = paths.run_dir(trial)
     if result.module is not None and not (runs / MODULE_FILE).is_file():
         with atomic_output(runs / MODULE_FILE) as tmp:   # the worker ran on another node
@@ -415,7 +421,7 @@ def _record(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
     (runs / ERROR_FILE).unlink(missing_ok=True)
     record = {"trial": trial.to_dict(), "frames": result.frames, "seconds": result.seconds,
               "resumed_from": result.resumed_from, "threads": result.threads,
-              "adopted_from": adopted_from(runs),
+              "adopted_from": adopted_from(runs, paths.root),
               "finished": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
     _write_text(folder / RECORD_FILE, json.dumps(record, indent=2) + "\n")
 

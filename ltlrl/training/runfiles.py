@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 import torch
 
+from ..artefacts import is_shipped
 from ..atomic_write import atomic_output
 from ..errors import RunFileError, UserError, brief
 from ..runformat import file_format, package_version, stamp, strip_stamp, written_by
@@ -24,17 +26,52 @@ from .config import TrainConfig
 MODEL_FILE_FORMAT = "ltlrl-model-1"      # the kind tag of model.pt (its version is run_format)
 # what identifies a run: every config.json ever written has these (later fields have defaults)
 REQUIRED_CONFIG_FIELDS = ("env", "tasks", "method", "seed", "num_envs", "ppo")
+# the fields that hold paths: config.json stores them relative to the run's parent folder
+PATH_FIELDS = ("out", "pretrained")
 
 
 # --------------------------------------------------------------------------- config.json
 
 
 def write_config(config: TrainConfig, out: Path) -> None:
-    """Write ``out/config.json`` (stamped) atomically."""
+    """Write ``out/config.json`` (stamped, its paths portable: :func:`portable_paths`)
+    atomically."""
     out.mkdir(parents=True, exist_ok=True)
+    data = portable_paths({**stamp(), **config.to_dict()}, out)
     with atomic_output(out / "config.json") as tmp:
-        tmp.write_text(json.dumps({**stamp(), **config.to_dict()}, indent=2, sort_keys=True)
-                       + "\n")
+        tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def portable_paths(data: dict[str, Any], run: Path) -> dict[str, Any]:
+    """A config.json's ``data`` about to be written into ``run`` (its paths relative to the
+    working directory), with its paths relative to the folder holding the run instead."""
+    shipped = is_shipped(data.get("out") or "")   # a shipped policy keeps its name
+    absolute = {**data, "out": data["out"] if shipped else str(Path(run).resolve())}
+    if data.get("pretrained") and not is_shipped(data["pretrained"]):
+        absolute["pretrained"] = str(Path(data["pretrained"]).resolve())
+    return relative_paths(absolute)
+
+
+def relative_paths(data: dict[str, Any]) -> dict[str, Any]:
+    """A config.json's ``data`` without machine paths: an absolute ``out`` becomes the run's
+    name, an absolute ``pretrained`` a path from the run's parent; relative values (already
+    so) and ``shipped:`` names stay as they are. Used on write and when results are committed."""
+    out, pretrained = data.get("out"), data.get("pretrained")
+    fixed = dict(data)
+    if out and not is_shipped(out) and os.path.isabs(out):
+        fixed["out"] = os.path.basename(os.path.normpath(out))
+    if pretrained and not is_shipped(pretrained) and os.path.isabs(pretrained):
+        parent = os.path.dirname(os.path.normpath(out)) if out and os.path.isabs(out) else None
+        fixed["pretrained"] = (os.path.relpath(pretrained, parent) if parent
+                               else os.path.basename(pretrained))
+    return fixed
+
+
+def resolved_paths(data: dict[str, Any], run: Path) -> dict[str, Any]:
+    """A config.json's ``data`` read from ``run``, its relative paths taken from the folder
+    holding the run (absolute ones, which older versions wrote, are left as they are)."""
+    return {**data, **{key: os.path.normpath(Path(run).parent / data[key])
+                       for key in PATH_FIELDS if data.get(key) and not is_shipped(data[key])}}
 
 
 def read_config(run: Path) -> tuple[TrainConfig, int]:
@@ -61,7 +98,7 @@ def read_config(run: Path) -> tuple[TrainConfig, int]:
     if missing:
         raise RunFileError(path, f"incomplete run config: lacks {missing}")
     try:
-        config = TrainConfig.from_dict(strip_stamp(data)).validate()
+        config = TrainConfig.from_dict(resolved_paths(strip_stamp(data), run)).validate()
     except UserError as exc:
         raise RunFileError(path, f"invalid run config: {exc}") from None
     return config, fmt
