@@ -1,4 +1,6 @@
-"""Shared by the training benchmarks: one LetterWorld trainer's pieces, and a PPO cycle to time.
+"""The one harness of the training-cycle benchmarks (training.py, speedups.py, op_profile.py,
+rnn_kernels.py): a LetterWorld trainer's pieces, built as ``ltlrl train`` builds them, and one PPO
+cycle to time.
 
 Older checkouts are supported so that a benchmark copied into one gives a ``--before`` baseline:
 their trainer had the factories and the rollout in one module and no ``make_optimizer`` or

@@ -11,23 +11,13 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 from pathlib import Path
 
-import torch
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from harness import Bench  # noqa: E402
 
 import ltlrl.agents.encoders as encoders  # noqa: E402
-from ltlrl.agents.ppo import ppo_update  # noqa: E402
-from ltlrl.training import make_config  # noqa: E402
-
-try:  # the trainer's pieces since issue 9; older checkouts (--json baselines) had them in trainer
-    from ltlrl.training import factories as F
-    from ltlrl.training import rollout as R
-except ImportError:
-    from ltlrl.training import trainer as F
-    R = F
 
 KERNELS = {"ltlrl": encoders.bidirectional_outputs, "torch.nn": lambda rnn, x: rnn(x)[0]}
 
@@ -37,29 +27,16 @@ def main() -> None:
     parser.add_argument("--method", default="gru", choices=("gru", "lstm"))
     parser.add_argument("--updates", type=int, default=3)
     args = parser.parse_args()
-    torch.set_num_threads(1)
-    cfg = make_config("letterworld", "avoidance", args.method, frames=10**9, out="/tmp/rnn-kernels",
-                      progress_bar=False, tensorboard=False)
-    rng = F.seed_everything(cfg.seed)
-    envs = F.make_envs(cfg, cfg.seed)
-    model = F.make_model(cfg, envs)
-    live = R.fresh_live(envs, model, cfg.num_envs, cfg.seed)
-    params = [p for p in model.parameters() if p.requires_grad]
-    optimizer = F.make_optimizer(params, cfg.ppo)
-    evaluate, settings = R.evaluate_fn(model), cfg.ppo
+    bench = Bench.build(args.method, out="/tmp/rnn-kernels")
     fps: dict[str, list[float]] = {name: [] for name in KERNELS}
-    for _ in range(args.updates):
-        for name, kernel in KERNELS.items():
-            encoders.bidirectional_outputs = kernel
-            stats: dict[str, list] = {"return": [], "disc": [], "len": [], "sat": []}
-            start = time.perf_counter()
-            model.eval()
-            rollout = R.collect_rollout(model, live, cfg.steps_per_env, cfg.ppo, stats)
-            model.train()
-            model.start_update(rollout.obs)
-            ppo_update(evaluate, params, optimizer, rollout, settings, rng)
-            model.clear_cache()
-            fps[name].append(cfg.ppo.steps_per_update / (time.perf_counter() - start))
+    try:
+        for _ in range(args.updates):
+            for name, kernel in KERNELS.items():
+                encoders.bidirectional_outputs = kernel
+                rollout, update = bench.cycle()
+                fps[name].append(bench.frames_per_update / (rollout + update))
+    finally:
+        bench.close()
     for name, values in fps.items():
         print(
             f"{name:9s} {statistics.median(values):7.0f} frames/s  ({', '.join(f'{v:.0f}' for v in values)})"
