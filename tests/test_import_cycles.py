@@ -55,3 +55,33 @@ def test_the_rule(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     assert graph["cyc.a"] == {"cyc.b"} and graph["cyc.b"] == {"cyc.sub.c"}
     assert graph["cyc.sub.c"] == {"cyc.a"} and graph["cyc.d"] == {"cyc.sub.c"}
     assert cycles(graph) == [["cyc.a", "cyc.b", "cyc.sub.c"]]
+
+
+# docs/architecture.md's layers, top first: a module imports only from its own layer or below
+LAYERS = (
+    ("ltlrl.cli", "ltlrl.commands"),
+    ("ltlrl.demo",),
+    ("ltlrl.experiments",),
+    ("ltlrl.video",),
+    ("ltlrl.shipped",),
+    ("ltlrl.evaluation",),
+    ("ltlrl.training",),
+    ("ltlrl.agents",),
+    ("ltlrl.envs",),
+    ("ltlrl.artefacts", "ltlrl.errors", "ltlrl.atomic_write", "ltlrl.runformat",
+     "ltlrl.fielddocs", "ltlrl.moved", "ltlrl"),
+)
+
+
+def _layer(module: str) -> int:
+    """The index in LAYERS of the longest prefix naming ``module``."""
+    best = max((len(p), i) for i, layer in enumerate(LAYERS) for p in layer
+               if module == p or module.startswith(p + "."))
+    return best[1]
+
+
+def test_layers_import_downwards() -> None:
+    graph = import_graph("ltlrl")
+    upward = [f"{a} -> {b}" for a, targets in sorted(graph.items()) for b in sorted(targets)
+              if a != "ltlrl" and b != "ltlrl" and _layer(b) < _layer(a)]
+    assert not upward, "imports that go up docs/architecture.md's layers: " + ", ".join(upward)
