@@ -13,7 +13,7 @@ import json
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import torch
 
@@ -47,7 +47,7 @@ def portable_paths(data: dict[str, Any], run: Path) -> dict[str, Any]:
     working directory), with its paths relative to the folder holding the run instead."""
     shipped = is_shipped(data.get("out") or "")   # a shipped policy keeps its name
     absolute = {**data, "out": data["out"] if shipped else str(Path(run).resolve())}
-    if data.get("pretrained") and not is_shipped(data["pretrained"]):
+    if _is_path(data.get("pretrained")):
         absolute["pretrained"] = str(Path(data["pretrained"]).resolve())
     return relative_paths(absolute)
 
@@ -58,20 +58,27 @@ def relative_paths(data: dict[str, Any]) -> dict[str, Any]:
     so) and ``shipped:`` names stay as they are. Used on write and when results are committed."""
     out, pretrained = data.get("out"), data.get("pretrained")
     fixed = dict(data)
-    if out and not is_shipped(out) and os.path.isabs(out):
+    if _is_path(out) and os.path.isabs(out):
         fixed["out"] = os.path.basename(os.path.normpath(out))
-    if pretrained and not is_shipped(pretrained) and os.path.isabs(pretrained):
-        parent = os.path.dirname(os.path.normpath(out)) if out and os.path.isabs(out) else None
+    if _is_path(pretrained) and os.path.isabs(pretrained):
+        parent = os.path.dirname(os.path.normpath(out)) if _is_path(out) and os.path.isabs(out) \
+            else None
         fixed["pretrained"] = (os.path.relpath(pretrained, parent) if parent
                                else os.path.basename(pretrained))
     return fixed
+
+
+def _is_path(value: Any) -> TypeGuard[str]:
+    """Whether a path field's value is a path (not empty, not ``shipped:``; a damaged file's
+    other values are left for the config's own checks)."""
+    return isinstance(value, str) and bool(value) and not is_shipped(value)
 
 
 def resolved_paths(data: dict[str, Any], run: Path) -> dict[str, Any]:
     """A config.json's ``data`` read from ``run``, its relative paths taken from the folder
     holding the run (absolute ones, which older versions wrote, are left as they are)."""
     return {**data, **{key: os.path.normpath(Path(run).parent / data[key])
-                       for key in PATH_FIELDS if data.get(key) and not is_shipped(data[key])}}
+                       for key in PATH_FIELDS if _is_path(data.get(key))}}
 
 
 def read_config(run: Path) -> tuple[TrainConfig, int]:
