@@ -9,24 +9,29 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from . import envs  # noqa: F401  (registers the environments with gymnasium)
+from . import (
+    envs,  # noqa: F401  (registers the environments with gymnasium)
+    moved,
+)
+
+moved.install()  # ltlrl.sweep, ltlrl.report ... keep working for one release
 
 __version__ = "0.1.0"
 
 _LAZY = {
     "make_config": "ltlrl.training.config",
     "TrainConfig": "ltlrl.training.config",
-    "PPOConfig": "ltlrl.training.config",
+    "PPOConfig": "ltlrl.agents.ppo",
     "train": "ltlrl.training.trainer",
     "pretrain": "ltlrl.training.trainer",
     "load_run": "ltlrl.training.trainer",
     "evaluate": "ltlrl.evaluation",
     "aggregate": "ltlrl.evaluation",
-    "plot_runs": "ltlrl.plotting",
-    "load_experiment": "ltlrl.experiment",
-    "run_sweep": "ltlrl.sweep",
-    "sweep_status": "ltlrl.sweep",
-    "write_report": "ltlrl.report",
+    "plot_runs": "ltlrl.experiments.plotting",
+    "load_experiment": "ltlrl.experiments.files",
+    "run_sweep": "ltlrl.experiments.sweep",
+    "sweep_status": "ltlrl.experiments.sweep",
+    "write_report": "ltlrl.experiments.report",
     "run_demo": "ltlrl.demo",
     "DemoConfig": "ltlrl.demo",
     "load_pretrained": "ltlrl.shipped",

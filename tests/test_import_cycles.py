@@ -1,143 +1,87 @@
-"""The ``ltlcore`` modules import each other without a cycle, and the moved automata modules
-stay importable from their old paths (with a DeprecationWarning).
+"""No import cycle in ltlrl: the layers import downwards only (the rule: tests/import_graph.py).
 
-The graph is read from the source with ``ast``: every ``import``/``from ... import`` of an
-``ltlcore`` module counts, at module level or inside a function, except those under
-``if TYPE_CHECKING:`` (they never run). A name imported from a package counts as an import
-of its submodule when there is one (``from .automata import buchi``).
+Imports inside functions count (a lazy import hides a cycle from the interpreter, not from the
+design); imports under ``if TYPE_CHECKING:`` do not. ``ltlcore`` is checked too, now that its
+automata live in one folder without a cycle (issue 26).
 """
 
 from __future__ import annotations
 
-import ast
-import importlib
-import warnings
 from pathlib import Path
 
 import pytest
-
-import ltlcore
-
-PACKAGE = Path(ltlcore.__file__).resolve().parent
-MOVED = ("buchi", "decide", "dfa", "emptiness", "guards", "hoa", "nnf")
+from import_graph import cycles, import_graph
 
 
-def module_names() -> dict[str, Path]:
-    """Every module of ``ltlcore`` by dotted name (packages by their ``__init__``)."""
-    names = {}
-    for path in PACKAGE.rglob("*.py"):
-        parts = list(path.relative_to(PACKAGE).with_suffix("").parts)
-        if parts[-1] == "__init__":
-            parts.pop()
-        names[".".join(["ltlcore", *parts])] = path
-    return names
+@pytest.mark.parametrize("package", ["ltlrl", "ltlcore"])
+def test_no_import_cycle(package: str) -> None:
+    found = cycles(import_graph(package))
+    assert not found, f"import cycles in {package}: " + "; ".join(" <-> ".join(c) for c in found)
 
 
-def _is_type_checking(node: ast.If) -> bool:
-    test = node.test
-    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+def test_experiment_layer_is_one_folder() -> None:
+    """The experiment layer lives in ltlrl.experiments, and nothing below it imports it."""
+    graph = import_graph("ltlrl")
+    layer = {m for m in graph if m.startswith("ltlrl.experiments")}
+    assert {"ltlrl.experiments.files", "ltlrl.experiments.sweep", "ltlrl.experiments.events",
+            "ltlrl.experiments.adopt", "ltlrl.experiments.report",
+            "ltlrl.experiments.plotting"} <= layer
+    below = ("ltlrl.training", "ltlrl.agents", "ltlrl.envs", "ltlrl.evaluation", "ltlrl.shipped",
+             "ltlrl.artefacts")
+    users = {m for m, targets in graph.items() if targets & layer and m.startswith(below)}
+    assert not users
 
 
-def _runtime_imports(tree: ast.AST) -> list[ast.Import | ast.ImportFrom]:
-    """The import statements that can run (those under ``if TYPE_CHECKING:`` skipped)."""
-    found: list[ast.Import | ast.ImportFrom] = []
-    stack = [tree]
-    while stack:
-        node = stack.pop()
-        if isinstance(node, ast.If) and _is_type_checking(node):
-            stack.extend(node.orelse)
-            continue
-        if isinstance(node, (ast.Import, ast.ImportFrom)):
-            found.append(node)
-        stack.extend(ast.iter_child_nodes(node))
-    return found
+def _package(root: Path, files: dict[str, str]) -> None:
+    """A throw-away package ``cyc`` under ``root`` with these modules."""
+    for name, text in {"__init__.py": "", **files}.items():
+        path = root / "cyc" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
 
 
-def imports_of(name: str, path: Path, modules: dict[str, Path]) -> set[str]:
-    """The ``ltlcore`` modules that module ``name`` imports."""
-    is_package = path.name == "__init__.py"
-    here = name.split(".") if is_package else name.split(".")[:-1]
-    out: set[str] = set()
-    for node in _runtime_imports(ast.parse(path.read_text(), str(path))):
-        if isinstance(node, ast.Import):
-            out |= {a.name for a in node.names if a.name in modules}
-            continue
-        base = here[:len(here) - node.level + 1] if node.level else []
-        target = ".".join(base + (node.module.split(".") if node.module else []))
-        for alias in node.names:
-            sub = f"{target}.{alias.name}"
-            if sub in modules:
-                out.add(sub)
-            elif target in modules:
-                out.add(target)
-    out.discard(name)
-    return out
+def test_the_rule(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A lazy import closes a cycle; a TYPE_CHECKING one does not; ``from . import x`` names x."""
+    _package(tmp_path, {
+        "a.py": "from . import b\n",
+        "b.py": "def f():\n    from .sub import c\n",
+        "sub/__init__.py": "",
+        "sub/c.py": "from .. import a\nfrom typing import TYPE_CHECKING\n"
+                    "if TYPE_CHECKING:\n    from ..d import D\n",
+        "d.py": "import cyc.sub.c\n",
+    })
+    monkeypatch.syspath_prepend(str(tmp_path))
+    graph = import_graph("cyc")
+    assert graph["cyc.a"] == {"cyc.b"} and graph["cyc.b"] == {"cyc.sub.c"}
+    assert graph["cyc.sub.c"] == {"cyc.a"} and graph["cyc.d"] == {"cyc.sub.c"}
+    assert cycles(graph) == [["cyc.a", "cyc.b", "cyc.sub.c"]]
 
 
-def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
-    """A cycle of the directed graph as a list of nodes (first repeated last), or None."""
-    colour: dict[str, int] = {}  # 1: on the current path, 2: done
-    path: list[str] = []
-
-    def visit(u: str) -> list[str] | None:
-        colour[u] = 1
-        path.append(u)
-        for v in sorted(graph.get(u, ())):
-            if colour.get(v) == 1:
-                return path[path.index(v):] + [v]
-            if v not in colour and (cycle := visit(v)) is not None:
-                return cycle
-        path.pop()
-        colour[u] = 2
-        return None
-
-    for node in sorted(graph):
-        if node not in colour and (cycle := visit(node)) is not None:
-            return cycle
-    return None
+# docs/architecture.md's layers, top first: a module imports only from its own layer or below
+LAYERS = (
+    ("ltlrl.cli", "ltlrl.commands"),
+    ("ltlrl.demo",),
+    ("ltlrl.experiments",),
+    ("ltlrl.video",),
+    ("ltlrl.shipped",),
+    ("ltlrl.evaluation",),
+    ("ltlrl.training",),
+    ("ltlrl.agents",),
+    ("ltlrl.envs",),
+    ("ltlrl.artefacts", "ltlrl.errors", "ltlrl.atomic_write", "ltlrl.runformat",
+     "ltlrl.fielddocs", "ltlrl.moved", "ltlrl"),
+)
 
 
-def test_ltlcore_has_no_import_cycle():
-    modules = module_names()
-    graph = {name: imports_of(name, path, modules) for name, path in modules.items()}
-    assert "ltlcore.automata.buchi" in graph["ltlcore.automata.decide"]  # the walk sees imports
-    assert find_cycle(graph) is None, f"import cycle: {' -> '.join(find_cycle(graph) or [])}"
+def _layer(module: str) -> int:
+    """The index in LAYERS of the longest prefix naming ``module``."""
+    best = max((len(p), i) for i, layer in enumerate(LAYERS) for p in layer
+               if module == p or module.startswith(p + "."))
+    return best[1]
 
 
-def test_the_cycle_finder_finds_a_planted_cycle():
-    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
-    assert find_cycle(graph) == ["a", "b", "c", "a"]
-    assert find_cycle({"a": {"b"}, "b": set()}) is None
-
-
-def test_imports_under_type_checking_do_not_count(tmp_path):
-    source = tmp_path / "m.py"
-    source.write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
-                      "    from .formula import Formula\ndef f():\n    from .parser import parse\n")
-    modules = {"ltlcore.m": source, "ltlcore.formula": source, "ltlcore.parser": source}
-    assert imports_of("ltlcore.m", source, modules) == {"ltlcore.parser"}
-
-
-@pytest.mark.parametrize("name", MOVED)
-def test_old_module_paths_still_work_with_a_deprecation_warning(name):
-    import sys
-
-    sys.modules.pop(f"ltlcore.{name}", None)
-    with pytest.warns(DeprecationWarning, match=f"ltlcore.automata.{name}"):
-        old = importlib.import_module(f"ltlcore.{name}")
-    assert old is importlib.import_module(f"ltlcore.automata.{name}")
-
-
-def test_public_automata_names_are_importable_from_ltlcore():
-    with warnings.catch_warnings():
-        warnings.simplefilter("error", DeprecationWarning)
-        from ltlcore import (  # noqa: F401
-            DFA,
-            AutomatonTooLarge,
-            Buchi,
-            equivalent,
-            is_satisfiable,
-            to_buchi,
-            to_dfa,
-        )
+def test_layers_import_downwards() -> None:
+    graph = import_graph("ltlrl")
+    upward = [f"{a} -> {b}" for a, targets in sorted(graph.items()) for b in sorted(targets)
+              if a != "ltlrl" and b != "ltlrl" and _layer(b) < _layer(a)]
+    assert not upward, "imports that go up docs/architecture.md's layers: " + ", ".join(upward)

@@ -27,7 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .atomic_write import atomic_output
+from ..atomic_write import atomic_output
+from .portable import committed_text, source_path
 
 ADOPTED_FILE = "adopted.json"
 RECORD_FILE = "trial.json"   # a sweep's record of a finished trial (ltlrl.sweep)
@@ -64,8 +65,8 @@ def _finished_frames(run: Path) -> int | None:
 
 def _read_config(run: Path) -> dict[str, Any] | None:
     """The run's config as the trainer reads it (legacy fields filled in), or None."""
-    from .errors import UserError
-    from .training.runfiles import read_config
+    from ..errors import UserError
+    from ..training.runfiles import read_config
 
     try:
         return read_config(run)[0].to_dict()
@@ -97,9 +98,9 @@ def why_not(trial: Any, source: Path, expected: dict[str, Any], module: Path | N
 
 def _same_module(run: Path, module: Path | None) -> bool:
     """Whether ``run`` started from the LTL module ``module`` (the same bytes)."""
-    from .errors import UserError
-    from .training.checkpoint import load_checkpoint, started_from
-    from .training.factories import pretrained_digest
+    from ..errors import UserError
+    from ..training.checkpoint import load_checkpoint, started_from
+    from ..training.factories import pretrained_digest
 
     if module is None or not module.is_file():
         return False
@@ -199,16 +200,19 @@ def _copy_results(source: Path, dest: Path) -> None:
     for path in sorted(source.iterdir()):
         if path.is_file() and path.name != RECORD_FILE:
             with atomic_output(dest / path.name) as tmp:
-                shutil.copyfile(path, tmp)
+                tmp.write_bytes(path.read_bytes() if path.name != "config.json" else
+                                committed_text(path.name, path.read_text()).encode())
     record = json.loads((source / RECORD_FILE).read_text())
-    record["adopted_from"] = str(source)
+    record["adopted_from"] = source_path(source, dest.parents[2])   # root/results/<exp>/<trial>
     with atomic_output(dest / RECORD_FILE) as tmp:
         tmp.write_text(json.dumps(record, indent=2) + "\n")
 
 
-def adopted_from(run: Path) -> str | None:
-    """The source a trial's run folder was adopted from (None: trained here)."""
+def adopted_from(run: Path, root: Path) -> str | None:
+    """The source a trial's run folder was adopted from, relative to the sweep's ``root``
+    (None: trained here)."""
     try:
-        return json.loads((run / ADOPTED_FILE).read_text())["source"]
+        source = json.loads((run / ADOPTED_FILE).read_text())["source"]
     except (OSError, ValueError, KeyError):
         return None
+    return source_path(Path(source), root)
