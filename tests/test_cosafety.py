@@ -109,7 +109,10 @@ def test_preset_tasks_are_all_cosafe():
         assert all(cosafety.rewardable(sampler.sample(rng)) for _ in range(200))
 
 
-def test_evaluate_formula_prints_the_warning_once(tmp_path, capsys):
+def test_evaluate_formula_scores_an_infinite_task_by_its_automaton_without_warning(tmp_path,
+                                                                                  capsys):
+    import json
+
     from ltlrl.cli import main
     from ltlrl.training import make_config, train
 
@@ -118,6 +121,7 @@ def test_evaluate_formula_prints_the_warning_once(tmp_path, capsys):
                       ppo_overrides={"steps_per_update": 64, "epochs": 1, "minibatch_size": 32},
                       progress_bar=False, tensorboard=False))
     capsys.readouterr()
-    assert main(["evaluate", str(out), "--episodes", "2", "--formula", "G F a"]) == 0
-    err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and err[0].startswith("ltlrl evaluate: warning: task GF a is not co-safe")
+    assert main(["evaluate", str(out), "--episodes", "2", "--formula", "G F a", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == ""  # the automaton-tracked env rewards it: nothing to warn about
+    assert "accepting_visits" in json.loads(captured.out)

@@ -433,3 +433,21 @@ def test_myopic_encoder_is_a_tanh_mlp_over_the_progress_vector() -> None:
     expected = torch.tanh(second(torch.tanh(first(vec))))
     assert enc.output_dim == 32 and torch.allclose(enc(vec), expected)
     assert torch.equal(ProgressVectorEncoder(12, hidden=())(vec), vec)
+
+
+def test_the_automaton_graph_encodes_the_ldba_label_beside_the_task() -> None:
+    from ltlrl.errors import UserError
+    space = gym.spaces.Dict({"obs": gym.spaces.Box(0, 1, (7, 7, 13), np.float32),
+                             "task": formula_space(), "automaton": formula_space()})
+    plain = build_model(space, gym.spaces.Discrete(5), LETTERS, ModelConfig())
+    model = build_model(space, gym.spaces.Discrete(5), LETTERS,
+                        ModelConfig(automaton_graph=True))
+    assert model.actor[0].in_features == plain.actor[0].in_features + model.ltl_module.output_dim
+    obs = {"obs": np.zeros((2, 7, 7, 13), np.float32), "task": (TASKS[1], TASKS[1]),
+           "automaton": (TASKS[1], TASKS[0])}
+    with torch.no_grad():
+        dist, value, _ = model(obs)
+    assert not torch.allclose(dist.logits[0], dist.logits[1])  # the same task, other states
+    without = gym.spaces.Dict({"obs": space["obs"], "task": formula_space()})
+    with pytest.raises(UserError, match="observe_state"):
+        build_model(without, gym.spaces.Discrete(5), LETTERS, ModelConfig(automaton_graph=True))

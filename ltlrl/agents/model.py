@@ -114,6 +114,10 @@ class ModelConfig:
     softplus(Linear) + 1e-3, the joint entropy, summed over the dimensions); ``logstd`` the
     authors' head with a state-independent std, ``exp`` of one learned parameter per dimension
     that starts at the authors' initial std (0.694) and has no ceiling (docs/zones.md)."""
+    automaton_graph: bool = False
+    """Beyond the paper, for infinite-horizon tasks: also encode the task's LDBA state label
+    (``obs["automaton"]``, the env's ``automaton={"observe_state": True}``) with the same LTL
+    module, as a second graph beside the progressed formula."""
     actor_hidden: tuple[int, ...] = (64, 64, 64)
     """Hidden layers of the actor head."""
     critic_hidden: tuple[int, ...] = (64, 64)
@@ -314,6 +318,13 @@ class ActorCritic(nn.Module):
         self.memory = self._build_memory()
         features = self.memory_width if self.memory is not None else self.env_module.output_dim
         features += self.ltl_module.output_dim if self.ltl_module is not None else 0
+        if config.automaton_graph:
+            if not isinstance(self.ltl_module, FormulaEncoder) \
+                    or "automaton" not in observation_space.spaces:
+                raise UserError("automaton_graph encodes obs['automaton'] with the formula "
+                                "encoder: it needs a formula encoder and the env option "
+                                "automaton={\"observe_state\": true}")
+            features += self.ltl_module.output_dim
         if features == 0:
             raise UserError("the model has no input: no env observation and encoder='none'")
         linear = config.heads == "linear" or (config.heads == "auto" and not self.has_env_obs)
@@ -531,10 +542,18 @@ class ActorCritic(nn.Module):
         if isinstance(module, ProgressVectorEncoder):
             vec = task if torch.is_tensor(task) else torch.as_tensor(np.asarray(task, np.float32))
             return module(vec.to(self.device))
-        formulas = list(task)
+        assert isinstance(module, FormulaEncoder)
+        embedded = self._embed(module, task, batch)
+        if self.config.automaton_graph:
+            embedded = torch.cat([embedded, self._embed(module, obs["automaton"], batch)], dim=1)
+        return embedded
+
+    @staticmethod
+    def _embed(module: FormulaEncoder, formulas: Any, batch: int) -> torch.Tensor:
+        """The encoder's embedding of one formula per observation."""
+        formulas = list(formulas)
         if len(formulas) != batch:
             raise ValueError(f"{len(formulas)} tasks for {batch} env observations")
-        assert isinstance(module, FormulaEncoder)
         frozen = not any(p.requires_grad for p in module.parameters())
         if frozen or not torch.is_grad_enabled():
             return module.embed_formulas(formulas)
