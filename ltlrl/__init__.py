@@ -30,9 +30,17 @@ _LAZY = {
     "run_demo": "ltlrl.demo",
     "DemoConfig": "ltlrl.demo",
     "load_pretrained": "ltlrl.shipped",
+    "load": "ltlrl.loading",
+    "Agent": "ltlrl.loading",
+    "register_world": "ltlrl.envs.user",
 }
 
 __all__ = ["envs", *_LAZY]
+
+
+def __dir__() -> list[str]:
+    """The module's names, the lazily imported API included (``train``, ``evaluate`` ...)."""
+    return sorted({*globals(), *_LAZY})
 
 
 def __getattr__(name: str) -> Any:

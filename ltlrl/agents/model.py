@@ -556,6 +556,14 @@ class ActorCritic(nn.Module):
         return ActResult(actions.cpu().numpy(), log_probs.cpu().numpy(), value.cpu().numpy(),
                          new_state)
 
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = False) -> tuple[Any, np.ndarray | None]:
+        """``(action, state)`` for one observation or a batch exactly as gymnasium returns
+        them (Stable-Baselines3's ``predict``; see ``ltlrl.agents.predict``)."""
+        from .predict import predict
+        return predict(self, self.observation_space, observation, state, episode_start,
+                       deterministic)
+
     def clip_actions(self, actions: np.ndarray) -> np.ndarray:
         """Gaussian samples clipped into the Box action space (identity for Discrete)."""
         if not self.continuous:

@@ -37,7 +37,7 @@ from ltlcore.formula import (
 from ..errors import UserError
 
 __all__ = [
-    "FormulaSpace", "TaskVocabulary", "formula_to_graph", "formula_to_tokens",
+    "FormulaSpace", "TaskVocabulary", "formula_to_graph", "formula_to_tokens", "tokens_to_formula",
     "GraphTaskObservation", "TokenTaskObservation",
 ]
 
@@ -225,6 +225,32 @@ def formula_to_tokens(f: Formula, vocab: TaskVocabulary, max_len: int) -> np.nda
     return out
 
 
+def tokens_to_formula(tokens: Sequence[int] | np.ndarray, vocab: TaskVocabulary) -> Formula:
+    """The formula that ``formula_to_tokens`` encoded (the inverse; padding ignored)."""
+    ids = [int(t) for t in tokens if int(t) != 0]
+    ops = {i: op for op, i in vocab._op_ids.items()}
+    pos = 0
+
+    def read() -> Formula:
+        nonlocal pos
+        if pos >= len(ids):
+            raise ValueError(f"token sequence {ids} ends inside a formula")
+        token = ids[pos]
+        pos += 1
+        if token not in ops:
+            index = token - 1 - len(ops)
+            if not 0 <= index < len(vocab.propositions):
+                raise ValueError(f"token id {token} is outside the vocabulary ({len(vocab)})")
+            return Atom(vocab.propositions[index])
+        op = ops[token]
+        return OPS[op].builder(*(read() for _ in range(OPS[op].arity)))
+
+    formula = read()
+    if pos != len(ids):
+        raise ValueError(f"token sequence {ids} has {len(ids) - pos} tokens after its formula")
+    return formula
+
+
 def formula_to_graph(f: Formula, vocab: TaskVocabulary) -> spaces.GraphInstance:
     """The syntax tree of ``f`` as a ``GraphInstance``: node 0 is the root, edges parent->child."""
     tokens, edges = _prefix_nodes(f, vocab)
@@ -250,11 +276,14 @@ def _task_propositions(env: gym.Env) -> tuple[str, ...]:
     return task.propositions if isinstance(task, FormulaSpace) else ()
 
 
-class _TaskAdapter(gym.ObservationWrapper):
-    """Replace the ``"task"`` entry of a Taskable env's Dict observation by another encoding."""
+class _TaskAdapter(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
+    """Replace the ``"task"`` entry of a Taskable env's Dict observation by another encoding
+    (its constructor arguments recorded, as gymnasium's checker and ``gym.make`` specs want)."""
 
-    def __init__(self, env: gym.Env, task_space: spaces.Space, nesting: str = "left") -> None:
-        super().__init__(env)
+    def __init__(self, env: gym.Env, task_space: spaces.Space, nesting: str = "left",
+                 **recorded: Any) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, nesting=nesting, **recorded)
+        gym.ObservationWrapper.__init__(self, env)
         inner = env.observation_space
         task = inner.spaces.get("task") if isinstance(inner, spaces.Dict) else None
         if not isinstance(inner, spaces.Dict) or not isinstance(task, FormulaSpace):
@@ -290,7 +319,8 @@ class TokenTaskObservation(_TaskAdapter):
     def __init__(self, env: gym.Env, max_len: int = 64, nesting: str = "left") -> None:
         self.max_len = max_len
         vocab = TaskVocabulary(_task_propositions(env), nesting)
-        super().__init__(env, spaces.MultiDiscrete(np.full(max_len, len(vocab))), nesting)
+        super().__init__(env, spaces.MultiDiscrete(np.full(max_len, len(vocab))), nesting,
+                         max_len=max_len)
 
     def encode(self, f: Formula) -> np.ndarray:
         return formula_to_tokens(f, self.vocab, self.max_len)
