@@ -23,16 +23,25 @@ from ltlcore.cli import OneLineParser
 from ltlcore.parser import ParseError
 from ltlcore.tasks import TaskSpecError
 
-from . import commands
+from . import __version__, commands
+from .envs.user import import_worlds
 from .errors import RunMigrated, UserError
 
 __all__ = ["UserError", "build_parser", "main"]
 
 USER_ERRORS = (UserError, ParseError, TaskSpecError)
+DESCRIPTION = ("Train, evaluate and watch RL agents that follow LTL instructions "
+               "(LTL2Action): `ltlrl COMMAND --help` describes each command.")
 
 
 def build_parser() -> OneLineParser:
-    parser = OneLineParser(prog="ltlrl", description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog="ltlrl", description=DESCRIPTION)
+    parser.add_argument("--version", action="version", version=f"ltlrl {__version__}")
+    parser.add_argument("--import", dest="imports", action="append", default=[],
+                        metavar="MODULE",
+                        help="import MODULE first, so that the worlds it registers with "
+                             "ltlrl.register_world can be named (repeatable; a module in the "
+                             "current folder is found; default: none)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
@@ -103,6 +112,8 @@ def main(argv: list[str] | None = None) -> int:
     with warnings.catch_warnings(), _sigterm_as_interrupt():
         warnings.showwarning = _one_line_warnings(prefix)
         try:
+            for module in args.imports:
+                import_worlds(module)
             return int(args.func(args) or 0)
         except USER_ERRORS as exc:
             return _error(prefix, exc)

@@ -1,10 +1,11 @@
-"""``ltlrl play letterworld|bootcamp|doors``: play a Taskable env in the terminal, by hand or
-by watching a trained agent (``--agent RUN``; ``--agent shipped:letterworld-avoidance-gnn`` is
-a policy that ships with the package).
+"""``ltlrl play WORLD``: play a Taskable world in the terminal by hand, or watch a trained agent.
 
-Keys are read as lines from standard input (so a session can be scripted or tested by piping
-input): ``w``/``a``/``s``/``d`` (or up/left/down/right) move in the grid worlds; in LTLBootcamp
-type the proposition to make true (or its index). ``q`` quits.
+``--agent RUN`` lets a run play its own world (``--agent shipped:letterworld-avoidance-gnn`` is
+a policy that ships with the package). Keys are read as lines from standard input, so a session
+can be scripted by piping input: ``w``/``a``/``s``/``d`` (or up/left/down/right) move in
+LetterWorld and the door world; in LTLBootcamp type the proposition to make true (or its
+index); in a world of ``ltlrl.register_world`` with discrete actions, type the action's number.
+``q`` quits.
 """
 
 from __future__ import annotations
@@ -31,8 +32,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="play a Taskable env by hand (keys read from stdin lines)",
         description=__doc__.splitlines()[0],
     )
-    p.add_argument("world", nargs="?", choices=WORLDS,
-                   help="which world to play (with --agent: the run's own world)")
+    p.add_argument("world", nargs="?",
+                   help=f"which world to play: {', '.join(WORLDS)} or one of "
+                        "ltlrl.register_world (default with --agent: the run's own world)")
     p.add_argument("--seed", type=int, default=None, help="seed of the map and task draw")
     p.add_argument("--task", default=None, help="the task, in ltlcore syntax (default: drawn)")
     p.add_argument("--tasks", default=None, help="task preset to draw from (default: the world's)")
@@ -50,14 +52,19 @@ def _make(world: str, tasks: str | None, **kwargs: Any) -> Any:
     import gymnasium as gym
 
     from ltlrl.envs import WORLDS as REGISTRY
+    from ltlrl.envs.user import ensure_world
 
+    ensure_world(world)
     if tasks:
         kwargs["tasks"] = tasks
-    return gym.make(REGISTRY[world].env_id, render_mode="ansi", **kwargs)
+    text = "ansi" if REGISTRY[world].module is None else None  # a user env may have no text
+    return gym.make(REGISTRY[world].env_id, render_mode=text, **kwargs)
 
 
 def _key_help(world: str, propositions: tuple[str, ...]) -> str:
     """The keys line shown before every move."""
+    if world not in WORLDS:
+        return "keys: an action's number, q to quit"
     if world == "bootcamp":
         return (f"keys: one of {' '.join(propositions)} (or 0..{len(propositions) - 1}) "
                 "to make it true, q to quit")
@@ -67,6 +74,8 @@ def _key_help(world: str, propositions: tuple[str, ...]) -> str:
 def _parse_key(world: str, line: str, propositions: tuple[str, ...]) -> int | None:
     """The action for an input line, or None if it is not a valid key."""
     key = line.strip().lower() if world != "bootcamp" else line.strip()
+    if world not in WORLDS:
+        return int(key) if key.isdigit() else None
     if world == "bootcamp":
         if key in propositions:
             return propositions.index(key)
@@ -87,7 +96,7 @@ def keyboard(world: str, env: Any, stdin: TextIO, say: Callable[..., None]) -> A
             if not line or line.strip().lower() in ("q", "quit"):
                 return None
             action = _parse_key(world, line, props)
-            if action is not None:
+            if action is not None and env.action_space.contains(action):
                 return action
             say(f"unknown key {line.strip()!r}")
     return choose
@@ -129,6 +138,13 @@ def agent_env(run: Any, task: str | None) -> Any:
     return _make(config.env, None if task else config.env_tasks, **kwargs)
 
 
+def _picture(env: Any, obs: Any) -> str:
+    """The env's text rendering, or its observation and task where it renders no text."""
+    if env.render_mode == "ansi":
+        return str(env.render())
+    return f"observation: {obs.get('obs')}\ntask: {env.get_wrapper_attr('progressed')}"
+
+
 def play_episodes(env: Any, actor: Actor, stdout: TextIO, seed: int | None = None,
                   task: str | None = None, episodes: int = 1) -> float:
     """Run episodes of ``env`` with ``actor`` choosing the moves; return the total reward."""
@@ -141,7 +157,7 @@ def play_episodes(env: Any, actor: Actor, stdout: TextIO, seed: int | None = Non
         say(f"=== episode {episode + 1}: task {info['task']} ===")
         ended, reward_sum = False, 0.0
         while not ended:
-            say(env.render())
+            say(_picture(env, obs))
             action = actor(obs)
             if action is None:
                 say("bye")
@@ -153,7 +169,7 @@ def play_episodes(env: Any, actor: Actor, stdout: TextIO, seed: int | None = Non
             ended = terminated or truncated
         outcome = ("task satisfied" if info["satisfied"] else "task falsified" if info["falsified"]
                    else "time out")
-        say(env.render())
+        say(_picture(env, obs))
         say(f"*** {outcome}: episode reward {reward_sum:+g} ***")
         total += reward_sum
     return total
@@ -201,7 +217,8 @@ def run(args: argparse.Namespace) -> int:
               delay=args.delay, deterministic=args.deterministic)
         return 0
     if not args.world:
-        raise UserError("name a world to play (letterworld, bootcamp, doors), or give --agent RUN")
+        raise UserError(f"name a world to play ({', '.join(WORLDS)}, or one of "
+                        "ltlrl.register_world), or give --agent RUN")
     play(args.world, sys.stdin, sys.stdout, seed=args.seed, task=args.task, tasks=args.tasks,
          episodes=args.episodes)
     return 0

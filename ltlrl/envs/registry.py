@@ -9,7 +9,7 @@ imports no world, so every other module of the package may import it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
@@ -18,7 +18,8 @@ from gymnasium.envs.registration import load_env_creator, register, registry
 
 from ..errors import UserError
 
-__all__ = ["TASKABLE_OPTIONS", "WORLDS", "WorldSpec", "find_world", "register_worlds"]
+__all__ = ["TASKABLE_OPTIONS", "WORLDS", "WorldSpec", "add_world", "find_world",
+           "register_worlds"]
 
 # task_seed: seed every sub-env's task stream alike (the same task sequence in each), as the
 # authors' forked workers did; None: each env's stream comes from its own reset seed
@@ -44,10 +45,10 @@ class WorldSpec:
     """``ltlcore.tasks.preset`` name of the paper's task distribution; None: the world's own."""
     discount: float
     """The paper's discount for this world (Tables 3-5)."""
-    entry_point: str
-    """``module:function`` building the Taskable env from keyword options."""
-    bare_entry_point: str
-    """``module:function`` building the bare world."""
+    entry_point: str | Callable[..., Any]
+    """``module:function`` (or a callable) building the Taskable env from keyword options."""
+    bare_entry_point: str | Callable[..., Any]
+    """``module:function`` (or a callable) building the bare world."""
     world_options: Mapping[str, Any] | None
     """The bare world's options with their defaults; None: passed to the world, which checks
     them itself (ZoneEnv: its ``ZoneParams``)."""
@@ -57,6 +58,8 @@ class WorldSpec:
     """Training envs, as torch-ac's procs: steps per update = num_envs x steps per env."""
     task_families: Mapping[str, str | None] = field(default_factory=dict)
     """The env's task preset for a paper family name where it differs (None: its own tasks)."""
+    module: str | None = None
+    """The module whose ``ltlrl.register_world`` call made this world; None: built in."""
 
     @property
     def taskable_options(self) -> dict[str, Any]:
@@ -80,7 +83,7 @@ class WorldSpec:
 _LETTERS = tuple("abcdefghijkl")
 _FACTORIES = "ltlrl.envs.factories"
 
-WORLDS: Mapping[str, WorldSpec] = MappingProxyType({w.name: w for w in (
+_WORLDS: dict[str, WorldSpec] = {w.name: w for w in (
     WorldSpec(
         name="letterworld", env_id="ltlrl/LetterWorld-v0", bare_id="ltlrl/LetterWorld-bare-v0",
         # the authors' LetterWorld ends when `time > 75`: 76 moves
@@ -113,8 +116,16 @@ WORLDS: Mapping[str, WorldSpec] = MappingProxyType({w.name: w for w in (
         bare_entry_point=f"{_FACTORIES}:bare_bootcamp",
         world_options={"propositions": _LETTERS, "render_mode": None},
         vector_class="ltlrl.envs.vector:BootcampVectorEnv"),
-)})
-"""Every world by short name."""
+)}
+WORLDS: Mapping[str, WorldSpec] = MappingProxyType(_WORLDS)
+"""Every world by short name: the built-in ones, then those of ``ltlrl.register_world``."""
+
+
+def add_world(spec: WorldSpec) -> None:
+    """Add (or replace) a user world; ``ltlrl.envs.user.register_world`` is the way in."""
+    if spec.module is None:
+        raise ValueError("a user world records the module that registered it")
+    _WORLDS[spec.name] = spec
 
 
 def find_world(name_or_id: str) -> WorldSpec | None:

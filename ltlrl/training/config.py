@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 
 from ..envs.registry import WORLDS
+from ..envs.user import ensure_world, world_module
 from ..errors import UserError
 from ..shipped import MODULE_ENVS, default_module, shipped_modules
 
@@ -108,7 +109,10 @@ class TrainConfig:
     """Everything one training run needs; saved as ``config.json`` in the run directory."""
 
     env: str = "letterworld"
-    """The world: a short name of ``ltlrl.envs.registry.WORLDS``."""
+    """The world: a built-in one's short name, or one of ``ltlrl.register_world``."""
+    world_module: str | None = None
+    """The module that registers ``env`` (``ltlrl.register_world``), imported before the env
+    is built; None for the built-in worlds."""
     tasks: str = "avoidance"
     """Task family (avoidance, partially-ordered) or another ``ltlcore.tasks`` preset name."""
     method: Method = "gnn"
@@ -175,7 +179,7 @@ class TrainConfig:
 
     def validate(self) -> TrainConfig:
         """Check names and sizes; raise ValueError naming what is wrong and what is allowed."""
-        check_name("env", self.env, ENVS)
+        ensure_world(self.env, self.world_module)
         check_name("tasks", self.tasks, TASK_FAMILIES, allow_other=True)
         check_name("method", self.method, METHODS)
         check_name("task_streams", self.task_streams, TASK_STREAMS)
@@ -296,14 +300,15 @@ _BOOTCAMP: dict[tuple[str, str], dict[str, Any]] = {
 
 def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
     """The paper's PPO hyperparameters for (env, tasks, method) and a note naming the source."""
-    check_name("env", env, ENVS)
+    ensure_world(env)
     check_name("method", method, METHODS)
     spec = METHOD_SPECS[method]
     recurrence = 4 if spec.recurrent else 1
-    if env in ("letterworld", "doors"):
+    if env in ("letterworld", "doors") or WORLDS[env].module is not None:
         epochs, minibatch, lr = _LETTER_COLUMNS[method]
+        other = "the door world" if env == "doors" else repr(env)
         source = "Table 3 (LetterWorld)" if env == "letterworld" else \
-            "Table 3 (LetterWorld; the paper has no table for the door world)"
+            f"Table 3 (LetterWorld; the paper has no table for {other})"
         return PPOConfig(steps_per_update=2048, epochs=epochs, minibatch_size=minibatch,
                          discount=WORLDS[env].discount, lr=lr, gae_lambda=0.95,
                          entropy_coef=0.01,
@@ -337,6 +342,8 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
 def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str = "gnn",
                 ppo_overrides: dict[str, Any] | None = None, **overrides: Any) -> TrainConfig:
     """A validated :class:`TrainConfig` with the paper's preset for (env, tasks, method)."""
+    ensure_world(env, overrides.get("world_module"))
+    overrides.setdefault("world_module", world_module(WORLDS[env]))
     ppo, source = preset(env, tasks, method)
     unknown = set(ppo_overrides or {}) - {f.name for f in dataclasses.fields(PPOConfig)}
     if unknown:

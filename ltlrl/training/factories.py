@@ -34,7 +34,9 @@ ModelFactory = Callable[[TrainConfig, Any], Any]      # (config, envs) -> model
 def make_envs(config: TrainConfig, seed: int):
     """The run's vector env from ``ltlrl.envs.make_vec`` (short env names mapped to ids)."""
     from ..envs import WORLDS, make_vec
+    from ..envs.user import ensure_world
 
+    ensure_world(config.env, config.world_module)
     kwargs: dict[str, Any] = dict(tasks=config.env_tasks,
                                   task_observation=config.spec.task_observation)
     if config.task_streams == "shared":
