@@ -13,18 +13,21 @@ from ..evaluation import MAP_SPLITS, SPLITS, aggregate, evaluate, format_table
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("evaluate", help="evaluate trained runs on a task split",
-                       description=__doc__)
+                       description="Evaluate trained runs: total reward, discounted return and "
+                                   "success rates on a task split (the paper's Table 1).")
     p.add_argument("runs", nargs="+", metavar="RUN", help="run directories (one per seed)")
     p.add_argument("--tasks", default="iid",
                    help=f"task split: {', '.join(SPLITS)} or any task preset (default iid)")
-    p.add_argument("--formula", help="evaluate on this one task instead of a split")
+    p.add_argument("--formula", help="evaluate on this one task instead of a split "
+                                      "(default: none, the --tasks split)")
     p.add_argument("--episodes", type=int, default=100, help="episodes per run (default 100)")
     p.add_argument("--seed", type=int, help="env seed (default: each run's training seed)")
     p.add_argument("--maps", choices=MAP_SPLITS, default="train",
                    help="LetterWorld: the run's training map (default) or fresh, unseen maps")
     p.add_argument("--deterministic", action="store_true", help="greedy actions, not sampled")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
-    p.add_argument("--video", metavar="OUT.gif", help="also record a few episodes of the first run")
+    p.add_argument("--video", metavar="OUT.gif",
+                   help="also record a few episodes of the first run (default: no video)")
     p.set_defaults(func=run)
 
 

@@ -30,17 +30,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "play",
         help="play a Taskable env by hand (keys read from stdin lines)",
-        description=__doc__.splitlines()[0],
+        description="Play a Taskable world in the terminal by hand (keys read as lines from "
+                    "standard input), or watch a trained agent play it (--agent).",
     )
     p.add_argument("world", nargs="?",
                    help=f"which world to play: {', '.join(WORLDS)} or one of "
                         "ltlrl.register_world (default with --agent: the run's own world)")
-    p.add_argument("--seed", type=int, default=None, help="seed of the map and task draw")
+    p.add_argument("--seed", type=int, default=None,
+                   help="seed of the map and task draw (default: none, a fresh draw; with "
+                        "--agent: the run's seed)")
     p.add_argument("--task", default=None, help="the task, in ltlcore syntax (default: drawn)")
     p.add_argument("--tasks", default=None, help="task preset to draw from (default: the world's)")
     p.add_argument("--episodes", type=int, default=1, help="episodes to play (default 1)")
     p.add_argument("--agent", metavar="RUN",
-                   help="let a trained run play (a run directory or shipped:<name>)")
+                   help="let a trained run play (a run directory or shipped:<name>; "
+                        "default: you play)")
     p.add_argument("--delay", type=float, default=0.3,
                    help="seconds between the agent's moves (default 0.3)")
     p.add_argument("--deterministic", action="store_true", help="the agent's greedy actions")

@@ -5,13 +5,15 @@ from __future__ import annotations
 import argparse
 
 from ..errors import UserError
-from .train import add_common_arguments, config_from_args
+from .train import add_common_arguments, budget_line, config_from_args
 
 
 def register(subparsers) -> None:
     """Add ``ltlrl pretrain``."""
     parser = subparsers.add_parser("pretrain", help="pretrain an LTL module on LTLBootcamp",
-                                   description=__doc__.splitlines()[0])
+                                   description="Pretrain an LTL module on LTLBootcamp (the "
+                                               "paper's Table 5 presets) and save it alone as "
+                                               "OUT/ltl_module.pt.")
     add_common_arguments(parser, default_frames=10_000_000)
     parser.set_defaults(func=run)
 
@@ -26,6 +28,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None:
         args.out = f"runs/pretrain-{args.tasks}-{args.method}-s{args.seed}"
     config = config_from_args(args, "bootcamp")
+    print(budget_line(config))
     result, path = pretrain(config, resume=args.resume)
     print(f"pretrained {result.frames:,} frames -> LTL module {path}")
     return 0

@@ -37,7 +37,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--policy", choices=("random", "scripted"), default="scripted",
                    help="random actions, or steer to the zone the task needs next (default)")
-    p.add_argument("--seed", type=int, default=0, help="seed for the layout and the random policy")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed for the layout and the random policy (default: 0)")
     p.add_argument("--steps", type=_positive_int, default=1000, help="maximum steps (default 1000)")
     p.add_argument(
         "--every", type=_positive_int, default=2, help="keep every K-th frame (default 2)"

@@ -7,10 +7,11 @@ import argparse
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="figures and tables of a sweep's committed results",
-                       description=__doc__)
+                       description="Report a sweep's committed results: learning curves "
+                                   "beside the paper's, and Table 1.")
     p.add_argument("results", help="a sweep's results folder, e.g. results/fig3")
     p.add_argument("--doc", help="also write the section <!-- report:NAME --> of this markdown "
-                                 "file (e.g. docs/results.md)")
+                                 "file (e.g. docs/results.md; default: none)")
     p.add_argument("--reference", metavar="DIR",
                    help="folder of the reference CSVs (default: results/reference beside RESULTS)")
     p.add_argument("--training", action="store_true",

@@ -9,7 +9,7 @@ from typing import Any, Literal, get_args, get_origin, get_type_hints
 
 from ..errors import UserError
 from ..fielddocs import field_docs
-from ..training.config import ENVS, PPOConfig, TrainConfig
+from ..training.config import PPOConfig, TrainConfig
 
 _FIELDS = {f.name: f for f in dataclasses.fields(TrainConfig)}
 _HINTS = get_type_hints(TrainConfig)
@@ -27,6 +27,20 @@ _CHECKED_CHOICES = ("task_streams",)
 # defaults the CLI computes later: the run directory's name and the world's env count
 _LATER = {"out": "runs/<env>-<tasks>-<method>-s<seed>", "num_envs": "the world's, 16"}
 _METAVARS = {"pretrained": "PATH"}
+# help written for the command line where a field's docstring speaks of the code
+_HELP = {
+    "env": "the world: letterworld, zones, doors, bootcamp, or a name given to "
+           "ltlrl.register_world (see `ltlrl --import MODULE`). (default: letterworld)",
+    "tasks": "task family (avoidance, partially-ordered) or another task preset by name, e.g. "
+             "avoidance-depth. (default: avoidance)",
+    "num_envs": "parallel environments; each update takes steps_per_update / num_envs steps "
+                "in each. (default: the world's, 16)",
+    "progress_bar": "hide the progress bar and the parameter counts (default: shown)",
+    "tensorboard": "write no TensorBoard logs (default: written to OUT/tb)",
+    "pretrained": "LTL module saved by `ltlrl pretrain` (OUT/ltl_module.pt) or shipped:<name>, "
+                  "for the -pre methods (default: the shipped module for the world and task "
+                  "family where one fits, else required)",
+}
 
 
 def add_field_option(parser: argparse.ArgumentParser, name: str, **overrides: Any) -> None:
@@ -40,7 +54,7 @@ def add_field_option(parser: argparse.ArgumentParser, name: str, **overrides: An
         if flag is None:
             raise ValueError(f"field {name} defaults to True and has no switch")
         parser.add_argument(flag, dest=name, action="store_false" if default else "store_true",
-                            help=doc, **overrides)
+                            help=_HELP.get(name, doc), **overrides)
         return
     hint = _HINTS[name]
     choices = get_args(hint) if get_origin(hint) is Literal else ()
@@ -54,7 +68,7 @@ def add_field_option(parser: argparse.ArgumentParser, name: str, **overrides: An
     if name in _METAVARS:
         options["metavar"] = _METAVARS[name]
     shown = _LATER.get(name, f"{default:,}" if type(default) is int else default)
-    options["help"] = f"{doc} (default: {shown})"
+    options["help"] = _HELP.get(name, f"{doc} (default: {shown})")
     options.update(overrides)
     parser.add_argument("--" + name.replace("_", "-"), **options)
 
@@ -67,12 +81,15 @@ def add_common_arguments(parser: argparse.ArgumentParser, default_frames: int) -
                         help="continue the run in --out from its last checkpoint")
     parser.add_argument("--ppo", action="append", default=[], metavar="KEY=VALUE",
                         help="override a PPO hyperparameter, e.g. --ppo lr=1e-3 (repeatable); "
-                             f"keys: {', '.join(f.name for f in dataclasses.fields(PPOConfig))}")
+                             f"keys: {', '.join(f.name for f in dataclasses.fields(PPOConfig))} "
+                             "(default: the paper's preset for env, tasks and method)")
     parser.add_argument("--env-option", action="append", default=[], metavar="KEY=VALUE",
-                        help="extra keyword argument for the env (JSON value), repeatable")
+                        help="extra keyword argument for the env (JSON value), repeatable "
+                             "(default: none, the world's defaults)")
     parser.add_argument("--model", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a ModelConfig field (JSON value), e.g. --model "
-                             "nesting=right (repeatable; docs/models.md lists the fields)")
+                        help="override a model option (JSON value), e.g. --model "
+                             "nesting=right (repeatable; docs/models.md lists them; default: "
+                             "the authors' architecture for the method)")
 
 
 def parse_overrides(items: list[str], what: str, types: dict[str, type] | None = None) -> dict:
@@ -117,11 +134,21 @@ def config_from_args(args: argparse.Namespace, env: str):
                        **fields, **extra)
 
 
+def budget_line(config: TrainConfig) -> str:
+    """What a run is about to do: its frame budget, in updates, and where it goes."""
+    updates = -(-config.frames // config.ppo.steps_per_update)
+    return (f"training {config.method} on {config.env} ({config.env_tasks or 'its own tasks'}) "
+            f"for {config.frames:,} frames ({updates:,} updates of "
+            f"{config.ppo.steps_per_update:,} steps; --frames sets the budget) -> {config.out}")
+
+
 def register(subparsers) -> None:
     """Add ``ltlrl train``."""
     parser = subparsers.add_parser("train", help="train an agent with PPO (paper presets)",
-                                   description=__doc__.splitlines()[0])
-    add_field_option(parser, "env", help=f"one of {', '.join(ENVS)} (default: letterworld)")
+                                   description="Train an agent with PPO, with the paper's "
+                                               "hyperparameters for the world, task family "
+                                               "and method unless overridden.")
+    add_field_option(parser, "env")
     add_common_arguments(parser, default_frames=TrainConfig.frames)
     for name in TRAIN_FIELDS[1:]:
         add_field_option(parser, name)
@@ -132,6 +159,7 @@ def run(args: argparse.Namespace) -> int:
     """Train and print where the run went."""
     from ..training import train
     config = config_from_args(args, args.env)
+    print(budget_line(config))
     result = train(config, resume=args.resume)
     last = result.log[-1] if result.log else {}
     print(f"trained {result.frames:,} frames in {result.updates} updates -> {result.path} "
