@@ -19,11 +19,12 @@ _HINTS = get_type_hints(TrainConfig)
 # and default come from its field (docstring included); only what differs is written here.
 COMMON_FIELDS = ("tasks", "method", "frames", "seed", "out", "num_envs", "threads", "device",
                  "checkpoint_every", "progress_bar", "tensorboard", "task_streams")
-TRAIN_FIELDS = ("env", "pretrained", "freeze_ltl")
+TRAIN_FIELDS = ("env", "pretrained", "freeze_ltl", "eval_every", "eval_tasks", "eval_episodes",
+                "eval_maps")
 # switches for the fields that default to True
 _OFF_SWITCHES = {"progress_bar": "--no-progress", "tensorboard": "--no-tensorboard"}
 # fields whose values argparse checks; the others are checked by TrainConfig.validate()
-_CHECKED_CHOICES = ("task_streams",)
+_CHECKED_CHOICES = ("task_streams", "eval_maps")
 # defaults the CLI computes later: the run directory's name and the world's env count
 _LATER = {"out": "runs/<env>-<tasks>-<method>-s<seed>", "num_envs": "the world's, 16"}
 _METAVARS = {"pretrained": "PATH"}

@@ -141,6 +141,14 @@ class TrainConfig:
     """Show a progress bar (the CLI's ``--no-progress`` hides it)."""
     tensorboard: bool = True
     """Write TensorBoard logs (the CLI's ``--no-tensorboard`` skips them)."""
+    eval_every: int = 0
+    """Updates between evaluations during training (``eval.csv``, ``best_model.pt``); 0: none."""
+    eval_tasks: str = "iid"
+    """Task split of those evaluations: iid, depth, conjuncts or a task preset name."""
+    eval_episodes: int = 20
+    """Episodes per evaluation during training."""
+    eval_maps: Literal["train", "fresh"] = "train"
+    """LetterWorld maps of those evaluations: the training map, or fresh unseen ones."""
     task_streams: TaskStreams = "shared"
     """``shared``: every parallel env draws the same task sequence, as the authors' forked
     workers did (their copies of Python's ``random`` were identical); ``independent``: one task
@@ -194,9 +202,13 @@ class TrainConfig:
             raise UserError(f"model fields {fixed} follow the method; choose another --method")
         if self.freeze_ltl and not self.pretrained:
             raise UserError("--freeze-ltl needs --pretrained PATH")
-        for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every"):
+        for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every",
+                     "eval_episodes"):
             if getattr(self, name) <= 0:
                 raise UserError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.eval_every < 0:
+            raise UserError(f"eval_every must be 0 (no evaluation) or positive, got "
+                            f"{self.eval_every}")
         ppo = self.ppo
         if ppo.steps_per_update % self.num_envs:
             raise UserError(f"steps_per_update ({ppo.steps_per_update}) must be a multiple of "

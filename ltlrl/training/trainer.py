@@ -42,6 +42,7 @@ from .factories import (
     seed_everything,
 )
 from .logging import TrainLogger, read_log
+from .periodic_eval import evaluation_of
 from .rollout import collect_rollout, evaluate_fn, fresh_live, new_stats, summarize_episodes
 from .runfiles import save_model, write_config
 
@@ -69,6 +70,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     rng = seed_everything(config.seed)
     envs = env_factory(config, config.seed)
     model = model_factory(config, envs)
+    periodic = evaluation_of(config, out, envs, None if data is None else data["updates"])
     if config.progress_bar:
         print(describe_parameters(model))
     params = [p for p in model.parameters() if p.requires_grad]
@@ -104,6 +106,8 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
             if updates % config.log_every == 0:
                 logger.log(row)
             logger.progress(frames, row["fps"], row["return_mean"], row["discounted_return_mean"])
+            if periodic is not None and periodic.due(updates):
+                periodic(model, updates, frames)
             if updates % config.checkpoint_every == 0 or frames >= config.frames:
                 write_checkpoint(out, config, model, optimizer, rng, live, frames, updates,
                                  module_sha)
@@ -112,6 +116,8 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
         if frames >= config.frames:
             save_model(model, config, out / "model.pt", frames, updates)
     finally:
+        if periodic is not None:
+            periodic.close()
         logger.close()
         live.envs.close()
     return Run(config, model, out, frames, updates, read_log(out))
