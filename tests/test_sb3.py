@@ -1,7 +1,9 @@
 """Stable-Baselines3 interop with the real library: the adapters pass gymnasium's checker and
 SB3's PPO learns an LTLBootcamp task family through the project's R-GCN."""
 
+import re
 import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -41,8 +43,8 @@ def _bootcamp() -> gym.Env:
                                          propositions="abcd", timeout=20), max_len=32)
 
 
-def _mean_return(act, episodes: int = 100) -> float:
-    env, total = _bootcamp(), 0.0
+def _mean_return(act, make=_bootcamp, episodes: int = 100) -> float:
+    env, total = make(), 0.0
     for episode in range(episodes):
         obs, _ = env.reset(seed=10_000 + episode)
         done = False
@@ -71,17 +73,16 @@ def test_the_features_extractor_runs_the_projects_encoders(encoder: str) -> None
 
 
 def test_sb3_ppo_learns_a_bootcamp_task_family_beyond_a_random_policy() -> None:
+    """The example of docs/models.md, run as written, then scored against random actions."""
     pytest.importorskip("stable_baselines3")
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
-
-    from ltlrl.agents.sb3 import policy_kwargs
-    envs = make_vec_env(_bootcamp, n_envs=8, seed=0)
-    model = PPO("MultiInputPolicy", envs, n_steps=64, batch_size=128, n_epochs=4,
-                learning_rate=1e-3, gamma=0.9, gae_lambda=0.5, seed=0,
-                policy_kwargs=policy_kwargs(_bootcamp()))
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "models.md").read_text()
+    code = re.search(r"```python\n(.*?)```", doc.split("## Stable-Baselines3", 1)[1],
+                     re.S).group(1)
+    scope: dict = {}
+    exec(compile(code, "docs/models.md", "exec"), scope)
+    model, make = scope["model"], scope["bootcamp"]
+    assert make().action_space.contains(int(scope["action"]))
     rng = np.random.default_rng(0)
-    random = _mean_return(lambda env, obs: int(rng.integers(env.action_space.n)))
-    model.learn(4096)
-    trained = _mean_return(lambda env, obs: int(model.predict(obs, deterministic=True)[0]))
+    random = _mean_return(lambda env, obs: int(rng.integers(env.action_space.n)), make)
+    trained = _mean_return(lambda env, obs: int(model.predict(obs, deterministic=True)[0]), make)
     assert trained > random + 0.5, (trained, random)
