@@ -26,10 +26,11 @@ def test_model_literals_are_the_validated_choices():
     hints = get_type_hints(ModelConfig)
     pairs = {"encoder": model.ENCODERS, "memory": model.MEMORIES, "heads": model.HEADS,
              "init": model.INITS, "rnn_variant": encoders.RNN_VARIANTS,
-             "proposition_encoding": vocabulary.ENCODINGS, "nesting": vocabulary.NESTINGS,
-             "env_module": env_modules.ENV_MODULES}
+             "proposition_encoding": vocabulary.ENCODINGS, "nesting": vocabulary.NESTINGS}
     for name, allowed in pairs.items():
         assert get_args(hints[name]) == tuple(allowed), name
+    # env_module is a str: a named module of ENV_MODULES or your own "package.module:function"
+    assert hints["env_module"] is str and "auto" in env_modules.ENV_MODULES
 
 
 def test_train_options_take_their_defaults_from_the_fields():

@@ -9,6 +9,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 
 import ltlrl
 from ltlrl.envs import registry
@@ -111,3 +112,31 @@ def test_an_unknown_env_names_the_valid_ones_and_the_way_to_add_one() -> None:
     with pytest.raises(UserError, match="valid: letterworld, zones, doors, bootcamp, or a world "
                                         "registered with ltlrl.register_world"):
         ltlrl.make_config("cartpole")
+
+
+class _Width(torch.nn.Module):
+    """A user's env module: the observation's sign, flattened."""
+
+    def __init__(self, space: gym.spaces.Box) -> None:
+        super().__init__()
+        self.output_dim = int(np.prod(space.shape))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return torch.sign(obs.flatten(1))
+
+
+def signs(space: gym.spaces.Box) -> torch.nn.Module:
+    return _Width(space)
+
+
+def test_a_user_env_module_is_named_by_module_and_function(cart_world) -> None:
+    from ltlrl.training.factories import make_envs, make_model
+    config = ltlrl.make_config("test-cart", frames=64, progress_bar=False,
+                               model={"env_module": f"{__name__}:signs"})
+    envs = make_envs(config, 0)
+    model = make_model(config, envs)
+    envs.close()
+    assert isinstance(model.env_module, _Width) and model.env_module.output_dim == 4
+    bad = ltlrl.make_config("test-cart", frames=64, model={"env_module": f"{__name__}:nothing"})
+    with pytest.raises(UserError, match="has no function 'nothing'"):
+        make_model(bad, make_envs(bad, 0))

@@ -5,6 +5,9 @@
 * ``"mlp"`` (ZoneEnv: flat ``Box``): 2 fully-connected layers, ReLU; [128, 64] as the authors'
   code had it (the paper's text says [128, 128]; ``mlp_hidden`` chooses).
 * ``"none"`` (LTLBootcamp: no env observation): output width 0.
+* ``"package.module:function"``: your own, ``function(observation_space)`` returning an
+  ``nn.Module`` with an ``output_dim`` attribute (its features' width), imported by name so that
+  a saved run rebuilds it.
 
 With random proposition encodings (Appendix C.1) the conv module first replaces the image's
 first P channels (channel i = proposition i) by their P x d projection with the same fixed unit
@@ -96,8 +99,11 @@ class MLPEnvModule(EnvModule):
 
 def resolve_env_module(kind: str, space: gym.Space | None) -> str:
     """Concrete module name for ``kind`` ('auto' picks by the observation space)."""
+    if ":" in kind:
+        return kind
     if kind not in ENV_MODULES:
-        raise UserError(f"env_module must be one of {ENV_MODULES}, got {kind!r}")
+        raise UserError(f"env_module must be one of {ENV_MODULES} or 'package.module:function' "
+                        f"(your own), got {kind!r}")
     if space is None:
         if kind not in ("auto", "none"):
             raise UserError(f"env_module={kind!r} needs an 'obs' entry in the observation space, "
@@ -110,12 +116,32 @@ def resolve_env_module(kind: str, space: gym.Space | None) -> str:
     return "conv" if len(space.shape) == 3 else "mlp"
 
 
+def _custom_env_module(ref: str, space: gym.Space | None) -> EnvModule:
+    """``function(space)`` of ``package.module:function``, checked to be a module with a width."""
+    import sys
+
+    from ..envs.user import import_worlds
+    name, _, attr = ref.partition(":")
+    import_worlds(name)
+    factory = getattr(sys.modules[name], attr, None)
+    if not callable(factory):
+        raise UserError(f"env_module {ref!r}: module {name!r} has no function {attr!r}")
+    module = factory(space)
+    width = getattr(module, "output_dim", None)
+    if not isinstance(module, nn.Module) or not isinstance(width, int) or width < 0:
+        raise UserError(f"env_module {ref!r} must return an nn.Module with an int output_dim, "
+                        f"got {type(module).__name__} (output_dim {width!r})")
+    return module  # type: ignore[return-value]  # an nn.Module with output_dim: what EnvModule is
+
+
 def build_env_module(
     kind: str, space: gym.Space | None, proposition_matrix: torch.Tensor | None = None,
     mlp_hidden: tuple[int, ...] = (128, 64),
 ) -> EnvModule:
     """The env module for an observation space ('auto': HWC Box -> conv, flat Box -> mlp)."""
     kind = resolve_env_module(kind, space)
+    if ":" in kind:
+        return _custom_env_module(kind, space)
     if kind == "none":
         return NoEnvModule()
     assert space is not None and space.shape is not None  # resolve_env_module checked a Box

@@ -61,8 +61,10 @@ class ModelConfig:
     memory_size: int | None = None
     """Width of the memory cell's state; None: the env module's output width, as the authors'
     ``LSTMCell`` had (1,024 in LetterWorld)."""
-    env_module: Literal["auto", "conv", "mlp", "none"] = "auto"
-    """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without."""
+    env_module: str = "auto"
+    """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without;
+    or ``conv``, ``mlp``, ``none``, or your own as ``package.module:function`` (called with the
+    observation space, returning an ``nn.Module`` with an ``output_dim``)."""
     heads: Literal["auto", "mlp", "linear"] = "auto"
     """Actor and critic heads: ``auto`` is linear without env observation (Bootcamp), else MLP."""
     proposition_encoding: Literal["onehot", "random"] = "onehot"
