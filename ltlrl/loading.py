@@ -56,10 +56,11 @@ class Agent:
         config = self.config
         kwargs: dict[str, Any] = {"tasks": config.env_tasks,
                                   "task_observation": config.spec.task_observation,
-                                  **config.env_kwargs}
-        if self.training_map is not None:
+                                  **config.env_kwargs, **options}
+        if self.training_map is not None and not {"map_seed", "pinned_map", "map_mode"} & \
+                set(options):
+            kwargs.pop("map_seed", None)  # the map it drew is pinned instead
             kwargs["pinned_map"] = self.training_map
-        kwargs.update(options)
         return gym.make(WORLDS[config.env].env_id, **kwargs)
 
 

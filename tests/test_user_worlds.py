@@ -99,6 +99,7 @@ def test_the_env_module_follows_the_observation_space(cart_world) -> None:
     ({"timeout": 0}, "timeout must be a positive int"),
     ({"propositions": ()}, "at least one proposition"),
     ({"tasks": "F left"}, "cannot produce"),
+    ({"env": "NoSuchEnv-v9"}, "gymnasium cannot make env 'NoSuchEnv-v9'"),
 ])
 def test_bad_registrations_say_what_is_wrong(kwargs, says) -> None:
     args = {"name": "bad-world", "env": "CartPole-v1", "labeller": _side,

@@ -61,8 +61,9 @@ class _UserWorld:
 
 def _caller_module() -> str:
     """The ``__name__`` of the module that called ``register_world``."""
-    frame = inspect.stack()[2].frame
-    return str(frame.f_globals.get("__name__", "__main__"))
+    frame = inspect.currentframe()
+    caller = frame.f_back.f_back if frame is not None and frame.f_back is not None else None
+    return str(caller.f_globals.get("__name__", "__main__")) if caller is not None else "__main__"
 
 
 def _register_id(env_id: str, entry: Callable[..., gym.Env]) -> None:
@@ -94,7 +95,10 @@ def register_world(name: str, env: str | Callable[..., gym.Env], labeller: Label
     if not props:
         raise UserError("a world needs at least one proposition")
     entry = _UserWorld(name, env, labeller, props, tasks, timeout)
-    entry(tasks=None).close()  # fail now, with the env's own message, not in a later command
+    try:
+        entry(tasks=None).close()  # fail now, with the env's own message, not later
+    except gym.error.Error as exc:
+        raise UserError(f"world {name!r}: gymnasium cannot make env {env!r}: {exc}") from None
     env_id = f"ltlrl/{name}-v0"
     bare_id = env if isinstance(env, str) else f"ltlrl/{name}-bare-v0"
     _register_id(env_id, entry)
@@ -117,7 +121,7 @@ def import_worlds(module: str) -> None:
     try:
         importlib.import_module(module)
     except ModuleNotFoundError as exc:
-        if exc.name is None or not module.startswith(exc.name):
+        if exc.name is None or not (module == exc.name or module.startswith(exc.name + ".")):
             raise  # the module exists but imports something missing: its own error
         raise UserError(f"cannot import module {module!r} (no module {exc.name!r} in the "
                         "current folder or the installed packages)") from None
