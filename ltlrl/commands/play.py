@@ -29,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``play`` sub-command."""
     p = subparsers.add_parser(
         "play",
-        help="play a Taskable env by hand (keys read from stdin lines)",
+        help="play a world by hand in the terminal, or watch a trained agent play",
         description="Play a Taskable world in the terminal by hand (keys read as lines from "
                     "standard input), or watch a trained agent play it (--agent).",
     )
