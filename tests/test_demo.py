@@ -20,6 +20,11 @@ def test_demo_pretrains_trains_evaluates_and_plots(tmp_path, capsys):
     assert (out / "pretrain" / "ltl_module.pt").is_file()
     assert (out / "gnn-pre" / "model.pt").is_file()
     assert (out / "curves.png").stat().st_size > 0
+    written = (out / "results.md").read_text()  # the tables it printed, as it says
+    blocks = re.findall(r"```\n(.*?)\n```", written, re.S)
+    assert len(blocks) == 3 and all(block in text for block in blocks)
+    rates = json.loads((out / "results.json").read_text())["success_rate"]
+    assert set(rates) == {"iid", "depth", "conjuncts"}
 
 
 def test_demo_replaces_its_own_output_but_not_other_folders(tmp_path, capsys):
@@ -56,18 +61,6 @@ def test_the_readme_quotes_the_demo_tables_it_points_to():
     table = [round(100 * rates[split][row]) for split in ("iid", "depth", "conjuncts")
              for row in ("GNN_prog^pre", "random policy")]
     assert _readme_rates() == table
-
-
-def test_the_demo_writes_the_tables_it_prints(tmp_path, capsys):
-    out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--pretrain-frames", "8192", "--train-frames",
-                 "2048", "--episodes", "4", "--no-progress"]) == 0
-    printed = capsys.readouterr().out
-    written = (out / "results.md").read_text()
-    for block in re.findall(r"```\n(.*?)\n```", written, re.S):
-        assert block in printed
-    rates = json.loads((out / "results.json").read_text())["success_rate"]
-    assert set(rates) == {"iid", "depth", "conjuncts"}
 
 
 @pytest.mark.slow

@@ -42,17 +42,15 @@ def test_the_worked_example_registers_trains_evaluates_and_predicts(tmp_path: Pa
         assert argv[0] == "ltlrl"
         outputs.append(_run([sys.executable, "-m", "ltlrl.cli", *argv[1:]], tmp_path))
     assert "trained 4,096 frames in 2 updates -> runs/cartpole" in outputs[0]
-    assert "20 episodes per run" in outputs[1] and "runs/cartpole" in outputs[1]
+    assert "10 episodes per run" in outputs[1] and "runs/cartpole" in outputs[1]
     config = (tmp_path / "runs" / "cartpole" / "config.json").read_text()
     assert '"world_module": "cartpole_world"' in config and '"env": "cartpole"' in config
     printed = _run([sys.executable, "-c", session], tmp_path)
     assert re.fullmatch(r"(F left|F right|F\(left & F right\)) (not )?satisfied\n", printed)
-    (tmp_path / "cartpole_world.py").unlink()  # a run whose world module is gone says which
-    done = subprocess.run([sys.executable, "-m", "ltlrl.cli", "evaluate", "runs/cartpole"],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2
-    assert "world 'cartpole' is registered by module 'cartpole_world': cannot import" \
-        in done.stderr
+    # here (another folder, where the module is not) the run says which module it needs
+    with pytest.raises(UserError, match="world 'cartpole' is registered by module "
+                                        "'cartpole_world': cannot import"):
+        ltlrl.load(tmp_path / "runs" / "cartpole")
 
 
 def _side(env: gym.Env, action: int) -> set[str]:

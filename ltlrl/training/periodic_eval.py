@@ -10,7 +10,6 @@ timeline was discarded) and the next evaluation starts the best afresh.
 from __future__ import annotations
 
 import csv
-import dataclasses
 import math
 from pathlib import Path
 from typing import Any
@@ -19,7 +18,8 @@ from ..errors import UserError
 from .config import TrainConfig
 from .runfiles import save_model
 
-__all__ = ["BEST_FILE", "EVAL_COLUMNS", "EVAL_FILE", "PeriodicEvaluation", "read_eval_log"]
+__all__ = ["BEST_FILE", "EVAL_COLUMNS", "EVAL_FILE", "PeriodicEvaluation", "evaluation_of",
+           "read_eval_log"]
 
 EVAL_FILE = "eval.csv"
 BEST_FILE = "best_model.pt"
@@ -139,5 +139,4 @@ def evaluation_of(config: TrainConfig, out: Path, envs: Any,
     if not config.eval_every:
         return None
     from .factories import propositions_of
-    return PeriodicEvaluation(dataclasses.replace(config), out, propositions_of(envs),
-                              resumed_update)
+    return PeriodicEvaluation(config, out, propositions_of(envs), resumed_update)
