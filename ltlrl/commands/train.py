@@ -27,7 +27,8 @@ _OFF_SWITCHES = {"progress_bar": "--no-progress", "tensorboard": "--no-tensorboa
 _CHECKED_CHOICES = ("task_streams", "eval_maps")
 # defaults the CLI computes later: the run directory's name and the world's env count
 _LATER = {"out": "runs/<env>-<tasks>-<method>-s<seed>", "num_envs": "the world's, 16"}
-_METAVARS = {"pretrained": "PATH"}
+_METAVARS = {"pretrained": "PATH", "eval_every": "UPDATES", "eval_tasks": "SPLIT",
+             "eval_episodes": "N"}
 # help written for the command line where a field's docstring speaks of the code
 _HELP = {
     "env": "the world: letterworld, zones, doors, bootcamp, or a name given to "
