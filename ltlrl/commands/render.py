@@ -242,8 +242,13 @@ def run(args: argparse.Namespace) -> int:
     """Render one episode as asked on the command line."""
     _check_out(args.out)
     env, policy = _env_and_policy(args)
+    import gymnasium as gym
+
     steps = args.steps or env.get_wrapper_attr("max_steps")
-    frames, summary = record_episode(env, policy, args.seed, steps, args.every)
+    try:
+        frames, summary = record_episode(env, policy, args.seed, steps, args.every)
+    except gym.error.Error as exc:  # e.g. a user's env whose renderer is not installed
+        raise UserError(f"the env cannot draw its pictures: {exc}") from None
     if not isinstance(frames[0], np.ndarray):
         raise UserError(
             f"{args.env} has no picture (render_mode 'rgb_array' gave {type(frames[0]).__name__})"
