@@ -19,6 +19,9 @@ _LAZY = {
     "PPOConfig": "ltlrl.training.config",
     "train": "ltlrl.training.trainer",
     "pretrain": "ltlrl.training.trainer",
+    "load": "ltlrl.loading",
+    "Agent": "ltlrl.loading",
+    "register_world": "ltlrl.envs.user",
     "load_run": "ltlrl.training.trainer",
     "evaluate": "ltlrl.evaluation",
     "aggregate": "ltlrl.evaluation",
@@ -30,9 +33,6 @@ _LAZY = {
     "run_demo": "ltlrl.demo",
     "DemoConfig": "ltlrl.demo",
     "load_pretrained": "ltlrl.shipped",
-    "load": "ltlrl.loading",
-    "Agent": "ltlrl.loading",
-    "register_world": "ltlrl.envs.user",
 }
 
 __all__ = ["envs", *_LAZY]
