@@ -24,6 +24,9 @@ _LAZY = {
     "PPOConfig": "ltlrl.agents.ppo",
     "train": "ltlrl.training.trainer",
     "pretrain": "ltlrl.training.trainer",
+    "load": "ltlrl.loading",
+    "Agent": "ltlrl.loading",
+    "register_world": "ltlrl.envs.user",
     "load_run": "ltlrl.training.trainer",
     "evaluate": "ltlrl.evaluation",
     "aggregate": "ltlrl.evaluation",
@@ -38,6 +41,11 @@ _LAZY = {
 }
 
 __all__ = ["envs", *_LAZY]
+
+
+def __dir__() -> list[str]:
+    """The module's names, the lazily imported API included (``train``, ``evaluate`` ...)."""
+    return sorted({*globals(), *_LAZY})
 
 
 def __getattr__(name: str) -> Any:

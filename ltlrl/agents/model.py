@@ -64,8 +64,10 @@ class ModelConfig:
     memory_size: int | None = None
     """Width of the memory cell's state; None: the env module's output width, as the authors'
     ``LSTMCell`` had (1,024 in LetterWorld)."""
-    env_module: Literal["auto", "conv", "mlp", "none"] = "auto"
-    """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without."""
+    env_module: str = "auto"
+    """The env module: ``auto`` picks a conv net for images, an MLP for vectors, none without;
+    or ``conv``, ``mlp``, ``none``, or your own as ``package.module:function`` (called with the
+    observation space, returning an ``nn.Module`` with an ``output_dim``)."""
     heads: Literal["auto", "mlp", "linear"] = "auto"
     """Actor and critic heads: ``auto`` is linear without env observation (Bootcamp), else MLP."""
     proposition_encoding: Literal["onehot", "random"] = "onehot"
@@ -588,6 +590,14 @@ class ActorCritic(nn.Module):
         log_probs = dist.log_prob(actions)
         return ActResult(actions.cpu().numpy(), log_probs.cpu().numpy(), value.cpu().numpy(),
                          new_state)
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = False) -> tuple[Any, np.ndarray | None]:
+        """``(action, state)`` for one observation or a batch exactly as gymnasium returns
+        them (Stable-Baselines3's ``predict``; see ``ltlrl.agents.predict``)."""
+        from .predict import predict
+        return predict(self, self.observation_space, observation, state, episode_start,
+                       deterministic)
 
     def clip_actions(self, actions: np.ndarray) -> np.ndarray:
         """Gaussian samples clipped into the Box action space (identity for Discrete)."""

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, Literal, cast, get_args
 from ..agents.ppo import PPOConfig
 from ..artefacts import MODULE_ENVS, default_module, shipped_modules
 from ..envs.registry import WORLDS
+from ..envs.user import ensure_world, world_module
 from ..errors import UserError
 
 if TYPE_CHECKING:
@@ -80,7 +81,10 @@ class TrainConfig:
     """Everything one training run needs; saved as ``config.json`` in the run directory."""
 
     env: str = "letterworld"
-    """The world: a short name of ``ltlrl.envs.registry.WORLDS``."""
+    """The world: a built-in one's short name, or one of ``ltlrl.register_world``."""
+    world_module: str | None = None
+    """The module that registers ``env`` (``ltlrl.register_world``), imported before the env
+    is built; None for the built-in worlds."""
     tasks: str = "avoidance"
     """Task family (avoidance, partially-ordered) or another ``ltlcore.tasks`` preset name."""
     method: Method = "gnn"
@@ -109,6 +113,14 @@ class TrainConfig:
     """Show a progress bar (the CLI's ``--no-progress`` hides it)."""
     tensorboard: bool = True
     """Write TensorBoard logs (the CLI's ``--no-tensorboard`` skips them)."""
+    eval_every: int = 0
+    """Updates between evaluations during training (``eval.csv``, ``best_model.pt``); 0: none."""
+    eval_tasks: str = "iid"
+    """Task split of those evaluations: iid, depth, conjuncts or a task preset name."""
+    eval_episodes: int = 20
+    """Episodes per evaluation during training."""
+    eval_maps: Literal["train", "fresh"] = "train"
+    """LetterWorld maps of those evaluations: the training map, or fresh unseen ones."""
     task_streams: TaskStreams = "shared"
     """``shared``: every parallel env draws the same task sequence, as the authors' forked
     workers did (their copies of Python's ``random`` were identical); ``independent``: one task
@@ -148,7 +160,7 @@ class TrainConfig:
 
     def validate(self) -> TrainConfig:
         """Check names and sizes; raise ValueError naming what is wrong and what is allowed."""
-        check_name("env", self.env, ENVS)
+        ensure_world(self.env, self.world_module)
         check_name("tasks", self.tasks, TASK_FAMILIES, allow_other=True)
         check_name("method", self.method, METHODS)
         check_name("task_streams", self.task_streams, TASK_STREAMS)
@@ -163,9 +175,13 @@ class TrainConfig:
             raise UserError(f"model fields {fixed} follow the method; choose another --method")
         if self.freeze_ltl and not self.pretrained:
             raise UserError("--freeze-ltl needs --pretrained PATH")
-        for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every"):
+        for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every",
+                     "eval_episodes"):
             if getattr(self, name) <= 0:
                 raise UserError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.eval_every < 0:
+            raise UserError(f"eval_every must be 0 (no evaluation) or positive, got "
+                            f"{self.eval_every}")
         ppo = self.ppo
         if ppo.steps_per_update % self.num_envs:
             raise UserError(f"steps_per_update ({ppo.steps_per_update}) must be a multiple of "
@@ -272,14 +288,15 @@ _BOOTCAMP: dict[tuple[str, str], dict[str, Any]] = {
 
 def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
     """The paper's PPO hyperparameters for (env, tasks, method) and a note naming the source."""
-    check_name("env", env, ENVS)
+    ensure_world(env)
     check_name("method", method, METHODS)
     spec = METHOD_SPECS[method]
     recurrence = 4 if spec.recurrent else 1
-    if env in ("letterworld", "doors"):
+    if env in ("letterworld", "doors") or WORLDS[env].module is not None:
         epochs, minibatch, lr = _LETTER_COLUMNS[method]
+        other = "the door world" if env == "doors" else repr(env)
         source = "Table 3 (LetterWorld)" if env == "letterworld" else \
-            "Table 3 (LetterWorld; the paper has no table for the door world)"
+            f"Table 3 (LetterWorld; the paper has no table for {other})"
         return PPOConfig(steps_per_update=2048, epochs=epochs, minibatch_size=minibatch,
                          discount=WORLDS[env].discount, lr=lr, gae_lambda=0.95,
                          entropy_coef=0.01,
@@ -313,6 +330,8 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
 def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str = "gnn",
                 ppo_overrides: dict[str, Any] | None = None, **overrides: Any) -> TrainConfig:
     """A validated :class:`TrainConfig` with the paper's preset for (env, tasks, method)."""
+    ensure_world(env, overrides.get("world_module"))
+    overrides.setdefault("world_module", world_module(WORLDS[env]))
     ppo, source = preset(env, tasks, method)
     unknown = set(ppo_overrides or {}) - {f.name for f in dataclasses.fields(PPOConfig)}
     if unknown:
