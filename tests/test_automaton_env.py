@@ -216,3 +216,16 @@ def test_every_epsilon_choice_index_reaches_a_listed_jump():
         _, _, _, _, info = env.step(4 + choice)
         assert info["automaton_state"] == target
     assert list(itertools.pairwise(env.run.ldba.states))  # states are plain ints
+
+
+def test_a_person_plays_an_infinite_task_and_sees_the_accepting_visits():
+    import io
+
+    from ltlrl.commands.play import play
+    keys = io.StringIO("a\neps\na\na\nb\n")
+    out = io.StringIO()
+    total = play("bootcamp", keys, out, seed=0, task="F G a")
+    text = out.getvalue()
+    assert "eps to take the automaton's ε-jump" in text and "ε-jump taken" in text
+    assert "accepting visits: 2" in text and total == 2 - 1  # two visits, then b breaks G a
+    assert "task falsified after 2 accepting visit(s)" in text

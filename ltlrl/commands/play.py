@@ -5,7 +5,10 @@ a policy that ships with the package). Keys are read as lines from standard inpu
 can be scripted by piping input: ``w``/``a``/``s``/``d`` (or up/left/down/right) move in
 LetterWorld and the door world; in LTLBootcamp type the proposition to make true (or its
 index); in a world of ``ltlrl.register_world`` with discrete actions, type the action's number.
-``q`` quits.
+``e`` (``eps`` in LTLBootcamp over a letter ``e``) takes the task automaton's ε-jump where one
+is open. ``q`` quits. Hand play runs in the
+automaton-tracked env, so an infinite-horizon task (``--formula "G F a & G F b & G !c"``) shows
+its accepting visits.
 """
 
 from __future__ import annotations
@@ -39,7 +42,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=None,
                    help="seed of the map and task draw (default: none, a fresh draw; with "
                         "--agent: the run's seed)")
-    p.add_argument("--task", default=None, help="the task, in ltlcore syntax (default: drawn)")
+    p.add_argument("--task", "--formula", dest="task", default=None,
+                   help="the task, in ltlcore syntax, finite or infinite (default: drawn)")
     p.add_argument("--tasks", default=None, help="task preset to draw from (default: the world's)")
     p.add_argument("--episodes", type=int, default=1, help="episodes to play (default 1)")
     p.add_argument("--agent", metavar="RUN",
@@ -52,7 +56,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _make(world: str, tasks: str | None, **kwargs: Any) -> Any:
-    """The Taskable env for ``world`` with text rendering."""
+    """The Taskable env for ``world`` with text rendering (``automaton=True`` for the
+    automaton-tracked one)."""
     import gymnasium as gym
 
     from ltlrl.envs import WORLDS as REGISTRY
@@ -65,19 +70,27 @@ def _make(world: str, tasks: str | None, **kwargs: Any) -> Any:
     return gym.make(REGISTRY[world].env_id, render_mode=text, **kwargs)
 
 
-def _key_help(world: str, propositions: tuple[str, ...]) -> str:
-    """The keys line shown before every move."""
+def _key_help(world: str, propositions: tuple[str, ...], jump: bool = False) -> str:
+    """The keys line shown before every move (``jump``: an ε-jump is open)."""
+    key = "eps" if "e" in propositions and world == "bootcamp" else "e"
+    extra = f", {key} to take the automaton's ε-jump" if jump else ""
     if world not in WORLDS:
-        return "keys: an action's number, q to quit"
+        return f"keys: an action's number{extra}, q to quit"
     if world == "bootcamp":
         return (f"keys: one of {' '.join(propositions)} (or 0..{len(propositions) - 1}) "
-                "to make it true, q to quit")
-    return "keys: w=up a=left s=down d=right, q to quit"
+                f"to make it true{extra}, q to quit")
+    return f"keys: w=up a=left s=down d=right{extra}, q to quit"
 
 
-def _parse_key(world: str, line: str, propositions: tuple[str, ...]) -> int | None:
-    """The action for an input line, or None if it is not a valid key."""
+def _parse_key(world: str, line: str, propositions: tuple[str, ...],
+               jump_action: int | None = None) -> int | None:
+    """The action for an input line, or None if it is not a valid key (``e`` is the ε-jump,
+    action ``jump_action``, in the automaton-tracked env)."""
     key = line.strip().lower() if world != "bootcamp" else line.strip()
+    typed_letters = world == "bootcamp" or world not in WORLDS
+    if jump_action is not None and (key == "eps" or (key == "e" and not (
+            typed_letters and "e" in propositions))):
+        return jump_action
     if world not in WORLDS:
         return int(key) if key.isdigit() else None
     if world == "bootcamp":
@@ -92,18 +105,30 @@ def _parse_key(world: str, line: str, propositions: tuple[str, ...]) -> int | No
 def keyboard(world: str, env: Any, stdin: TextIO, say: Callable[..., None]) -> Actor:
     """An actor that reads one key per line from ``stdin`` (None on ``q`` or end of input)."""
     props = env.get_wrapper_attr("propositions")
+    world_actions = getattr(env.unwrapped.action_space, "n", None)
+    jump = world_actions if world_actions is not None and env.action_space.n > world_actions \
+        else None
 
     def choose(_obs: Any) -> Any:
         while True:
-            say(_key_help(world, props))
+            run = getattr(env.unwrapped, "run", None) or _automaton_run(env)
+            say(_key_help(world, props, jump is not None and bool(run and run.jump_targets())))
             line = stdin.readline()
             if not line or line.strip().lower() in ("q", "quit"):
                 return None
-            action = _parse_key(world, line, props)
+            action = _parse_key(world, line, props, jump)
             if action is not None and env.action_space.contains(action):
                 return action
             say(f"unknown key {line.strip()!r}")
     return choose
+
+
+def _automaton_run(env: Any) -> Any:
+    """The automaton-tracked env's current run (None for a co-safe task or another env)."""
+    try:
+        return env.get_wrapper_attr("run")
+    except AttributeError:
+        return None
 
 
 def agent_actor(run: Any, delay: float = 0.0, deterministic: bool = False) -> Actor:
@@ -136,9 +161,14 @@ def agent_env(run: Any, task: str | None) -> Any:
     training map (LetterWorld), with the task observation its method sees."""
     from ..evaluation import map_options
 
+    from ltlcore import parse
+    from ltlcore.hierarchy import is_cosafe
+
     config = run.config
     kwargs = {**config.env_kwargs, **map_options(run, "train"),
               "task_observation": config.spec.task_observation}
+    if task and not is_cosafe(parse(task)) and not kwargs.get("automaton"):
+        kwargs["automaton"] = True  # an infinite task: scored by its automaton
     return _make(config.env, None if task else config.env_tasks, **kwargs)
 
 
@@ -168,15 +198,33 @@ def play_episodes(env: Any, actor: Actor, stdout: TextIO, seed: int | None = Non
                 return total + reward_sum
             obs, reward, terminated, truncated, info = env.step(action)
             reward_sum += float(reward)
-            events = ", ".join(sorted(info["events"])) or "nothing"
-            say(f"events: {events}   task now: {info['progressed']}   reward: {reward:+g}")
+            say(_step_line(info, float(reward)))
             ended = terminated or truncated
         outcome = ("task satisfied" if info["satisfied"] else "task falsified" if info["falsified"]
                    else "time out")
+        if info.get("automaton_state") is not None:
+            outcome += f" after {info['accepting_visits']} accepting visit(s)"
         say(_picture(env, obs))
         say(f"*** {outcome}: episode reward {reward_sum:+g} ***")
         total += reward_sum
     return total
+
+
+def _step_line(info: dict, reward: float) -> str:
+    """What a step did: its events (or the ε-jump), the progressed task, the reward and, for an
+    infinite task, the automaton's state and accepting visits."""
+    if info.get("epsilon"):
+        head = "ε-jump taken"
+    elif info.get("epsilon_illegal"):
+        head = "no ε-jump is open here"
+    else:
+        head = f"events: {', '.join(sorted(info['events'])) or 'nothing'}"
+    line = f"{head}   task now: {info['progressed']}   reward: {reward:+g}"
+    if info.get("automaton_state") is not None:
+        mark = "  (accepting)" if info["accepting"] else ""
+        line += (f"\n  automaton: {info['automaton_label']}{mark}   accepting visits: "
+                 f"{info['accepting_visits']}")
+    return line
 
 
 def play(
@@ -188,8 +236,9 @@ def play(
     tasks: str | None = None,
     episodes: int = 1,
 ) -> float:
-    """Play episodes by hand (keys from ``stdin``); return the total reward."""
-    env = _make(world, tasks)
+    """Play episodes by hand (keys from ``stdin``) in the automaton-tracked env, so that infinite
+    tasks are scored too; return the total reward."""
+    env = _make(world, tasks, automaton=True)
     say = lambda *a: print(*a, file=stdout, flush=True)  # noqa: E731
     try:
         return play_episodes(env, keyboard(world, env, stdin, say), stdout, seed, task, episodes)
