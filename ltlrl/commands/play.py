@@ -159,10 +159,10 @@ def agent_actor(run: Any, delay: float = 0.0, deterministic: bool = False) -> Ac
 def agent_env(run: Any, task: str | None) -> Any:
     """The run's own world with text rendering: its env options and task distribution, on its
     training map (LetterWorld), with the task observation its method sees."""
-    from ..evaluation import map_options
-
     from ltlcore import parse
     from ltlcore.hierarchy import is_cosafe
+
+    from ..evaluation import map_options
 
     config = run.config
     kwargs = {**config.env_kwargs, **map_options(run, "train"),
