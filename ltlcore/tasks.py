@@ -304,14 +304,7 @@ def _compositions_of(k: int, sizes: Sequence[int]) -> dict[int, int]:
 
 def _compositions(k: int, low: int, high: int) -> dict[int, int]:
     """``{total: number of ordered k-tuples in [low, high]^k summing to total}``."""
-    ways = {0: 1}
-    for _ in range(k):
-        step: dict[int, int] = {}
-        for total, w in ways.items():
-            for d in range(low, high + 1):
-                step[total + d] = step.get(total + d, 0) + w
-        ways = step
-    return ways
+    return _compositions_of(k, range(low, high + 1))
 
 
 # --------------------------------------------------------------------------- infinite horizon
@@ -330,6 +323,12 @@ def _check_letters(what: str, need: int, props: tuple[str, ...]) -> None:
     if need > len(props):
         raise TaskSpecError(f"{what} use up to {need} distinct propositions (none repeated), "
                             f"but only {len(props)} were given")
+
+
+def _safety_range(low: int, high: int) -> None:
+    """Check ``0 <= low <= high`` for the number of safety letters."""
+    if not 0 <= low <= high:
+        raise TaskSpecError(f"safety: need 0 <= min <= max, got {low}..{high}")
 
 
 def _draw_safety(r: _Rng, low: int, high: int, pool: list[str]) -> Formula | None:
@@ -367,9 +366,7 @@ class Recurrence:
             raise TaskSpecError(f"recurrence kinds must be some of {list(RECURRENCE_KINDS)}, "
                                 f"got {list(kinds)}")
         _set_attr(self, "kinds", kinds)
-        if not 0 <= self.min_safety <= self.max_safety:
-            raise TaskSpecError(f"safety: need 0 <= min <= max, got {self.min_safety}.."
-                                f"{self.max_safety}")
+        _safety_range(self.min_safety, self.max_safety)
         widest = max(_KIND_LETTERS[k] for k in kinds)
         _check_letters(f"recurrence tasks with up to {self.max_conjuncts} conjunct(s) and "
                        f"{self.max_safety} safety letter(s)",
@@ -429,9 +426,7 @@ class Persistence:
     def __post_init__(self) -> None:
         _set_attr(self, "propositions", _propositions(self.propositions))
         _range("targets", self.min_targets, self.max_targets)
-        if not 0 <= self.min_safety <= self.max_safety:
-            raise TaskSpecError(f"safety: need 0 <= min <= max, got {self.min_safety}.."
-                                f"{self.max_safety}")
+        _safety_range(self.min_safety, self.max_safety)
         _check_letters(f"persistence tasks with up to {self.max_targets} target(s) and "
                        f"{self.max_safety} safety letter(s)",
                        self.max_targets + self.max_safety, self.propositions)

@@ -89,12 +89,17 @@ def test_zone_model_is_gaussian_with_mlp_env_module() -> None:
     assert np.allclose(ev.log_probs.detach().numpy(), res.log_probs, atol=1e-4)
 
 
-def test_zone_gaussian_heads_follow_the_authors_or_stay_plain() -> None:
+def zone_like_inputs() -> tuple[gym.Space, gym.Space, dict]:
+    """A ZoneEnv-like observation space (a flat vector and a task), 2-d actions and a batch."""
     space = gym.spaces.Dict({"obs": gym.spaces.Box(-np.inf, np.inf, (40,), np.float32),
                              "task": formula_space()})
-    actions = gym.spaces.Box(-1, 1, (2,), np.float32)
     obs = {"obs": np.random.default_rng(1).normal(size=(64, 40)).astype(np.float32),
            "task": (TASKS * 64)[:64]}
+    return space, gym.spaces.Box(-1, 1, (2,), np.float32), obs
+
+
+def test_zone_gaussian_heads_follow_the_authors_or_stay_plain() -> None:
+    space, actions, obs = zone_like_inputs()
     for head in ("authors", "independent"):
         model = build_model(space, actions, LETTERS, ModelConfig(gaussian_head=head))
         with torch.no_grad():  # large head weights drive the squashing to its bounds
@@ -119,11 +124,7 @@ def test_zone_gaussian_heads_follow_the_authors_or_stay_plain() -> None:
 
 
 def test_the_logstd_head_has_one_learned_std_per_dimension_without_a_ceiling() -> None:
-    space = gym.spaces.Dict({"obs": gym.spaces.Box(-np.inf, np.inf, (40,), np.float32),
-                             "task": formula_space()})
-    actions = gym.spaces.Box(-1, 1, (2,), np.float32)
-    obs = {"obs": np.random.default_rng(1).normal(size=(64, 40)).astype(np.float32),
-           "task": (TASKS * 64)[:64]}
+    space, actions, obs = zone_like_inputs()
     model = build_model(space, actions, LETTERS, ModelConfig(gaussian_head="logstd"))
     assert not hasattr(model, "std_head")
     dist, _, _ = model(obs)
