@@ -18,7 +18,7 @@ def _layout() -> dict[str, set[str]]:
     for line in block.splitlines():
         if line[:1].strip():
             folder = line.split()[0]
-        listed.setdefault(folder, set()).update(re.findall(r"\b([a-z_]+\.py)\b", line))
+        listed.setdefault(folder, set()).update(re.findall(r"\b([a-z_0-9]+\.py)\b", line))
     return listed
 
 
