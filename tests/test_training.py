@@ -36,6 +36,7 @@ def test_letterworld_presets_match_table_3():
         "myopic": (8, 256, 1e-3),  # the authors' Myopic command
         "gru-noprog": (4, 1024, 3e-4),
         "no-ltl": (4, 1024, 3e-4),
+        "seq": (8, 256, 3e-4),  # not in Table 3: DeepLTL's LetterWorld settings
     }
     assert set(expect) == set(METHODS)
     for tasks in ("avoidance", "partially-ordered"):

@@ -37,10 +37,11 @@ from .encoders import (
 )
 from .env_modules import build_env_module, resolve_env_module
 from .policy import ActResult, EvalResult
+from .sequence_encoder import ReachAvoidEncoder
 from .vocabulary import ENCODINGS, TOKEN_SETS, Vocabulary
 
 RNN_PADDINGS = ("rollout", "minibatch")
-Encoder = Literal["gnn", "gru", "lstm", "none", "myopic"]
+Encoder = Literal["gnn", "gru", "lstm", "none", "myopic", "sequence"]
 ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
@@ -56,7 +57,8 @@ class ModelConfig:
 
     encoder: Encoder = "gnn"
     """The LTL module: graph network, GRU or LSTM over the formula's tokens, none (No LTL), or
-    the Myopic baseline's progress vector. Set by the training method."""
+    the Myopic baseline's progress vector, or ``sequence``: a reach-avoid sequence encoder
+    (``obs["sequence"]``, the ``seq`` method). Set by the training method."""
     recurrent: bool = False
     """A memory cell after the env module (the GRU and No-LTL baselines)."""
     memory: Literal["lstm", "gru"] = "lstm"
@@ -105,6 +107,10 @@ class ModelConfig:
     the minibatch. Acting always pads to the longest formula of the current step."""
     myopic_hidden: tuple[int, ...] = (64, 32)
     """Linear+tanh layers over the Myopic progress vector (empty: the vector as is)."""
+    set_hidden: int = 32
+    """The ``sequence`` encoder: width of the DeepSets network over reach and avoid sets."""
+    sequence_hidden: int = 64
+    """The ``sequence`` encoder: width of the GRU that reads the steps."""
     env_mlp_hidden: tuple[int, ...] = (128, 64)
     """ZoneEnv's env module layers (the authors' code; the paper's text says 128, 128)."""
     gaussian_head: Literal["authors", "independent", "logstd"] = "authors"
@@ -141,7 +147,7 @@ class ModelConfig:
         _choice("gaussian_head", self.gaussian_head, GAUSSIAN_HEADS)
         _choice("token_set", self.token_set, TOKEN_SETS)
         for name in ("memory_size", "random_dim", "gnn_hidden", "gnn_steps", "rnn_hidden",
-                     "rnn_layers", "rnn_embedding", "cache_size"):
+                     "rnn_layers", "rnn_embedding", "cache_size", "set_hidden", "sequence_hidden"):
             value = getattr(self, name)
             if name == "memory_size" and value is None:
                 continue
@@ -351,10 +357,12 @@ class ActorCritic(nn.Module):
         return self.vocab.proposition_matrix()
 
     def _build_ltl_module(self, task_space: gym.Space | None,
-                          ) -> FormulaEncoder | ProgressVectorEncoder | None:
+                          ) -> FormulaEncoder | ProgressVectorEncoder | ReachAvoidEncoder | None:
         cfg = self.config
         if cfg.encoder == "none":
             return None
+        if cfg.encoder == "sequence":
+            return self._sequence_module()
         if task_space is None:
             raise UserError(f"encoder={cfg.encoder!r} needs a 'task' entry in the observation "
                              "space (task_observation='drop' removes it; use encoder='none')")
@@ -379,6 +387,16 @@ class ActorCritic(nn.Module):
         return build_encoder(cfg.encoder, self.vocab, hidden=cfg.rnn_hidden,
                              layers=cfg.rnn_layers, variant=cfg.rnn_variant,
                              embedding=cfg.rnn_embedding, cache_size=cfg.cache_size)
+
+    def _sequence_module(self) -> ReachAvoidEncoder:
+        """The reach-avoid sequence encoder, sized by ``obs["sequence"]``'s space."""
+        space = self.observation_space.spaces.get("sequence")
+        slots = len(self.propositions) + 1
+        if not isinstance(space, gym.spaces.Box) or space.shape is None \
+                or len(space.shape) != 2 or space.shape[1] != 2 * slots + 3:
+            raise UserError(f"encoder='sequence' needs obs['sequence'] of shape (L, "
+                            f"{2 * slots + 3}) (ltlrl.envs.sequence), got {space!r}")
+        return ReachAvoidEncoder(slots, self.config.set_hidden, self.config.sequence_hidden)
 
     def _build_memory(self) -> nn.Module | None:
         cfg = self.config
@@ -536,10 +554,11 @@ class ActorCritic(nn.Module):
         module = self.ltl_module
         if module is None:
             return None
-        if "task" not in obs:
-            raise ValueError(f"observation lacks 'task' (has {sorted(obs)})")
-        task = obs["task"]
-        if isinstance(module, ProgressVectorEncoder):
+        key = "sequence" if isinstance(module, ReachAvoidEncoder) else "task"
+        if key not in obs:
+            raise ValueError(f"observation lacks {key!r} (has {sorted(obs)})")
+        task = obs[key]
+        if isinstance(module, (ProgressVectorEncoder, ReachAvoidEncoder)):
             vec = task if torch.is_tensor(task) else torch.as_tensor(np.asarray(task, np.float32))
             return module(vec.to(self.device))
         assert isinstance(module, FormulaEncoder)

@@ -136,6 +136,10 @@ class AutomatonOptions:
     observe_state: bool = False
     """Add ``obs["automaton"]``: the LDBA state's label formula (the progressed formula stays
     in ``obs["task"]``)."""
+    observe_run: bool = False
+    """Add ``obs["automaton_task"]`` (the episode's original task, whose LDBA the env runs:
+    ``task_automaton(task, letters)``) and ``obs["automaton_state"]`` (the run's state; -1 for
+    a co-safe task, which runs no automaton), so that a planner can follow the run."""
     strict_epsilon: bool = False
     """An ε-action where the automaton has no jump raises ValueError (else it is a no-op that
     still counts as a step)."""
@@ -188,7 +192,9 @@ class AutomatonTaskableEnv(TaskableEnv):
     ``info["action_mask"]`` (Discrete) marks which actions are legal now.
 
     ## Observation space
-    The Taskable env's, plus ``"automaton"`` (the state's label formula) with ``observe_state``.
+    The Taskable env's, plus ``"automaton"`` (the state's label formula) with ``observe_state``,
+    and ``"automaton_task"``/``"automaton_state"`` (the task the LDBA is of, the run's state)
+    with ``observe_run``.
 
     ## Info
     ``automaton_state``, ``automaton_label``, ``accepting`` (this step's edge),
@@ -224,6 +230,12 @@ class AutomatonTaskableEnv(TaskableEnv):
             assert isinstance(self.observation_space, spaces.Dict)
             entries = dict(self.observation_space.spaces)
             entries["automaton"] = FormulaSpace(self.propositions)
+            self.observation_space = spaces.Dict(entries)
+        if self.options.observe_run:
+            assert isinstance(self.observation_space, spaces.Dict)
+            entries = dict(self.observation_space.spaces)
+            entries["automaton_task"] = FormulaSpace(self.propositions)
+            entries["automaton_state"] = spaces.Box(-1, np.iinfo(np.int64).max, (), np.int64)
             self.observation_space = spaces.Dict(entries)
         self.run: AutomatonRun | None = None
         self._last_obs: Any = None
@@ -354,4 +366,7 @@ class AutomatonTaskableEnv(TaskableEnv):
         """``obs`` with the automaton's label formula, where it is observed."""
         if self.options.observe_state:
             obs["automaton"] = self._formula if self.run is None else self.run.label.formula
+        if self.options.observe_run:
+            obs["automaton_task"] = self._task
+            obs["automaton_state"] = np.int64(-1 if self.run is None else self.run.state)
         return obs

@@ -21,7 +21,8 @@ from ..errors import UserError
 if TYPE_CHECKING:
     from ..agents.model import Encoder
 
-Method = Literal["gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic"]
+Method = Literal["gnn", "gru", "lstm", "gnn-pre", "gru-pre", "gru-noprog", "no-ltl", "myopic",
+                 "seq"]
 TaskStreams = Literal["shared", "independent"]
 
 ENVS = tuple(WORLDS)
@@ -34,8 +35,9 @@ TASK_STREAMS: tuple[str, ...] = get_args(TaskStreams)
 class MethodSpec:
     """How a method name maps onto a model and an observation mode."""
 
-    encoder: Encoder        # model's LTL module: gnn | gru | lstm | none | myopic
-    task_observation: str   # env's task observation: full | none | partial | drop
+    encoder: Encoder        # model's LTL module: gnn | gru | lstm | none | myopic | sequence
+    task_observation: str   # env's task observation: full | none | partial | drop (sequence
+                            # methods train on ltlrl.envs.sequence and evaluate with "full")
     recurrent: bool         # memory after the env module (GRU baseline, No LTL)
     pretrained: bool        # the "pre" variants: the LTL module comes from `ltlrl pretrain`
     preset_column: str      # the column of the paper's tables
@@ -50,6 +52,9 @@ METHOD_SPECS: dict[str, MethodSpec] = {
     "gru-noprog": MethodSpec("gru", "none", True, False, "GRU"),
     "no-ltl": MethodSpec("none", "drop", True, False, "No LTL"),
     "myopic": MethodSpec("myopic", "partial", False, False, "Myopic"),
+    # beyond the paper: DeepLTL-style reach-avoid sequences, trained by curriculum, planned
+    # from the task's LDBA at test time (ltlrl/envs/sequence.py, ltlrl/agents/planner.py)
+    "seq": MethodSpec("sequence", "full", False, False, "seq (DeepLTL's LetterWorld settings)"),
 }
 
 
@@ -256,6 +261,9 @@ _LETTER_COLUMNS = {
     # Myopic: Table 3 says lr 1e-4, but the authors' command (and so their curves) used 1e-3
     "gru": (8, 256, 3e-4), "lstm": (8, 256, 3e-4), "myopic": (8, 256, 1e-3),
     "gru-noprog": (4, 1024, 3e-4), "no-ltl": (4, 1024, 3e-4),
+    # not in the paper: DeepLTL's published LetterWorld settings (8 epochs, minibatch 256,
+    # discount 0.94 = the world's); the rest as the other LetterWorld columns
+    "seq": (8, 256, 3e-4),
 }
 
 # Table 4 (ZoneEnv, Avoidance only): columns GNN_prog^pre, GNN_prog, Myopic.
@@ -299,6 +307,8 @@ def preset(env: str, tasks: str, method: str) -> tuple[PPOConfig, str]:
             entropy_coef=0.003,
             recurrence=recurrence,
         ), source
+    if spec.encoder == "sequence":
+        raise UserError(f"method {method!r} needs a world with an env observation, not {env!r}")
     family = tasks if tasks in TASK_FAMILIES else "avoidance"
     encoder = "gru" if spec.encoder in ("gru", "lstm") else "gnn"
     row = _BOOTCAMP[(family, encoder)]
@@ -324,6 +334,10 @@ def make_config(env: str = "letterworld", tasks: str = "avoidance", method: str 
     if method in METHOD_SPECS and METHOD_SPECS[method].pretrained \
             and overrides.get("pretrained") is None:
         overrides["pretrained"] = default_module(env, tasks, METHOD_SPECS[method].encoder)
+    if env == "letterworld" and method in METHOD_SPECS \
+            and METHOD_SPECS[method].encoder == "sequence":
+        # the sequence curriculum draws a new map every episode (DeepLTL's LetterWorld)
+        overrides["env_kwargs"] = {"map_mode": "fresh", **overrides.get("env_kwargs", {})}
     _known(TrainConfig, overrides, "config")
     return TrainConfig(env=env, tasks=tasks, method=cast(Method, method), ppo=ppo, preset=source,
                        **overrides).validate()

@@ -32,14 +32,44 @@ ModelFactory = Callable[[TrainConfig, Any], Any]      # (config, envs) -> model
 
 
 def make_envs(config: TrainConfig, seed: int):
-    """The run's vector env from ``ltlrl.envs.make_vec`` (short env names mapped to ids)."""
+    """The run's vector env from ``ltlrl.envs.make_vec`` (short env names mapped to ids); a
+    sequence method trains on ``make_sequence_vec`` (see ``sequence_envs``)."""
     from ..envs import WORLDS, make_vec
 
+    if config.spec.encoder == "sequence":
+        return sequence_envs(config, seed)
     kwargs: dict[str, Any] = dict(tasks=config.env_tasks,
                                   task_observation=config.spec.task_observation)
     if config.task_streams == "shared":
         kwargs["task_seed"] = seed
     kwargs.update(config.env_kwargs)
+    return make_vec(WORLDS[config.env].env_id, config.num_envs, seed=seed, **kwargs)
+
+
+SEQUENCE_EPSILON_ACTIONS = 4
+"""ε-actions of the env a sequence policy is evaluated in (the planner takes jumps 0..3)."""
+
+
+def sequence_envs(config: TrainConfig, seed: int):
+    """A sequence method's envs: the curriculum's ``SequenceVectorEnv`` for training; with
+    ``env_kwargs["tasks"]`` (evaluation, ``ltlrl play``) the automaton-tracked formula env
+    whose run the planner follows (the sequence env's own options dropped)."""
+    from ..envs import WORLDS, make_vec
+    from ..envs.sequence import SEQUENCE_OPTIONS, make_sequence_vec
+
+    kwargs = dict(config.env_kwargs)
+    if "tasks" not in kwargs:
+        return make_sequence_vec(config.env, config.num_envs, seed, **kwargs)
+    for name in SEQUENCE_OPTIONS:
+        if name != "timeout":
+            kwargs.pop(name, None)
+    if config.env == "letterworld":
+        kwargs.setdefault("map_mode", "fresh")
+    kwargs["automaton"] = {"observe_run": True, "letters": "one-hot",
+                           "epsilon_actions": SEQUENCE_EPSILON_ACTIONS}
+    kwargs["task_observation"] = "full"
+    if config.task_streams == "shared":
+        kwargs.setdefault("task_seed", seed)
     return make_vec(WORLDS[config.env].env_id, config.num_envs, seed=seed, **kwargs)
 
 
@@ -65,11 +95,38 @@ def make_model(config: TrainConfig, envs):
     ``config.device``."""
     from ..agents.model import build_model
     device = resolve_device(config.device)
+    if config.spec.encoder == "sequence":
+        return sequence_model(config, envs).to(device)
     model = build_model(envs.single_observation_space, envs.single_action_space,
                         propositions_of(envs), model_config(config))
     if config.pretrained:
         load_pretrained(model, config.pretrained, config.freeze_ltl)
     return model.to(device)
+
+
+def sequence_model(config: TrainConfig, envs):
+    """A sequence method's ``PlanningPolicy``: the actor-critic sized by the training env's
+    spaces (a formula env, at evaluation, has no ``sequence`` entry: its layout is rebuilt)."""
+    import gymnasium as gym
+
+    from ..agents.model import build_model
+    from ..agents.planner import PlanningPolicy
+    from ..envs.sequence import SEQUENCE_OPTIONS, SequenceLayout
+
+    props = propositions_of(envs)
+    steps = int(config.env_kwargs.get("sequence_steps", SEQUENCE_OPTIONS["sequence_steps"]))
+    layout = SequenceLayout(props, steps)
+    space = envs.single_observation_space
+    action_space = envs.single_action_space
+    if "sequence" not in space.spaces:  # the formula env: the world's actions, its view
+        if isinstance(action_space, gym.spaces.Discrete):
+            action_space = gym.spaces.Discrete(int(action_space.n) - SEQUENCE_EPSILON_ACTIONS)
+        else:  # a Box: its last component is the ε-jump
+            action_space = gym.spaces.Box(action_space.low[:-1], action_space.high[:-1],
+                                          dtype=action_space.dtype)
+        space = gym.spaces.Dict({"obs": space["obs"], "sequence": layout.space()})
+    net = build_model(space, action_space, props, model_config(config))
+    return PlanningPolicy(net, layout, SEQUENCE_EPSILON_ACTIONS)
 
 
 def resolve_device(name: str) -> torch.device:

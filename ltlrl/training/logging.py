@@ -24,12 +24,14 @@ class TrainLogger:
     """Writes one row per logged update to ``log.csv`` (+ TensorBoard) and drives the bar."""
 
     def __init__(self, out: Path, total_frames: int, start_frames: int = 0,
-                 start_update: int = 0, tensorboard: bool = True, progress_bar: bool = True):
+                 start_update: int = 0, tensorboard: bool = True, progress_bar: bool = True,
+                 extra_columns: tuple[str, ...] = ()):
         self.path = Path(out) / "log.csv"
+        self.columns = COLUMNS + tuple(c for c in extra_columns if c not in COLUMNS)
         self._truncate_after(start_update)
         new = not self.path.exists() or self.path.stat().st_size == 0
         self._file = open(self.path, "a", newline="")
-        self._csv = csv.DictWriter(self._file, fieldnames=COLUMNS, extrasaction="ignore")
+        self._csv = csv.DictWriter(self._file, fieldnames=self.columns, extrasaction="ignore")
         if new:
             self._csv.writeheader()
             self._file.flush()
@@ -47,14 +49,15 @@ class TrainLogger:
             return
         tmp = self.path.with_suffix(".csv.tmp")
         with open(tmp, "w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=COLUMNS, extrasaction="ignore")
+            writer = csv.DictWriter(handle, fieldnames=list(rows[0]) if rows else COLUMNS,
+                                    extrasaction="ignore")
             writer.writeheader()
             writer.writerows(kept)
         os.replace(tmp, self.path)
 
     def log(self, row: dict[str, Any]) -> None:
         """Append ``row`` to the CSV and TensorBoard."""
-        self._csv.writerow({k: _fmt(row.get(k)) for k in COLUMNS})
+        self._csv.writerow({k: _fmt(row.get(k)) for k in self.columns})
         self._file.flush()
         if self._writer is not None:
             for key, value in row.items():

@@ -81,7 +81,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
     else:
         live, frames, updates = restore(data, model, optimizer, rng, envs, config, out)
     logger = TrainLogger(out, config.frames, frames, updates, config.tensorboard,
-                         config.progress_bar)
+                         config.progress_bar, getattr(live.envs, "log_columns", ()))
     evaluate = evaluate_fn(model)
     done_here = 0
     try:
@@ -100,7 +100,7 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
             elapsed = time.perf_counter() - start
             row = {"update": updates, "frames": frames, "time": elapsed,
                    "fps": config.ppo.steps_per_update / elapsed, **summarize_episodes(stats),
-                   **losses}
+                   **losses, **env_log_fields(live.envs)}
             if updates % config.log_every == 0:
                 logger.log(row)
             logger.progress(frames, row["fps"], row["return_mean"], row["discounted_return_mean"])
@@ -115,6 +115,12 @@ def train(config: TrainConfig, resume: bool = False, env_factory: EnvFactory | N
         logger.close()
         live.envs.close()
     return Run(config, model, out, frames, updates, read_log(out))
+
+
+def env_log_fields(envs: Any) -> dict[str, Any]:
+    """What the envs add to each log row (the sequence curriculum's stage), if anything."""
+    fields = getattr(envs, "log_fields", None)
+    return fields() if callable(fields) else {}
 
 
 def pretrain(config: TrainConfig, resume: bool = False, **kwargs: Any) -> tuple[Run, Path]:

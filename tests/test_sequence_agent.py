@@ -1,0 +1,280 @@
+"""The ``seq`` agent: set encoder, curriculum, sequence env rewards, planner, training, resume."""
+
+import csv
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+
+from ltlcore import parse
+from ltlcore.automata.reach_avoid import ReachAvoid, Step
+from ltlrl.agents.planner import PlanningPolicy, SequencePlanner
+from ltlrl.agents.sequence_encoder import ReachAvoidEncoder, SetEncoder
+from ltlrl.envs.automaton import AutomatonRun, task_automaton
+from ltlrl.envs.sequence import Curriculum, SequenceEnv, SequenceLayout, Stage
+from ltlrl.errors import UserError
+from ltlrl.evaluation import evaluate_formulas
+from ltlrl.training import make_config, train
+from ltlrl.training.checkpoint import load_checkpoint, load_run
+from ltlrl.training.logging import read_log
+
+PROPS = ("a", "b", "c", "d", "e")
+
+
+def letters(*names):
+    """A letter set of one-hot letters ('' is the empty letter)."""
+    return frozenset(frozenset((n,)) if n else frozenset() for n in names)
+
+
+def reach(*names, avoid=(), epsilon=False):
+    return Step(0, 1, letters(*names), letters(*avoid), epsilon)
+
+
+# --------------------------------------------------------------------------- the encoder
+
+def test_set_encoder_is_permutation_invariant_and_tells_sets_apart():
+    torch.manual_seed(0)
+    enc = SetEncoder(6, 16)
+    x = torch.randn(3, 5, 6)
+    mask = torch.tensor([[1, 1, 0, 1, 0], [1, 0, 0, 0, 0], [1, 1, 1, 1, 1]], dtype=torch.float32)
+    perm = torch.randperm(5)
+    out = enc(x, mask)
+    torch.testing.assert_close(enc(x[:, perm], mask[:, perm]), out)
+    assert not torch.allclose(out[0], out[1])  # other members, another embedding
+    # the slot form (one-hot letters) is the same network on the identity's rows
+    slots = torch.tensor([[1.0, 0, 1, 0, 0, 1]])
+    eye = torch.eye(6).unsqueeze(0)
+    torch.testing.assert_close(enc.of_slots(slots), enc(eye, slots))
+
+
+def test_sequence_encoder_reads_order_and_ignores_padding():
+    torch.manual_seed(0)
+    layout = SequenceLayout(PROPS, 4)
+    enc = ReachAvoidEncoder(layout.slots, 8, 16)
+    ab = layout.encode([reach("a"), reach("b")], None, PROPS)
+    ba = layout.encode([reach("b"), reach("a")], None, PROPS)
+    out = enc(torch.as_tensor(np.stack([ab, ba])))
+    assert out.shape == (2, 16)
+    assert not torch.allclose(out[0], out[1])
+    padded = ab.copy()
+    padded[2:, : 2 * layout.slots] = 1.0  # junk in invalid rows (their valid flag is 0)
+    torch.testing.assert_close(enc(torch.as_tensor(padded[None])), out[:1])
+
+
+def test_layout_maps_the_empty_letter_to_every_letter_outside_the_task():
+    layout = SequenceLayout(PROPS)
+    mask = layout.letter_mask(letters(""), atoms=("a", "b"))
+    assert mask.tolist() == [1, 0, 0, 1, 1, 1]  # ∅, c, d, e
+    with pytest.raises(UserError, match="one-hot"):
+        layout.letter_mask(frozenset({frozenset({"a", "b"})}), PROPS)
+
+
+# --------------------------------------------------------------------------- the curriculum
+
+def test_curriculum_advances_exactly_when_the_window_passes_the_threshold():
+    cur = Curriculum(PROPS, stages=(Stage("one"), Stage("two"), Stage("three")), threshold=0.8,
+                     window=10)
+    outcomes = [False] * 3 + [True] * 6  # 9 episodes: the window is not full yet
+    assert not any(cur.record(x) for x in outcomes)
+    assert not cur.record(True)          # 7 of 10: below
+    assert cur.stage == 0
+    assert cur.record(True)              # the oldest failure drops out: 8 of 10 passes
+    assert cur.stage == 1 and not cur.recent
+    for _ in range(10):
+        cur.record(True)
+    assert cur.stage == 2
+    assert not any(cur.record(True) for _ in range(30))  # the last stage stays
+    assert cur.log_fields() == {"curriculum_stage": 3}
+
+
+def test_curriculum_stages_draw_what_they_say():
+    rng = np.random.default_rng(0)
+    first = Curriculum(PROPS)
+    for _ in range(20):
+        s = first.sample(rng)
+        assert len(s.prefix) == 1 and not s.loop and not s.prefix[0].avoid
+    last = Curriculum(PROPS, stage=3)
+    drawn = [last.sample(rng) for _ in range(200)]
+    assert any(s.loop for s in drawn) and any(not s.loop for s in drawn)
+    assert any(x.epsilon for s in drawn for x in s.steps)
+    for s in drawn:
+        for x in s.steps:
+            assert not (x.reach & x.avoid)
+
+
+# --------------------------------------------------------------------------- the env
+
+class LetterPad(gym.Env):
+    """A world whose action i makes proposition i true (action len(PROPS): none)."""
+
+    propositions = PROPS
+    event_letters = "one-hot"
+
+    def __init__(self):
+        self.observation_space = spaces.Box(0, 1, (2,), np.float32)
+        self.action_space = spaces.Discrete(len(PROPS) + 1)
+        self._event = frozenset()
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self._event = frozenset()
+        return np.zeros(2, np.float32), {}
+
+    def step(self, action):
+        self._event = frozenset((PROPS[action],)) if action < len(PROPS) else frozenset()
+        return np.zeros(2, np.float32), 0.0, False, False, {}
+
+    def events(self):
+        return self._event
+
+
+def play(seq, actions, max_steps=20):
+    env = SequenceEnv(LetterPad(), Curriculum(PROPS), max_steps, SequenceLayout(PROPS, 4))
+    obs, _ = env.reset(seed=0, options={"sequence": seq})
+    out = [obs]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append((obs, r, term, trunc, info))
+    return env, out
+
+
+def test_sequence_env_rewards_completion_and_punishes_avoid_sets():
+    seq = ReachAvoid((reach("a", avoid=("c",)), reach("b")), ())
+    env, out = play(seq, [1, 0, 2, 1])  # b (wait), a (step 1 done), c (allowed now), b: done
+    assert [o[1] for o in out[1:]] == [0.0, 0.0, 0.0, 1.0]
+    assert [o[2] for o in out[1:]] == [False, False, False, True]
+    assert out[-1][4]["satisfied"] and not out[-1][4]["falsified"]
+    layout = env.layout
+    assert out[0]["sequence"][0, 1] == 1 and out[0]["sequence"][0, layout.slots + 3] == 1
+    assert out[2][0]["sequence"][0, 2] == 1 and out[2][0]["sequence"][1, -1] == 0  # b left
+    _, out = play(seq, [1, 2])  # c while a is still to reach: lost
+    assert out[-1][1] == -1.0 and out[-1][2] and out[-1][4]["falsified"]
+
+
+def test_sequence_env_loops_pay_each_lap_and_passes_epsilon_steps():
+    seq = ReachAvoid((reach("a"),), (reach("b"), reach("c")))
+    env, out = play(seq, [0, 1, 2, 1, 2, 1], max_steps=6)
+    assert [o[1] for o in out[1:]] == [0.0, 0.0, 1.0, 0.0, 1.0, 0.0]
+    assert not any(o[2] for o in out[1:]) and out[-1][3]  # runs to the time limit
+    assert out[-1][4]["laps"] == 2
+    first = out[3][0]["sequence"]  # back at the loop's start: both loop steps, loop-flagged
+    assert first[0, 2] == 1 and first[1, 3] == 1 and first[:2, -2].tolist() == [1, 1]
+    stay = ReachAvoid((reach(epsilon=True),),
+                      (Step(1, 1, letters("", "b", "c", "d", "e"), letters("a")),))
+    _, out = play(stay, [5, 1, 0])
+    assert out[0]["sequence"][0, -3] == 0  # the ε-step is passed at once
+    assert [o[1] for o in out[1:]] == [1.0, 1.0, -1.0]
+
+
+# --------------------------------------------------------------------------- the planner
+
+def _obs(task, state, formula=None):
+    return {"task": (formula or task,), "automaton_task": (task,),
+            "automaton_state": np.array([state]), "obs": np.zeros((1, 2), np.float32)}
+
+
+def test_planner_picks_the_highest_valued_sequence_and_replans_on_change():
+    layout = SequenceLayout(PROPS, 6)
+    planner = SequencePlanner(layout, epsilon_base=6, epsilon_actions=2)
+    task = parse("F(a & F c) | F(b & F d)")
+    prefer = {"b": 1}
+
+    def critic(row, seqs):  # the value: whether the first step reaches the preferred letter
+        return seqs[:, 0, 1 + PROPS.index(next(iter(prefer)))]
+
+    (plan,) = planner.plan(_obs(task, -1), np.array([True]), critic)
+    assert plan.sequence.steps[0].reach == letters("b")
+    prefer.clear(); prefer["a"] = 1
+    (same,) = planner.plan(_obs(task, -1), np.array([False]), critic)
+    assert same is plan and planner.replans == 1  # no state change: no re-plan
+    moved = parse("F d")                                 # progressed after b
+    (new,) = planner.plan(_obs(task, -1, moved), np.array([False]), critic)
+    assert planner.replans == 2 and new.sequence.steps[0].reach == letters("d")
+
+
+def test_planner_takes_the_epsilon_jump_its_sequence_says():
+    layout = SequenceLayout(PROPS, 6)
+    planner = SequencePlanner(layout, epsilon_base=6, epsilon_actions=2)
+    task = parse("F G !a")
+    ldba = task_automaton(task, "one-hot")
+
+    def critic(row, seqs):  # prefer jumping at once
+        return seqs[:, 0, 2 * layout.slots]
+
+    (plan,) = planner.plan(_obs(task, ldba.initial), np.array([True]), critic)
+    assert not plan.sequence.steps[0].epsilon and plan.epsilon_action is None
+    assert plan.sequence.steps[1].epsilon  # reach a letter that is not a, then jump
+    after = plan.sequence.steps[0].target
+    (plan,) = planner.plan(_obs(task, after), np.array([False]), critic)
+    assert plan.sequence.steps[0].epsilon
+    run = AutomatonRun(ldba)
+    run.state = after
+    assert plan.epsilon_action == 6 + run.jump_targets().index(plan.sequence.steps[0].target)
+
+
+def test_planning_policy_jumps_in_the_automaton_env():
+    env = gym.make("ltlrl/LetterWorld-v0", tasks="F G !a", map_mode="random",
+                   automaton={"observe_run": True, "letters": "one-hot", "epsilon_actions": 4})
+    cfg = make_config("letterworld", "avoidance", "seq", num_envs=1, out="unused")
+    from ltlrl.training.factories import sequence_model
+    vec = gym.vector.SyncVectorEnv([lambda: env])
+    vec.propositions = env.unwrapped.propositions
+    policy = sequence_model(cfg, vec)
+    slots = policy.planner.layout.slots
+    policy.values = lambda row, seqs: seqs[:, 0, 2 * slots]  # a stub critic: jump first
+    obs, info = vec.reset(seed=0)
+    start, jumped = np.array([True]), None
+    for _ in range(10):  # reach a letter that is not a (any first move but onto a), then jump
+        state = int(obs["automaton_state"][0])
+        res = policy.act(obs, None, start)
+        obs, _, _, _, info = vec.step(res.actions)
+        start = np.array([False])
+        if res.actions[0] >= 4:  # Discrete(4) world moves, then the ε-jumps
+            jumped = (res.actions[0], state, int(obs["automaton_state"][0]), info["epsilon"][0])
+            break
+    assert jumped is not None and jumped[0] == 4 and jumped[3] and jumped[1] != jumped[2]
+    assert policy.planner.replans >= 2
+    vec.close()
+
+
+# --------------------------------------------------------------------------- training
+
+def seq_config(out, frames=512):
+    return make_config("letterworld", "avoidance", "seq", frames=frames, num_envs=4,
+                       out=str(out), checkpoint_every=1, progress_bar=False, tensorboard=False,
+                       ppo_overrides={"steps_per_update": 128, "epochs": 2, "minibatch_size": 64},
+                       env_kwargs={"window": 8})
+
+
+def test_seq_preset_is_deepltls_letterworld_settings():
+    cfg = make_config("letterworld", "avoidance", "seq")
+    assert (cfg.ppo.epochs, cfg.ppo.minibatch_size, cfg.ppo.discount) == (8, 256, 0.94)
+    assert cfg.env_kwargs["map_mode"] == "fresh" and "DeepLTL" in cfg.preset
+    with pytest.raises(UserError, match="env observation"):
+        make_config("bootcamp", "avoidance", "seq")
+
+
+def test_tiny_seq_run_logs_its_stage_evaluates_on_formulas_and_resumes(tmp_path):
+    cfg = seq_config(tmp_path / "run")
+    train(cfg, max_updates=2)
+    saved = pickle.loads(load_checkpoint(tmp_path / "run" / "checkpoint.pt")["envs"])
+    run = train(cfg, resume=True)
+    assert run.updates == 4 and (tmp_path / "run" / "model.pt").is_file()
+    with open(tmp_path / "run" / "log.csv", newline="") as handle:
+        header = next(csv.reader(handle))
+    assert header[-1] == "curriculum_stage"
+    log = read_log(tmp_path / "run")
+    assert [r["update"] for r in log] == [1, 2, 3, 4]
+    assert log[1]["curriculum_stage"] == saved.curriculum.stage + 1  # restored on resume
+    assert all(a["curriculum_stage"] <= b["curriculum_stage"] for a, b in zip(log, log[1:]))
+    suite = tmp_path / "suite.ltl"
+    suite.write_text("F(a & F b)\nG F a & G F b\n")
+    loaded = load_run(tmp_path / "run")
+    assert isinstance(loaded.model, PlanningPolicy)
+    (_, finite), (_, infinite) = evaluate_formulas(loaded, suite, episodes=2, maps="fresh")
+    assert len(finite.lengths) == 2 and not finite.visits
+    assert len(infinite.visits) == 2
+    assert loaded.model.planner.replans >= 4
