@@ -10,8 +10,19 @@ import torch
 from gymnasium import spaces
 
 from ltlcore import parse
-from ltlcore.automata.reach_avoid import ReachAvoid, Step
-from ltlrl.agents.planner import PlanningPolicy, SequencePlanner
+from ltlcore.automata.reach_avoid import (
+    ReachAvoid,
+    Step,
+    TooManySequences,
+    greedy_reach_avoid,
+    reach_avoid,
+)
+from ltlrl.agents.planner import (
+    ENUMERATION_CAP,
+    PlanningPolicy,
+    SequencePlanner,
+    candidate_sequences,
+)
 from ltlrl.agents.sequence_encoder import ReachAvoidEncoder, SetEncoder
 from ltlrl.envs.automaton import AutomatonRun, task_automaton
 from ltlrl.envs.sequence import Curriculum, SequenceEnv, SequenceLayout, Stage
@@ -278,3 +289,25 @@ def test_tiny_seq_run_logs_its_stage_evaluates_on_formulas_and_resumes(tmp_path)
     assert len(finite.lengths) == 2 and not finite.visits
     assert len(infinite.visits) == 2
     assert loaded.model.planner.replans >= 4
+
+
+def test_greedy_sequence_follows_the_nearest_acceptance_when_enumeration_is_too_big():
+    seq = greedy_reach_avoid(task_automaton(parse("!c U (a & F b)"), "one-hot"))
+    assert [x.reach for x in seq.prefix] == [letters("a"), letters("b")]
+    assert seq.prefix[0].avoid == letters("c") and seq.loop[0].accepting
+    rec = greedy_reach_avoid(task_automaton(parse("G F a & G F b"), "one-hot"))
+    assert any(x.accepting for x in rec.loop)
+    reached = {p for x in rec.steps for letter in x.reach for p in letter}
+    assert {"a", "b"} <= reached
+    big = parse("!f U (d & !k U (b & !g U h)) & !c U (e & !l U (a & !j U i))")
+    ldba = task_automaton(big, "one-hot")
+    with pytest.raises(TooManySequences):
+        reach_avoid(ldba, max_sequences=ENUMERATION_CAP)
+    (only,) = candidate_sequences(ldba, ldba.initial, 16)
+    assert only == greedy_reach_avoid(ldba) and any(x.epsilon for x in only.steps)
+    assert [x.reach for x in only.prefix[:2]] == [letters("d"), letters("b")]
+    planner = SequencePlanner(SequenceLayout(tuple("abcdefghijkl")), 4, 4)
+    (plan,) = planner.plan(_obs(big, -1), np.array([True]), lambda row, seqs: seqs[:, 0, 0])
+    assert plan.epsilon_action is None  # a co-safe task: its jumps are the planner's own
+    assert not any(x.epsilon for x in plan.sequence.steps)
+    assert plan.sequence.steps[0].reach == letters("d")

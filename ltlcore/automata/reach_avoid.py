@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from ..semantics import as_assignment
 from .ldba import LDBA, Letters, alphabet
 
-__all__ = ["Step", "ReachAvoid", "TooManySequences", "reach_avoid", "MAX_SEQUENCES"]
+__all__ = ["Step", "ReachAvoid", "TooManySequences", "reach_avoid", "greedy_reach_avoid",
+           "MAX_SEQUENCES"]
 
 MAX_SEQUENCES = 1_000  # default cap on sequences found before pruning
 _WORK_PER_SEQUENCE = 50  # the depth-first search may expand this many nodes per allowed sequence
@@ -218,3 +219,50 @@ def _prune(found: Iterable[ReachAvoid]) -> list[ReachAvoid]:
         seen.add(key)
         kept.append(s)
     return kept
+
+
+def greedy_reach_avoid(ldba: LDBA, q: int | None = None, letters: Letters = None, *,
+                       max_steps: int = 32, epsilon: bool = True) -> ReachAvoid | None:
+    """One reach-avoid sequence from ``q`` (for states whose sequences are too many to
+    enumerate): each step the one nearest to a state with an accepting self-loop, which is
+    then the loop (where the LDBA has none, nearest to an accepting edge), with ε-steps only
+    if ``epsilon``; None when none is found within ``max_steps`` steps."""
+    if not isinstance(ldba, LDBA):
+        raise TypeError(f"greedy_reach_avoid expects an LDBA, got {type(ldba).__name__}")
+    q = ldba.initial if q is None else q
+    allowed = _restriction(ldba, letters)
+    out = {u: [s for s in _options(ldba, u, allowed) if epsilon or not s.epsilon]
+           for u in ldba.states}
+    stay = {u: s for u in ldba.states for s in out[u]
+            if s.accepting and s.target == u and not s.epsilon}
+    dist = [0.0 if u in stay else float("inf") for u in ldba.states]
+
+    def cost(s: Step) -> float:
+        if s.accepting and not stay:
+            return 1.0
+        return (0.0 if s.epsilon else 1.0) + dist[s.target]
+
+    changed = True
+    while changed:  # Bellman-Ford relaxation of the distances
+        changed = False
+        for u in ldba.states:
+            best = min([dist[u], *(cost(s) for s in out[u] if s.target != u)])
+            if best < dist[u]:
+                dist[u], changed = best, True
+    seen = {q: 0}
+    steps: list[Step] = []
+    u = q
+    while len(steps) < max_steps:
+        if u in stay:
+            return ReachAvoid(tuple(steps), (stay[u],))
+        options = [s for s in out[u] if s.target != u or s.accepting]
+        step = min(options, key=lambda s: (cost(s), s.epsilon, s.target), default=None)
+        if step is None or cost(step) == float("inf"):
+            return None
+        steps.append(step)
+        if step.target in seen and any(s.accepting for s in steps[seen[step.target]:]):
+            j = seen[step.target]
+            return ReachAvoid(tuple(steps[:j]), tuple(steps[j:]))
+        seen[step.target] = len(steps)
+        u = step.target
+    return None

@@ -22,7 +22,12 @@ import torch
 from torch import nn
 
 from ltlcore.automata.ldba import LDBA
-from ltlcore.automata.reach_avoid import ReachAvoid, TooManySequences, reach_avoid
+from ltlcore.automata.reach_avoid import (
+    ReachAvoid,
+    TooManySequences,
+    greedy_reach_avoid,
+    reach_avoid,
+)
 
 from ..envs.automaton import AutomatonRun, task_automaton
 from ..envs.sequence import SequenceLayout
@@ -31,6 +36,7 @@ from .policy import ActResult, EvalResult
 __all__ = ["Plan", "SequencePlanner", "PlanningPolicy", "candidate_sequences"]
 
 LETTERS = "one-hot"  # the sequence observations' letters (and so the planner's automata)
+ENUMERATION_CAP = 200  # sequences enumerated per state before the greedy fallback
 Critic = Callable[[Any, np.ndarray], np.ndarray]  # (one env observation, sequences) -> values
 
 
@@ -46,17 +52,22 @@ class Plan:
 
 
 @functools.lru_cache(maxsize=4096)
-def candidate_sequences(ldba: LDBA, state: int, allow_epsilon: bool, limit: int,
-                        ) -> tuple[ReachAvoid, ...]:
-    """The state's reach-avoid sequences, shortest first, at most ``limit`` (none with an
-    ε-step unless ``allow_epsilon``)."""
+def candidate_sequences(ldba: LDBA, state: int, limit: int) -> tuple[ReachAvoid, ...]:
+    """The state's reach-avoid sequences, shortest first, at most ``limit``; past
+    ``ENUMERATION_CAP`` sequences, the one greedy sequence of ``greedy_reach_avoid``."""
     try:
-        found = reach_avoid(ldba, state, max_sequences=max(limit, 100))
-    except TooManySequences:
-        found = reach_avoid(ldba, state, max_sequences=10_000)
-    if not allow_epsilon:
-        found = [s for s in found if not any(x.epsilon for x in s.steps)]
+        found = reach_avoid(ldba, state, max_sequences=ENUMERATION_CAP)
+    except TooManySequences:  # a product of many sub-tasks: follow the nearest acceptance
+        greedy = greedy_reach_avoid(ldba, state)
+        found = [] if greedy is None else [greedy]
     return tuple(found[:limit])
+
+
+def without_epsilon(seq: ReachAvoid) -> ReachAvoid:
+    """The sequence without its ε-steps: for a co-safe task the env judges by progression, so
+    the planner's own automaton's jumps need no action (as the training env passes them)."""
+    return ReachAvoid(tuple(s for s in seq.prefix if not s.epsilon),
+                      tuple(s for s in seq.loop if not s.epsilon))
 
 
 class SequencePlanner:
@@ -99,14 +110,17 @@ class SequencePlanner:
         infinite = state >= 0
         ldba = task_automaton(formula, LETTERS)
         q = state if infinite else ldba.initial
-        options = [s for s in candidate_sequences(ldba, q, infinite, self.candidates)
-                   if self._jump_action(ldba, q, s) is not False]
+        options = list(candidate_sequences(ldba, q, self.candidates))
+        if infinite:
+            options = [s for s in options if self._jump_action(ldba, q, s) is not False]
+        else:  # no automaton runs in the env: the jumps are the planner's own, free
+            options = [without_epsilon(s) for s in options]
         if not options:
             return Plan(key, None, self.layout.encode((), None, ()))
         atoms = ldba.atoms
         encoded = [self.layout.encode_sequence(s, atoms) for s in options]
         best = int(np.argmax(critic(row, np.stack(encoded)))) if len(options) > 1 else 0
-        jump = self._jump_action(ldba, q, options[best])
+        jump = self._jump_action(ldba, q, options[best]) if infinite else None
         return Plan(key, options[best], encoded[best], None if jump is None else int(jump))
 
     def _jump_action(self, ldba: LDBA, q: int, seq: ReachAvoid) -> int | None | bool:
