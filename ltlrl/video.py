@@ -34,10 +34,12 @@ def record_episodes(run: Any, out: str | Path, episodes: int = 3, split: str = "
 
     from .envs import WORLDS
     from .evaluation import map_options, task_sampler
+    from .training.factories import acting_env_options
 
     config = run.config
-    kwargs = {**config.env_kwargs, **map_options(run, "train"),
-              "task_observation": config.spec.task_observation, "tasks": config.env_tasks}
+    kwargs = acting_env_options(config, {
+        **config.env_kwargs, **map_options(run, "train"),
+        "task_observation": config.spec.task_observation, "tasks": config.env_tasks})
     env = gym.make(WORLDS[config.env].env_id, render_mode="rgb_array", **kwargs)
     props = env.get_wrapper_attr("propositions")
     sampler = FixedTasks((parse(formula),)) if formula else task_sampler(config, split, props)

@@ -311,3 +311,13 @@ def test_greedy_sequence_follows_the_nearest_acceptance_when_enumeration_is_too_
     assert plan.epsilon_action is None  # a co-safe task: its jumps are the planner's own
     assert not any(x.epsilon for x in plan.sequence.steps)
     assert plan.sequence.steps[0].reach == letters("d")
+
+
+def test_acting_env_options_show_the_planner_the_automaton_run():
+    from ltlrl.training.factories import acting_env_options
+    cfg = seq_config("unused")
+    out = acting_env_options(cfg, {**cfg.env_kwargs, "tasks": "avoidance"})
+    assert out["automaton"]["observe_run"] and "window" not in out
+    assert out["map_mode"] == "fresh" and out["task_observation"] == "full"
+    gnn = make_config("letterworld", "avoidance", "gnn", out="unused")
+    assert acting_env_options(gnn, {"map_mode": "fixed"}) == {"map_mode": "fixed"}

@@ -122,10 +122,11 @@ def agent_env(run: Any, task: str | None) -> Any:
     """The run's own world with text rendering: its env options and task distribution, on its
     training map (LetterWorld), with the task observation its method sees."""
     from ..evaluation import map_options
+    from ..training.factories import acting_env_options
 
     config = run.config
-    kwargs = {**config.env_kwargs, **map_options(run, "train"),
-              "task_observation": config.spec.task_observation}
+    kwargs = acting_env_options(config, {**config.env_kwargs, **map_options(run, "train"),
+                                         "task_observation": config.spec.task_observation})
     return _make(config.env, None if task else config.env_tasks, **kwargs)
 
 

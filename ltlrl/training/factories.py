@@ -21,7 +21,8 @@ from .config import TrainConfig
 if TYPE_CHECKING:
     from ..agents.model import ActorCritic
 
-__all__ = ["EnvFactory", "ModelFactory", "make_envs", "propositions_of", "model_config",
+__all__ = ["EnvFactory", "ModelFactory", "make_envs", "sequence_envs", "acting_env_options",
+           "sequence_model", "propositions_of", "model_config",
            "make_model", "resolve_device", "make_optimizer", "load_pretrained",
            "pretrained_digest", "seed_everything", "describe_parameters"]
 
@@ -55,22 +56,32 @@ def sequence_envs(config: TrainConfig, seed: int):
     ``env_kwargs["tasks"]`` (evaluation, ``ltlrl play``) the automaton-tracked formula env
     whose run the planner follows (the sequence env's own options dropped)."""
     from ..envs import WORLDS, make_vec
-    from ..envs.sequence import SEQUENCE_OPTIONS, make_sequence_vec
+    from ..envs.sequence import make_sequence_vec
 
     kwargs = dict(config.env_kwargs)
     if "tasks" not in kwargs:
         return make_sequence_vec(config.env, config.num_envs, seed, **kwargs)
-    for name in SEQUENCE_OPTIONS:
-        if name != "timeout":
-            kwargs.pop(name, None)
-    if config.env == "letterworld":
-        kwargs.setdefault("map_mode", "fresh")
-    kwargs["automaton"] = {"observe_run": True, "letters": "one-hot",
-                           "epsilon_actions": SEQUENCE_EPSILON_ACTIONS}
-    kwargs["task_observation"] = "full"
+    kwargs = acting_env_options(config, kwargs)
     if config.task_streams == "shared":
         kwargs.setdefault("task_seed", seed)
     return make_vec(WORLDS[config.env].env_id, config.num_envs, seed=seed, **kwargs)
+
+
+def acting_env_options(config: TrainConfig, kwargs: dict[str, Any]) -> dict[str, Any]:
+    """Options of the formula env a run acts in (evaluation, ``ltlrl play``, videos): as given
+    for most methods; for a sequence method without the sequence env's own options and with
+    the automaton run observed, whose state the planner follows."""
+    if config.spec.encoder != "sequence":
+        return kwargs
+    from ..envs.sequence import SEQUENCE_OPTIONS
+
+    out = {k: v for k, v in kwargs.items() if k not in SEQUENCE_OPTIONS or k == "timeout"}
+    if config.env == "letterworld":
+        out.setdefault("map_mode", "fresh")
+    out["automaton"] = {"observe_run": True, "letters": "one-hot",
+                        "epsilon_actions": SEQUENCE_EPSILON_ACTIONS}
+    out["task_observation"] = "full"
+    return out
 
 
 def propositions_of(envs) -> tuple[str, ...]:
