@@ -163,10 +163,11 @@ def agent_env(run: Any, task: str | None) -> Any:
     from ltlcore.hierarchy import is_cosafe
 
     from ..evaluation import map_options
+    from ..training.factories import acting_env_options
 
     config = run.config
-    kwargs = {**config.env_kwargs, **map_options(run, "train"),
-              "task_observation": config.spec.task_observation}
+    kwargs = acting_env_options(config, {**config.env_kwargs, **map_options(run, "train"),
+                                         "task_observation": config.spec.task_observation})
     if task and not is_cosafe(parse(task)) and not kwargs.get("automaton"):
         kwargs["automaton"] = True  # an infinite task: scored by its automaton
     return _make(config.env, None if task else config.env_tasks, **kwargs)
