@@ -62,3 +62,15 @@ def test_a_bad_formula_file_is_a_clear_error_naming_file_and_line(run, tmp_path,
     assert main(["evaluate", str(run.path), "--formulas", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{path}:2: not a formula" in err and "Traceback" not in err
+
+
+def test_random_plays_a_uniform_policy_in_the_run_s_env(run, tmp_path, capsys):
+    path = tmp_path / "suite.ltl"
+    path.write_text(SUITE)
+    assert main(["evaluate", str(run.path), "--formulas", str(path), "--episodes", "3",
+                 "--maps", "fresh", "--json", "--random"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    from ltlrl.evaluation import random_run
+    expected = evaluate_formulas(random_run(run), path, episodes=3, maps="fresh")
+    for row, (_, stats) in zip(out["per_formula"], expected):
+        assert row["per_run"][str(run.path)]["total_reward"] == stats.summary()["total_reward"]

@@ -17,6 +17,7 @@ from ..evaluation import (
     evaluate_formulas,
     format_table,
     mean_ci,
+    random_run,
 )
 
 
@@ -38,6 +39,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--maps", choices=MAP_SPLITS, default="train",
                    help="LetterWorld: the run's training map (default) or fresh, unseen maps")
     p.add_argument("--deterministic", action="store_true", help="greedy actions, not sampled")
+    p.add_argument("--random", action="store_true",
+                   help="play a uniformly random policy in each run's env (its world, map, "
+                        "tasks and action space) instead of its agent: the reference row "
+                        "(default: the agent)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
     p.add_argument("--video", metavar="OUT.gif",
                    help="also record a few episodes of the first run (default: no video)")
@@ -53,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
     from ..training.checkpoint import load_run
 
     runs = [load_run(Path(p)) for p in args.runs]
+    if args.random:
+        runs = [random_run(r) for r in runs]
     if args.formulas:
         return run_suite(runs, args)
     per_run, groups = {}, defaultdict(list)
