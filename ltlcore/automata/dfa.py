@@ -25,7 +25,7 @@ the whole alphabet.
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from ..formula import FALSE, TRUE, Formula, Not, Op
@@ -34,7 +34,7 @@ from ..semantics import as_assignment, evaluate_finite
 from ..simplifier import simplify
 from .buchi import to_buchi
 from .errors import AutomatonTooLarge, abbreviate
-from .guards import Cube, letter_of, local_to_global, mask_of, minimal_dnf
+from .guards import Cube, letter_of, local_to_global, mask_of, minimal_dnf, project_mask
 from .hoa import dfa_to_dot, dfa_to_hoa, dfa_to_reward_machine
 
 __all__ = ["DFA", "to_dfa", "MAX_STATES", "MAX_STATE_ATOMS"]
@@ -91,7 +91,7 @@ class DFA:
     def step(self, q: int, letter: Iterable[str]) -> int:
         """The state after reading ``letter`` (a set of atoms) in state ``q``."""
         mask = mask_of(as_assignment(letter, "letter"), self._index)
-        target = self.moves[q].get(_project(mask, self.reads[q]))
+        target = self.moves[q].get(project_mask(mask, self.reads[q]))
         if target is None or (self._masks is not None and mask not in self._masks):
             raise ValueError(f"letter {sorted(letter)} is not in this DFA's alphabet")
         return target
@@ -132,7 +132,7 @@ class DFA:
         (for the full alphabet: the atoms outside the reads false)."""
         if self.alphabet is not None:
             for x in self.alphabet:
-                if _project(mask_of(x, self._index), self.reads[q]) == local:
+                if project_mask(mask_of(x, self._index), self.reads[q]) == local:
                     return x
         return letter_of(local_to_global((local, 0), self.reads[q])[0], self.atoms)
 
@@ -165,15 +165,6 @@ class DFA:
 
     def to_reward_machine(self) -> str:
         return dfa_to_reward_machine(self)
-
-
-def _project(mask: int, bits: Sequence[int]) -> int:
-    """The global letter ``mask`` restricted to ``bits`` (bit ``i`` of the result: ``bits[i]``)."""
-    local = 0
-    for i, g in enumerate(bits):
-        if mask >> g & 1:
-            local |= 1 << i
-    return local
 
 
 class _Builder:
@@ -247,7 +238,7 @@ class _Builder:
             hit = list(enumerate(sets))
         else:
             hit = [(m, letter_of(local_to_global((m, 0), bits)[0], self.atoms))
-                   for m in sorted({_project(m, bits) for m in self.global_letters})]
+                   for m in sorted({project_mask(m, bits) for m in self.global_letters})]
         self.local_letters[bits] = hit
         return hit
 
@@ -437,10 +428,10 @@ def _minimize(dfa: DFA) -> DFA:
 
 
 def _projections(bits: tuple[int, ...], letters: list[int], full: bool) -> list[int]:
-    """``[_project(m, bits) for m in letters]``; built by doubling when ``letters`` is the
+    """``[project_mask(m, bits) for m in letters]``; built by doubling when ``letters`` is the
     whole ``range(2**n)``."""
     if not full:
-        return [_project(m, bits) for m in letters]
+        return [project_mask(m, bits) for m in letters]
     proj = [0]
     position = {g: i for i, g in enumerate(bits)}
     for g in range(len(letters).bit_length() - 1):
@@ -467,7 +458,7 @@ def _quotient(dfa: DFA, block: list[int], table: list[list[int]]) -> DFA:
         targets = {m: number[block[t]] for m, t in dfa.moves[q].items()}
         keep = _relevant(targets, len(dfa.reads[q]))  # positions within reads[q]
         reads.append(tuple(dfa.reads[q][i] for i in keep))
-        moves.append({_project(m, keep): t for m, t in targets.items()})
+        moves.append({project_mask(m, keep): t for m, t in targets.items()})
         labels.append(dfa.labels[q])
     accepting = frozenset(i for i, b in enumerate(order) if rep[b] in dfa.accepting)
     return DFA(dfa.formula, dfa.finite, dfa.atoms, labels, 0, accepting, reads, moves,
@@ -491,4 +482,4 @@ def _relevant(targets: dict[int, int], k: int) -> tuple[int, ...]:
 def _consistent(targets: dict[int, int], bits: tuple[int, ...]) -> bool:
     """Whether the targets are a function of the (local) letters restricted to ``bits``."""
     seen: dict[int, int] = {}
-    return all(seen.setdefault(_project(m, bits), t) == t for m, t in targets.items())
+    return all(seen.setdefault(project_mask(m, bits), t) == t for m, t in targets.items())

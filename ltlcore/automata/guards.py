@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-__all__ = ["Cube", "cube_holds", "letter_of", "mask_of", "minimal_dnf", "dnf_text",
+__all__ = ["Cube", "cube_holds", "letter_of", "mask_of", "project_mask", "minimal_dnf", "dnf_text",
            "local_to_global"]
 
 Cube = tuple[int, int]
@@ -29,6 +29,15 @@ def mask_of(letter: Iterable[str], index: dict[str, int]) -> int:
         if i is not None:
             m |= 1 << i
     return m
+
+
+def project_mask(mask: int, bits: Sequence[int]) -> int:
+    """The global letter ``mask`` restricted to ``bits`` (bit ``i`` of the result: ``bits[i]``)."""
+    local = 0
+    for i, g in enumerate(bits):
+        if mask >> g & 1:
+            local |= 1 << i
+    return local
 
 
 def letter_of(mask: int, atoms: Sequence[str]) -> frozenset[str]:

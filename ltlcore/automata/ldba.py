@@ -40,7 +40,15 @@ from .buchi import Buchi, to_buchi
 from .dfa import to_dfa
 from .emptiness import accepting_lasso, sccs
 from .errors import AutomatonTooLarge, abbreviate
-from .guards import Cube, cube_holds, letter_of, local_to_global, mask_of, minimal_dnf
+from .guards import (
+    Cube,
+    cube_holds,
+    letter_of,
+    local_to_global,
+    mask_of,
+    minimal_dnf,
+    project_mask,
+)
 from .hoa import ldba_to_dot, ldba_to_hoa
 
 __all__ = ["LDBA", "StateLabel", "NotLimitDeterministic", "to_ldba", "alphabet", "MAX_STATES"]
@@ -128,11 +136,7 @@ class LDBA:
 
     def move_mask(self, q: int, mask: int) -> int:
         """``target << 1 | accepting`` for the letter ``mask`` in state ``q``."""
-        local = 0
-        for i, g in enumerate(self.reads[q]):
-            if mask >> g & 1:
-                local |= 1 << i
-        return self.moves[q][local]
+        return self.moves[q][project_mask(mask, self.reads[q])]
 
     def _move(self, q: int, letter: Iterable[str]) -> int:
         key = (q, letter) if isinstance(letter, frozenset) else None
@@ -335,7 +339,7 @@ class _Explorer:
             else:
                 seen: dict[int, int] = {}
                 for g in self.masks:
-                    seen.setdefault(_project(g, bits), g)
+                    seen.setdefault(project_mask(g, bits), g)
                 hit = sorted(seen.items())
             self.locals[bits] = hit
         return hit
@@ -370,14 +374,6 @@ class _Explorer:
             raw.moves.append(out)
             raw.jumps.append(sorted({state(t) for t in jumps(key)}))
         return raw
-
-
-def _project(mask: int, bits: Sequence[int]) -> int:
-    local = 0
-    for i, g in enumerate(bits):
-        if mask >> g & 1:
-            local |= 1 << i
-    return local
 
 
 def _bits_of(mask: int) -> tuple[int, ...]:

@@ -70,6 +70,21 @@ def accepting_distance(ldba: LDBA) -> tuple[float, ...]:
     return tuple(dist)
 
 
+@functools.lru_cache(maxsize=AUTOMATON_CACHE)
+def jump_order(ldba: LDBA) -> tuple[tuple[int, ...], ...]:
+    """Per state, its ε-jump targets nearest to an accepting edge first (then by state): the
+    order of the ε-actions, computed once per automaton rather than at every step."""
+    distance = accepting_distance(ldba)
+    return tuple(tuple(sorted(ldba.epsilon(q), key=lambda t: (distance[t], t)))
+                 for q in ldba.states)
+
+
+@functools.lru_cache(maxsize=AUTOMATON_CACHE)
+def label_texts(ldba: LDBA) -> tuple[str, ...]:
+    """Every state's label printed once, for the env's info."""
+    return tuple(str(label) for label in ldba.labels)
+
+
 @dataclass(frozen=True)
 class Transition:
     """What one letter (or ε-jump) did to the run: the edge was accepting; the run is lost."""
@@ -83,7 +98,7 @@ class AutomatonRun:
 
     def __init__(self, ldba: LDBA) -> None:
         self.ldba = ldba
-        self._distance = accepting_distance(ldba)
+        self._targets = jump_order(ldba)
         self.state = ldba.initial
         self.visits = 0
 
@@ -99,8 +114,12 @@ class AutomatonRun:
 
     def jump_targets(self) -> tuple[int, ...]:
         """The ε-jumps open from here, nearest to an accepting edge first (then by state)."""
-        return tuple(sorted(self.ldba.epsilon(self.state),
-                            key=lambda t: (self._distance[t], t)))
+        return self._targets[self.state]
+
+    @property
+    def label_text(self) -> str:
+        """The current state's label as printed (once per state and automaton)."""
+        return label_texts(self.ldba)[self.state]
 
     def jump(self, choice: int = 0) -> Transition:
         """Take the ``choice``-th ε-jump of :meth:`jump_targets`; ValueError where there is
@@ -226,17 +245,15 @@ class AutomatonTaskableEnv(TaskableEnv):
         else:
             raise UserError(f"the automaton-tracked env needs a Discrete or 1-d Box action space, "
                             f"got {world!r}")
+        extra: dict[str, spaces.Space] = {}
         if self.options.observe_state:
-            assert isinstance(self.observation_space, spaces.Dict)
-            entries = dict(self.observation_space.spaces)
-            entries["automaton"] = FormulaSpace(self.propositions)
-            self.observation_space = spaces.Dict(entries)
+            extra["automaton"] = FormulaSpace(self.propositions)
         if self.options.observe_run:
+            extra["automaton_task"] = FormulaSpace(self.propositions)
+            extra["automaton_state"] = spaces.Box(-1, np.iinfo(np.int64).max, (), np.int64)
+        if extra:
             assert isinstance(self.observation_space, spaces.Dict)
-            entries = dict(self.observation_space.spaces)
-            entries["automaton_task"] = FormulaSpace(self.propositions)
-            entries["automaton_state"] = spaces.Box(-1, np.iinfo(np.int64).max, (), np.int64)
-            self.observation_space = spaces.Dict(entries)
+            self.observation_space = spaces.Dict({**self.observation_space.spaces, **extra})
         self.run: AutomatonRun | None = None
         self._last_obs: Any = None
 
@@ -356,7 +373,7 @@ class AutomatonTaskableEnv(TaskableEnv):
         info: dict[str, Any] = {"accepting": accepting, "epsilon": epsilon,
                                 "accepting_visits": 0 if run is None else run.visits,
                                 "automaton_state": None if run is None else run.state,
-                                "automaton_label": None if run is None else str(run.label),
+                                "automaton_label": None if run is None else run.label_text,
                                 "epsilon_jumps": 0 if run is None else len(run.jump_targets())}
         if self._epsilon_base >= 0:
             info["action_mask"] = self.action_mask()
