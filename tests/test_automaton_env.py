@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import random
 import warnings
 
@@ -215,7 +214,7 @@ def test_every_epsilon_choice_index_reaches_a_listed_jump():
         env.step(0)
         _, _, _, _, info = env.step(4 + choice)
         assert info["automaton_state"] == target
-    assert list(itertools.pairwise(env.run.ldba.states))  # states are plain ints
+    assert all(type(q) is int for q in targets)  # states are plain ints, as info reports them
 
 
 def test_a_person_plays_an_infinite_task_and_sees_the_accepting_visits():
