@@ -46,9 +46,13 @@ class Bench:
     rng: Any
 
     @classmethod
-    def build(cls, method: str, threads: int = 1, out: str = "/tmp/bench-training") -> Bench:
+    def build(cls, method: str, threads: int = 1, out: str = "/tmp/bench-training",
+              maps: str | None = None) -> Bench:
+        """``maps``: LetterWorld's map_mode (None: the method's default; ``seq`` trains on
+        fresh maps)."""
+        extra = {"env_kwargs": {"map_mode": maps}} if maps else {}
         cfg = make_config("letterworld", "avoidance", method, frames=10**9, out=out,
-                          threads=threads, progress_bar=False, tensorboard=False)
+                          threads=threads, progress_bar=False, tensorboard=False, **extra)
         torch.set_num_threads(threads)
         rng = F.seed_everything(cfg.seed)
         envs = F.make_envs(cfg, cfg.seed)

@@ -44,10 +44,12 @@ class Timers:
         setattr(obj, name, timed)
 
 
-def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = False) -> dict:
+def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = False,
+                 maps: str | None = None) -> dict:
     """Frames/s and phase shares of ``updates`` PPO updates (after one warm-up update)."""
-    bench = Bench.build(method, threads)
-    enc = bench.model.ltl_module
+    bench = Bench.build(method, threads, maps=maps)
+    net = getattr(bench.model, "net", bench.model)   # seq: the planner's actor-critic
+    enc = net.ltl_module
     if tree_by_tree:
         enc.encode_distinct = enc.encode_tree_by_tree
     timers = Timers()
@@ -71,7 +73,8 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
     t = timers.total
     env_only = t.get("env", 0.0) - t.get("progression", 0.0)
     frames = updates * bench.frames_per_update
-    return {"method": method + (" (tree-by-tree)" if tree_by_tree else ""),
+    return {"method": method + (" (tree-by-tree)" if tree_by_tree else "")
+            + (f" ({maps} maps)" if maps else ""),
             "fps": frames / total, "cpu_fps": frames / cpu,
             "env": env_only / total, "progression": t.get("progression", 0.0) / total,
             "encoding": t.get("encoding", 0.0) / total, "update": update / total,
@@ -124,6 +127,9 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=4)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--no-baseline", action="store_true", help="skip the tree-by-tree GNN")
+    parser.add_argument("--maps", choices=["fixed", "fresh"],
+                        help="LetterWorld's map_mode for every method (default: each method's "
+                        "own; seq trains on fresh maps, the paper's methods on one fixed map)")
     parser.add_argument("--write-docs", action="store_true")
     parser.add_argument("--json", help="also save the rows as JSON here")
     parser.add_argument("--before", help="rows (--json output) of an earlier run/checkout, "
@@ -135,7 +141,7 @@ def main() -> None:
         before = {r["method"]: r for r in json.loads(Path(args.before).read_text())}
     rows = []
     for method in args.methods:
-        rows.append(bench_method(method, args.updates, args.threads))
+        rows.append(bench_method(method, args.updates, args.threads, maps=args.maps))
         print(rows[-1], flush=True)
     if "gnn" in args.methods and not args.no_baseline:
         rows.append(bench_method("gnn", args.updates, args.threads, tree_by_tree=True))

@@ -251,6 +251,31 @@ def test_planning_policy_jumps_in_the_automaton_env():
     vec.close()
 
 
+def test_repeated_sequences_are_encoded_once_with_the_same_embeddings(monkeypatch):
+    env = gym.make("ltlrl/LetterWorld-v0", tasks="F a", map_mode="random",
+                   automaton={"observe_run": True, "letters": "one-hot", "epsilon_actions": 4})
+    cfg = make_config("letterworld", "avoidance", "seq", num_envs=1, out="unused")
+    from ltlrl.training.factories import sequence_model
+    vec = gym.vector.SyncVectorEnv([lambda: env])
+    vec.propositions = env.unwrapped.propositions
+    net = sequence_model(cfg, vec).net
+    encoder = net.ltl_module
+    width = 2 * encoder.slots + 3
+    rng = np.random.default_rng(0)
+    distinct = (rng.random((3, 8, width)) < 0.3).astype(np.float32)
+    distinct[..., -1] = 1.0                   # every step valid
+    rows = distinct[rng.integers(0, 3, 40)]
+    seen = []
+    real = type(encoder).forward
+    monkeypatch.setattr(type(encoder), "forward",
+                        lambda self, seq: seen.append(len(seq)) or real(self, seq))
+    grouped = net._task_embedding({"sequence": rows}, 40)
+    assert seen == [3]
+    expected = real(encoder, torch.as_tensor(rows))
+    torch.testing.assert_close(grouped, expected)
+    vec.close()
+
+
 # --------------------------------------------------------------------------- training
 
 def seq_config(out, frames=512):

@@ -562,7 +562,13 @@ class ActorCritic(nn.Module):
         task = obs[key]
         if isinstance(module, (ProgressVectorEncoder, ReachAvoidEncoder)):
             vec = task if torch.is_tensor(task) else torch.as_tensor(np.asarray(task, np.float32))
-            return module(vec.to(self.device))
+            groups = unique_rows(vec) if isinstance(module, ReachAvoidEncoder) else None
+            if groups is None:
+                return module(vec.to(self.device))
+            # an episode keeps its sequence for many steps: each distinct one is encoded once
+            first, inverse = groups
+            return module(vec.index_select(0, first).to(self.device)).index_select(
+                0, inverse.to(self.device))
         assert isinstance(module, FormulaEncoder)
         embedded = self._embed(module, task, batch)
         if self.config.automaton_graph:
