@@ -46,6 +46,7 @@ class Comparison:
     at: float
     metric: str = "discounted_return_mean"
     paper: str = ""      # the authors' values where results/reference has no curve for them
+    results: str = ""    # only the trials of this results/ folder (default: every source)
 
 
 COMPARISONS = (
@@ -77,15 +78,27 @@ COMPARISONS = (
                "gnn", 0.5),
     Comparison("(d) GNN beats the sequence models", "letterworld", "partially-ordered", "gnn",
                "gru", 2.0),
-    # ZoneEnv (Figure 5) at its local scale's 5M frames; none for Myopic: theirs leads there
-    Comparison("(c) pretraining speeds learning", "zones", "avoidance", "gnn-pre", "gnn", 5.0),
+    # ZoneEnv (Figure 5) with the simple robot (fig5-local) at its 5M frames
+    Comparison("(c) pretraining speeds learning", "zones", "avoidance", "gnn-pre", "gnn", 5.0,
+               results="fig5-local"),
+    # ZoneEnv with the calibrated Point robot (fig5-calibrated, issue 25); the paper's Figure 5
+    # says both GNNs beat Myopic (at 20M: the authors' GNN_prog is below Myopic at 5M and 10M)
+    *(Comparison(finding, "zones", "avoidance", better, worse, at, results="fig5-calibrated")
+      for at in (5.0, 10.0)
+      for finding, better, worse in (("(c) pretraining speeds learning", "gnn-pre", "gnn"),
+                                     ("(a) Myopic falls behind", "gnn-pre", "myopic"),
+                                     ("(a) Myopic falls behind", "gnn", "myopic"))),
 )
+RESULT_ROOT = Path(__file__).resolve().parents[1] / "results"
 
 
-def seed_values(env: str, tasks: str, method: str, at: float, metric: str) -> list[float]:
-    """Each seed's window mean at ``at`` (seeds that did not reach it are left out)."""
-    values = [window_mean(read_log(p / "log.csv"), at, metric)
-              for p in runs_of(env, tasks, method, more=LONG_RESULTS)]
+def seed_values(env: str, tasks: str, method: str, at: float, metric: str,
+                results: str = "") -> list[float]:
+    """Each seed's window mean at ``at`` (seeds that did not reach it are left out), from
+    every source or only the ``results/<results>`` folder."""
+    runs = (sorted((RESULT_ROOT / results).glob(f"{env}-{tasks}-{method}-s*")) if results
+            else runs_of(env, tasks, method, more=LONG_RESULTS))
+    values = [window_mean(read_log(p / "log.csv"), at, metric) for p in runs]
     return [v for v in values if not math.isnan(v)]
 
 
@@ -129,10 +142,11 @@ def table() -> str:
              "difference, 90% CI | verdict | the paper |",
              "|---|---|---:|---|---|---:|---|---|"]
     for c in COMPARISONS:
-        a = seed_values(c.env, c.tasks, c.better, c.at, c.metric)
-        b = seed_values(c.env, c.tasks, c.worse, c.at, c.metric)
+        a = seed_values(c.env, c.tasks, c.better, c.at, c.metric, c.results)
+        b = seed_values(c.env, c.tasks, c.worse, c.at, c.metric, c.results)
         diff, word = verdict(a, b)
-        lines.append(f"| {c.finding} | {c.env}, {c.tasks} | {c.at:g}M | `{c.better}` "
+        where = f"{c.env} (`{c.results}`)" if c.results else c.env
+        lines.append(f"| {c.finding} | {where}, {c.tasks} | {c.at:g}M | `{c.better}` "
                      f"{_side(a, c.at)} | `{c.worse}` {_side(b, c.at)} | {diff} | {word} | {paper(c)} |")
     return "\n".join(lines)
 
