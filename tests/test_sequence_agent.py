@@ -251,6 +251,35 @@ def test_planning_policy_jumps_in_the_automaton_env():
     vec.close()
 
 
+def test_planning_policy_jumps_on_a_box_world_through_its_extra_component():
+    cfg = make_config("zones", "avoidance", "seq", num_envs=1, out="unused")
+    from ltlrl.training.factories import acting_env_options, sequence_model
+    options = acting_env_options(cfg, {"tasks": "F G !blue"})
+    assert options["automaton"]["epsilon_actions"] == 1
+    env = gym.make("ltlrl/ZoneEnv-v0", **options)
+    vec = gym.vector.SyncVectorEnv([lambda: env])
+    vec.propositions = env.unwrapped.propositions
+    policy = sequence_model(cfg, vec)
+    slots = policy.planner.layout.slots
+    policy.values = lambda row, seqs: seqs[:, 0, 2 * slots]  # a stub critic: jump first
+    obs, info = vec.reset(seed=0)
+    start, jumped = np.array([True]), None
+    for _ in range(10):  # a step outside the zones, then the jump into the G !blue part
+        before = int(obs["automaton_state"][0])
+        res = policy.act(obs, None, start)
+        assert res.actions.shape == (1, 3)
+        clipped = policy.clip_actions(res.actions * 10)
+        assert np.all(np.abs(clipped[0, :2]) <= 1) and clipped[0, 2] == res.actions[0, 2] * 10
+        obs, _, _, _, info = vec.step(clipped)
+        start = np.array([False])
+        if res.actions[0, 2] > 0:
+            jumped = (before, int(obs["automaton_state"][0]), info["epsilon"][0])
+            break
+    assert jumped is not None and jumped[2] and jumped[0] != jumped[1]
+    assert policy.act(obs, None, start).actions[0, 2] < 0   # in the G !blue part: world moves
+    vec.close()
+
+
 def test_repeated_sequences_are_encoded_once_with_the_same_embeddings(monkeypatch):
     env = gym.make("ltlrl/LetterWorld-v0", tasks="F a", map_mode="random",
                    automaton={"observe_run": True, "letters": "one-hot", "epsilon_actions": 4})

@@ -7,7 +7,9 @@ sequences (``ltlcore.reach_avoid``), and keeps the one the critic values highest
 state changes. ``PlanningPolicy`` is the ``seq`` run's policy: on sequence observations
 (training) it is the network; on formula observations (evaluation, ``ltlrl play``) it plans,
 takes the ε-jump itself where the plan's next step is one (action ``n + i``: the ``i``-th open
-jump, ordered as ``AutomatonRun.jump_targets``), and lets the network act otherwise.
+jump, ordered as ``AutomatonRun.jump_targets``; on a Box world, such as ZoneEnv, the action's
+extra last component, > 0 for the first jump, the only one a Box offers), and lets the network
+act otherwise.
 """
 
 from __future__ import annotations
@@ -71,7 +73,9 @@ def without_epsilon(seq: ReachAvoid) -> ReachAvoid:
 
 
 class SequencePlanner:
-    """Per env of a batch, the plan for its current automaton state (re-planned on change)."""
+    """Per env of a batch, the plan for its current automaton state (re-planned on change).
+    Jump ``i`` is the env action ``epsilon_base + i`` for ``i < epsilon_actions`` (None: no
+    jump can be taken)."""
 
     def __init__(self, layout: SequenceLayout, epsilon_base: int | None,
                  epsilon_actions: int, candidates: int = 16) -> None:
@@ -153,7 +157,11 @@ class PlanningPolicy(nn.Module):
         self.net = net
         space = net.action_space
         self.world_actions = int(space.n) if hasattr(space, "n") else None
-        self.planner = SequencePlanner(layout, self.world_actions, epsilon_actions, candidates)
+        if self.world_actions is None:  # a Box: one more component, > 0 takes jump 0
+            self.planner = SequencePlanner(layout, 0, 1, candidates)
+        else:
+            self.planner = SequencePlanner(layout, self.world_actions, epsilon_actions,
+                                           candidates)
 
     # --- acting ---------------------------------------------------------------------------
     @torch.no_grad()
@@ -171,9 +179,14 @@ class PlanningPolicy(nn.Module):
         res = self.net.act(seq_obs, state, done_mask, deterministic)
         actions = np.array(res.actions, copy=True)
         log_probs = np.array(res.log_probs, copy=True)
-        for i, p in enumerate(plans):
-            if p.epsilon_action is not None:
-                actions[i], log_probs[i] = p.epsilon_action, 0.0
+        jumps = np.array([p.epsilon_action is not None for p in plans])
+        log_probs[jumps] = 0.0
+        if self.world_actions is None:
+            actions = np.concatenate([actions, np.where(jumps, 1.0, -1.0)[:, None]], axis=1)
+        else:
+            for i, p in enumerate(plans):
+                if p.epsilon_action is not None:
+                    actions[i] = p.epsilon_action
         return ActResult(actions, log_probs, res.values, res.state)
 
     def values(self, row: Any, sequences: np.ndarray) -> np.ndarray:
@@ -189,6 +202,11 @@ class PlanningPolicy(nn.Module):
         return self.net.initial_state(batch)
 
     def clip_actions(self, actions: np.ndarray) -> np.ndarray:
+        """The network's clipping; a Box's appended ε component passes as it is."""
+        space = self.net.action_space
+        if self.world_actions is None and actions.shape[-1] == space.shape[-1] + 1:
+            return np.concatenate([self.net.clip_actions(actions[..., :-1]),
+                                   actions[..., -1:]], axis=-1)
         return self.net.clip_actions(actions)
 
     def evaluate_actions(self, obs: Mapping[str, Any], actions: Any,

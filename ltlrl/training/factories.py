@@ -6,6 +6,7 @@ experiments plug in theirs through ``EnvFactory``/``ModelFactory``).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import random
 from collections.abc import Callable
@@ -80,10 +81,24 @@ def acting_env_options(config: TrainConfig, kwargs: dict[str, Any]) -> dict[str,
     out = {k: v for k, v in kwargs.items() if k not in SEQUENCE_OPTIONS or k == "timeout"}
     if config.env == "letterworld":
         out.setdefault("map_mode", "fresh")
-    out["automaton"] = {"observe_run": True, "letters": "one-hot",
-                        "epsilon_actions": SEQUENCE_EPSILON_ACTIONS}
+    jumps = SEQUENCE_EPSILON_ACTIONS if _discrete_world(config.env) else 1  # a Box: one
+    out["automaton"] = {"observe_run": True, "letters": "one-hot", "epsilon_actions": jumps}
     out["task_observation"] = "full"
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _discrete_world(env: str) -> bool:
+    """Whether the world's actions are Discrete (else a Box, whose ε-jump is one component)."""
+    import gymnasium as gym
+
+    from ..envs import WORLDS
+
+    world = gym.make(WORLDS[env].bare_id)
+    try:
+        return isinstance(world.action_space, gym.spaces.Discrete)
+    finally:
+        world.close()
 
 
 def propositions_of(envs) -> tuple[str, ...]:
