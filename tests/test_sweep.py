@@ -287,3 +287,45 @@ def test_cli_status_and_user_errors(tmp_path, capsys):
     assert "no experiment file" in capsys.readouterr().err
     assert main(["sweep", str(tmp_path / "tiny.toml"), "--set", "framez=3", "--status"]) == 2
     assert "unknown key(s) ['framez']" in capsys.readouterr().err
+
+
+def test_formula_suites_are_evaluated_recorded_reported_and_redone_when_changed(tmp_path):
+    (tmp_path / "suites").mkdir()
+    suite = tmp_path / "suites" / "mine.ltl"
+    suite.write_text("# two finite tasks and an infinite one\nF a\n\nF (a & F b)\nG F a\n")
+    exp = tiny_experiment(tmp_path, methods=("gnn", "myopic"), seeds=1, frames=256,
+                          overrides={"evaluation": {"suites": ["suites/mine.ltl"]}})
+    assert exp.evaluation.suites == (("mine", ((2, "F a"), (4, "F (a & F b)"), (5, "G F a"))),)
+    summary, _ = sweep(exp, tmp_path)
+    assert not summary.failed
+    results = tmp_path / "results" / "tiny"
+    for trial in expand(exp):
+        record = json.loads((results / trial.name / "suite-mine-train.json").read_text())
+        assert [(f["line"], f["formula"]) for f in record["formulas"]] == \
+            [(2, "F a"), (4, "F (a & F b)"), (5, "G F a")]
+        assert record["episodes"] == 2 and all(f["episodes"] == 2 for f in record["formulas"])
+        assert "accepting_visits" in record["formulas"][2]
+        assert "accepting_visits" not in record["formulas"][0]
+
+    from ltlrl.experiments.report import ReportBuilder
+    text = ReportBuilder(results).build(tmp_path / "img", tmp_path, draw=False).markdown
+    assert "#### Formula suites" in text and "| 5 | `G F a` | visits |" in text
+    assert "mean over the finite formulas | success" in text
+
+    suite.write_text("F b\n")                          # a changed suite: evaluated again
+    changed = tiny_experiment(tmp_path, methods=("gnn", "myopic"), seeds=1, frames=256,
+                              overrides={"evaluation": {"suites": ["suites/mine.ltl"]}})
+    summary, lines = sweep(changed, tmp_path)
+    assert len(summary.finished) == 2 and not any(line.startswith("start") for line in lines)
+    record = json.loads((results / expand(changed)[0].name / "suite-mine-train.json").read_text())
+    assert [f["formula"] for f in record["formulas"]] == ["F b"]
+
+
+def test_an_experiment_without_suites_records_its_trials_as_before(tmp_path):
+    exp = tiny_experiment(tmp_path, seeds=1)
+    assert "suites" not in expand(exp)[0].to_dict()["evaluation"]
+    with pytest.raises(UserError, match="no formula file 'missing.ltl'"):
+        tiny_experiment(tmp_path, overrides={"evaluation": {"suites": ["missing.ltl"]}})
+    (tmp_path / "bad.ltl").write_text("F a\nF (a &\n")
+    with pytest.raises(UserError, match="bad.ltl:2"):
+        tiny_experiment(tmp_path, overrides={"evaluation": {"suites": ["bad.ltl"]}})

@@ -32,7 +32,7 @@ _TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "thr
 _OVERRIDE_KEYS = {"frames", "ppo", "env_options", "train"}
 _VARIANT_KEYS = {"method", "frames", "ppo", "env_options", "train", "pretraining"}
 _VARIANT_NAME = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")
-_EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic"}
+_EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic", "suites"}
 _PRETRAIN_KEYS = {"frames", "tasks", "ppo", "env_options", "train", "per_seed", "encoders"}
 _PRETRAIN_ENCODER_KEYS = {"frames", "ppo", "env_options", "train"}
 _REPORT_KEYS = {"metric", "smoothing", "reference", "points", "points_source", "at", "table"}
@@ -47,10 +47,19 @@ class Evaluation:
     maps: tuple[str, ...] = ("train",)
     seed: int = 2024
     deterministic: bool = False
+    suites: tuple[tuple[str, tuple[tuple[int, str], ...]], ...] = ()
+    """Formula files, each as (name, its (line, formula text) pairs): every formula played
+    for ``episodes`` episodes per map split (``ltlrl evaluate --formulas``)."""
 
     def files(self) -> list[str]:
-        """The result file of each (split, maps) pair."""
-        return [f"eval-{s}-{m}.json" for s in self.splits for m in self.maps]
+        """The result file of each (split, maps) pair and of each (suite, maps) pair."""
+        return [f"eval-{s}-{m}.json" for s in self.splits for m in self.maps] + \
+            [suite_file(name, m) for name, _ in self.suites for m in self.maps]
+
+
+def suite_file(name: str, maps: str) -> str:
+    """The result file of formula suite ``name`` evaluated on ``maps``."""
+    return f"suite-{name}-{maps}.json"
 
 
 @dataclass(frozen=True)
@@ -82,7 +91,15 @@ class Trial:
                            progress_bar=False, env_kwargs=dict(self.env_options), **options)
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        return _without_empty_suites(dataclasses.asdict(self))
+
+
+def _without_empty_suites(data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` without an empty ``evaluation.suites``: the records of trials made before
+    suites existed describe the same trials."""
+    if data.get("evaluation") and not data["evaluation"]["suites"]:
+        del data["evaluation"]["suites"]
+    return data
 
 
 @dataclass(frozen=True)
@@ -112,7 +129,7 @@ class Experiment:
         return self.variants[name]["method"] if name in self.variants else name
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        return _without_empty_suites(dataclasses.asdict(self))
 
 
 def load_experiment(path: str | Path, scale: str | None = None,
@@ -222,7 +239,8 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
             splits=_names(ev.get("splits", ["iid"]), "evaluation.splits"),
             episodes=_positive(ev.get("episodes", 100), "evaluation.episodes"),
             maps=_names(ev.get("maps", ["train"]), "evaluation.maps"),
-            seed=int(ev.get("seed", 2024)), deterministic=bool(ev.get("deterministic", False)))
+            seed=int(ev.get("seed", 2024)), deterministic=bool(ev.get("deterministic", False)),
+            suites=_suites(ev.get("suites", []), path.parent))
         _check_evaluation(evaluation, str(data["env"]))
     pretraining = None
     if "pretraining" in data:
@@ -281,6 +299,29 @@ def _check_pretraining_encoders(encoders: dict[str, Any]) -> None:
                        _PRETRAIN_ENCODER_KEYS, f"[pretraining.encoders.{encoder}]")
         if "frames" in table:
             _positive(table["frames"], f"pretraining.encoders.{encoder}.frames")
+
+
+def _suites(value: Any, folder: Path) -> tuple[tuple[str, tuple[tuple[int, str], ...]], ...]:
+    """``evaluation.suites``: formula files relative to the experiment file, read now (a trial
+    records its formulas, so a changed file is evaluated again)."""
+    from ltlcore.formula_file import FormulaFileError, read_formula_file
+
+    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+        raise UserError(f"evaluation.suites must be a list of formula files, got {value!r}")
+    suites = []
+    for name in value:
+        path = folder / name
+        if not path.is_file():
+            raise UserError(f"evaluation.suites: no formula file {name!r} next to the "
+                             f"experiment file (looked for {path})")
+        try:
+            lines = read_formula_file(path)
+        except FormulaFileError as exc:
+            raise UserError(f"evaluation.suites: {exc}") from None
+        suites.append((path.stem, tuple((line.line, line.text) for line in lines)))
+    if len({n for n, _ in suites}) != len(suites):
+        raise UserError(f"evaluation.suites: two files share a name: {value!r}")
+    return tuple(suites)
 
 
 def _check_evaluation(evaluation: Evaluation, env: str) -> None:

@@ -45,6 +45,8 @@ class TrialResults:
     log: list[dict[str, float]]
     evaluations: dict[str, dict[str, Any]] = field(default_factory=dict)
     training: bool = False   # a trial still training: its log under runs/, not yet recorded
+    suites: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """Formula-suite evaluations (``suite-<name>-<maps>.json``) by ``<name>-<maps>``."""
 
     @property
     def panel(self) -> tuple[str, str]:
@@ -85,8 +87,10 @@ def _trial_folders(folder: Path, training: bool) -> list[TrialResults]:
             continue
         evaluations = {p.stem[len("eval-"):]: json.loads(p.read_text())
                        for p in sorted(path.glob("eval-*.json"))}
+        suites = {p.stem[len("suite-"):]: json.loads(p.read_text())
+                  for p in sorted(path.glob("suite-*.json"))}
         trials.append(TrialResults(path, json.loads((path / "config.json").read_text()),
-                                   read_log(path), evaluations, training))
+                                   read_log(path), evaluations, training, suites))
     return trials
 
 
@@ -156,6 +160,23 @@ def _group_ends(groups: dict[str, list[TrialResults]]) -> set[float]:
     """Millions of frames at which each group's shortest trial stopped."""
     return {min(t.log[-1]["frames"] for t in ts if t.log) / 1e6
             for ts in groups.values() if any(t.log for t in ts)}
+
+
+def _suite_means(groups: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """Rows of each seed's mean over a suite's finite (success) and infinite (visits)
+    formulas, then mean ± 90% CI over seeds."""
+    rows = []
+    for measure, word in (("success_rate", "success"), ("accepting_visits", "visits")):
+        cells = []
+        for found in groups.values():
+            per_seed = [[float(f[measure]) for f in suite["formulas"]
+                         if f.get(measure) is not None and (measure == "accepting_visits")
+                         == ("accepting_visits" in f)] for suite in found]
+            cells.append(_cell(*mean_ci(sum(v) / len(v) for v in per_seed if v)))
+        if any(cell != "–" for cell in cells):
+            rows.append(f"| | mean over the {'in' if word == 'visits' else ''}finite formulas "
+                        f"| {word} | " + " | ".join(cells) + " |")
+    return rows
 
 
 def display_name(label: str) -> str:
@@ -295,6 +316,34 @@ class ReportBuilder:
             rows.append(f"| {display_name(label)}, paper | 30 | " + " | ".join(cells) + " |")
         return rows
 
+    def suite_tables(self) -> str:
+        """Per formula suite and map split: each formula's success rate (finite tasks) or
+        accepting visits per episode (infinite ones), mean ± 90% CI over seeds, per method."""
+        keys = sorted({key for t in self.trials for key in t.suites})
+        blocks = []
+        for key in keys:
+            groups = {label: [t.suites[key] for t in trials if key in t.suites]
+                      for groups in self.panels().values() for label, trials in groups.items()}
+            groups = {label: found for label, found in groups.items() if found}
+            first = next(iter(groups.values()))[0]
+            head = ("| line | formula | measure | " + " | ".join(
+                f"{display_name(label)} ({len(found)})" for label, found in groups.items())
+                + " |")
+            lines = [head, "|---:|---|---|" + "---:|" * len(groups)]
+            for i, formula in enumerate(first["formulas"]):
+                measure = "accepting_visits" if "accepting_visits" in formula else "success_rate"
+                cells = [_cell(*mean_ci(float(f["formulas"][i][measure]) for f in found
+                                        if f["formulas"][i][measure] is not None))
+                         for found in groups.values()]
+                lines.append(f"| {formula['line']} | `{formula['formula']}` | "
+                             f"{'visits' if measure == 'accepting_visits' else 'success'} | "
+                             + " | ".join(cells) + " |")
+            lines += _suite_means(groups)
+            blocks.append(f"Suite `{first['suite']}` on {first['maps']} maps, {first['episodes']} "
+                          f"episodes per formula per seed (seeds in parentheses):\n\n"
+                          + "\n".join(lines))
+        return "\n\n".join(blocks)
+
     def build(self, image_dir: Path, link_from: Path, draw: bool = True) -> Report:
         """The markdown (image links relative to ``link_from``) and, with ``draw``, its images
         in ``image_dir``."""
@@ -332,6 +381,12 @@ class ReportBuilder:
                       f"Total reward ± 90% CI over seeds, then the discounted return ± CI in "
                       f"parentheses; {episodes} episodes per split per seed (sampled actions). "
                       "The paper's rows: 30 seeds, 100 episodes, 20M frames.", "", table, ""]
+        suites = self.suite_tables()
+        if suites:
+            parts += ["#### Formula suites", "",
+                      "Success rate for finite-horizon (co-safe) formulas, accepting visits per "
+                      "episode for infinite-horizon ones (`ltlrl evaluate --formulas`), mean ± "
+                      "90% CI over seeds; sampled actions.", "", suites, ""]
         return Report(self.name, "\n".join(parts).rstrip() + "\n", images)
 
 

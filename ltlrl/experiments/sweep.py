@@ -34,7 +34,7 @@ from ..errors import UserError
 from ..shipped import module_of_run
 from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from
 from .events import Board, Event, EventOrder
-from .files import Experiment, Trial, expand
+from .files import Experiment, Trial, expand, suite_file
 from .portable import committed_text
 
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
@@ -176,7 +176,8 @@ def _train(trial: Trial, config: Any, out: Path, board: Any) -> tuple[int, bool]
 
 
 def _evaluate(trial: Trial, out: Path) -> dict[str, str]:
-    """Each (split, maps) evaluation of the trained model, as JSON text (cached in ``out``)."""
+    """Each (split, maps) and (suite, maps) evaluation of the trained model, as JSON text
+    (cached in ``out``)."""
     if trial.evaluation is None:
         return {}
     from ..evaluation import evaluate
@@ -193,17 +194,46 @@ def _evaluate(trial: Trial, out: Path) -> dict[str, str]:
                           "deterministic": spec.deterministic, **stats.summary()}
                 _write_text(out / name, json.dumps(_finite(record), indent=2) + "\n")
             files[name] = (out / name).read_text()
+    for suite, lines in spec.suites:
+        for maps in spec.maps:
+            name = suite_file(suite, maps)
+            if not _evaluated(out / name, spec, lines):
+                run = run or load_run(out)
+                _write_text(out / name, _suite_record(run, suite, lines, maps, spec))
+            files[name] = (out / name).read_text()
     return files
 
 
-def _evaluated(path: Path, spec: Any) -> bool:
-    """Whether ``path`` holds an evaluation made with these episodes, seed and policy mode."""
+def _suite_record(run: Any, suite: str, lines: tuple[tuple[int, str], ...], maps: str,
+                  spec: Any) -> str:
+    """Each formula of a suite played ``spec.episodes`` times, as JSON text."""
+    from ltlcore import parse
+    from ltlcore.formula_file import FormulaLine
+
+    from ..evaluation import evaluate_formulas
+    parsed = [FormulaLine(line, text, parse(text)) for line, text in lines]
+    results = evaluate_formulas(run, parsed, episodes=spec.episodes, seed=spec.seed,
+                                deterministic=spec.deterministic, maps=maps)
+    record = {"suite": suite, "maps": maps, "episodes": spec.episodes, "seed": spec.seed,
+              "deterministic": spec.deterministic,
+              "formulas": [_finite({"line": line.line, "formula": line.text, **stats.summary()})
+                           for line, stats in results]}
+    return json.dumps(record, indent=2) + "\n"
+
+
+def _evaluated(path: Path, spec: Any, lines: tuple[tuple[int, str], ...] | None = None) -> bool:
+    """Whether ``path`` holds an evaluation made with these episodes, seed and policy mode
+    (and, for a suite, these ``lines``)."""
     try:
         done = json.loads(path.read_text())
     except (OSError, ValueError):
         return False
-    return (done.get("episodes"), done.get("seed"), done.get("deterministic")) == \
+    same = (done.get("episodes"), done.get("seed"), done.get("deterministic")) == \
         (spec.episodes, spec.seed, spec.deterministic)
+    if lines is None:
+        return same
+    played = [(f.get("line"), f.get("formula")) for f in done.get("formulas", [])]
+    return same and played == [tuple(line) for line in lines]
 
 
 def _finite(record: dict[str, Any]) -> dict[str, Any]:
