@@ -44,8 +44,13 @@ def test_a_missing_file_is_a_clear_error(tmp_path):
         parse_formula_lines(["G F"])
 
 
-def test_the_shipped_suites_are_finite_and_infinite_as_named():
-    finite, infinite = (read_formula_file(SUITES / n) for n in ("finite.ltl", "infinite.ltl"))
-    assert len(finite) >= 10 and all(is_cosafe(x.formula) for x in finite)
+@pytest.mark.parametrize("world, prefix, letters", [
+    ("letterworld", "", set("abcdefghijkl")),
+    ("zones", "zones-", {"blue", "green", "yellow", "magenta"})])
+def test_the_shipped_suites_are_finite_and_infinite_as_named(world, prefix, letters):
+    finite, infinite = (read_formula_file(SUITES / f"{prefix}{n}.ltl")
+                        for n in ("finite", "infinite"))
+    assert len(finite) >= 9 and all(is_cosafe(x.formula) for x in finite)
     assert len(infinite) >= 6 and not any(is_cosafe(x.formula) for x in infinite)
     assert len({x.formula for x in finite + infinite}) == len(finite) + len(infinite)
+    assert set().union(*(x.formula.atoms for x in finite + infinite)) <= letters

@@ -182,7 +182,8 @@ def _suite_means(groups: dict[str, list[dict[str, Any]]]) -> list[str]:
 def display_name(label: str) -> str:
     """The paper's column name of a method label (``gnn-pre`` -> ``GNN_prog^pre``)."""
     spec = METHOD_SPECS.get(label)
-    return f"{spec.preset_column} (`{label}`)" if spec else f"`{label}`"
+    # a column's note in parentheses (seq's "DeepLTL's LetterWorld settings") stays out
+    return f"{spec.preset_column.split(' (')[0]} (`{label}`)" if spec else f"`{label}`"
 
 
 class ReportBuilder:
@@ -335,12 +336,14 @@ class ReportBuilder:
                 cells = [_cell(*mean_ci(float(f["formulas"][i][measure]) for f in found
                                         if f["formulas"][i][measure] is not None))
                          for found in groups.values()]
-                lines.append(f"| {formula['line']} | `{formula['formula']}` | "
+                text = formula["formula"].replace("|", "\\|")   # not a column break
+                lines.append(f"| {formula['line']} | `{text}` | "
                              f"{'visits' if measure == 'accepting_visits' else 'success'} | "
                              + " | ".join(cells) + " |")
             lines += _suite_means(groups)
-            blocks.append(f"Suite `{first['suite']}` on {first['maps']} maps, {first['episodes']} "
-                          f"episodes per formula per seed (seeds in parentheses):\n\n"
+            blocks.append(f"Suite `{first['suite']}`, maps `{first['maps']}`, "
+                          f"{first['episodes']} episodes per formula per seed (seeds in "
+                          "parentheses):\n\n"
                           + "\n".join(lines))
         return "\n\n".join(blocks)
 
