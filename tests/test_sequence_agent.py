@@ -226,16 +226,25 @@ def test_planner_takes_the_epsilon_jump_its_sequence_says():
     assert plan.epsilon_action == 6 + run.jump_targets().index(plan.sequence.steps[0].target)
 
 
-def test_planning_policy_jumps_in_the_automaton_env():
-    env = gym.make("ltlrl/LetterWorld-v0", tasks="F G !a", map_mode="random",
-                   automaton={"observe_run": True, "letters": "one-hot", "epsilon_actions": 4})
-    cfg = make_config("letterworld", "avoidance", "seq", num_envs=1, out="unused")
-    from ltlrl.training.factories import sequence_model
+def acting_policy(world: str, task: str, jump_first: bool = True):
+    """A seq run's untrained policy in the automaton env it acts in (``acting_env_options``)
+    on ``task``, with a stub critic that values sequences starting with an ε-jump most."""
+    from ltlrl.training.factories import acting_env_options, sequence_model
+    cfg = make_config(world, "avoidance", "seq", num_envs=1, out="unused")
+    options = acting_env_options(cfg, {"tasks": task})
+    env = gym.make({"letterworld": "ltlrl/LetterWorld-v0", "zones": "ltlrl/ZoneEnv-v0"}[world],
+                   **options)
     vec = gym.vector.SyncVectorEnv([lambda: env])
     vec.propositions = env.unwrapped.propositions
     policy = sequence_model(cfg, vec)
     slots = policy.planner.layout.slots
-    policy.values = lambda row, seqs: seqs[:, 0, 2 * slots]  # a stub critic: jump first
+    if jump_first:
+        policy.values = lambda row, seqs: seqs[:, 0, 2 * slots]
+    return policy, vec, options
+
+
+def test_planning_policy_jumps_in_the_automaton_env():
+    policy, vec, _ = acting_policy("letterworld", "F G !a")
     obs, info = vec.reset(seed=0)
     start, jumped = np.array([True]), None
     for _ in range(10):  # reach a letter that is not a (any first move but onto a), then jump
@@ -252,16 +261,8 @@ def test_planning_policy_jumps_in_the_automaton_env():
 
 
 def test_planning_policy_jumps_on_a_box_world_through_its_extra_component():
-    cfg = make_config("zones", "avoidance", "seq", num_envs=1, out="unused")
-    from ltlrl.training.factories import acting_env_options, sequence_model
-    options = acting_env_options(cfg, {"tasks": "F G !blue"})
+    policy, vec, options = acting_policy("zones", "F G !blue")
     assert options["automaton"]["epsilon_actions"] == 1
-    env = gym.make("ltlrl/ZoneEnv-v0", **options)
-    vec = gym.vector.SyncVectorEnv([lambda: env])
-    vec.propositions = env.unwrapped.propositions
-    policy = sequence_model(cfg, vec)
-    slots = policy.planner.layout.slots
-    policy.values = lambda row, seqs: seqs[:, 0, 2 * slots]  # a stub critic: jump first
     obs, info = vec.reset(seed=0)
     start, jumped = np.array([True]), None
     for _ in range(10):  # a step outside the zones, then the jump into the G !blue part
@@ -281,13 +282,8 @@ def test_planning_policy_jumps_on_a_box_world_through_its_extra_component():
 
 
 def test_repeated_sequences_are_encoded_once_with_the_same_embeddings(monkeypatch):
-    env = gym.make("ltlrl/LetterWorld-v0", tasks="F a", map_mode="random",
-                   automaton={"observe_run": True, "letters": "one-hot", "epsilon_actions": 4})
-    cfg = make_config("letterworld", "avoidance", "seq", num_envs=1, out="unused")
-    from ltlrl.training.factories import sequence_model
-    vec = gym.vector.SyncVectorEnv([lambda: env])
-    vec.propositions = env.unwrapped.propositions
-    net = sequence_model(cfg, vec).net
+    policy, vec, _ = acting_policy("letterworld", "F a", jump_first=False)
+    net = policy.net
     encoder = net.ltl_module
     width = 2 * encoder.slots + 3
     rng = np.random.default_rng(0)
