@@ -1,4 +1,5 @@
-"""``ltlrl report results/EXPERIMENT``: curves beside the paper's, and Table 1, from results."""
+"""``ltlrl report results/EXPERIMENT``: curves beside the paper's, Table 1 and the formula
+suites' tables, from results."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ import argparse
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="figures and tables of a sweep's committed results",
                        description="Report a sweep's committed results: learning curves "
-                                   "beside the paper's, and Table 1.")
+                                   "beside the paper's, Table 1, and the formula suites' "
+                                   "success and accepting visits per formula.")
     p.add_argument("results", help="a sweep's results folder, e.g. results/fig3")
     p.add_argument("--doc", help="also write the section <!-- report:NAME --> of this markdown "
                                  "file (e.g. docs/results.md; default: none)")

@@ -1,10 +1,10 @@
-"""Reports built from committed results: learning curves beside the paper's, and Table 1.
+"""Reports built from committed results: learning curves beside the paper's, Table 1, suites.
 
 ``build_report("results/fig3")`` reads every trial folder (``config.json``, ``log.csv``,
-``eval-*.json``) and the sweep's ``experiment.json``, draws one figure per (env, task family)
-with each method's mean and 90% CI over seeds beside the authors' reference points, and
-returns the markdown: a curve table at chosen frame counts and, where evaluations exist, Table 1
-in the paper's format. ``write_report`` puts it in ``report.md`` and, optionally, in a marked
+``eval-*.json``, ``suite-*.json``) and the sweep's ``experiment.json``, draws one figure per
+(env, task family) with each method's mean and 90% CI over seeds beside the authors' reference
+points, and returns the markdown: a curve table at chosen frame counts, where evaluations exist
+Table 1 in the paper's format, and where formula suites were evaluated a table per suite. ``write_report`` puts it in ``report.md`` and, optionally, in a marked
 section of another document (``docs/results.md``). Reference data: ``results/reference/``.
 """
 
