@@ -74,3 +74,22 @@ def test_random_plays_a_uniform_policy_in_the_run_s_env(run, tmp_path, capsys):
     expected = evaluate_formulas(random_run(run), path, episodes=3, maps="fresh")
     for row, (_, stats) in zip(out["per_formula"], expected):
         assert row["per_run"][str(run.path)]["total_reward"] == stats.summary()["total_reward"]
+
+
+def test_random_needs_only_the_run_s_config(run, tmp_path, capsys):
+    import shutil
+    committed = tmp_path / "committed"
+    committed.mkdir()
+    shutil.copy(run.path / "config.json", committed / "config.json")   # no weights
+    args = ["evaluate", None, "--formula", "F a", "--episodes", "3", "--maps", "fresh",
+            "--json", "--random"]
+    outputs = []
+    for where in (run.path, committed):
+        args[1] = str(where)
+        assert main(args) == 0
+        outputs.append(json.loads(capsys.readouterr().out))
+    per_run = [next(iter(o["per_run"].values())) for o in outputs]
+    assert per_run[0] == per_run[1]
+    args.remove("--random")
+    args[1] = str(committed)
+    assert main(args) == 2 and "neither model.pt nor checkpoint.pt" in capsys.readouterr().err

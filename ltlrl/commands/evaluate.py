@@ -41,7 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--deterministic", action="store_true", help="greedy actions, not sampled")
     p.add_argument("--random", action="store_true",
                    help="play a uniformly random policy in each run's env (its world, map, "
-                        "tasks and action space) instead of its agent: the reference row "
+                        "tasks and action space) instead of its agent: the reference row; "
+                        "it needs only the run's config.json, e.g. a committed result "
                         "(default: the agent)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
     p.add_argument("--video", metavar="OUT.gif",
@@ -54,12 +55,23 @@ def _group_label(run) -> str:
     return f"{cfg.method} ({cfg.env}, {cfg.env_tasks or 'its own tasks'})"
 
 
+def _config_only(path: Path):
+    """A run with its config and no policy (``--random`` replaces it)."""
+    from .. import artefacts
+    from ..training.checkpoint import Run
+    from ..training.runfiles import read_config
+
+    path = artefacts.resolve(path)
+    return Run(read_config(path)[0], None, path)   # type: ignore[arg-type]
+
+
 def run(args: argparse.Namespace) -> int:
     from ..training.checkpoint import load_run
 
-    runs = [load_run(Path(p)) for p in args.runs]
-    if args.random:
-        runs = [random_run(r) for r in runs]
+    if args.random:   # only the run's config counts: a committed result (no weights) will do
+        runs = [random_run(_config_only(Path(p))) for p in args.runs]
+    else:
+        runs = [load_run(Path(p)) for p in args.runs]
     if args.formulas:
         return run_suite(runs, args)
     per_run, groups = {}, defaultdict(list)

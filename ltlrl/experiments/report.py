@@ -4,8 +4,9 @@
 ``eval-*.json``, ``suite-*.json``) and the sweep's ``experiment.json``, draws one figure per
 (env, task family) with each method's mean and 90% CI over seeds beside the authors' reference
 points, and returns the markdown: a curve table at chosen frame counts, where evaluations exist
-Table 1 in the paper's format, and where formula suites were evaluated a table per suite. ``write_report`` puts it in ``report.md`` and, optionally, in a marked
-section of another document (``docs/results.md``). Reference data: ``results/reference/``.
+Table 1 in the paper's format, and where formula suites were evaluated a table per suite.
+``write_report`` puts it in ``report.md`` and, optionally, in a marked section of another
+document (``docs/results.md``). Reference data: ``results/reference/``.
 """
 
 from __future__ import annotations
