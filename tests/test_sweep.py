@@ -310,7 +310,18 @@ def test_formula_suites_are_evaluated_recorded_reported_and_redone_when_changed(
     from ltlrl.experiments.report import ReportBuilder
     text = ReportBuilder(results).build(tmp_path / "img", tmp_path, draw=False).markdown
     assert "#### Formula suites" in text and "| 5 | `G F a` | visits |" in text
-    assert "mean over the finite formulas | success" in text
+    assert "mean over the finite formulas | success" in text and "random" not in text
+    trials = [str(results / t.name) for t in expand(exp)]     # committed results: no weights
+    out = subprocess.run([sys.executable, "-m", "ltlrl.cli", "evaluate", *trials, "--formulas",
+                          str(suite), "--episodes", "2", "--random", "--json"], cwd=tmp_path,
+                         capture_output=True, text=True, check=True).stdout
+    (results / "random").mkdir()
+    (results / "random" / "suite-mine-train.json").write_text(out)
+    text = ReportBuilder(results).build(tmp_path / "img", tmp_path, draw=False).markdown
+    random = json.loads(out)["per_formula"][2]["accepting_visits"]
+    assert "| random (2) |" in text
+    last = text.split("| 5 | `G F a` | visits |")[1].split("\n")[0].split("|")[-2]
+    assert last.strip().startswith(f"{random:.2f}")
 
     suite.write_text("F b\n")                          # a changed suite: evaluated again
     changed = tiny_experiment(tmp_path, methods=("gnn", "myopic"), seeds=1, frames=256,

@@ -26,6 +26,7 @@ from ..errors import UserError
 from ..evaluation import mean_ci
 from ..training.config import METHOD_SPECS
 from ..training.logging import read_log
+from .files import suite_file
 
 CURVES_FILE = "ltl2action-learning-curves.csv"
 TABLE1_FILE = "ltl2action-table1.csv"
@@ -33,6 +34,7 @@ TABLE1_FILE = "ltl2action-table1.csv"
 DEFAULT_FIGURES = {"letterworld": ("fig3", "fig4"), "bootcamp": ("fig7",), "zones": ("fig5",)}
 # the reference CSV's name for a family where the env uses a reduced version of it
 REFERENCE_TASKS = {("zones", "avoidance"): "avoidance-reduced"}
+RANDOM_DIR = "random"   # <results>/random/suite-<name>-<maps>.json: ltlrl evaluate --random
 TABLE1_SPLITS = (("iid", "I.I.D."), ("depth", "↑Depth"), ("conjuncts", "↑Conjuncts"))
 FAMILIES = {"avoidance": "(a) Avoidance Tasks", "partially-ordered": "(b) Partially-Ordered Tasks"}
 
@@ -163,9 +165,10 @@ def _group_ends(groups: dict[str, list[TrialResults]]) -> set[float]:
             for ts in groups.values() if any(t.log for t in ts)}
 
 
-def _suite_means(groups: dict[str, list[dict[str, Any]]]) -> list[str]:
+def _suite_means(groups: dict[str, list[dict[str, Any]]],
+                 random: dict[str, Any] | None = None) -> list[str]:
     """Rows of each seed's mean over a suite's finite (success) and infinite (visits)
-    formulas, then mean ± 90% CI over seeds."""
+    formulas, then mean ± 90% CI over seeds (and the random policy's pooled mean)."""
     rows = []
     for measure, word in (("success_rate", "success"), ("accepting_visits", "visits")):
         cells = []
@@ -174,6 +177,10 @@ def _suite_means(groups: dict[str, list[dict[str, Any]]]) -> list[str]:
                          if f.get(measure) is not None and (measure == "accepting_visits")
                          == ("accepting_visits" in f)] for suite in found]
             cells.append(_cell(*mean_ci(sum(v) / len(v) for v in per_seed if v)))
+        if random:
+            kind = "infinite" if word == "visits" else "finite"
+            pooled = random.get("pooled", {}).get(kind, {})
+            cells.append(_cell(float(pooled[measure]), math.nan) if measure in pooled else "–")
         if any(cell != "–" for cell in cells):
             rows.append(f"| | mean over the {'in' if word == 'visits' else ''}finite formulas "
                         f"| {word} | " + " | ".join(cells) + " |")
@@ -328,25 +335,46 @@ class ReportBuilder:
                       for groups in self.panels().values() for label, trials in groups.items()}
             groups = {label: found for label, found in groups.items() if found}
             first = next(iter(groups.values()))[0]
+            random = self._random_suite(key, first)
             head = ("| line | formula | measure | " + " | ".join(
                 f"{display_name(label)} ({len(found)})" for label, found in groups.items())
-                + " |")
-            lines = [head, "|---:|---|---|" + "---:|" * len(groups)]
+                + (f" | random ({random['runs']})" if random else "") + " |")
+            lines = [head, "|---:|---|---|" + "---:|" * (len(groups) + bool(random))]
             for i, formula in enumerate(first["formulas"]):
                 measure = "accepting_visits" if "accepting_visits" in formula else "success_rate"
                 cells = [_cell(*mean_ci(float(f["formulas"][i][measure]) for f in found
                                         if f["formulas"][i][measure] is not None))
                          for found in groups.values()]
+                if random:
+                    row = random["per_formula"][i]
+                    cells.append(_cell(float(row[measure]), float(row[f"{measure}_ci90"])))
                 text = formula["formula"].replace("|", "\\|")   # not a column break
                 lines.append(f"| {formula['line']} | `{text}` | "
                              f"{'visits' if measure == 'accepting_visits' else 'success'} | "
                              + " | ".join(cells) + " |")
-            lines += _suite_means(groups)
+            lines += _suite_means(groups, random)
+            note = (f"; random: a uniform policy over the world's actions in the same runs' "
+                    f"envs, `{RANDOM_DIR}/{suite_file(first['suite'], first['maps'])}`"
+                    if random else "")
             blocks.append(f"Suite `{first['suite']}`, maps `{first['maps']}`, "
                           f"{first['episodes']} episodes per formula per seed (seeds in "
-                          "parentheses):\n\n"
+                          f"parentheses){note}:\n\n"
                           + "\n".join(lines))
         return "\n\n".join(blocks)
+
+    def _random_suite(self, key: str, first: dict[str, Any]) -> dict[str, Any] | None:
+        """The random policy's ``ltlrl evaluate --random --json`` output on the same suite and
+        maps, from ``<results>/random/suite-<name>-<maps>.json``, if it is there and played the
+        same formulas."""
+        path = self.folder / RANDOM_DIR / f"suite-{key}.json"
+        if not path.is_file():
+            return None
+        random = json.loads(path.read_text())
+        played = [(f["line"], f["formula"]) for f in random.get("per_formula", [])]
+        if played != [(f["line"], f["formula"]) for f in first["formulas"]]:
+            raise UserError(f"{path} played other formulas than the trials' suite {key!r}; "
+                            "evaluate it again with ltlrl evaluate --random --json")
+        return random
 
     def build(self, image_dir: Path, link_from: Path, draw: bool = True) -> Report:
         """The markdown (image links relative to ``link_from``) and, with ``draw``, its images
