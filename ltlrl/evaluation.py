@@ -104,7 +104,9 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
     ``maps`` (LetterWorld): ``"train"`` plays on the run's training map (fixed mode: the map drawn
     from the run's seed, whatever ``seed`` is), ``"fresh"`` on a new map every episode that is
     not the training map. ``seed`` defaults to the run's own seed. A ``formula`` that is not
-    co-safe plays in the automaton-tracked env (as does every task of a run trained in it).
+    co-safe plays in the automaton-tracked env (as does every task of a run trained in it);
+    where the run has no ε-actions (it trained on co-safe tasks, or is a random walk over its
+    world's actions) the env takes each open ε-jump at once (``eager_epsilon``).
     """
     from .training.factories import make_envs, propositions_of
 
@@ -129,7 +131,8 @@ def evaluate(run: Any, tasks: str | Any = "iid", episodes: int = 100, seed: int 
         env_kwargs["tasks"] = sampler
     env_kwargs.update(map_options(run, maps))
     if infinite and not env_kwargs.get("automaton"):
-        env_kwargs["automaton"] = True
+        # a run trained without ε-actions: the env takes the jumps (a planner takes its own)
+        env_kwargs["automaton"] = {"eager_epsilon": not hasattr(run.model, "planner")}
     # episodes of independent tasks, whatever stream the run trained with
     envs = make_envs(dataclasses.replace(config, num_envs=num_envs, env_kwargs=env_kwargs,
                                          task_streams="independent"), seed)

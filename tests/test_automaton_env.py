@@ -151,6 +151,24 @@ def test_an_epsilon_jump_does_not_step_the_world_and_its_mask_opens_where_it_can
     assert reward == -1.0 and terminated and info["falsified"] and not info["satisfied"]
 
 
+def test_eager_epsilon_takes_the_first_open_jump_itself_after_reset_and_world_steps():
+    lazy, eager = bootcamp("G (a -> F b) & G F a"), bootcamp("G (a -> F b) & G F a",
+                                                            eager_epsilon=True)
+    _, info = lazy.reset(seed=0)
+    assert info["epsilon_jumps"] == 1              # the initial part waits for the jump
+    _, info = eager.reset(seed=0)
+    assert info["epsilon_jumps"] == 0 and eager.run.state != eager.run.ldba.initial
+    for env in (lazy, eager):
+        for action in (0, 1) * 3:                  # a, b, a, b, a, b: three laps
+            env.step(action)
+    assert lazy.run.visits == 0 and eager.run.visits == 3
+    late = bootcamp("F G a", eager_epsilon=True)   # the jump opens after a world step
+    _, info = late.reset(seed=0)
+    assert late.run.state == late.run.ldba.initial
+    _, _, _, _, info = late.step(0)
+    assert info["epsilon_jumps"] == 0 and late.run.state != late.run.ldba.initial
+
+
 def test_co_safe_tasks_earn_exactly_what_the_taskable_env_gives():
     for task in ("F (a & F b)", "!c U (a & F d)", "F a & F b & F c"):
         plain = TaskableEnv(LTLBootcamp("abcd"), events_labeller, task, max_steps=50)

@@ -93,3 +93,19 @@ def test_random_needs_only_the_run_s_config(run, tmp_path, capsys):
     args.remove("--random")
     args[1] = str(committed)
     assert main(args) == 2 and "neither model.pt nor checkpoint.pt" in capsys.readouterr().err
+
+
+def test_a_run_without_epsilon_actions_is_scored_with_eager_jumps(tmp_path, monkeypatch):
+    from ltlrl.evaluation import evaluate, random_run
+    from ltlrl.training import factories
+    config = make_config("letterworld", "avoidance", "gnn", frames=1024, out=str(tmp_path / "r"),
+                         progress_bar=False, tensorboard=False, num_envs=4,
+                         ppo_overrides={"steps_per_update": 1024})
+    finite = train(config)                        # trained on co-safe tasks: no ε-actions
+    seen = []
+    real = factories.make_envs
+    monkeypatch.setattr(factories, "make_envs",
+                        lambda c, s: seen.append(c.env_kwargs.get("automaton")) or real(c, s))
+    task = "G (a -> F b) & G F a"                 # its accepting part lies behind a jump
+    stats = evaluate(random_run(finite), formula=task, episodes=8, maps="fresh")
+    assert seen[-1] == {"eager_epsilon": True} and sum(stats.visits) > 0

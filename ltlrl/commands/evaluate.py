@@ -33,7 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--formulas", metavar="FILE",
                    help="evaluate on each formula of this file (one per line, '#' comments), "
                         "per formula and pooled; tasks that are not co-safe are scored by "
-                        "accepting visits (default: none; e.g. experiments/suites/infinite.ltl)")
+                        "accepting visits, and a run without ε-actions has the env take the "
+                        "LDBA's jumps at once (default: none; e.g. "
+                        "experiments/suites/infinite.ltl)")
     p.add_argument("--episodes", type=int, default=100, help="episodes per run (default 100)")
     p.add_argument("--seed", type=int, help="env seed (default: each run's training seed)")
     p.add_argument("--maps", choices=MAP_SPLITS, default="train",

@@ -162,6 +162,11 @@ class AutomatonOptions:
     strict_epsilon: bool = False
     """An ε-action where the automaton has no jump raises ValueError (else it is a no-op that
     still counts as a step)."""
+    eager_epsilon: bool = False
+    """The env takes the first open ε-jump itself, at once, after the reset and after every
+    world step: for a policy without ε-actions (one trained on co-safe tasks, a random walk),
+    whose run would otherwise never leave the LDBA's initial part. Jumping at once is right for
+    tasks under ``G`` and can be early for ``F G`` ones."""
 
     def __post_init__(self) -> None:
         if self.letters not in (None, "one-hot", "all"):
@@ -264,6 +269,7 @@ class AutomatonTaskableEnv(TaskableEnv):
         obs, info = super().reset(seed=seed, options=options)
         task = self.task
         self.run = None if is_cosafe(task) else AutomatonRun(task_automaton(task, self.letters))
+        self._jump_eagerly()
         self._last_obs = obs.get("obs")
         info.update(self._automaton_info(False, False))
         return self._with_state(obs), info
@@ -287,7 +293,16 @@ class AutomatonTaskableEnv(TaskableEnv):
             reward += accepting_reward(accepting, moved.sink, visits,
                                        self.options.eventual_discount)
             terminated = terminated or moved.sink
+            if not terminated:
+                self._jump_eagerly()
         return self._finish(obs, reward, terminated, truncated, info, accepting, False)
+
+    def _jump_eagerly(self) -> None:
+        """With ``eager_epsilon``, take the first open ε-jump (an LDBA jumps only from its
+        initial part, once, into a deterministic accepting part, so one suffices)."""
+        run = self.run
+        if self.options.eager_epsilon and run is not None and run.jump_targets():
+            run.jump(0)
 
     def _jump(self, choice: int) -> tuple[dict, SupportsFloat, bool, bool, dict]:
         """Take ε-jump ``choice`` (or, where none is open, a no-op step) without moving the

@@ -82,7 +82,9 @@ def acting_env_options(config: TrainConfig, kwargs: dict[str, Any]) -> dict[str,
     if config.env == "letterworld":
         out.setdefault("map_mode", "fresh")
     jumps = SEQUENCE_EPSILON_ACTIONS if _discrete_world(config.env) else 1  # a Box: one
-    out["automaton"] = {"observe_run": True, "letters": "one-hot", "epsilon_actions": jumps}
+    given = kwargs.get("automaton")
+    out["automaton"] = {**(given if isinstance(given, dict) else {}), "observe_run": True,
+                        "letters": "one-hot", "epsilon_actions": jumps}
     out["task_observation"] = "full"
     return out
 
