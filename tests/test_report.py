@@ -167,3 +167,17 @@ def test_a_panel_without_a_reference_curve_names_no_reference_source(tmp_path):
     assert len(lines) == 2
     assert "reference: ltl2action-learning-curves.csv, fig3" in lines[0]
     assert "reference: none (no curve of the authors' matches these trials)" in lines[1]
+
+
+def test_a_total_reward_report_draws_no_discounted_reference_curve(tmp_path):
+    folder = write_fixture(tmp_path)
+    meta = json.loads((folder / "experiment.json").read_text())
+    meta["report"]["metric"] = "return_mean"
+    (folder / "experiment.json").write_text(json.dumps(meta))
+    builder = ReportBuilder(folder)
+    assert builder.reference("letterworld", "avoidance", "gnn") == []
+    text = builder.build(tmp_path / "img", tmp_path, draw=False).markdown
+    assert "paper | 30 | 0.15" not in text and "none (no curve of the authors' matches" in text
+    meta["report"]["points"] = {"gnn": [[0.001, 0.5]]}     # the file's own points still count
+    (folder / "experiment.json").write_text(json.dumps(meta))
+    assert ReportBuilder(folder).reference("letterworld", "avoidance", "gnn") == [(0.001, 0.5)]

@@ -224,6 +224,8 @@ class ReportBuilder:
         points = self.spec.get("points", {})
         if env == self.experiment.get("env") and label in points:
             return [(float(x), float(y)) for x, y in points[label]]
+        if self.metric != "discounted_return_mean":   # the CSV's curves are discounted returns
+            return []
         for figure in self.figures(env):
             points = reference_points(self.curves_csv, figure, env, tasks, label)
             if points:
