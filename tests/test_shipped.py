@@ -108,6 +108,23 @@ def test_play_agent_shows_the_shipped_policy_playing() -> None:
     assert text.count("*** ") == 2
 
 
+def test_the_shipped_sequence_agent_plans_on_finite_and_infinite_formulas(tmp_path,
+                                                                        capsys) -> None:
+    suite = tmp_path / "suite.ltl"
+    suite.write_text("!c U (a & F b)\nG F a & G !b\nF G !a\n")
+    assert main(["evaluate", "shipped:letterworld-seq-1m", "--formulas", str(suite),
+                 "--maps", "fresh", "--episodes", "2", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert [f["kind"] for f in result["per_formula"]] == ["finite", "infinite", "infinite"]
+    from ltlrl.commands.play import watch
+
+    run = load_run("shipped:letterworld-seq-1m")
+    assert run.config.method == "seq" and hasattr(run.model, "planner")
+    out = io.StringIO()
+    watch(run, out, seed=5, task="G F a & G !b", episodes=1)
+    assert "accepting visit" in out.getvalue() and run.model.planner.replans >= 1
+
+
 def test_play_agent_refuses_another_world(capsys) -> None:
     assert main(["play", "bootcamp", "--agent", POLICY, "--delay", "0"]) == 2
     assert "trained on 'letterworld'" in capsys.readouterr().err
