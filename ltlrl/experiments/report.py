@@ -165,6 +165,11 @@ def _group_ends(groups: dict[str, list[TrialResults]]) -> set[float]:
             for ts in groups.values() if any(t.log for t in ts)}
 
 
+def _measure(formula: dict[str, Any]) -> str:
+    """What a suite formula is scored by: accepting visits (infinite tasks) or success."""
+    return "accepting_visits" if "accepting_visits" in formula else "success_rate"
+
+
 def _suite_means(groups: dict[str, list[dict[str, Any]]],
                  random: dict[str, Any] | None = None) -> list[str]:
     """Rows of each seed's mean over a suite's finite (success) and infinite (visits)
@@ -174,8 +179,8 @@ def _suite_means(groups: dict[str, list[dict[str, Any]]],
         cells = []
         for found in groups.values():
             per_seed = [[float(f[measure]) for f in suite["formulas"]
-                         if f.get(measure) is not None and (measure == "accepting_visits")
-                         == ("accepting_visits" in f)] for suite in found]
+                         if _measure(f) == measure and f[measure] is not None]
+                        for suite in found]
             cells.append(_cell(*mean_ci(sum(v) / len(v) for v in per_seed if v)))
         if random:
             kind = "infinite" if word == "visits" else "finite"
@@ -337,13 +342,13 @@ class ReportBuilder:
                       for groups in self.panels().values() for label, trials in groups.items()}
             groups = {label: found for label, found in groups.items() if found}
             first = next(iter(groups.values()))[0]
-            random = self._random_suite(key, first)
+            random = self._random_suite(first)
             head = ("| line | formula | measure | " + " | ".join(
                 f"{display_name(label)} ({len(found)})" for label, found in groups.items())
                 + (f" | random ({random['runs']})" if random else "") + " |")
             lines = [head, "|---:|---|---|" + "---:|" * (len(groups) + bool(random))]
             for i, formula in enumerate(first["formulas"]):
-                measure = "accepting_visits" if "accepting_visits" in formula else "success_rate"
+                measure = _measure(formula)
                 cells = [_cell(*mean_ci(float(f["formulas"][i][measure]) for f in found
                                         if f["formulas"][i][measure] is not None))
                          for found in groups.values()]
@@ -364,17 +369,18 @@ class ReportBuilder:
                           + "\n".join(lines))
         return "\n\n".join(blocks)
 
-    def _random_suite(self, key: str, first: dict[str, Any]) -> dict[str, Any] | None:
+    def _random_suite(self, first: dict[str, Any]) -> dict[str, Any] | None:
         """The random policy's ``ltlrl evaluate --random --json`` output on the same suite and
-        maps, from ``<results>/random/suite-<name>-<maps>.json``, if it is there and played the
-        same formulas."""
-        path = self.folder / RANDOM_DIR / f"suite-{key}.json"
+        maps as the trial record ``first``, from ``<results>/random/suite-<name>-<maps>.json``,
+        if it is there and played the same formulas."""
+        path = self.folder / RANDOM_DIR / suite_file(first["suite"], first["maps"])
         if not path.is_file():
             return None
         random = json.loads(path.read_text())
         played = [(f["line"], f["formula"]) for f in random.get("per_formula", [])]
         if played != [(f["line"], f["formula"]) for f in first["formulas"]]:
-            raise UserError(f"{path} played other formulas than the trials' suite {key!r}; "
+            raise UserError(f"{path} played other formulas than the trials' suite "
+                            f"{first['suite']!r}; "
                             "evaluate it again with ltlrl evaluate --random --json")
         return random
 
