@@ -107,6 +107,29 @@ def test_runs_of_other_settings_are_left_with_the_reason(tmp_path, source):
     assert any("more than the trial's 256" in line for line in lines)
 
 
+def test_a_run_stopped_short_of_longer_frames_is_judged_by_what_it_trained(tmp_path, source):
+    """A run resumed toward more frames and stopped before its first new update (its config
+    asks for 1,024, its model and checkpoint hold 512) stands for a 512-frame trial; one whose
+    checkpoint went on past its model.pt does not."""
+    name = "letterworld-avoidance-myopic-s1"
+    stopped = tmp_path / "stopped"
+    shutil.copytree(source / name, stopped / name)
+    config = json.loads((stopped / name / "config.json").read_text())
+    (stopped / name / "config.json").write_text(json.dumps({**config, "frames": 1024}))
+    trial = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=512, name="s")
+    summary, lines = sweep(trial, tmp_path / "b", adopt=[stopped])
+    assert summary.finished == [name] and f"adopted {stopped / name} as {name}" in lines
+    assert not any(line.startswith("start") for line in lines)
+
+    longer = tiny_experiment(tmp_path, methods=("myopic",), seeds=1, frames=768, name="l")
+    sweep(longer, tmp_path / "c", adopt=[source])
+    went_on = tmp_path / "c" / "runs" / "l"
+    shutil.copyfile(source / name / "model.pt", went_on / name / "model.pt")   # 512 frames
+    _, lines = sweep(trial, tmp_path / "d", adopt=[went_on])
+    assert any("trained 768 frames, more than the trial's 512" in line for line in lines)
+    assert not any(line.startswith("adopted ") for line in lines)
+
+
 def test_recorded_results_of_the_same_trials_are_adopted_without_their_runs(tmp_path, source):
     """Another sweep's results/ (what a fresh clone has): the same trials' records and files
     are copied, nothing is trained; a *-pre trial's results are refused (its module cannot be

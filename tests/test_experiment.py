@@ -153,6 +153,19 @@ def test_variants_are_methods_under_a_name_of_their_own_with_settings_of_their_o
         "bootcamp-avoidance-gnn-s1"
 
 
+def test_a_variant_or_an_override_may_have_more_seeds_than_the_file(tmp_path):
+    text = ("env = 'letterworld'\nmethods = ['gnn', 'myopic', 'gnn-wide']\nseeds = 2\n"
+            "frames = 10\n[overrides.myopic]\nseeds = [7]\n"
+            "[variants.gnn-wide]\nmethod = 'gnn'\nseeds = 3\n")
+    names = [t.name for t in expand(load_experiment(write(tmp_path, text)))]
+    assert names == [*(f"letterworld-avoidance-gnn-s{s}" for s in (1, 2)),
+                     "letterworld-avoidance-myopic-s7",
+                     *(f"letterworld-avoidance-gnn-wide-s{s}" for s in (1, 2, 3))]
+    bad = text.replace("seeds = 3", "seeds = 0")
+    with pytest.raises(ValueError, match=r"variants\.gnn-wide\.seeds must be a positive"):
+        load_experiment(write(tmp_path, bad))
+
+
 @pytest.mark.parametrize("variant, message", [
     ("[variants.gnn]\nmethod = 'gnn'\n", "variant 'gnn' has the name of a method"),
     ("[variants.Gnn_Right]\nmethod = 'gnn'\n", "must be lower-case words joined by '-'"),

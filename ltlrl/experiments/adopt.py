@@ -63,6 +63,32 @@ def _finished_frames(run: Path) -> int | None:
         return None
 
 
+def _checkpointed_frames(run: Path) -> int:
+    """Frames of the run's checkpoint (0: none), which a run resumed and stopped again has
+    past its model.pt."""
+    from ..errors import UserError
+    from ..training.checkpoint import load_checkpoint
+
+    if not (run / "checkpoint.pt").is_file():
+        return 0
+    try:
+        return int(load_checkpoint(run / "checkpoint.pt")["frames"])
+    except UserError:
+        return 0
+
+
+def _trained_past(config: dict[str, Any], model_frames: int, run: Path, trial_frames: int
+                  ) -> int | None:
+    """The frames the run trained when they are past the trial's (None: not past). Neither
+    config.json (a resumed run keeps its first) nor model.pt (a resumed run that stopped has
+    its checkpoint further on) says it alone; training stops at the first whole update at or
+    past the frames asked, so the trial's own end is that update."""
+    per_update = int(config["ppo"]["steps_per_update"])
+    trained = max(model_frames, _checkpointed_frames(run))
+    trial_end = -(-trial_frames // per_update) * per_update
+    return trained if trained > trial_end else None
+
+
 def _read_config(run: Path) -> dict[str, Any] | None:
     """The run's config as the trainer reads it (legacy fields filled in), or None."""
     from ..errors import UserError
@@ -83,8 +109,9 @@ def why_not(trial: Any, source: Path, expected: dict[str, Any], module: Path | N
     frames = _finished_frames(source)
     if frames is None:
         return "not finished (no readable model.pt)"
-    if config["frames"] > trial.frames:
-        return f"trained {config['frames']:,} frames, more than the trial's {trial.frames:,}"
+    past = _trained_past(config, frames, source, trial.frames)
+    if past is not None:
+        return f"trained {past:,} frames, more than the trial's {trial.frames:,}"
     diff = sorted(k for k in set(settings(config)) | set(settings(expected))
                   if config.get(k) != expected.get(k))
     if diff:

@@ -29,8 +29,8 @@ _TOP_KEYS = {"name", "description", "env", "tasks", "methods", "seeds", "frames"
              "report", "scales"}
 _TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "threads", "model",
                "tensorboard", "device", "freeze_ltl", "world_module"}
-_OVERRIDE_KEYS = {"frames", "ppo", "env_options", "train"}
-_VARIANT_KEYS = {"method", "frames", "ppo", "env_options", "train", "pretraining"}
+_OVERRIDE_KEYS = {"seeds", "frames", "ppo", "env_options", "train"}
+_VARIANT_KEYS = {"method", "seeds", "frames", "ppo", "env_options", "train", "pretraining"}
 _VARIANT_NAME = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")
 _EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic", "suites"}
 _PRETRAIN_KEYS = {"frames", "tasks", "ppo", "env_options", "train", "per_seed", "encoders"}
@@ -193,14 +193,14 @@ def _names(value: Any, key: str) -> tuple[str, ...]:
     return tuple(items)
 
 
-def _seeds(value: Any) -> tuple[int, ...]:
+def _seeds(value: Any, key: str = "seeds") -> tuple[int, ...]:
     """``seeds = 3`` means seeds 1, 2, 3; a list names them."""
     if isinstance(value, int) and not isinstance(value, bool) and value > 0:
         return tuple(range(1, value + 1))
     if isinstance(value, list) and value and all(isinstance(s, int) for s in value) \
             and len(set(value)) == len(value):
         return tuple(value)
-    raise UserError(f"seeds must be a positive count or a list of distinct integers, "
+    raise UserError(f"{key} must be a positive count or a list of distinct integers, "
                      f"got {value!r}")
 
 
@@ -232,6 +232,8 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
     for method, table in per_method.items():
         check_name("method in [overrides]", method, methods)
         _known(table, _OVERRIDE_KEYS, f"[overrides.{method}]")
+        if "seeds" in table:
+            _seeds(table["seeds"], f"overrides.{method}.seeds")
     evaluation = None
     if "evaluation" in data:
         ev = _known(_table(data, "evaluation", ""), _EVAL_KEYS, "[evaluation]")
@@ -281,6 +283,8 @@ def _variants(table: dict[str, Any]) -> dict[str, dict[str, Any]]:
         if "method" not in spec:
             raise UserError(f"[variants.{name}] needs method = \"<the method it varies>\"")
         check_name(f"method of [variants.{name}]", spec["method"], tuple(METHOD_SPECS))
+        if "seeds" in spec:
+            _seeds(spec["seeds"], f"variants.{name}.seeds")
         if "pretraining" in spec:
             if not METHOD_SPECS[spec["method"]].pretrained:
                 raise UserError(f"[variants.{name}] has a pretraining table, but "
@@ -391,7 +395,8 @@ def expand(experiment: Experiment) -> list[Trial]:
                       "env_options": experiment.env_options, "train": experiment.train}
             layers = [shared, variant, experiment.overrides.get(name, {})]
             frames = _last(layers, "frames")
-            for seed in experiment.seeds:
+            seeds = _seeds(_last([{"seeds": list(experiment.seeds)}, *layers], "seeds"))
+            for seed in seeds:
                 source = None
                 if METHOD_SPECS[method].pretrained:
                     pre = pretraining_trial(experiment, tasks, METHOD_SPECS[method].encoder, seed,
