@@ -25,7 +25,14 @@ from ltlrl.agents.planner import (
 )
 from ltlrl.agents.sequence_encoder import ReachAvoidEncoder, SetEncoder
 from ltlrl.envs.automaton import AutomatonRun, task_automaton
-from ltlrl.envs.sequence import Curriculum, SequenceEnv, SequenceLayout, Stage
+from ltlrl.envs.sequence import (
+    Curriculum,
+    SequenceEnv,
+    SequenceLayout,
+    Stage,
+    make_curriculum,
+    make_sequence_vec,
+)
 from ltlrl.errors import UserError
 from ltlrl.evaluation import evaluate_formulas
 from ltlrl.training import make_config, train
@@ -114,6 +121,72 @@ def test_curriculum_stages_draw_what_they_say():
     for s in drawn:
         for x in s.steps:
             assert not (x.reach & x.avoid)
+
+
+def one_step(reach, avoid):
+    return ReachAvoid((Step(0, 1, letters(reach), letters(avoid)),), ())
+
+
+def test_adaptive_curriculum_draws_the_failed_pairs_and_passes_on_their_mean():
+    assert make_curriculum(PROPS, "adaptive").threshold == 0.95
+    assert make_curriculum(PROPS).threshold == 0.9 and make_curriculum(PROPS).stages[0].name \
+        == "reach-1"
+    cur = make_curriculum(PROPS, "adaptive", threshold=0.955)
+    assert cur.current.name == "reach-avoid-pairs"
+    pairs = [(p, q) for p in PROPS for q in PROPS if p != q]
+    for p, q in pairs:                       # every pair succeeds 5 times but (a, b)
+        for _ in range(5):
+            assert not cur.record((p, q) != ("a", "b"), one_step(p, q))
+    assert cur.stage == 0                    # the mean over the 20 pairs is 0.95
+    rng = np.random.default_rng(0)
+    drawn = [cur.sample(rng) for _ in range(200)]
+    assert all(len(s.steps) == 1 and not s.loop for s in drawn)
+    # (a, b) weighs 1 against 19 pairs at exp(-1 / 0.1): it is nearly every draw
+    assert sum(s.steps[0].reach == letters("a") and s.steps[0].avoid == letters("b")
+               for s in drawn) >= 190
+    assert cur.record(True, one_step("a", "b"))   # (a, b) at 1 of its last 5: mean 0.96
+    assert cur.current.name == "reach-avoid-1"
+    with pytest.raises(UserError, match="unknown sequence curriculum 'gentle'"):
+        make_curriculum(PROPS, "gentle")
+
+
+def test_adaptive_stages_never_avoid_the_letter_just_reached():
+    rng = np.random.default_rng(1)
+    for stage in (1, 2, 3):
+        cur = make_curriculum(PROPS, "adaptive")
+        cur.stage = stage
+        for _ in range(300):
+            s = cur.sample(rng)
+            for before, step in zip(s.steps, s.steps[1:]):
+                assert not (step.avoid & before.reach), (stage, s)
+            assert all(not (x.reach & x.avoid) for x in s.steps)
+    staged = make_curriculum(PROPS)
+    staged.stage = 2
+    drawn = [staged.sample(rng) for _ in range(300)]   # the staged curriculum may, as it did
+    assert any(step.avoid & before.reach for s in drawn
+               for before, step in zip(s.steps, s.steps[1:]))
+
+
+def test_a_random_walk_passes_the_staged_first_stage_but_not_the_adaptive_one():
+    """The reason for the adaptive curriculum: on LetterWorld a random walk reaches one given
+    letter within the time limit about 90% of the time, but meets the avoided one first
+    about half the time."""
+    rates = {}
+    for name in ("staged", "adaptive"):
+        vec = make_sequence_vec("letterworld", 1, seed=0, curriculum=name)
+        env, wins = vec.envs[0], []
+        env.action_space.seed(0)
+        for episode in range(300):
+            env.reset(seed=episode)
+            done = False
+            while not done:
+                _, _, terminated, truncated, info = env.step(env.action_space.sample())
+                done = terminated or truncated
+            wins.append(info["satisfied"])
+            vec.curriculum.stage = 0
+        rates[name] = float(np.mean(wins))
+        vec.close()
+    assert rates["staged"] > 0.85 and rates["adaptive"] < 0.6, rates
 
 
 # --------------------------------------------------------------------------- the env

@@ -8,10 +8,11 @@ an ε flag, a loop flag and a valid flag (``SequenceLayout``).
 
 ``SequenceEnv`` trains on sequences sampled directly, not on formulas (as DeepLTL does): +1
 and the end on completing a finite sequence, +1 per lap of a loop, −1 and the end on a letter
-of the current step's avoid set. ``Curriculum`` draws the sequences by stage (one reach, then
-longer ones, then with avoid sets, then loops) and moves on when the recent success rate passes
-its threshold; ``SequenceVectorEnv`` shares one curriculum between its envs and reports the
-stage for ``log.csv``.
+of the current step's avoid set. ``Curriculum`` draws the sequences by stage (``CURRICULA``:
+``staged``, one reach, then longer ones, then with avoid sets, then loops; ``adaptive``,
+DeepLTL's stages, with avoid sets from the start) and moves on when the recent success rate
+passes its threshold; ``SequenceVectorEnv`` shares one curriculum between its envs and reports
+the stage for ``log.csv``.
 """
 
 from __future__ import annotations
@@ -31,8 +32,9 @@ from ..errors import UserError
 from .registry import WORLDS
 from .vector import TaskSyncVectorEnv
 
-__all__ = ["SequenceLayout", "Stage", "STAGES", "Curriculum", "SequenceEnv", "SequenceVectorEnv",
-           "make_sequence_vec", "SEQUENCE_OPTIONS"]
+__all__ = ["SequenceLayout", "Stage", "STAGES", "ADAPTIVE_STAGES", "CURRICULA", "Curriculum",
+           "make_curriculum", "SequenceEnv", "SequenceVectorEnv", "make_sequence_vec",
+           "SEQUENCE_OPTIONS"]
 
 LetterSet = frozenset[frozenset[str]]
 FLAGS = 3  # epsilon, loop, valid
@@ -131,6 +133,14 @@ class Stage:
     """Chance that the sequence ends in a loop (an infinite task): half the loops are
     recurrence laps of 1-2 reach steps, half a stay loop (every letter but the avoided ones)
     after an ε-step."""
+    pairs: bool = False
+    """Draw one of the tasks "reach letter p, avoiding letter q" (every p ≠ q), those failed
+    most often the most often: a softmax of −success / ``temperature`` over each pair's last
+    ``PAIR_MEMORY`` episodes (an unseen pair counts as failed)."""
+    temperature: float = 0.1
+    avoid_previous: bool = True
+    """Whether an avoid set may hold letters of the step before's reach set (the letter the
+    agent stands on when the step begins)."""
 
 
 STAGES: tuple[Stage, ...] = (
@@ -140,7 +150,28 @@ STAGES: tuple[Stage, ...] = (
     Stage("loops", steps=(1, 3), reach=(1, 2), avoid=(0, 2), loop=0.5),
 )
 """DeepLTL-like stages: one letter, then up to three in order, then with avoid sets, then
-infinite tasks."""
+infinite tasks. Its first stage is passed by a random walk on LetterWorld (within one update
+of 2,048 steps), and the jump to avoid sets then holds every seed for the rest of 1M frames
+(docs/results.md)."""
+
+ADAPTIVE_STAGES: tuple[Stage, ...] = (
+    Stage("reach-avoid-pairs", pairs=True, avoid_previous=False),
+    Stage("reach-avoid-1", reach=(1, 2), avoid=(0, 2), avoid_previous=False),
+    Stage("reach-avoid-2", steps=(2, 2), reach=(1, 2), avoid=(1, 2), avoid_previous=False),
+    Stage("reach-avoid-3-loops", steps=(1, 3), reach=(1, 2), avoid=(0, 3), loop=0.25,
+          avoid_previous=False),
+)
+"""DeepLTL's LetterWorld stages (their paper's curriculum): avoid sets from the first stage,
+which a random walk cannot pass (it meets the avoided letter about as often as the goal),
+with its pairs drawn by lack of success; then one step of 1-2 letters avoiding 0-2, two steps
+avoiding 1-2, and a last stage of up to three steps avoiding 0-3, where this project adds a
+quarter of loops so that infinite tasks are trained too (DeepLTL's last stage has none)."""
+
+CURRICULA: Mapping[str, tuple[tuple[Stage, ...], float]] = {
+    "staged": (STAGES, 0.9), "adaptive": (ADAPTIVE_STAGES, 0.95)}
+"""Curricula by name, with the success threshold each uses unless told another."""
+
+PAIR_MEMORY = 5
 
 
 @dataclass
@@ -154,6 +185,9 @@ class Curriculum:
     window: int = 100
     stage: int = 0
     recent: deque = field(default_factory=deque)
+    pair_outcomes: dict[tuple[str, str], deque] | None = None
+    """A ``pairs`` stage's last episodes per (reach, avoid) letter pair (None: not begun;
+    a class default, so that curricula pickled before it existed still load)."""
 
     def __post_init__(self) -> None:
         if not self.stages:
@@ -170,22 +204,58 @@ class Curriculum:
         """The stage sequences are drawn from now."""
         return self.stages[self.stage]
 
-    def record(self, success: bool) -> bool:
-        """Count one finished episode; True when this moved the curriculum to the next stage."""
-        self.recent.append(bool(success))
-        if len(self.recent) > self.window:
-            self.recent.popleft()
-        last = self.stage == len(self.stages) - 1
-        if last or len(self.recent) < self.window or \
-                sum(self.recent) < self.threshold * self.window:
+    def record(self, success: bool, sequence: ReachAvoid | None = None) -> bool:
+        """Count one finished episode (of ``sequence``, which a ``pairs`` stage needs); True
+        when this moved the curriculum to the next stage. A ``pairs`` stage passes when the
+        mean over every pair of its recent success reaches the threshold, any other when the
+        success rate of its last ``window`` episodes does."""
+        if self.current.pairs:
+            passed = self._record_pair(bool(success), sequence)
+        else:
+            self.recent.append(bool(success))
+            if len(self.recent) > self.window:
+                self.recent.popleft()
+            passed = len(self.recent) == self.window and \
+                sum(self.recent) >= self.threshold * self.window
+        if not passed or self.stage == len(self.stages) - 1:
             return False
         self.stage += 1
         self.recent.clear()
         return True
 
+    def _pairs(self) -> dict[tuple[str, str], deque]:
+        if self.pair_outcomes is None:
+            self.pair_outcomes = {(p, q): deque(maxlen=PAIR_MEMORY)
+                                  for p in self.propositions for q in self.propositions if p != q}
+        return self.pair_outcomes
+
+    @staticmethod
+    def _rate(outcomes: deque) -> float:
+        return sum(outcomes) / len(outcomes) if outcomes else 0.0
+
+    def _record_pair(self, success: bool, sequence: ReachAvoid | None) -> bool:
+        if sequence is None or len(sequence.steps) != 1:
+            raise UserError("a pairs stage records each episode with its one-step sequence")
+        step = sequence.steps[0]
+        ((reach,),), ((avoid,),) = step.reach, step.avoid
+        pairs = self._pairs()
+        pairs[(reach, avoid)].append(success)
+        return float(np.mean([self._rate(o) for o in pairs.values()])) >= self.threshold
+
+    def _sample_pair(self, rng: np.random.Generator) -> ReachAvoid:
+        pairs = self._pairs()
+        keys = list(pairs)
+        logits = -np.array([self._rate(pairs[k]) for k in keys]) / self.current.temperature
+        weights = np.exp(logits - logits.max())
+        p, q = keys[int(rng.choice(len(keys), p=weights / weights.sum()))]
+        step = Step(0, 1, frozenset({frozenset((p,))}), frozenset({frozenset((q,))}))
+        return ReachAvoid((step,), ())
+
     def sample(self, rng: np.random.Generator) -> ReachAvoid:
         """A sequence of the current stage (letters are sets of the propositions)."""
         st = self.current
+        if st.pairs:
+            return self._sample_pair(rng)
         props = self.propositions
         n = int(rng.integers(st.steps[0], st.steps[1] + 1))
         steps: list[Step] = []
@@ -216,7 +286,8 @@ class Curriculum:
         order = [props[i] for i in rng.permutation(len(props))]
         pool = [p for p in order if p not in exclude]
         k = int(rng.integers(st.reach[0], st.reach[1] + 1))
-        reach, rest = pool[:k], [p for p in order if p not in pool[:k]]
+        rest = [p for p in (order if st.avoid_previous else pool) if p not in pool[:k]]
+        reach = pool[:k]
         m = int(rng.integers(st.avoid[0], st.avoid[1] + 1))
         return (frozenset(frozenset((p,)) for p in reach),
                 frozenset(frozenset((p,)) for p in rest[:m]))
@@ -287,7 +358,7 @@ class SequenceEnv(gym.Wrapper):
         info = dict(info)
         if terminated or truncated:
             success = satisfied or (bool(self.sequence.loop) and self.laps > 0 and not falsified)
-            self.curriculum.record(success)
+            self.curriculum.record(success, self.sequence)
             info.update(satisfied=satisfied, falsified=falsified, laps=self.laps)
         return self._observe(obs), reward, bool(terminated), truncated, info
 
@@ -330,9 +401,11 @@ class SequenceVectorEnv(TaskSyncVectorEnv):
         return self.curriculum.log_fields()
 
 
-SEQUENCE_OPTIONS: Mapping[str, Any] = {"timeout": None, "sequence_steps": 8, "threshold": 0.9,
+SEQUENCE_OPTIONS: Mapping[str, Any] = {"timeout": None, "sequence_steps": 8,
+                                       "curriculum": "staged", "threshold": None,
                                        "window": 100}
-"""The sequence env's own options (beside the bare world's), with their defaults."""
+"""The sequence env's own options (beside the bare world's), with their defaults: the
+curriculum's name (``CURRICULA``) and its threshold (None: the curriculum's own)."""
 
 
 class _SequenceMaker:
@@ -374,8 +447,20 @@ def make_sequence_vec(world: str, num_envs: int, seed: int | None = None,
     probe.close()
     if letters != "one-hot":
         raise UserError(f"sequence observations need a one-hot world; {world} says {letters!r}")
-    curriculum = Curriculum(props, threshold=float(own["threshold"]), window=int(own["window"]))
+    curriculum = make_curriculum(props, str(own["curriculum"]), own["threshold"],
+                                 int(own["window"]))
     layout = SequenceLayout(props, int(own["sequence_steps"]))
     maker = _SequenceMaker(spec.bare_id, kwargs, curriculum, own["timeout"] or spec.timeout,
                            layout)
     return SequenceVectorEnv([maker] * num_envs, curriculum, seed=seed)
+
+
+def make_curriculum(propositions: Sequence[str], name: str = "staged",
+                    threshold: float | None = None, window: int = 100) -> Curriculum:
+    """The curriculum ``name`` of ``CURRICULA`` over ``propositions``, at its own threshold
+    unless ``threshold`` is given."""
+    if name not in CURRICULA:
+        raise UserError(f"unknown sequence curriculum {name!r}; allowed: {sorted(CURRICULA)}")
+    stages, own = CURRICULA[name]
+    return Curriculum(tuple(propositions), stages=stages,
+                      threshold=own if threshold is None else float(threshold), window=window)
