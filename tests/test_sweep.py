@@ -322,6 +322,11 @@ def test_formula_suites_are_evaluated_recorded_reported_and_redone_when_changed(
     assert "| random (2) |" in text
     last = text.split("| 5 | `G F a` | visits |")[1].split("\n")[0].split("|")[-2]
     assert last.strip().startswith(f"{random:.2f}")
+    steps = [row["mean_steps_to_success"] for row in json.loads(out)["per_formula"]
+             if row["kind"] == "finite" and row["mean_steps_to_success"] is not None]
+    row = text.split("| | mean over the finite formulas | steps to success |")[1].split("\n")[0]
+    if steps:     # the random policy's cell: its mean over the formulas it succeeded on
+        assert row.split("|")[-2].strip() == f"{sum(steps) / len(steps):.2f}"
 
     suite.write_text("F b\n")                          # a changed suite: evaluated again
     changed = tiny_experiment(tmp_path, methods=("gnn", "myopic"), seeds=1, frames=256,

@@ -172,23 +172,27 @@ def _measure(formula: dict[str, Any]) -> str:
 
 def _suite_means(groups: dict[str, list[dict[str, Any]]],
                  random: dict[str, Any] | None = None) -> list[str]:
-    """Rows of each seed's mean over a suite's finite (success) and infinite (visits)
-    formulas, then mean ± 90% CI over seeds (and the random policy's pooled mean)."""
+    """Rows of each seed's mean over a suite's finite (success, and steps to success over the
+    formulas it succeeded on) and infinite (visits) formulas, then mean ± 90% CI over seeds
+    (and the random policy's mean over the same formulas)."""
     rows = []
-    for measure, word in (("success_rate", "success"), ("accepting_visits", "visits")):
+    for measure, word, kind in (("success_rate", "success", "finite"),
+                                ("mean_steps_to_success", "steps to success", "finite"),
+                                ("accepting_visits", "visits", "infinite")):
+        scored = "accepting_visits" if kind == "infinite" else "success_rate"
         cells = []
         for found in groups.values():
             per_seed = [[float(f[measure]) for f in suite["formulas"]
-                         if _measure(f) == measure and f[measure] is not None]
+                         if _measure(f) == scored and f.get(measure) is not None]
                         for suite in found]
             cells.append(_cell(*mean_ci(sum(v) / len(v) for v in per_seed if v)))
-        if random:
-            kind = "infinite" if word == "visits" else "finite"
-            pooled = random.get("pooled", {}).get(kind, {})
-            cells.append(_cell(float(pooled[measure]), math.nan) if measure in pooled else "–")
+        if random:   # the mean over its formulas, as for a seed
+            values = [float(row[measure]) for row in random["per_formula"]
+                      if row.get("kind") == kind and row.get(measure) is not None]
+            cells.append(_cell(sum(values) / len(values), math.nan) if values else "–")
         if any(cell != "–" for cell in cells):
-            rows.append(f"| | mean over the {'in' if word == 'visits' else ''}finite formulas "
-                        f"| {word} | " + " | ".join(cells) + " |")
+            rows.append(f"| | mean over the {kind} formulas | {word} | "
+                        + " | ".join(cells) + " |")
     return rows
 
 
