@@ -47,11 +47,11 @@ class Bench:
 
     @classmethod
     def build(cls, method: str, threads: int = 1, out: str = "/tmp/bench-training",
-              maps: str | None = None) -> Bench:
+              maps: str | None = None, env: str = "letterworld") -> Bench:
         """``maps``: LetterWorld's map_mode (None: the method's default; ``seq`` trains on
-        fresh maps)."""
+        fresh maps); ``env``: the world, Avoidance tasks on each."""
         extra = {"env_kwargs": {"map_mode": maps}} if maps else {}
-        cfg = make_config("letterworld", "avoidance", method, frames=10**9, out=out,
+        cfg = make_config(env, "avoidance", method, frames=10**9, out=out,
                           threads=threads, progress_bar=False, tensorboard=False, **extra)
         torch.set_num_threads(threads)
         rng = F.seed_everything(cfg.seed)

@@ -2,7 +2,8 @@
 and envs, updates alternating with the speed-up on and off.
 
     .venv/bin/python bench/speedups.py [--toggles env-cache grouped-heads]
-                                       [--methods gnn myopic gru] [--updates 10] [--write]
+                                       [--methods gnn myopic gru] [--updates 10]
+                                       [--env letterworld] [--write]
 
 Speed-ups (``TOGGLES``; "off" is named in each):
 
@@ -15,6 +16,9 @@ Speed-ups (``TOGGLES``; "off" is named in each):
 * ``grouped-memory``: the recurrent baselines' memory cell runs its input part once per
   distinct observation (``model._lstm_step``, ``_gru_step``); off: ``nn.LSTMCell`` over every
   row. Only ``gru-noprog`` and ``no-ltl`` have a memory.
+* ``cache-probe``: a rollout cache that found no repeat in its first ``ENV_CACHE_PROBE``
+  lookups is given up (ZoneEnv's continuous observations); off: it is kept looking up and
+  storing every observation. Measure it with ``--env zones``.
 * ``gathered-rgcn``: each R-GCN step gathers every node's neighbour states side by side and
   multiplies once by the stacked W_r (``RGCNEncoder.encode_union``); off: every node times all
   four W_r, then the messages gathered and summed. Only ``gnn`` (and ``gnn-pre``) has one.
@@ -100,14 +104,20 @@ def _gathered_rgcn_off() -> contextlib.AbstractContextManager:
     return _patched(RGCNEncoder, "encode_union", _messages_then_gather)
 
 
+def _cache_probe_off() -> contextlib.AbstractContextManager:
+    return _patched(model_module, "ENV_CACHE_PROBE", sys.maxsize)
+
+
 TOGGLES: dict[str, Callable[[], contextlib.AbstractContextManager]] = {
     "env-cache": _env_cache_off, "grouped-heads": _grouped_heads_off,
-    "grouped-memory": _grouped_memory_off, "gathered-rgcn": _gathered_rgcn_off}
+    "grouped-memory": _grouped_memory_off, "gathered-rgcn": _gathered_rgcn_off,
+    "cache-probe": _cache_probe_off}
 
 
-def compare(method: str, toggle: str, updates: int) -> dict[str, float]:
+def compare(method: str, toggle: str, updates: int, env: str = "letterworld"
+            ) -> dict[str, float]:
     """CPU seconds of rollouts and of whole updates, with the speed-up on and off."""
-    bench = Bench.build(method, out="/tmp/bench-speedups")
+    bench = Bench.build(method, out="/tmp/bench-speedups", env=env)
     cpu = {(on, part): 0.0 for on in (True, False) for part in ("rollout", "cycle")}
     try:
         for i in range(updates + 2):
@@ -130,15 +140,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--toggles", nargs="+", choices=sorted(TOGGLES), default=list(TOGGLES))
     parser.add_argument("--methods", nargs="+", default=["gnn", "myopic", "gru"])
     parser.add_argument("--updates", type=int, default=10, help="measured updates (even)")
+    parser.add_argument("--env", choices=["letterworld", "zones"], default="letterworld")
     parser.add_argument("--write", action="store_true", help="update docs/performance.md")
     args = parser.parse_args(argv)
-    rows = [(t, m, compare(m, t, args.updates)) for t in args.toggles for m in args.methods]
+    rows = [(t, m, compare(m, t, args.updates, args.env))
+            for t in args.toggles for m in args.methods]
+    world = {"letterworld": "LetterWorld", "zones": "ZoneEnv"}[args.env]
+    flag = "" if args.env == "letterworld" else f" --env {args.env}"
     text = "\n".join([
-        f"LetterWorld Avoidance, paper presets, {args.updates} updates alternating with the "
+        f"{world} Avoidance, paper presets, {args.updates} updates alternating with the "
         f"speed-up on and off after 2 warm-up ones, one torch thread; load average "
         f"{os.getloadavg()[0]:.1f} at the end. Command: `.venv/bin/python bench/speedups.py "
         f"--toggles {' '.join(args.toggles)} --methods {' '.join(args.methods)} --updates "
-        f"{args.updates}`.", "",
+        f"{args.updates}{flag}`.", "",
         "| speed-up | method | frames/CPU-s off | on | rollout speed-up | whole update speed-up |",
         "|---|---|---:|---:|---:|---:|"] + [
         f"| {t} | {m} | {r['fps_off']:,.0f} | {r['fps_on']:,.0f} | {r['rollout']:.2f}x | "

@@ -373,6 +373,31 @@ def test_rollouts_remember_env_features_while_the_weights_stay_the_same() -> Non
                                    atol=1e-6)
 
 
+def test_a_cache_that_never_hits_is_given_up_and_one_that_hits_is_kept() -> None:
+    """Continuous observations (ZoneEnv) never repeat: after ENV_CACHE_PROBE lookups without a
+    hit, features are computed directly (the same values), and nothing more is stored."""
+    from ltlrl.agents.model import ENV_CACHE_PROBE
+    torch.manual_seed(0)
+    model = build_model(*letter_spaces(), LETTERS)
+    shape = letter_obs(n=16)["obs"].shape
+    rng = np.random.default_rng(0)
+    with torch.no_grad():
+        for _ in range(ENV_CACHE_PROBE // 16):
+            x = torch.as_tensor(rng.random(shape, dtype=np.float32))
+            model._env_features(x)
+        stored = len(model._env_cache)
+        assert stored == ENV_CACHE_PROBE
+        x = torch.as_tensor(rng.random(shape, dtype=np.float32))
+        assert torch.equal(model._env_features(x), model.env_module(x))
+        assert len(model._env_cache) == stored          # given up: nothing more stored
+    repeating = build_model(*letter_spaces(), LETTERS)
+    same = torch.as_tensor(letter_obs(n=16)["obs"])
+    with torch.no_grad():
+        for _ in range(ENV_CACHE_PROBE // 16 + 1):
+            repeating._env_features(same)
+    assert repeating._env_hits > 0 and len(repeating._env_cache) <= 16    # still remembering
+
+
 def test_save_load_gives_identical_actions(tmp_path) -> None:
     for cfg in (ModelConfig(), ModelConfig(encoder="lstm", recurrent=True, memory="gru")):
         torch.manual_seed(0)

@@ -187,6 +187,7 @@ class _DimensionMeanEntropy(Independent):
 
 
 ENV_CACHE_ROWS = 4096   # distinct observations whose env features one weight version keeps
+ENV_CACHE_PROBE = 1024  # observations looked up before a cache that never hit is given up
 
 
 def unique_rows(x: torch.Tensor, max_share: float = 0.75
@@ -322,6 +323,7 @@ class ActorCritic(nn.Module):
         self._env_cache: dict[bytes, torch.Tensor] = {}
         self._env_cache_version: tuple[int, ...] = ()
         self._env_params: tuple[nn.Parameter, ...] | None = None
+        self._env_lookups = self._env_hits = 0
         self.ltl_module = self._build_ltl_module(observation_space.spaces.get("task"))
         self.memory = self._build_memory()
         features = self.memory_width if self.memory is not None else self.env_module.output_dim
@@ -480,10 +482,13 @@ class ActorCritic(nn.Module):
         has one per agent position) go through the module, and the heads' first layers, once,
         so their gradients are summed before those backward passes instead of inside them.
         Without gradients (rollouts, evaluation) they are also remembered across calls
-        (:meth:`_remembered`)."""
+        (:meth:`_remembered`), unless the first ``ENV_CACHE_PROBE`` lookups found no
+        repeat (ZoneEnv's continuous observations): then the lookups would only cost time."""
         if not self.env_module.output_dim:
             return self.env_module(x), None
         if not torch.is_grad_enabled() and x.device.type == "cpu":
+            if self._env_hits == 0 and self._env_lookups >= ENV_CACHE_PROBE:
+                return self.env_module(x), None   # continuous observations never repeat
             return self._remembered(x)
         return self._grouped(x)
 
@@ -509,6 +514,8 @@ class ActorCritic(nn.Module):
         for i, key in enumerate(keys):
             if key not in cache and key not in new:
                 new[key] = i
+        self._env_lookups += len(keys)
+        self._env_hits += len(keys) - len(new)
         if new:
             out = self.env_module(x[torch.tensor(list(new.values()))])
             cache.update(zip(new, out))
