@@ -247,3 +247,27 @@ def test_environments_doc_example_runs():
     env, obs, info = scope["env"], scope["obs"], scope["info"]
     assert isinstance(env, TaskableEnv) and set(obs) == {"obs", "task"} and obs["obs"].shape == (4,)
     assert info["task"] in scope["tasks"].formulas and env.propositions == ("left", "right")
+
+
+def test_box_actions_are_checked_against_the_space_with_or_without_the_fast_path():
+    """In-bounds float32 arrays of the Box's shape pass without Box.contains; anything else
+    (out of bounds, NaN, another shape or dtype) gets the same clear error as before."""
+
+    class Pad(gym.Env):
+        observation_space = spaces.Box(0, 1, (1,), np.float32)
+        action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+        def reset(self, *, seed=None, options=None):
+            return np.zeros(1, np.float32), {}
+
+        def step(self, action):
+            return np.zeros(1, np.float32), 0.0, False, False, {}
+
+    env = TaskableEnv(Pad(), lambda e, act: set(), FixedTasks([Eventually(Atom("p"))]),
+                      propositions=("p",))
+    env.reset(seed=0)
+    env.step(np.array([1.0, -1.0], np.float32))
+    for bad in (np.array([1.5, 0.0], np.float32), np.array([np.nan, 0.0], np.float32),
+                np.zeros(3, np.float32), np.array([0.2, 0.3])):   # float64: Box.contains says no
+        with pytest.raises(ValueError, match="outside the action space Box"):
+            env.step(bad)

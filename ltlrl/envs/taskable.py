@@ -190,6 +190,7 @@ class TaskableEnv(gym.Wrapper):
         self._discrete_n = (
             env.action_space.n if isinstance(env.action_space, spaces.Discrete) else None
         )
+        self._box_bounds = _flat_box_bounds(env.action_space)
         self._task_rng = random.Random()
         self._task: Formula = TRUE
         self._formula: Formula = TRUE
@@ -261,7 +262,7 @@ class TaskableEnv(gym.Wrapper):
             raise RuntimeError("call reset() before step()")
         if not (
             type(action) is int and self._discrete_n is not None and 0 <= action < self._discrete_n
-        ):
+        ) and not self._inside_box(action):
             self._check_action(action)
         obs, reward, terminated, truncated, info = self.env.step(action)
         events = self.labeller(self.env, action)
@@ -278,6 +279,18 @@ class TaskableEnv(gym.Wrapper):
         info = dict(info)
         info.update(task=self._task, progressed=formula, events=events)
         return obs, float(reward), bool(terminated), bool(truncated), info
+
+    def _inside_box(self, action: Any) -> bool:
+        """Whether ``action`` is, plainly, inside a 1-D Box action space: an array of its
+        dtype and shape within its bounds (what ``Box.contains`` says, without its numpy
+        calls per step; anything else goes to ``_check_action``)."""
+        bounds = self._box_bounds
+        if bounds is None or type(action) is not np.ndarray:
+            return False
+        low, high, shape, dtype = bounds
+        if action.shape != shape or action.dtype != dtype:
+            return False
+        return all(lo <= v <= hi for lo, v, hi in zip(low, action.tolist(), high))
 
     def _check_action(self, action: Any) -> None:
         """Raise a clear error for an action outside the world's action space."""
@@ -335,3 +348,12 @@ class TaskableEnv(gym.Wrapper):
         if isinstance(frame, str):
             return f"{frame}\ntask: {text}\n"
         return frame
+
+
+def _flat_box_bounds(space: gym.Space) -> tuple[list[float], list[float], tuple[int, ...],
+                                                  np.dtype] | None:
+    """A 1-D Box's bounds as lists, with its shape and dtype, for ``_inside_box`` (None: no
+    such space)."""
+    if not isinstance(space, spaces.Box) or len(space.shape) != 1:
+        return None
+    return space.low.tolist(), space.high.tolist(), space.shape, space.dtype
