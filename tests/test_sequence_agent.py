@@ -144,6 +144,7 @@ def test_adaptive_curriculum_draws_the_failed_pairs_and_passes_on_their_mean():
     # (a, b) weighs 1 against 19 pairs at exp(-1 / 0.1): it is nearly every draw
     assert sum(s.steps[0].reach == letters("a") and s.steps[0].avoid == letters("b")
                for s in drawn) >= 190
+    assert not cur.record(True, ReachAvoid((), ()))   # not a pair's episode: not counted
     assert cur.record(True, one_step("a", "b"))   # (a, b) at 1 of its last 5: mean 0.96
     assert cur.current.name == "reach-avoid-1"
     with pytest.raises(UserError, match="unknown sequence curriculum 'gentle'"):

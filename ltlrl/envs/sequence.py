@@ -234,12 +234,13 @@ class Curriculum:
         return sum(outcomes) / len(outcomes) if outcomes else 0.0
 
     def _record_pair(self, success: bool, sequence: ReachAvoid | None) -> bool:
-        if sequence is None or len(sequence.steps) != 1:
-            raise UserError("a pairs stage records each episode with its one-step sequence")
-        step = sequence.steps[0]
-        ((reach,),), ((avoid,),) = step.reach, step.avoid
+        """Count a pair's episode; an episode of another task (one drawn before the stage
+        began, or given) is not counted."""
         pairs = self._pairs()
-        pairs[(reach, avoid)].append(success)
+        key = _pair_of(sequence)
+        if key not in pairs:
+            return False
+        pairs[key].append(success)
         return float(np.mean([self._rate(o) for o in pairs.values()])) >= self.threshold
 
     def _sample_pair(self, rng: np.random.Generator) -> ReachAvoid:
@@ -295,6 +296,19 @@ class Curriculum:
     def log_fields(self) -> dict[str, int]:
         """The stage for the training log (1-based)."""
         return {"curriculum_stage": self.stage + 1}
+
+
+def _pair_of(sequence: ReachAvoid | None) -> tuple[str, str] | None:
+    """``(p, q)`` for the one-step sequence "reach {p}, avoid {q}", else None."""
+    if sequence is None or len(sequence.steps) != 1 or sequence.loop:
+        return None
+    step = sequence.steps[0]
+    if len(step.reach) != 1 or len(step.avoid) != 1:
+        return None
+    (reach,), (avoid,) = step.reach, step.avoid
+    if len(reach) != 1 or len(avoid) != 1:
+        return None
+    return next(iter(reach)), next(iter(avoid))
 
 
 # --------------------------------------------------------------------------- the env
