@@ -271,3 +271,23 @@ def test_box_actions_are_checked_against_the_space_with_or_without_the_fast_path
                 np.zeros(3, np.float32), np.array([0.2, 0.3])):   # float64: Box.contains says no
         with pytest.raises(ValueError, match="outside the action space Box"):
             env.step(bad)
+
+
+def no_events(env, action):
+    return set()
+
+
+def test_an_env_pickled_before_the_box_fast_path_still_steps():
+    """Checkpoints pickle their envs: one written before ``_box_bounds`` existed resumes."""
+    import pickle
+
+    from ltlrl.envs.zones import ZoneEnv
+
+    env = TaskableEnv(ZoneEnv(), no_events, FixedTasks([Eventually(Atom("p"))]),
+                      propositions=("p",))
+    bounds = env._box_bounds
+    env.reset(seed=0)
+    del env._box_bounds                  # as an env pickled before it existed
+    old = pickle.loads(pickle.dumps(env))
+    old.step(np.zeros(2, np.float32))
+    assert old._box_bounds == bounds

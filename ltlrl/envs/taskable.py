@@ -280,6 +280,12 @@ class TaskableEnv(gym.Wrapper):
         info.update(task=self._task, progressed=formula, events=events)
         return obs, float(reward), bool(terminated), bool(truncated), info
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle (checkpoints hold their envs), filling in what older pickles lack."""
+        self.__dict__.update(state)
+        if "_box_bounds" not in state:
+            self._box_bounds = _flat_box_bounds(self.env.action_space)
+
     def _inside_box(self, action: Any) -> bool:
         """Whether ``action`` is, plainly, inside a 1-D Box action space: an array of its
         dtype and shape within its bounds (what ``Box.contains`` says, without its numpy
