@@ -120,7 +120,7 @@ def test_zone_gaussian_heads_follow_the_authors_or_stay_plain() -> None:
             assert mean.abs().max() > 2 and std.max() > 2
             assert torch.allclose(ev.entropy, per_dim.sum(-1))
     with pytest.raises(ValueError, match="gaussian_head must be one of"):
-        ModelConfig(gaussian_head="squashed")
+        ModelConfig(gaussian_head="squished")
 
 
 def test_the_logstd_head_has_one_learned_std_per_dimension_without_a_ceiling() -> None:
@@ -136,6 +136,40 @@ def test_the_logstd_head_has_one_learned_std_per_dimension_without_a_ceiling() -
     assert torch.allclose(dist.base_dist.scale, torch.full_like(std, math.e))
     ev = model.evaluate_actions(obs, torch.zeros(64, 2))
     assert torch.allclose(ev.entropy, dist.base_dist.entropy().mean(-1))  # as the authors'
+    ev.entropy.mean().backward()
+    assert model.log_std.grad is not None and model.log_std.grad.abs().min() > 0
+
+
+def test_the_squashed_head_acts_by_tanh_and_its_entropy_is_the_squashed_action_s() -> None:
+    space, actions, obs = zone_like_inputs()
+    torch.manual_seed(0)
+    model = build_model(space, actions, LETTERS, ModelConfig(gaussian_head="squashed"))
+    res = model.act(obs)
+    env_actions = model.clip_actions(res.actions)
+    assert env_actions.dtype == np.float32
+    assert np.allclose(env_actions, np.tanh(res.actions), atol=1e-6)   # the Box is [-1, 1]
+    dist, _, _ = model(obs)
+    u = torch.as_tensor(res.actions)
+    reference = torch.distributions.TransformedDistribution(
+        dist.base_dist, [torch.distributions.TanhTransform()])
+    torch.testing.assert_close(dist.log_prob(u), reference.log_prob(torch.tanh(u)).sum(-1),
+                               rtol=1e-4, atol=1e-4)
+    entropies = []
+    for log_std in (-1.0, 0.0, 1.0, 3.0):         # a clipped Gaussian's would grow with it
+        with torch.no_grad():
+            model.log_std.fill_(log_std)
+        torch.manual_seed(1)
+        dist, _, _ = model(obs)
+        with torch.no_grad():
+            draws = torch.stack([dist.entropy() for _ in range(2000)]).mean(0)
+            if log_std <= 0:   # wider, one draw varies too much for a tight comparison
+                # E[-log p(tanh u)] per dimension, by Monte Carlo over the head's own density
+                exact = -dist.log_prob(dist.base_dist.sample((20000,))).mean(0) / 2
+                torch.testing.assert_close(draws, exact, rtol=0, atol=0.05)
+        entropies.append(float(draws.mean()))
+    assert entropies[1] > entropies[0] and entropies[1] > entropies[3]   # peaks at a finite std
+    assert max(entropies) < math.log(2.0) + 0.01      # at most the uniform's on (-1, 1)
+    ev = model.evaluate_actions(obs, u)
     ev.entropy.mean().backward()
     assert model.log_std.grad is not None and model.log_std.grad.abs().min() > 0
 

@@ -46,7 +46,7 @@ ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
 INITS = ("unit-rows", "torch")
-GAUSSIAN_HEADS = ("authors", "independent", "logstd")
+GAUSSIAN_HEADS = ("authors", "independent", "logstd", "squashed")
 LOGSTD_INIT = math.log(math.log(2.0) + 1e-3)
 """log of the authors' head's std at a zero pre-activation, softplus(tanh(0)) + 1e-3 = 0.694."""
 
@@ -115,13 +115,16 @@ class ModelConfig:
     """The ``sequence`` encoder: width of the GRU that reads the steps."""
     env_mlp_hidden: tuple[int, ...] = (128, 64)
     """ZoneEnv's env module layers (the authors' code; the paper's text says 128, 128)."""
-    gaussian_head: Literal["authors", "independent", "logstd"] = "authors"
+    gaussian_head: Literal["authors", "independent", "logstd", "squashed"] = "authors"
     """Continuous actions: ``authors`` is their ``PolicyNetwork`` with torch-ac's loss (mean
     2·tanh(Linear), std softplus(tanh(Linear)) + 1e-3, the entropy averaged over the action
     dimensions); ``independent`` a plain diagonal Gaussian (mean Linear, std
     softplus(Linear) + 1e-3, the joint entropy, summed over the dimensions); ``logstd`` the
     authors' head with a state-independent std, ``exp`` of one learned parameter per dimension
-    that starts at the authors' initial std (0.694) and has no ceiling (docs/zones.md)."""
+    that starts at the authors' initial std (0.694) and has no ceiling (docs/zones.md);
+    ``squashed`` the same std with a Linear mean, the action tanh of the Gaussian sample (scaled
+    to the Box) and the entropy bonus that of the squashed action, which is largest at a finite
+    std (``_SquashedGaussian``)."""
     automaton_graph: bool = False
     """Beyond the paper, for infinite-horizon tasks: also encode the task's LDBA state label
     (``obs["automaton"]``, the env's ``automaton={"observe_state": True}``) with the same LTL
@@ -184,6 +187,27 @@ class _DimensionMeanEntropy(Independent):
 
     def entropy(self) -> torch.Tensor:
         return self.base_dist.entropy().mean(-1)
+
+
+def _log_dtanh(u: torch.Tensor) -> torch.Tensor:
+    """log(1 − tanh(u)²), the log-derivative of tanh, computed stably."""
+    return 2.0 * (math.log(2.0) - u - nn.functional.softplus(-2.0 * u))
+
+
+class _SquashedGaussian(Independent):
+    """A diagonal Gaussian over pre-squash actions ``u``, whose env action is tanh(u) (scaled
+    to the Box by ``clip_actions``). ``log_prob`` is the density of tanh(u) (the Gaussian's
+    minus log|d tanh/du|; the PPO ratio is the Gaussian's, the term cancels), and ``entropy``
+    is the entropy of tanh(u), from one reparameterised draw per row, averaged over the action
+    dimensions as the preset's is. Unlike a clipped Gaussian's, that entropy does not grow
+    with the std: it is largest near uniform actions, so the bonus cannot drive the std away."""
+
+    def log_prob(self, value: torch.Tensor) -> torch.Tensor:
+        return super().log_prob(value) - _log_dtanh(value).sum(-1)
+
+    def entropy(self) -> torch.Tensor:
+        u = self.base_dist.rsample()
+        return (self.base_dist.entropy() + _log_dtanh(u)).mean(-1)
 
 
 ENV_CACHE_ROWS = 4096   # distinct observations whose env features one weight version keeps
@@ -420,7 +444,7 @@ class ActorCritic(nn.Module):
             self.continuous = True
             dim = int(action_space.shape[0])
             self.mean_head = nn.Linear(width, dim)
-            if self.config.gaussian_head == "logstd":
+            if self.config.gaussian_head in ("logstd", "squashed"):
                 self.log_std = nn.Parameter(torch.full((dim,), LOGSTD_INIT))
             else:
                 self.std_head = nn.Linear(width, dim)
@@ -598,6 +622,10 @@ class ActorCritic(nn.Module):
             return Categorical(logits=self.logits(hidden), validate_args=False)
         head = self.config.gaussian_head
         mean = self.mean_head(hidden)
+        if head == "squashed":
+            std = self.log_std.exp().expand_as(mean)
+            return _SquashedGaussian(Normal(mean, std, validate_args=False), 1,
+                                     validate_args=False)
         if head == "logstd":
             mean = 2 * torch.tanh(mean)
             std = self.log_std.exp().expand_as(mean)
@@ -632,11 +660,16 @@ class ActorCritic(nn.Module):
                        deterministic)
 
     def clip_actions(self, actions: np.ndarray) -> np.ndarray:
-        """Gaussian samples clipped into the Box action space (identity for Discrete)."""
+        """Gaussian samples clipped into the Box action space, or squashed into it by tanh for
+        the ``squashed`` head (identity for Discrete)."""
         if not self.continuous:
             return actions
         assert isinstance(self.action_space, gym.spaces.Box)  # continuous: a Box
-        return np.clip(actions, self.action_space.low, self.action_space.high)
+        low, high = self.action_space.low, self.action_space.high
+        if self.config.gaussian_head == "squashed":
+            squashed = low + (np.tanh(actions) + 1.0) * 0.5 * (high - low)
+            return np.clip(squashed, low, high).astype(self.action_space.dtype, copy=False)
+        return np.clip(actions, low, high)
 
     def evaluate_actions(self, obs: Mapping[str, Any], actions: Any,
                          state: torch.Tensor | None = None, done_mask: Any = None) -> EvalResult:
