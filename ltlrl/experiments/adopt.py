@@ -63,7 +63,7 @@ def _finished_frames(run: Path) -> int | None:
         return None
 
 
-def _checkpointed_frames(run: Path) -> int:
+def checkpointed_frames(run: Path) -> int:
     """Frames of the run's checkpoint (0: none), which a run resumed and stopped again has
     past its model.pt."""
     from ..errors import UserError
@@ -84,7 +84,7 @@ def _trained_past(config: dict[str, Any], model_frames: int, run: Path, trial_fr
     its checkpoint further on) says it alone; training stops at the first whole update at or
     past the frames asked, so the trial's own end is that update."""
     per_update = int(config["ppo"]["steps_per_update"])
-    trained = max(model_frames, _checkpointed_frames(run))
+    trained = max(model_frames, checkpointed_frames(run))
     trial_end = -(-trial_frames // per_update) * per_update
     return trained if trained > trial_end else None
 

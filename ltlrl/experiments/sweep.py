@@ -32,7 +32,7 @@ import torch
 from ..atomic_write import atomic_output
 from ..errors import UserError
 from ..shipped import module_of_run
-from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from
+from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from, checkpointed_frames
 from .events import Board, Event, EventOrder
 from .files import Experiment, Trial, expand, suite_file
 from .portable import committed_text
@@ -150,11 +150,6 @@ def _model_frames(out: Path) -> int:
     return int(torch.load(out / "model.pt", map_location="cpu", weights_only=False)["frames"])
 
 
-def _checkpoint_frames(out: Path) -> int:
-    from ..training.checkpoint import load_checkpoint
-    return int(load_checkpoint(out / "checkpoint.pt")["frames"])
-
-
 def _train(trial: Trial, config: Any, out: Path, board: Any) -> tuple[int, bool]:
     """Train unless a finished model is there; resume from the checkpoint if one is."""
     from ..training import pretrain, train
@@ -162,7 +157,7 @@ def _train(trial: Trial, config: Any, out: Path, board: Any) -> tuple[int, bool]
                                                or (out / MODULE_FILE).is_file()):
         return 0, False
     resume = (out / "checkpoint.pt").is_file()
-    resumed = _checkpoint_frames(out) if resume else 0
+    resumed = checkpointed_frames(out)
     board.post(Event.now("start", trial.name, resumed))
 
     def report(row: dict[str, Any]) -> None:
