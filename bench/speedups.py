@@ -19,6 +19,9 @@ Speed-ups (``TOGGLES``; "off" is named in each):
 * ``cache-probe``: a rollout cache that found no repeat in its first ``ENV_CACHE_PROBE``
   lookups is given up (ZoneEnv's continuous observations); off: it is kept looking up and
   storing every observation. Measure it with ``--env zones``.
+* ``box-check``: an in-bounds float array of a 1-D Box's dtype and shape passes
+  ``TaskableEnv`` without ``Box.contains`` (``_inside_box``); off: every action goes through
+  ``Box.contains``. Measure it with ``--env zones``.
 * ``gathered-rgcn``: each R-GCN step gathers every node's neighbour states side by side and
   multiplies once by the stacked W_r (``RGCNEncoder.encode_union``); off: every node times all
   four W_r, then the messages gathered and summed. Only ``gnn`` (and ``gnn-pre``) has one.
@@ -108,10 +111,16 @@ def _cache_probe_off() -> contextlib.AbstractContextManager:
     return _patched(model_module, "ENV_CACHE_PROBE", sys.maxsize)
 
 
+def _box_check_off() -> contextlib.AbstractContextManager:
+    from ltlrl.envs.taskable import TaskableEnv
+
+    return _patched(TaskableEnv, "_inside_box", lambda self, action: False)
+
+
 TOGGLES: dict[str, Callable[[], contextlib.AbstractContextManager]] = {
     "env-cache": _env_cache_off, "grouped-heads": _grouped_heads_off,
     "grouped-memory": _grouped_memory_off, "gathered-rgcn": _gathered_rgcn_off,
-    "cache-probe": _cache_probe_off}
+    "cache-probe": _cache_probe_off, "box-check": _box_check_off}
 
 
 def compare(method: str, toggle: str, updates: int, env: str = "letterworld"
