@@ -53,7 +53,7 @@ def settings(config: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in config.items() if k not in UNCOMPARED}
 
 
-def _finished_frames(run: Path) -> int | None:
+def finished_frames(run: Path) -> int | None:
     """Frames of a finished run's model.pt (None: not finished, or not readable)."""
     import torch
 
@@ -106,7 +106,7 @@ def why_not(trial: Any, source: Path, expected: dict[str, Any], module: Path | N
     config = _read_config(source)
     if config is None:
         return "no readable config.json"
-    frames = _finished_frames(source)
+    frames = finished_frames(source)
     if frames is None:
         return "not finished (no readable model.pt)"
     past = _trained_past(config, frames, source, trial.frames)
@@ -167,7 +167,7 @@ def adopt_runs(trials: Iterable[Any], pending: set[str], run_dir: Any, sources: 
             continue
         parent = by_name.get(trial.pretrained_from) if trial.pretrained_from else None
         module = run_dir(parent) / "ltl_module.pt" if parent is not None else None
-        if parent is not None and (_finished_frames(run_dir(parent)) or 0) < parent.frames:
+        if parent is not None and (finished_frames(run_dir(parent)) or 0) < parent.frames:
             write(f"not adopting {trial.name} yet: its pretraining {parent.name} is not "
                   "trained to its frames (its final module is not known)")
             continue
@@ -180,7 +180,7 @@ def adopt_runs(trials: Iterable[Any], pending: set[str], run_dir: Any, sources: 
                 write(f"not adopting {source}: {reason}")
                 continue
             _copy_run(source, run_dir(trial))
-            done.append(Adoption(trial.name, source, _finished_frames(source) or 0))
+            done.append(Adoption(trial.name, source, finished_frames(source) or 0))
             write(f"adopted {source} as {trial.name}")
             break
     return done

@@ -32,7 +32,14 @@ import torch
 from ..atomic_write import atomic_output
 from ..errors import UserError
 from ..shipped import module_of_run
-from .adopt import RECORD_FILE, adopt_results, adopt_runs, adopted_from, checkpointed_frames
+from .adopt import (
+    RECORD_FILE,
+    adopt_results,
+    adopt_runs,
+    adopted_from,
+    checkpointed_frames,
+    finished_frames,
+)
 from .events import Board, Event, EventOrder
 from .files import Experiment, Trial, expand, suite_file
 from .portable import committed_text
@@ -115,7 +122,7 @@ def execute_trial(trial: Trial, run_dir: str, pretrained: TrialResult | bytes | 
         for name in ("log.csv", "config.json"):
             files[name] = (out / name).read_text()
         blob = (out / MODULE_FILE).read_bytes() if trial.is_pretraining else None
-        result = TrialResult(trial.name, True, _model_frames(out), resumed, trained,
+        result = TrialResult(trial.name, True, finished_frames(out) or 0, resumed, trained,
                              time.perf_counter() - start, files, blob,
                              threads=torch.get_num_threads())
     except Exception:  # noqa: BLE001 - any failure is reported, the sweep goes on
@@ -143,17 +150,10 @@ def _place_module(trial: Trial, out: Path, pretrained: TrialResult | bytes | Non
     return path
 
 
-def _model_frames(out: Path) -> int:
-    """Frames of the finished model in ``out`` (0 when there is none)."""
-    if not (out / "model.pt").is_file():
-        return 0
-    return int(torch.load(out / "model.pt", map_location="cpu", weights_only=False)["frames"])
-
-
 def _train(trial: Trial, config: Any, out: Path, board: Any) -> tuple[int, bool]:
     """Train unless a finished model is there; resume from the checkpoint if one is."""
     from ..training import pretrain, train
-    if _model_frames(out) >= trial.frames and (not trial.is_pretraining
+    if (finished_frames(out) or 0) >= trial.frames and (not trial.is_pretraining
                                                or (out / MODULE_FILE).is_file()):
         return 0, False
     resume = (out / "checkpoint.pt").is_file()
