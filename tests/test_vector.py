@@ -118,6 +118,18 @@ def test_make_vec_bad_input():
         envs.make_vec("letterworld", 2, speed=3)
 
 
+@pytest.mark.parametrize("option, message", [
+    ({"size": 1}, "size must be an integer >= 2, got 1"),
+    ({"size": 2.5}, "size must be an integer >= 2, got 2.5"),
+    ({"copies": 0}, "copies must be an integer >= 1, got 0"),
+    ({"letters": "aab"}, "letters must be distinct and non-empty"),
+])
+def test_batched_and_single_letterworld_reject_the_same_bad_shapes(option, message):
+    for native in (True, False):
+        with pytest.raises(UserError, match=message):
+            envs.make_vec("letterworld", 2, seed=0, native=native, **option).reset()
+
+
 def test_a_task_seed_gives_every_sub_env_the_same_task_sequence():
     for native in (True, False):
         venv = envs.make_vec("letterworld", 4, seed=11, task_seed=11, native=native)

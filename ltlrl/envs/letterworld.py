@@ -261,6 +261,20 @@ def generate_map(rng: np.random.Generator, size: int, n_letters: int, copies: in
                      f"stays reachable; use fewer letters or copies")
 
 
+def check_world(size: Any, letters: Sequence[str] | str,
+                copies: Any) -> tuple[int, tuple[str, ...], int]:
+    """The grid side, letters and copies of a LetterWorld, checked: a UserError names the
+    argument that is wrong."""
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 2:
+        raise UserError(f"size must be an integer >= 2, got {size!r}")
+    letters = tuple(letters)
+    if len(set(letters)) != len(letters) or not letters:
+        raise UserError(f"letters must be distinct and non-empty, got {letters!r}")
+    if isinstance(copies, bool) or not isinstance(copies, (int, np.integer)) or copies < 1:
+        raise UserError(f"copies must be an integer >= 1, got {copies!r}")
+    return int(size), letters, int(copies)
+
+
 def check_exclusions(map_mode: str, exclude_maps: Sequence[np.ndarray] | None,
                      size: int) -> tuple[np.ndarray, ...]:
     """``exclude_maps`` as a tuple of ``(size, size)`` int8 grids; only for per-episode maps."""
@@ -417,19 +431,8 @@ class LetterWorld(gym.Env):
             raise UserError(
                 f"unknown render_mode {render_mode!r}; allowed: {self.metadata['render_modes']}"
             )
-        if not isinstance(size, (int, np.integer)) or size < 2:
-            raise UserError(f"size must be an integer >= 2, got {size!r}")
-        letters = tuple(letters)
-        if len(set(letters)) != len(letters) or not letters:
-            raise UserError(f"letters must be distinct and non-empty, got {letters!r}")
-        if copies < 1:
-            raise UserError(f"copies must be >= 1, got {copies!r}")
-        self.size, self.copies, self.map_mode, self.map_seed = (
-            int(size),
-            int(copies),
-            map_mode,
-            map_seed,
-        )
+        self.size, letters, self.copies = check_world(size, letters, copies)
+        self.map_mode, self.map_seed = map_mode, map_seed
         self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
         self.propositions: tuple[str, ...] = letters
         self.render_mode = render_mode

@@ -33,6 +33,7 @@ from .letterworld import (
     MOVES,
     all_views,
     check_exclusions,
+    check_world,
     draw_map,
     egocentric_batch,
     onehot_squares,
@@ -346,13 +347,8 @@ class LetterWorldVectorEnv(BatchedTaskableEnv):
                 f"the batched LetterWorld does not render (render_mode={render_mode!r}); "
                 "use gym.make('ltlrl/LetterWorld-v0', render_mode=...)"
             )
-        letters = tuple(letters)
-        self.size, self.copies, self.map_mode, self.map_seed = (
-            int(size),
-            int(copies),
-            map_mode,
-            map_seed,
-        )
+        self.size, letters, self.copies = check_world(size, letters, copies)
+        self.map_mode, self.map_seed = map_mode, map_seed
         self.exclude_maps = check_exclusions(map_mode, exclude_maps, self.size)
         pinned = pinned_grid(map_seed, pinned_map, self.size, len(letters), self.copies)
         self._pinned = pinned is not None
