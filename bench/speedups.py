@@ -25,6 +25,9 @@ Speed-ups (``TOGGLES``; "off" is named in each):
 * ``gathered-rgcn``: each R-GCN step gathers every node's neighbour states side by side and
   multiplies once by the stacked W_r (``RGCNEncoder.encode_union``); off: every node times all
   four W_r, then the messages gathered and summed. Only ``gnn`` (and ``gnn-pre``) has one.
+* ``sequence-cache``: rollouts remember the ``seq`` agent's embedding of each distinct
+  reach-avoid sequence while the weights stay the same (``ActorCritic._sequence_cache``); off:
+  each batch's distinct sequences are encoded once, nothing kept between calls. Only ``seq``.
 
 Times are this process's CPU seconds, which vary less than wall-clock time when other work
 shares the machine; the first two updates are a warm-up. ``--write`` puts the tables in
@@ -117,10 +120,26 @@ def _box_check_off() -> contextlib.AbstractContextManager:
     return _patched(TaskableEnv, "_inside_box", lambda self, action: False)
 
 
+@contextlib.contextmanager
+def _sequence_cache_off() -> Iterator[None]:
+    real = model_module.ActorCritic._task_embedding
+
+    def uncached(self, obs, batch):
+        kept, self._sequence_cache = self._sequence_cache, None
+        try:
+            return real(self, obs, batch)
+        finally:
+            self._sequence_cache = kept
+
+    with _patched(model_module.ActorCritic, "_task_embedding", uncached):
+        yield
+
+
 TOGGLES: dict[str, Callable[[], contextlib.AbstractContextManager]] = {
     "env-cache": _env_cache_off, "grouped-heads": _grouped_heads_off,
     "grouped-memory": _grouped_memory_off, "gathered-rgcn": _gathered_rgcn_off,
-    "cache-probe": _cache_probe_off, "box-check": _box_check_off}
+    "cache-probe": _cache_probe_off, "box-check": _box_check_off,
+    "sequence-cache": _sequence_cache_off}
 
 
 def compare(method: str, toggle: str, updates: int, env: str = "letterworld"

@@ -2,7 +2,10 @@
 with the share of time in env stepping, progression, formula encoding and the PPO update.
 
     .venv/bin/python bench/training.py [--methods gnn gru ...] [--updates 4] [--threads 1]
-                                       [--write-docs]
+                                       [--env letterworld] [--write-docs]
+
+``--env zones`` times ZoneEnv's Avoidance tasks at Table 4's presets instead (section
+``training-zones``); there progression happens inside each env's step and counts as env step.
 
 The GNN is also timed with the tree-by-tree reference encoder (the baseline). ``--write-docs``
 replaces the ``bench:training`` section of docs/performance.md (atomically). For a "before"
@@ -45,9 +48,9 @@ class Timers:
 
 
 def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = False,
-                 maps: str | None = None) -> dict:
+                 maps: str | None = None, env: str = "letterworld") -> dict:
     """Frames/s and phase shares of ``updates`` PPO updates (after one warm-up update)."""
-    bench = Bench.build(method, threads, maps=maps)
+    bench = Bench.build(method, threads, maps=maps, env=env)
     net = getattr(bench.model, "net", bench.model)   # seq: the planner's actor-critic
     enc = net.ltl_module
     if tree_by_tree:
@@ -78,7 +81,8 @@ def bench_method(method: str, updates: int, threads: int, tree_by_tree: bool = F
             "fps": frames / total, "cpu_fps": frames / cpu,
             "env": env_only / total, "progression": t.get("progression", 0.0) / total,
             "encoding": t.get("encoding", 0.0) / total, "update": update / total,
-            "rollout_other": (rollout - t.get("env", 0.0)) / total}
+            "rollout_other": (rollout - t.get("env", 0.0)) / total,
+            "frames_per_update": bench.frames_per_update}
 
 
 def table(rows: list[dict], before: dict[str, dict] | None = None) -> str:
@@ -101,14 +105,23 @@ def table(rows: list[dict], before: dict[str, dict] | None = None) -> str:
     return head + body
 
 
+WORLD_NAMES = {"letterworld": "LetterWorld", "zones": "ZoneEnv"}
+DEFAULT_METHODS = ["gnn", "gru", "lstm", "myopic", "gru-noprog", "no-ltl"]
+
+
 def section(rows: list[dict], updates: int, threads: int, load: float,
-            before: dict[str, dict] | None = None, before_file: str | None = None) -> str:
-    """The docs section for measured ``rows`` (``load``: the load average when they were)."""
-    return (f"LetterWorld, Avoidance tasks, the paper's presets "
-            f"(2048 frames/update = 16 envs x 128 steps), {updates} updates after one warm-up, "
-            f"torch threads={threads}, {os.cpu_count()} CPU cores, {platform.processor() or platform.machine()}, "
-            f"load average at the end {load:.1f}.\n"
-            f"Command: `.venv/bin/python bench/training.py --updates {updates} --threads {threads}`\n\n"
+            before: dict[str, dict] | None = None, before_file: str | None = None,
+            env: str = "letterworld", flags: str = "") -> str:
+    """The docs section for measured ``rows`` (``load``: the load average when they were;
+    ``flags``: the command's other options, e.g. ``--methods gnn seq --no-baseline``)."""
+    frames = sorted({r["frames_per_update"] for r in rows if "frames_per_update" in r})
+    flag = ("" if env == "letterworld" else f" --env {env}") + (f" {flags}" if flags else "")
+    return (f"{WORLD_NAMES[env]}, Avoidance tasks, the paper's presets "
+            f"({' or '.join(f'{f:,}' for f in frames)} frames/update, 16 envs), {updates} updates "
+            f"after one warm-up, torch threads={threads}, {os.cpu_count()} CPU cores, "
+            f"{platform.processor() or platform.machine()}, load average at the end {load:.1f}.\n"
+            f"Command: `.venv/bin/python bench/training.py --updates {updates} --threads "
+            f"{threads}{flag}`\n\n"
             + table(rows, before) +
             "\nShares are of the end-to-end time; encoding is counted inside rollout and update "
             "(its rollout part uses the per-formula embedding cache), env step excludes progression. "
@@ -121,15 +134,14 @@ def section(rows: list[dict], updates: int, threads: int, load: float,
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--methods", nargs="+", default=["gnn", "gru", "lstm", "myopic", "gru-noprog", "no-ltl"]
-    )
+    parser.add_argument("--methods", nargs="+", default=DEFAULT_METHODS)
     parser.add_argument("--updates", type=int, default=4)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--no-baseline", action="store_true", help="skip the tree-by-tree GNN")
     parser.add_argument("--maps", choices=["fixed", "fresh"],
                         help="LetterWorld's map_mode for every method (default: each method's "
                         "own; seq trains on fresh maps, the paper's methods on one fixed map)")
+    parser.add_argument("--env", choices=sorted(WORLD_NAMES), default="letterworld")
     parser.add_argument("--write-docs", action="store_true")
     parser.add_argument("--json", help="also save the rows as JSON here")
     parser.add_argument("--before", help="rows (--json output) of an earlier run/checkout, "
@@ -141,18 +153,26 @@ def main() -> None:
         before = {r["method"]: r for r in json.loads(Path(args.before).read_text())}
     rows = []
     for method in args.methods:
-        rows.append(bench_method(method, args.updates, args.threads, maps=args.maps))
+        rows.append(bench_method(method, args.updates, args.threads, maps=args.maps,
+                                 env=args.env))
         print(rows[-1], flush=True)
     if "gnn" in args.methods and not args.no_baseline:
-        rows.append(bench_method("gnn", args.updates, args.threads, tree_by_tree=True))
+        rows.append(bench_method("gnn", args.updates, args.threads, tree_by_tree=True,
+                                 env=args.env))
         print(rows[-1], flush=True)
     if args.json:
         import json
         tmp = Path(args.json + ".tmp")
         tmp.write_text(json.dumps(rows, indent=1))
         os.replace(tmp, args.json)
-    text = section(rows, args.updates, args.threads, os.getloadavg()[0], before, args.before)
-    publish("training", "Training", text, args.write_docs)
+    flags = ([f"--methods {' '.join(args.methods)}"] if args.methods != DEFAULT_METHODS else [])
+    flags += (["--no-baseline"] if args.no_baseline else []) + (
+        [f"--maps {args.maps}"] if args.maps else [])
+    text = section(rows, args.updates, args.threads, os.getloadavg()[0], before, args.before,
+                   args.env, " ".join(flags))
+    name, title = (("training", "Training") if args.env == "letterworld" else
+                   (f"training-{args.env}", f"Training on {WORLD_NAMES[args.env]}"))
+    publish(name, title, text, args.write_docs)
 
 
 if __name__ == "__main__":

@@ -429,7 +429,7 @@ def test_a_cache_that_never_hits_is_given_up_and_one_that_hits_is_kept() -> None
     with torch.no_grad():
         for _ in range(ENV_CACHE_PROBE // 16 + 1):
             repeating._env_features(same)
-    assert repeating._env_hits > 0 and len(repeating._env_cache) <= 16    # still remembering
+    assert repeating._env_cache.hits > 0 and len(repeating._env_cache) <= 16    # still remembering
 
 
 def test_save_load_gives_identical_actions(tmp_path) -> None:

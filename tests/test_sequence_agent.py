@@ -375,6 +375,37 @@ def test_repeated_sequences_are_encoded_once_with_the_same_embeddings(monkeypatc
     vec.close()
 
 
+def test_rollouts_remember_each_sequence_until_the_weights_change(monkeypatch):
+    policy, vec, _ = acting_policy("letterworld", "F a", jump_first=False)
+    net = policy.net
+    encoder = net.ltl_module
+    width = 2 * encoder.slots + 3
+    rng = np.random.default_rng(1)
+    distinct = (rng.random((4, 8, width)) < 0.3).astype(np.float32)
+    distinct[..., -1] = 1.0
+    seen = []
+    real = type(encoder).forward
+    monkeypatch.setattr(type(encoder), "forward",
+                        lambda self, seq: seen.append(len(seq)) or real(self, seq))
+    with torch.no_grad():
+        first = net._task_embedding({"sequence": distinct[[0, 1, 0]]}, 3)
+        second = net._task_embedding({"sequence": distinct[[1, 2, 0, 3]]}, 4)
+        assert seen == [2, 2]                 # rows 0, 1; then only the new rows 2, 3
+        expected = real(encoder, torch.as_tensor(distinct))
+    torch.testing.assert_close(first, expected[[0, 1, 0]], rtol=0, atol=1e-6)
+    torch.testing.assert_close(second, expected[[1, 2, 0, 3]], rtol=0, atol=1e-6)
+    with torch.no_grad():
+        for p in encoder.parameters():
+            p.add_(0.1)                       # new weights: nothing stale is returned
+        after = net._task_embedding({"sequence": distinct[[0]]}, 1)
+        assert seen[-1] == 1
+        torch.testing.assert_close(after, real(encoder, torch.as_tensor(distinct[[0]])),
+                                   rtol=0, atol=1e-6)
+    net.clear_cache()
+    assert len(net._sequence_cache) == 0
+    vec.close()
+
+
 # --------------------------------------------------------------------------- training
 
 def seq_config(out, frames=512):

@@ -37,6 +37,7 @@ from .encoders import (
 )
 from .env_modules import build_env_module, resolve_env_module
 from .policy import ActResult, EvalResult
+from .row_cache import RowCache
 from .sequence_encoder import ReachAvoidEncoder
 from .vocabulary import ENCODINGS, TOKEN_SETS, Vocabulary
 
@@ -212,6 +213,7 @@ class _SquashedGaussian(Independent):
 
 ENV_CACHE_ROWS = 4096   # distinct observations whose env features one weight version keeps
 ENV_CACHE_PROBE = 1024  # observations looked up before a cache that never hit is given up
+SEQUENCE_CACHE_ROWS = 4096   # distinct reach-avoid sequences one weight version keeps
 
 
 def unique_rows(x: torch.Tensor, max_share: float = 0.75
@@ -344,11 +346,12 @@ class ActorCritic(nn.Module):
         self.env_module = build_env_module(self.env_kind, env_space,
                                            self._proposition_projection(env_space),
                                            mlp_hidden=config.env_mlp_hidden)
-        self._env_cache: dict[bytes, torch.Tensor] = {}
-        self._env_cache_version: tuple[int, ...] = ()
-        self._env_params: tuple[nn.Parameter, ...] | None = None
-        self._env_lookups = self._env_hits = 0
+        self._env_cache = RowCache(self.env_module, list(self.env_module.parameters()),
+                                   ENV_CACHE_ROWS)
         self.ltl_module = self._build_ltl_module(observation_space.spaces.get("task"))
+        self._sequence_cache = (RowCache(self.ltl_module, list(self.ltl_module.parameters()),
+                                         SEQUENCE_CACHE_ROWS)
+                                if isinstance(self.ltl_module, ReachAvoidEncoder) else None)
         self.memory = self._build_memory()
         features = self.memory_width if self.memory is not None else self.env_module.output_dim
         features += self.ltl_module.output_dim if self.ltl_module is not None else 0
@@ -511,7 +514,7 @@ class ActorCritic(nn.Module):
         if not self.env_module.output_dim:
             return self.env_module(x), None
         if not torch.is_grad_enabled() and x.device.type == "cpu":
-            if self._env_hits == 0 and self._env_lookups >= ENV_CACHE_PROBE:
+            if self._env_cache.hits == 0 and self._env_cache.lookups >= ENV_CACHE_PROBE:
                 return self.env_module(x), None   # continuous observations never repeat
             return self._remembered(x)
         return self._grouped(x)
@@ -526,24 +529,8 @@ class ActorCritic(nn.Module):
 
     def _remembered(self, x: torch.Tensor) -> tuple[torch.Tensor, None]:
         """The env module's output for ``x``, each distinct observation computed once for as
-        long as the module's weights stay the same (their in-place version counters tell)."""
-        if self._env_params is None:
-            self._env_params = tuple(self.env_module.parameters())
-        version = tuple(p._version for p in self._env_params)
-        if version != self._env_cache_version or len(self._env_cache) > ENV_CACHE_ROWS:
-            self._env_cache, self._env_cache_version = {}, version
-        cache = self._env_cache
-        keys = [row.tobytes() for row in x.reshape(x.shape[0], -1).numpy()]
-        new: dict[bytes, int] = {}
-        for i, key in enumerate(keys):
-            if key not in cache and key not in new:
-                new[key] = i
-        self._env_lookups += len(keys)
-        self._env_hits += len(keys) - len(new)
-        if new:
-            out = self.env_module(x[torch.tensor(list(new.values()))])
-            cache.update(zip(new, out))
-        return torch.stack([cache[key] for key in keys]), None
+        long as the module's weights stay the same (``RowCache``)."""
+        return self._env_cache(x), None
 
     def _env_input(self, obs: Mapping[str, Any]) -> tuple[torch.Tensor, int]:
         if not isinstance(obs, Mapping):
@@ -593,6 +580,9 @@ class ActorCritic(nn.Module):
         task = obs[key]
         if isinstance(module, (ProgressVectorEncoder, ReachAvoidEncoder)):
             vec = task if torch.is_tensor(task) else torch.as_tensor(np.asarray(task, np.float32))
+            if self._sequence_cache is not None and not torch.is_grad_enabled() \
+                    and vec.device.type == "cpu":
+                return self._sequence_cache(vec).to(self.device)   # rollouts, evaluation
             groups = unique_rows(vec) if isinstance(module, ReachAvoidEncoder) else None
             if groups is None:
                 return module(vec.to(self.device))
@@ -692,7 +682,9 @@ class ActorCritic(nn.Module):
     def clear_cache(self) -> None:
         """Drop cached formula embeddings and env features, and end the update's padding (the
         trainer calls this after each update)."""
-        self._env_cache = {}
+        self._env_cache.clear()
+        if self._sequence_cache is not None:
+            self._sequence_cache.clear()
         if isinstance(self.ltl_module, SequenceEncoder):
             self.ltl_module.pad_floor = 0
         if isinstance(self.ltl_module, FormulaEncoder):
