@@ -87,6 +87,17 @@ def test_report_tables_from_a_fixture_of_results(tmp_path):
     assert builder.table1() == TABLE1
 
 
+def test_a_cell_that_some_seeds_do_not_reach_says_how_many_do(tmp_path):
+    folder = write_fixture(tmp_path)
+    log = folder / "letterworld-avoidance-gnn-s3" / "log.csv"
+    log.write_text("\n".join(log.read_text().splitlines()[:2]) + "\n")   # seed 3 stops at 1,000
+    builder = ReportBuilder(folder)
+    table = builder.curve_table("letterworld", "avoidance",
+                                builder.panels()[("letterworld", "avoidance")])
+    assert "| GNN_prog (`gnn`), ours | 3 | 0.20 ± 0.17 | 0.45 ± 0.32 (n=2) |" in table
+    assert "| Myopic (`myopic`), ours | 3 | 0.30 ± 0.00 | 0.30 ± 0.00 |" in table
+
+
 def test_ltlrl_report_writes_report_figure_and_doc_section(tmp_path, capsys):
     folder = write_fixture(tmp_path)
     doc = tmp_path / "docs" / "results.md"

@@ -273,8 +273,11 @@ class ReportBuilder:
         for label, trials in groups.items():
             cells = []
             for x in at:
-                values = [window_mean(t.log, x, self.metric) for t in trials]
-                cells.append(_cell(*mean_ci(v for v in values if not math.isnan(v))))
+                values = [v for v in (window_mean(t.log, x, self.metric) for t in trials)
+                          if not math.isnan(v)]
+                cell = _cell(*mean_ci(values))
+                short = 0 < len(values) < len(trials)   # some seeds stopped short of x
+                cells.append(cell + (f" (n={len(values)})" if short else ""))
             running = sum(t.training for t in trials)
             seeds = f"{len(trials)} ({running} training)" if running else f"{len(trials)}"
             lines.append(f"| {display_name(label)}, ours | {seeds} | " + " | ".join(cells) + " |")
@@ -402,8 +405,9 @@ class ReportBuilder:
                  f"Reproduce with {command}. Each curve: training {what} per update, "
                  f"smoothed over {self.smoothing} updates, mean and 90% CI over seeds. A table "
                  "cell at x M frames is each seed's mean over the updates logged between 0.9x "
-                 "and 1.1x M frames, then the mean ± 90% Student-t CI over seeds; the paper's "
-                 "rows are its points interpolated at x.", ""]
+                 "and 1.1x M frames, then the mean ± 90% Student-t CI over seeds (n=k: only k "
+                 "of the row's seeds reach x); the paper's rows are its points interpolated "
+                 "at x.", ""]
         images = []
         for (env, tasks), groups in self.panels().items():
             frames = sorted({int(t.log[-1]["frames"]) for ts in groups.values() for t in ts
