@@ -125,6 +125,22 @@ def test_the_shipped_sequence_agent_plans_on_finite_and_infinite_formulas(tmp_pa
     assert "accepting visit" in out.getvalue() and run.model.planner.replans >= 1
 
 
+def test_the_shipped_zoneenv_sequence_agent_reaches_a_zone_and_jumps_on_a_box_world(
+        capsys) -> None:
+    run = load_run("shipped:zones-seq-5m")
+    assert run.config.env == "zones" and run.config.method == "seq"
+    from ltlrl.commands.play import watch
+
+    out = io.StringIO()
+    watch(run, out, seed=3, task="F blue", episodes=1)
+    assert "*** task satisfied" in out.getvalue()   # the seed's layout: it reaches blue
+    assert main(["evaluate", "shipped:zones-seq-5m", "--formula", "F G !blue",
+                 "--episodes", "1", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    # it takes the ε-jump into the G !blue part and stays out of blue: a visit every step
+    assert result["accepting_visits"] > 500 and result["never_violated"] == 1.0
+
+
 def test_play_agent_refuses_another_world(capsys) -> None:
     assert main(["play", "bootcamp", "--agent", POLICY, "--delay", "0"]) == 2
     assert "trained on 'letterworld'" in capsys.readouterr().err
