@@ -355,19 +355,26 @@ def test_planning_policy_jumps_on_a_box_world_through_its_extra_component():
     vec.close()
 
 
-def test_repeated_sequences_are_encoded_once_with_the_same_embeddings(monkeypatch):
+def counted_sequence_encoder(monkeypatch, count: int, seed: int):
+    """An untrained seq model's net, ``count`` distinct random sequences for it, the batch
+    sizes its encoder's forward is called with, the real forward, and the vector env."""
     policy, vec, _ = acting_policy("letterworld", "F a", jump_first=False)
     net = policy.net
     encoder = net.ltl_module
-    width = 2 * encoder.slots + 3
-    rng = np.random.default_rng(0)
-    distinct = (rng.random((3, 8, width)) < 0.3).astype(np.float32)
+    rng = np.random.default_rng(seed)
+    distinct = (rng.random((count, 8, 2 * encoder.slots + 3)) < 0.3).astype(np.float32)
     distinct[..., -1] = 1.0                   # every step valid
-    rows = distinct[rng.integers(0, 3, 40)]
-    seen = []
+    seen: list[int] = []
     real = type(encoder).forward
     monkeypatch.setattr(type(encoder), "forward",
                         lambda self, seq: seen.append(len(seq)) or real(self, seq))
+    return net, distinct, seen, real, vec
+
+
+def test_repeated_sequences_are_encoded_once_with_the_same_embeddings(monkeypatch):
+    net, distinct, seen, real, vec = counted_sequence_encoder(monkeypatch, 3, seed=0)
+    encoder = net.ltl_module
+    rows = distinct[np.random.default_rng(0).integers(0, 3, 40)]
     grouped = net._task_embedding({"sequence": rows}, 40)
     assert seen == [3]
     expected = real(encoder, torch.as_tensor(rows))
@@ -376,17 +383,8 @@ def test_repeated_sequences_are_encoded_once_with_the_same_embeddings(monkeypatc
 
 
 def test_rollouts_remember_each_sequence_until_the_weights_change(monkeypatch):
-    policy, vec, _ = acting_policy("letterworld", "F a", jump_first=False)
-    net = policy.net
+    net, distinct, seen, real, vec = counted_sequence_encoder(monkeypatch, 4, seed=1)
     encoder = net.ltl_module
-    width = 2 * encoder.slots + 3
-    rng = np.random.default_rng(1)
-    distinct = (rng.random((4, 8, width)) < 0.3).astype(np.float32)
-    distinct[..., -1] = 1.0
-    seen = []
-    real = type(encoder).forward
-    monkeypatch.setattr(type(encoder), "forward",
-                        lambda self, seq: seen.append(len(seq)) or real(self, seq))
     with torch.no_grad():
         first = net._task_embedding({"sequence": distinct[[0, 1, 0]]}, 3)
         second = net._task_embedding({"sequence": distinct[[1, 2, 0, 3]]}, 4)
