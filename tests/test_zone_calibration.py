@@ -89,7 +89,10 @@ def test_committed_zone_runs_keep_the_robot_they_were_trained_with(config):
     robot = "simple" if cfg.config_version < 6 else "point"
     env = ZoneEnv(**cfg.env_kwargs)
     assert env.params.robot == robot
-    assert env.observation_space.shape == ((4 * 16 + 5,) if robot == "simple" else (76,))
+    p = env.params
+    sensors = 5 if p.sensors == "planar" else 9 + (3 if p.magnetometer else 0)
+    assert env.observation_space.shape == (4 * 16 + sensors,)
+    assert robot == "point" or sensors == 5  # the simple robot only ever had planar sensors
 
 
 def test_the_local_figure_5_trials_stay_done_under_the_experiment_file(capsys):
