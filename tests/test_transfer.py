@@ -164,3 +164,80 @@ def test_bad_files_and_models_are_refused(tmp_path) -> None:
                          ModelConfig(encoder="none", recurrent=True))
     with pytest.raises(TransferError, match="no trainable formula encoder"):
         save_ltl_module(no_ltl, tmp_path / "x.pt")
+
+
+COLOURS = ("blue", "green", "yellow", "magenta")
+AUTHORS_COLUMNS = {"true": "always", "always": "c", "and": "d", "eventually": "l",
+                   "blue": "true", "green": "a", "magenta": "and", "yellow": "b"}
+
+
+def zones_like(**cfg):
+    """A target over ZoneEnv's four colours (env features are a flat vector)."""
+    space = gym.spaces.Dict({"obs": gym.spaces.Box(-1, 1, (8,), np.float32),
+                             "task": FormulaSpace(COLOURS)})
+    return build_model(space, gym.spaces.Box(-1, 1, (2,), np.float32), COLOURS,
+                       ModelConfig(**cfg))
+
+
+def _x0(model, token: str) -> torch.Tensor:
+    module = model.ltl_module
+    with torch.no_grad():
+        return module.node_inputs(torch.tensor([module.vocab.index[token]]))[0]
+
+
+def test_a_column_map_moves_a_module_to_other_propositions(tmp_path) -> None:
+    torch.manual_seed(0)
+    source = bootcamp()
+    path = save_ltl_module(source, tmp_path / "ltl.pt")
+    with pytest.raises(TransferError, match="propositions: saved"):
+        load_ltl_module(zones_like(), path)  # by token, the colours have no columns
+    target = zones_like()
+    load_ltl_module(target, path, columns=AUTHORS_COLUMNS)
+    for token in target.ltl_module.vocab.tokens:
+        read = AUTHORS_COLUMNS.get(token, token)
+        assert torch.equal(_x0(target, token), _x0(source, read)), token
+    src = source.ltl_module.state_dict()
+    for key, value in target.ltl_module.state_dict().items():
+        if key != "input_layer.weight":
+            assert torch.equal(value, src[key]), key
+
+
+def test_a_column_map_names_what_it_cannot_place(tmp_path) -> None:
+    path = save_ltl_module(bootcamp(), tmp_path / "ltl.pt")
+    partial = {k: v for k, v in AUTHORS_COLUMNS.items() if k != "magenta"}
+    with pytest.raises(TransferError, match=r"no column for \['magenta'\]"):
+        load_ltl_module(zones_like(), path, columns=partial)
+    with pytest.raises(TransferError, match=r"\['red'\] are not tokens of the target"):
+        load_ltl_module(zones_like(), path, columns={**AUTHORS_COLUMNS, "red": "a"})
+    with pytest.raises(TransferError, match="input layer"):
+        load_ltl_module(zones_like(gnn_input="pad"), path, columns=AUTHORS_COLUMNS)
+    with pytest.raises(TransferError, match="one-hot"):
+        load_ltl_module(zones_like(proposition_encoding="random"), path, columns=AUTHORS_COLUMNS)
+
+
+def _authors_sorted_tokens(props: list[str]) -> list[str]:
+    """The authors' ASTBuilder categories: 7 operators and 15 terminals (True, False, the
+    propositions, dummies), sorted as scikit-learn's OneHotEncoder sorts them."""
+    terminals = ["True", "False", *props]
+    terminals += [f"dummy_{i}" for i in range(15 - len(terminals))]
+    return sorted(["next", "until", "and", "or", "eventually", "always", "not", *terminals])
+
+
+def test_the_ablation_file_maps_each_colour_token_to_the_authors_sorted_column() -> None:
+    from pathlib import Path
+
+    from ltlrl.experiments.files import expand, load_experiment
+    root = Path(__file__).resolve().parents[1]
+    experiment = load_experiment(root / "experiments" / "zones-ablations.toml", scale="local")
+    trial = next(t for t in expand(experiment)
+                 if t.name == "zones-avoidance-gnn-pre-authors-columns-s1")
+    columns = trial.train["pretrained_columns"]
+    ours = {"True": "true", "False": "false", "J": "blue", "R": "green", "W": "magenta",
+            "Y": "yellow"}
+    for zone_token, letter_token in zip(_authors_sorted_tokens(list("JRWY")),
+                                        _authors_sorted_tokens(list(LETTERS))):
+        if zone_token.startswith("dummy"):
+            continue
+        target = ours.get(zone_token, zone_token)
+        expected = {"True": "true", "False": "false"}.get(letter_token, letter_token)
+        assert columns.get(target, target) == expected, zone_token

@@ -11,7 +11,7 @@ one-hot position means a token); with random proposition encodings only the enco
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -144,11 +144,17 @@ def _differences(payload: dict, module: FormulaEncoder) -> list[str]:
 
 
 def load_ltl_module(
-    target: ActorCritic | FormulaEncoder, path: str | os.PathLike, freeze: bool = False
+    target: ActorCritic | FormulaEncoder, path: str | os.PathLike, freeze: bool = False,
+    columns: Mapping[str, str] | None = None,
 ) -> FormulaEncoder:
-    """Load a saved LTL module into ``target``'s LTL module (only); optionally freeze it."""
+    """Load a saved LTL module into ``target``'s LTL module (only); optionally freeze it.
+
+    ``columns`` maps target tokens to the saved tokens whose input columns they read (the
+    others read their own): a module moves to other propositions (:func:`remap_columns`)."""
     module = ltl_module_of(target)
     payload = _load(path, LTL_FORMAT)
+    if columns is not None:
+        payload = remap_columns(payload, module, columns, path)
     diffs = _differences(payload, module)
     if diffs:
         raise TransferError(f"pretrained LTL module {path} does not fit this model: "
@@ -159,16 +165,58 @@ def load_ltl_module(
     return module
 
 
+def _one_hot_columns(vocab: Vocabulary) -> dict[str, int]:
+    """Each token's column in a one-hot feature matrix."""
+    feats = vocab.feature_matrix()
+    return {t: int(feats[i].argmax()) for i, t in enumerate(vocab.tokens) if feats[i].any()}
+
+
+def _saved_vocabulary(saved: Mapping[str, Any]) -> Vocabulary:
+    return Vocabulary(saved["propositions"], encoding=saved["encoding"],
+                      random_dim=saved.get("random_dim") or 3, seed=saved.get("seed") or 0,
+                      nesting=saved.get("nesting", LEGACY_MODEL_FIELDS["nesting"]),
+                      token_set=saved.get("token_set", LEGACY_MODEL_FIELDS["token_set"]))
+
+
+def remap_columns(payload: dict, module: FormulaEncoder, columns: Mapping[str, str],
+                  path: str | os.PathLike = "the module") -> dict:
+    """``payload`` rewritten for ``module``'s vocabulary: the input layer's column of each
+    target token is the saved column of ``columns.get(token, token)``. This moves an R-GCN
+    pretrained over other propositions, e.g. as the authors' sorted one-hot columns did
+    (docs/fidelity.md); only one-hot features entering through a learned input layer remap."""
+    saved, target = payload["vocabulary"], module.vocab
+    if saved["encoding"] != "onehot" or target.encoding != "onehot":
+        raise TransferError("a column map needs one-hot token features on both sides "
+                            f"(saved {saved['encoding']!r}, target {target.encoding!r})")
+    weight = payload["state_dict"].get("input_layer.weight")
+    if getattr(module, "input_layer", None) is None or weight is None:
+        raise TransferError(f"a column map moves the R-GCN's input layer; {path} or the "
+                            "target has none (only --model gnn_input=linear modules remap)")
+    source = _one_hot_columns(_saved_vocabulary(saved))
+    own = _one_hot_columns(target)
+    unknown = sorted(set(columns) - set(own))
+    if unknown:
+        raise TransferError(f"column map: {unknown} are not tokens of the target "
+                            f"(tokens: {', '.join(target.tokens)})")
+    unread = sorted({columns.get(t, t) for t in own} - set(source))
+    if unread:
+        raise TransferError(f"column map: the saved module {path} has no column for "
+                            f"{unread}; map the target tokens that read them to saved tokens "
+                            f"(saved propositions: {', '.join(saved['propositions'])})")
+    moved = weight.new_zeros(weight.shape[0], target.feature_dim)
+    for token, column in own.items():
+        moved[:, column] = weight[:, source[columns.get(token, token)]]
+    state = {**payload["state_dict"], "input_layer.weight": moved}
+    mine = target.describe()
+    vocab = {**saved, **{k: mine[k] for k in ("propositions", "tokens", "feature_dim")}}
+    return {**payload, "vocabulary": vocab, "state_dict": state}
+
+
 def read_ltl_module(path: str | os.PathLike) -> FormulaEncoder:
     """A saved LTL module rebuilt on its own, from the architecture and vocabulary it records
     (for inspecting or embedding formulas without building an agent around it)."""
     payload = _load(path, LTL_FORMAT)
-    vocab_saved, hp = payload["vocabulary"], dict(payload["hyperparameters"])
-    vocab = Vocabulary(vocab_saved["propositions"], encoding=vocab_saved["encoding"],
-                       random_dim=vocab_saved.get("random_dim") or 3,
-                       seed=vocab_saved.get("seed") or 0,
-                       nesting=vocab_saved.get("nesting", LEGACY_MODEL_FIELDS["nesting"]),
-                       token_set=vocab_saved.get("token_set", LEGACY_MODEL_FIELDS["token_set"]))
+    vocab, hp = _saved_vocabulary(payload["vocabulary"]), dict(payload["hyperparameters"])
     kind = hp.pop("kind")
     if kind == "gnn":
         kwargs = {"hidden": hp["hidden"], "steps": hp["steps"], "input_mode": hp["input"],

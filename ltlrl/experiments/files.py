@@ -28,7 +28,7 @@ _TOP_KEYS = {"name", "description", "env", "tasks", "methods", "seeds", "frames"
              "env_options", "train", "overrides", "variants", "evaluation", "pretraining",
              "report", "scales"}
 _TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "threads", "model",
-               "tensorboard", "device", "freeze_ltl", "world_module"}
+               "tensorboard", "device", "freeze_ltl", "pretrained_columns", "world_module"}
 _OVERRIDE_KEYS = {"seeds", "frames", "ppo", "env_options", "train"}
 _VARIANT_KEYS = {"method", "seeds", "frames", "ppo", "env_options", "train", "pretraining"}
 _VARIANT_NAME = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")

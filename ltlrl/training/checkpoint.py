@@ -298,4 +298,5 @@ def load_run(path: str | Path, env_factory: EnvFactory | None = None,
 def dataclass_replace_pretrained(config: TrainConfig) -> TrainConfig:
     """The config without the pretrained path (the weights come from the run itself)."""
     import dataclasses
-    return dataclasses.replace(config, pretrained=None, freeze_ltl=False)
+    return dataclasses.replace(config, pretrained=None, freeze_ltl=False,
+                               pretrained_columns={})

@@ -106,6 +106,10 @@ class TrainConfig:
     """LTL module saved by ``ltlrl pretrain`` (``ltl_module.pt``), for the ``-pre`` methods."""
     freeze_ltl: bool = False
     """Keep the pretrained LTL module fixed."""
+    pretrained_columns: dict[str, str] = field(default_factory=dict)
+    """Move the pretrained module to other propositions: each target token named here reads
+    the input column of the saved token it maps to (``ltlrl.agents.transfer.remap_columns``);
+    empty: every token reads its own."""
     device: str = "cpu"
     """Torch device (``cpu``, ``cuda``, ``cuda:1``, ...)."""
     threads: int = 1
@@ -180,6 +184,13 @@ class TrainConfig:
             raise UserError(f"model fields {fixed} follow the method; choose another --method")
         if self.freeze_ltl and not self.pretrained:
             raise UserError("--freeze-ltl needs --pretrained PATH")
+        if self.pretrained_columns:
+            if not self.pretrained:
+                raise UserError("pretrained_columns needs a pretrained LTL module")
+            if not all(isinstance(k, str) and isinstance(v, str)
+                       for k, v in self.pretrained_columns.items()):
+                raise UserError("pretrained_columns must map token names to token names, got "
+                                f"{self.pretrained_columns!r}")
         for name in ("frames", "num_envs", "threads", "checkpoint_every", "log_every",
                      "eval_episodes"):
             if getattr(self, name) <= 0:

@@ -130,7 +130,8 @@ def make_model(config: TrainConfig, envs):
     model = build_model(envs.single_observation_space, envs.single_action_space,
                         propositions_of(envs), model_config(config))
     if config.pretrained:
-        load_pretrained(model, config.pretrained, config.freeze_ltl)
+        load_pretrained(model, config.pretrained, config.freeze_ltl,
+                        config.pretrained_columns or None)
     return model.to(device)
 
 
@@ -190,14 +191,15 @@ def make_optimizer(params, ppo) -> torch.optim.Adam:
         return torch.optim.Adam(params, lr=ppo.lr, eps=ppo.adam_eps)
 
 
-def load_pretrained(model, path: str, freeze: bool) -> None:
+def load_pretrained(model, path: str, freeze: bool,
+                    columns: dict[str, str] | None = None) -> None:
     """Load an LTL module saved by ``ltlrl pretrain`` (or a shipped one, ``shipped:<name>``)
-    into ``model``, optionally frozen."""
+    into ``model``, optionally frozen, its input columns remapped by ``columns``."""
     from ..agents import transfer
     file = artefacts.resolve(path)
     if not file.is_file():
         raise RunFileError(path, "no such file (the --pretrained LTL module)")
-    transfer.load_ltl_module(model, file, freeze=freeze)
+    transfer.load_ltl_module(model, file, freeze=freeze, columns=columns)
 
 
 def pretrained_digest(ref: str | None) -> str | None:
