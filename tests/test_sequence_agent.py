@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
-from gymnasium import spaces
+from letter_pad import PROPS, LetterPad, letters
 
 from ltlcore import parse
 from ltlcore.automata.reach_avoid import (
@@ -38,13 +38,6 @@ from ltlrl.evaluation import evaluate_formulas
 from ltlrl.training import make_config, train
 from ltlrl.training.checkpoint import load_checkpoint, load_run
 from ltlrl.training.logging import read_log
-
-PROPS = ("a", "b", "c", "d", "e")
-
-
-def letters(*names):
-    """A letter set of one-hot letters ('' is the empty letter)."""
-    return frozenset(frozenset((n,)) if n else frozenset() for n in names)
 
 
 def reach(*names, avoid=(), epsilon=False):
@@ -191,30 +184,6 @@ def test_a_random_walk_passes_the_staged_first_stage_but_not_the_adaptive_one():
 
 
 # --------------------------------------------------------------------------- the env
-
-class LetterPad(gym.Env):
-    """A world whose action i makes proposition i true (action len(PROPS): none)."""
-
-    propositions = PROPS
-    event_letters = "one-hot"
-
-    def __init__(self):
-        self.observation_space = spaces.Box(0, 1, (2,), np.float32)
-        self.action_space = spaces.Discrete(len(PROPS) + 1)
-        self._event = frozenset()
-
-    def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        self._event = frozenset()
-        return np.zeros(2, np.float32), {}
-
-    def step(self, action):
-        self._event = frozenset((PROPS[action],)) if action < len(PROPS) else frozenset()
-        return np.zeros(2, np.float32), 0.0, False, False, {}
-
-    def events(self):
-        return self._event
-
 
 def play(seq, actions, max_steps=20):
     env = SequenceEnv(LetterPad(), Curriculum(PROPS), max_steps, SequenceLayout(PROPS, 4))

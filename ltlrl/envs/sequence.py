@@ -10,7 +10,8 @@ an ε flag, a loop flag and a valid flag (``SequenceLayout``).
 and the end on completing a finite sequence, +1 per lap of a loop, −1 and the end on a letter
 of the current step's avoid set. ``Curriculum`` draws the sequences by stage (``CURRICULA``:
 ``staged``, one reach, then longer ones, then with avoid sets, then loops; ``adaptive``,
-DeepLTL's stages, with avoid sets from the start) and moves on when the recent success rate
+DeepLTL's LetterWorld stages, with avoid sets from the start; ``adaptive-zones``, DeepLTL's
+ZoneEnv stages, with reach-stay tasks) and moves on when the recent success rate
 passes its threshold; ``SequenceVectorEnv`` shares one curriculum between its envs and reports
 the stage for ``log.csv``.
 """
@@ -32,9 +33,9 @@ from ..errors import UserError
 from .registry import WORLDS
 from .vector import TaskSyncVectorEnv
 
-__all__ = ["SequenceLayout", "Stage", "STAGES", "ADAPTIVE_STAGES", "CURRICULA", "Curriculum",
-           "make_curriculum", "SequenceEnv", "SequenceVectorEnv", "make_sequence_vec",
-           "SEQUENCE_OPTIONS"]
+__all__ = ["SequenceLayout", "Stage", "STAGES", "ADAPTIVE_STAGES", "ZONE_STAGES", "CURRICULA",
+           "Task", "Curriculum", "listed_tasks", "make_curriculum", "SequenceEnv",
+           "SequenceVectorEnv", "make_sequence_vec", "SEQUENCE_OPTIONS"]
 
 LetterSet = frozenset[frozenset[str]]
 FLAGS = 3  # epsilon, loop, valid
@@ -141,6 +142,35 @@ class Stage:
     avoid_previous: bool = True
     """Whether an avoid set may hold letters of the step before's reach set (the letter the
     agent stands on when the step begins)."""
+    tasks: str | None = None
+    """Draw from every task of a kind, those failed most often the most often (as ``pairs``,
+    over each task's last ``PAIR_MEMORY`` episodes): ``"reach"``, chains of ``steps`` single
+    letters, each unlike the next; ``"reach-avoid"``, chains of "reach p, avoiding q", each
+    step's p unlike the next step's letters."""
+    threshold: float | None = None
+    """This stage's own success threshold (None: the curriculum's)."""
+    aggregate: str = "mean"
+    """A ``tasks`` stage passes when the ``mean`` (or the ``min``) of its tasks' recent
+    success reaches the threshold."""
+    stay: float = 0.0
+    """Chance of a reach-stay task instead (DeepLTL's ZoneEnv persistence): reach a letter p
+    avoiding ``stay_avoid`` others, then stay on p; ``stay_steps`` steps there succeed, any
+    other letter (none included) fails."""
+    stay_steps: int = 30
+    stay_avoid: tuple[int, int] = (0, 1)
+
+    def __post_init__(self) -> None:
+        if self.tasks not in (None, "reach", "reach-avoid"):
+            raise UserError(f"stage {self.name!r}: tasks must be 'reach' or 'reach-avoid', "
+                            f"got {self.tasks!r}")
+        if self.tasks and self.steps[0] != self.steps[1]:
+            raise UserError(f"stage {self.name!r}: a tasks stage lists chains of one length, "
+                            f"got steps {self.steps}")
+        if self.aggregate not in ("mean", "min"):
+            raise UserError(f"stage {self.name!r}: aggregate must be 'mean' or 'min', "
+                            f"got {self.aggregate!r}")
+        if self.stay_steps < 1:
+            raise UserError(f"stage {self.name!r}: stay_steps must be >= 1")
 
 
 STAGES: tuple[Stage, ...] = (
@@ -167,11 +197,39 @@ with its pairs drawn by lack of success; then one step of 1-2 letters avoiding 0
 avoiding 1-2, and a last stage of up to three steps avoiding 0-3, where this project adds a
 quarter of loops so that infinite tasks are trained too (DeepLTL's last stage has none)."""
 
+ZONE_STAGES: tuple[Stage, ...] = (
+    Stage("reach-1", tasks="reach", temperature=0.5, threshold=0.8, aggregate="min"),
+    Stage("reach-2", steps=(2, 2), tasks="reach", temperature=0.5),
+    Stage("reach-avoid-pairs", tasks="reach-avoid", temperature=0.5, avoid_previous=False),
+    Stage("reach-avoid-2", steps=(2, 2), tasks="reach-avoid", temperature=0.5, threshold=0.9,
+          avoid_previous=False),
+    Stage("reach-avoid-1-stay-30", reach=(1, 2), avoid=(0, 2), stay=0.6, stay_steps=30,
+          threshold=0.9, avoid_previous=False),
+    Stage("reach-avoid-2-stay-60", steps=(2, 2), reach=(1, 2), avoid=(1, 2), stay=0.2,
+          stay_steps=60, threshold=0.9, avoid_previous=False),
+    Stage("reach-avoid-3-stay-60", steps=(3, 3), reach=(1, 2), avoid=(0, 3), stay=0.2,
+          stay_steps=60, stay_avoid=(0, 2), avoid_previous=False),
+)
+"""DeepLTL's ZoneEnv stages: every single reach (each at least 0.8), every two-letter reach,
+every reach-avoid pair, every two-step chain of them, then random reach-avoid sequences of 1,
+2 and 3 steps mixed with reach-stay tasks (staying 30, then 60 steps on a zone), which train
+the persistence (F G) that its LetterWorld stages cannot: an agent there never stands still."""
+
 CURRICULA: Mapping[str, tuple[tuple[Stage, ...], float]] = {
-    "staged": (STAGES, 0.9), "adaptive": (ADAPTIVE_STAGES, 0.95)}
+    "staged": (STAGES, 0.9), "adaptive": (ADAPTIVE_STAGES, 0.95),
+    "adaptive-zones": (ZONE_STAGES, 0.95)}
 """Curricula by name, with the success threshold each uses unless told another."""
 
 PAIR_MEMORY = 5
+
+
+@dataclass(frozen=True)
+class Task:
+    """A drawn sequence, and for a loop the laps that complete it (None: every lap pays +1
+    until the time limit)."""
+
+    sequence: ReachAvoid
+    laps: int | None = None
 
 
 @dataclass
@@ -188,6 +246,8 @@ class Curriculum:
     pair_outcomes: dict[tuple[str, str], deque] | None = None
     """A ``pairs`` stage's last episodes per (reach, avoid) letter pair (None: not begun;
     a class default, so that curricula pickled before it existed still load)."""
+    task_outcomes: dict[ReachAvoid, deque] | None = None
+    """A ``tasks`` stage's last episodes per task (None: not begun; a class default too)."""
 
     def __post_init__(self) -> None:
         if not self.stages:
@@ -204,23 +264,33 @@ class Curriculum:
         """The stage sequences are drawn from now."""
         return self.stages[self.stage]
 
+    @property
+    def stage_threshold(self) -> float:
+        """The success the current stage must reach: its own threshold, else the curriculum's."""
+        own = self.current.threshold
+        return self.threshold if own is None else own
+
     def record(self, success: bool, sequence: ReachAvoid | None = None) -> bool:
-        """Count one finished episode (of ``sequence``, which a ``pairs`` stage needs); True
-        when this moved the curriculum to the next stage. A ``pairs`` stage passes when the
-        mean over every pair of its recent success reaches the threshold, any other when the
-        success rate of its last ``window`` episodes does."""
+        """Count one finished episode (of ``sequence``, which ``pairs`` and ``tasks`` stages
+        need); True when this moved the curriculum to the next stage. A ``pairs`` stage passes
+        when the mean over every pair of its recent success reaches the threshold, a ``tasks``
+        stage when the mean (or min) over its tasks does, any other when the success rate of
+        its last ``window`` episodes does."""
         if self.current.pairs:
             passed = self._record_pair(bool(success), sequence)
+        elif self.current.tasks:
+            passed = self._record_task(bool(success), sequence)
         else:
             self.recent.append(bool(success))
             if len(self.recent) > self.window:
                 self.recent.popleft()
             passed = len(self.recent) == self.window and \
-                sum(self.recent) >= self.threshold * self.window
+                sum(self.recent) >= self.stage_threshold * self.window
         if not passed or self.stage == len(self.stages) - 1:
             return False
         self.stage += 1
         self.recent.clear()
+        self.task_outcomes = None
         return True
 
     def _pairs(self) -> dict[tuple[str, str], deque]:
@@ -241,22 +311,61 @@ class Curriculum:
         if key not in pairs:
             return False
         pairs[key].append(success)
-        return float(np.mean([self._rate(o) for o in pairs.values()])) >= self.threshold
+        return float(np.mean([self._rate(o) for o in pairs.values()])) >= self.stage_threshold
 
     def _sample_pair(self, rng: np.random.Generator) -> ReachAvoid:
         pairs = self._pairs()
-        keys = list(pairs)
-        logits = -np.array([self._rate(pairs[k]) for k in keys]) / self.current.temperature
-        weights = np.exp(logits - logits.max())
-        p, q = keys[int(rng.choice(len(keys), p=weights / weights.sum()))]
+        p, q = _least_successful(pairs, self.current.temperature, rng)
         step = Step(0, 1, frozenset({frozenset((p,))}), frozenset({frozenset((q,))}))
         return ReachAvoid((step,), ())
 
+    def _tasks(self) -> dict[ReachAvoid, deque]:
+        if self.task_outcomes is None:
+            self.task_outcomes = {t: deque(maxlen=PAIR_MEMORY)
+                                  for t in listed_tasks(self.current, self.propositions)}
+        return self.task_outcomes
+
+    def _record_task(self, success: bool, sequence: ReachAvoid | None) -> bool:
+        """Count a listed task's episode (others, drawn before the stage began, are not)."""
+        tasks = self._tasks()
+        if sequence not in tasks:
+            return False
+        tasks[sequence].append(success)
+        rates = [self._rate(o) for o in tasks.values()]
+        score = min(rates) if self.current.aggregate == "min" else float(np.mean(rates))
+        return score >= self.stage_threshold
+
     def sample(self, rng: np.random.Generator) -> ReachAvoid:
         """A sequence of the current stage (letters are sets of the propositions)."""
+        return self.draw(rng).sequence
+
+    def draw(self, rng: np.random.Generator) -> Task:
+        """A task of the current stage: its sequence, and the laps that complete a stay."""
         st = self.current
         if st.pairs:
-            return self._sample_pair(rng)
+            return Task(self._sample_pair(rng))
+        if st.tasks:
+            return Task(_least_successful(self._tasks(), st.temperature, rng))
+        if st.stay and rng.random() < st.stay:
+            return self._stay_task(rng, st)
+        return Task(self._random_sequence(rng, st))
+
+    def _stay_task(self, rng: np.random.Generator, st: Stage) -> Task:
+        """Reach p avoiding 0-2 other letters, jump, then stay on p (every other letter,
+        none included, is avoided) for ``stay_steps`` laps of the one-step loop."""
+        props = self.propositions
+        p = props[int(rng.integers(len(props)))]
+        others = [q for q in props if q != p]
+        m = int(rng.integers(st.stay_avoid[0], st.stay_avoid[1] + 1))
+        avoid = frozenset(frozenset((others[i],))
+                          for i in rng.choice(len(others), size=m, replace=False))
+        on_p = frozenset({frozenset((p,))})
+        off_p = frozenset({frozenset()} | {frozenset((q,)) for q in others})
+        steps = (Step(0, 1, on_p, avoid), Step(1, 2, frozenset(), frozenset(), epsilon=True))
+        return Task(ReachAvoid(steps, (Step(2, 2, on_p, off_p, accepting=True),)),
+                    laps=st.stay_steps)
+
+    def _random_sequence(self, rng: np.random.Generator, st: Stage) -> ReachAvoid:
         props = self.propositions
         n = int(rng.integers(st.steps[0], st.steps[1] + 1))
         steps: list[Step] = []
@@ -298,6 +407,36 @@ class Curriculum:
         return {"curriculum_stage": self.stage + 1}
 
 
+def _least_successful(outcomes: Mapping[Any, deque], temperature: float,
+                      rng: np.random.Generator) -> Any:
+    """A key of ``outcomes`` drawn by a softmax of −(its recent success) / ``temperature``."""
+    keys = list(outcomes)
+    rates = np.array([sum(o) / len(o) if o else 0.0 for o in outcomes.values()])
+    logits = -rates / temperature
+    weights = np.exp(logits - logits.max())
+    return keys[int(rng.choice(len(keys), p=weights / weights.sum()))]
+
+
+def listed_tasks(stage: Stage, propositions: Sequence[str]) -> list[ReachAvoid]:
+    """Every task of a ``tasks`` stage, as DeepLTL lists them (``all_reach_tasks``,
+    ``all_reach_avoid_tasks``): chains of ``stage.steps[0]`` steps over single letters."""
+    props = list(propositions)
+    if stage.tasks == "reach":
+        singles: list[tuple[str, str | None]] = [(p, None) for p in props]
+    else:
+        singles = [(p, q) for p in props for q in props if p != q]
+    chains = [[x] for x in singles]
+    for _ in range(stage.steps[0] - 1):
+        chains = [[x, *c] for c in chains for x in singles if x[0] not in c[0]]
+    out = []
+    for chain in chains:
+        steps = tuple(Step(k, k + 1, frozenset({frozenset((p,))}),
+                           frozenset({frozenset((q,))}) if q else frozenset())
+                      for k, (p, q) in enumerate(chain))
+        out.append(ReachAvoid(steps, ()))
+    return out
+
+
 def _pair_of(sequence: ReachAvoid | None) -> tuple[str, str] | None:
     """``(p, q)`` for the one-step sequence "reach {p}, avoid {q}", else None."""
     if sequence is None or len(sequence.steps) != 1 or sequence.loop:
@@ -321,9 +460,11 @@ class SequenceEnv(gym.Wrapper):
 
     ## Rewards
     +1 and the end when the last step of a finite sequence is reached, +1 each time a loop's
-    lap is completed (the episode then runs to the time limit), −1 and the end on a letter of
-    the current step's avoid set. ε-steps are passed at once (at test time the planner takes
-    the automaton's jump). ``info`` at the end: ``satisfied``, ``falsified``, ``laps``.
+    lap is completed (the episode then runs to the time limit; a reach-stay task's laps pay
+    nothing until the last of its ``Task.laps``, which pays +1 and ends it), −1 and the end on
+    a letter of the current step's avoid set. ε-steps are passed at once (at test time the
+    planner takes the automaton's jump). ``info`` at the end: ``satisfied``, ``falsified``,
+    ``laps``.
     """
 
     def __init__(self, env: gym.Env, curriculum: Curriculum, max_steps: int,
@@ -335,16 +476,20 @@ class SequenceEnv(gym.Wrapper):
                                               "sequence": layout.space()})
         self._rng = np.random.default_rng()
         self.sequence = ReachAvoid((), ())
+        self.lap_goal: int | None = None
         self._position = self._steps = self.laps = 0
 
     def reset(self, *, seed: int | None = None,
               options: Mapping[str, Any] | None = None) -> tuple[dict, dict]:
-        """Reset the world and draw a sequence (or take ``options["sequence"]``)."""
+        """Reset the world and draw a task (or take ``options["sequence"]``, and
+        ``options["laps"]`` that complete its loop)."""
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         obs, info = self.env.reset(seed=seed)
         given = (options or {}).get("sequence")
-        self.sequence = given if given is not None else self.curriculum.sample(self._rng)
+        task = Task(given, (options or {}).get("laps")) if given is not None \
+            else self.curriculum.draw(self._rng)
+        self.sequence, self.lap_goal = task.sequence, task.laps
         self._position = self._steps = self.laps = 0
         self._skip_epsilon()
         return self._observe(obs), {**info, "curriculum_stage": self.curriculum.stage + 1}
@@ -363,15 +508,19 @@ class SequenceEnv(gym.Wrapper):
             if self._position == len(self.sequence):
                 if self.sequence.loop:
                     self.laps += 1
-                    reward = 1.0
                     self._position = len(self.sequence.prefix)
+                    if self.lap_goal is None:
+                        reward = 1.0
+                    elif self.laps >= self.lap_goal:
+                        reward, satisfied, terminated = 1.0, True, True
                 else:
                     reward, satisfied, terminated = 1.0, True, True
             self._skip_epsilon()
         truncated = bool(truncated or (not terminated and self._steps >= self.max_steps))
         info = dict(info)
         if terminated or truncated:
-            success = satisfied or (bool(self.sequence.loop) and self.laps > 0 and not falsified)
+            laps_count = self.lap_goal is None and bool(self.sequence.loop)
+            success = satisfied or (laps_count and self.laps > 0 and not falsified)
             self.curriculum.record(success, self.sequence)
             info.update(satisfied=satisfied, falsified=falsified, laps=self.laps)
         return self._observe(obs), reward, bool(terminated), truncated, info
