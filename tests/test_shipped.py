@@ -125,16 +125,17 @@ def test_the_shipped_sequence_agent_plans_on_finite_and_infinite_formulas(tmp_pa
     assert "accepting visit" in out.getvalue() and run.model.planner.replans >= 1
 
 
+@pytest.mark.parametrize("name", ["zones-seq-5m", "zones-seq-adaptive-5m"])
 def test_the_shipped_zoneenv_sequence_agent_reaches_a_zone_and_jumps_on_a_box_world(
-        capsys) -> None:
-    run = load_run("shipped:zones-seq-5m")
+        name: str, capsys) -> None:
+    run = load_run(f"shipped:{name}")
     assert run.config.env == "zones" and run.config.method == "seq"
     from ltlrl.commands.play import watch
 
     out = io.StringIO()
     watch(run, out, seed=3, task="F blue", episodes=1)
     assert "*** task satisfied" in out.getvalue()   # the seed's layout: it reaches blue
-    assert main(["evaluate", "shipped:zones-seq-5m", "--formula", "F G !blue",
+    assert main(["evaluate", f"shipped:{name}", "--formula", "F G !blue",
                  "--episodes", "1", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     # it takes the ε-jump into the G !blue part and stays out of blue: a visit every step
