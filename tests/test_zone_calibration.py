@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ltlrl.envs.sequence import SEQUENCE_OPTIONS
 from ltlrl.envs.zone_calibration import TARGETS, measure_all
 from ltlrl.envs.zones import ZoneEnv
 from ltlrl.training.config import TrainConfig
@@ -87,7 +88,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_committed_zone_runs_keep_the_robot_they_were_trained_with(config):
     cfg = TrainConfig.from_dict(json.loads(config.read_text()))
     robot = "simple" if cfg.config_version < 6 else "point"
-    env = ZoneEnv(**cfg.env_kwargs)
+    world = {k: v for k, v in cfg.env_kwargs.items()   # a seq run's curriculum is not the world's
+             if k not in SEQUENCE_OPTIONS or k == "timeout"}
+    env = ZoneEnv(**world)
     assert env.params.robot == robot
     p = env.params
     sensors = 5 if p.sensors == "planar" else 9 + (3 if p.magnetometer else 0)
