@@ -87,9 +87,9 @@ ROOT = Path(__file__).resolve().parents[1]
                          ids=lambda p: f"{p.parent.parent.name}/{p.parent.name}")
 def test_committed_zone_runs_keep_the_robot_they_were_trained_with(config):
     cfg = TrainConfig.from_dict(json.loads(config.read_text()))
-    robot = "simple" if cfg.config_version < 6 else "point"
     world = {k: v for k, v in cfg.env_kwargs.items()   # a seq run's curriculum is not the world's
              if k not in SEQUENCE_OPTIONS or k == "timeout"}
+    robot = world.get("robot") or ("simple" if cfg.config_version < 6 else "point")
     env = ZoneEnv(**world)
     assert env.params.robot == robot
     p = env.params
