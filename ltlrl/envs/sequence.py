@@ -135,18 +135,18 @@ class Stage:
     recurrence laps of 1-2 reach steps, half a stay loop (every letter but the avoided ones)
     after an ε-step."""
     pairs: bool = False
-    """Draw one of the tasks "reach letter p, avoiding letter q" (every p ≠ q), those failed
-    most often the most often: a softmax of −success / ``temperature`` over each pair's last
-    ``PAIR_MEMORY`` episodes (an unseen pair counts as failed)."""
+    """The old spelling of ``tasks="reach-avoid"`` with one step, kept so that curricula
+    pickled in checkpoints before ``tasks`` existed still resume (see ``listed``)."""
     temperature: float = 0.1
     avoid_previous: bool = True
     """Whether an avoid set may hold letters of the step before's reach set (the letter the
     agent stands on when the step begins)."""
     tasks: str | None = None
-    """Draw from every task of a kind, those failed most often the most often (as ``pairs``,
-    over each task's last ``PAIR_MEMORY`` episodes): ``"reach"``, chains of ``steps`` single
-    letters, each unlike the next; ``"reach-avoid"``, chains of "reach p, avoiding q", each
-    step's p unlike the next step's letters."""
+    """Draw from every task of a kind, those failed most often the most often: a softmax of
+    −success / ``temperature`` over each task's last ``PAIR_MEMORY`` episodes (an unseen task
+    counts as failed). ``"reach"``: chains of ``steps`` single letters, each unlike the next;
+    ``"reach-avoid"``: chains of "reach p, avoiding q" (p ≠ q), each step's p unlike the next
+    step's letters."""
     threshold: float | None = None
     """This stage's own success threshold (None: the curriculum's)."""
     aggregate: str = "mean"
@@ -172,6 +172,11 @@ class Stage:
         if self.stay_steps < 1:
             raise UserError(f"stage {self.name!r}: stay_steps must be >= 1")
 
+    @property
+    def listed(self) -> str | None:
+        """The kind of task this stage lists (``tasks``, or ``pairs``' reach-avoid), if any."""
+        return self.tasks or ("reach-avoid" if self.pairs else None)
+
 
 STAGES: tuple[Stage, ...] = (
     Stage("reach-1"),
@@ -185,7 +190,7 @@ of 2,048 steps), and the jump to avoid sets then holds every seed for the rest o
 (docs/results.md)."""
 
 ADAPTIVE_STAGES: tuple[Stage, ...] = (
-    Stage("reach-avoid-pairs", pairs=True, avoid_previous=False),
+    Stage("reach-avoid-pairs", tasks="reach-avoid", avoid_previous=False),
     Stage("reach-avoid-1", reach=(1, 2), avoid=(0, 2), avoid_previous=False),
     Stage("reach-avoid-2", steps=(2, 2), reach=(1, 2), avoid=(1, 2), avoid_previous=False),
     Stage("reach-avoid-3-loops", steps=(1, 3), reach=(1, 2), avoid=(0, 3), loop=0.25,
@@ -243,11 +248,9 @@ class Curriculum:
     window: int = 100
     stage: int = 0
     recent: deque = field(default_factory=deque)
-    pair_outcomes: dict[tuple[str, str], deque] | None = None
-    """A ``pairs`` stage's last episodes per (reach, avoid) letter pair (None: not begun;
-    a class default, so that curricula pickled before it existed still load)."""
     task_outcomes: dict[ReachAvoid, deque] | None = None
-    """A ``tasks`` stage's last episodes per task (None: not begun; a class default too)."""
+    """A listed stage's last episodes per task (None: not begun; a class default, so that
+    curricula pickled before it existed still load)."""
 
     def __post_init__(self) -> None:
         if not self.stages:
@@ -271,14 +274,11 @@ class Curriculum:
         return self.threshold if own is None else own
 
     def record(self, success: bool, sequence: ReachAvoid | None = None) -> bool:
-        """Count one finished episode (of ``sequence``, which ``pairs`` and ``tasks`` stages
-        need); True when this moved the curriculum to the next stage. A ``pairs`` stage passes
-        when the mean over every pair of its recent success reaches the threshold, a ``tasks``
-        stage when the mean (or min) over its tasks does, any other when the success rate of
-        its last ``window`` episodes does."""
-        if self.current.pairs:
-            passed = self._record_pair(bool(success), sequence)
-        elif self.current.tasks:
+        """Count one finished episode (of ``sequence``, which a listed stage needs); True when
+        this moved the curriculum to the next stage. A listed stage passes when the mean (or
+        min) over its tasks of their recent success reaches the threshold, any other when the
+        success rate of its last ``window`` episodes does."""
+        if self.current.listed:
             passed = self._record_task(bool(success), sequence)
         else:
             self.recent.append(bool(success))
@@ -293,32 +293,6 @@ class Curriculum:
         self.task_outcomes = None
         return True
 
-    def _pairs(self) -> dict[tuple[str, str], deque]:
-        if self.pair_outcomes is None:
-            self.pair_outcomes = {(p, q): deque(maxlen=PAIR_MEMORY)
-                                  for p in self.propositions for q in self.propositions if p != q}
-        return self.pair_outcomes
-
-    @staticmethod
-    def _rate(outcomes: deque) -> float:
-        return sum(outcomes) / len(outcomes) if outcomes else 0.0
-
-    def _record_pair(self, success: bool, sequence: ReachAvoid | None) -> bool:
-        """Count a pair's episode; an episode of another task (one drawn before the stage
-        began, or given) is not counted."""
-        pairs = self._pairs()
-        key = _pair_of(sequence)
-        if key not in pairs:
-            return False
-        pairs[key].append(success)
-        return float(np.mean([self._rate(o) for o in pairs.values()])) >= self.stage_threshold
-
-    def _sample_pair(self, rng: np.random.Generator) -> ReachAvoid:
-        pairs = self._pairs()
-        p, q = _least_successful(pairs, self.current.temperature, rng)
-        step = Step(0, 1, frozenset({frozenset((p,))}), frozenset({frozenset((q,))}))
-        return ReachAvoid((step,), ())
-
     def _tasks(self) -> dict[ReachAvoid, deque]:
         if self.task_outcomes is None:
             self.task_outcomes = {t: deque(maxlen=PAIR_MEMORY)
@@ -331,7 +305,7 @@ class Curriculum:
         if sequence not in tasks:
             return False
         tasks[sequence].append(success)
-        rates = [self._rate(o) for o in tasks.values()]
+        rates = [_rate(o) for o in tasks.values()]
         score = min(rates) if self.current.aggregate == "min" else float(np.mean(rates))
         return score >= self.stage_threshold
 
@@ -342,9 +316,7 @@ class Curriculum:
     def draw(self, rng: np.random.Generator) -> Task:
         """A task of the current stage: its sequence, and the laps that complete a stay."""
         st = self.current
-        if st.pairs:
-            return Task(self._sample_pair(rng))
-        if st.tasks:
+        if st.listed:
             return Task(_least_successful(self._tasks(), st.temperature, rng))
         if st.stay and rng.random() < st.stay:
             return self._stay_task(rng, st)
@@ -407,21 +379,26 @@ class Curriculum:
         return {"curriculum_stage": self.stage + 1}
 
 
+def _rate(outcomes: deque) -> float:
+    """The success rate of recent episodes; none counts as failed."""
+    return sum(outcomes) / len(outcomes) if outcomes else 0.0
+
+
 def _least_successful(outcomes: Mapping[Any, deque], temperature: float,
                       rng: np.random.Generator) -> Any:
     """A key of ``outcomes`` drawn by a softmax of −(its recent success) / ``temperature``."""
     keys = list(outcomes)
-    rates = np.array([sum(o) / len(o) if o else 0.0 for o in outcomes.values()])
+    rates = np.array([_rate(o) for o in outcomes.values()])
     logits = -rates / temperature
     weights = np.exp(logits - logits.max())
     return keys[int(rng.choice(len(keys), p=weights / weights.sum()))]
 
 
 def listed_tasks(stage: Stage, propositions: Sequence[str]) -> list[ReachAvoid]:
-    """Every task of a ``tasks`` stage, as DeepLTL lists them (``all_reach_tasks``,
+    """Every task of a listed stage, as DeepLTL lists them (``all_reach_tasks``,
     ``all_reach_avoid_tasks``): chains of ``stage.steps[0]`` steps over single letters."""
     props = list(propositions)
-    if stage.tasks == "reach":
+    if stage.listed == "reach":
         singles: list[tuple[str, str | None]] = [(p, None) for p in props]
     else:
         singles = [(p, q) for p in props for q in props if p != q]
@@ -435,19 +412,6 @@ def listed_tasks(stage: Stage, propositions: Sequence[str]) -> list[ReachAvoid]:
                       for k, (p, q) in enumerate(chain))
         out.append(ReachAvoid(steps, ()))
     return out
-
-
-def _pair_of(sequence: ReachAvoid | None) -> tuple[str, str] | None:
-    """``(p, q)`` for the one-step sequence "reach {p}, avoid {q}", else None."""
-    if sequence is None or len(sequence.steps) != 1 or sequence.loop:
-        return None
-    step = sequence.steps[0]
-    if len(step.reach) != 1 or len(step.avoid) != 1:
-        return None
-    (reach,), (avoid,) = step.reach, step.avoid
-    if len(reach) != 1 or len(avoid) != 1:
-        return None
-    return next(iter(reach)), next(iter(avoid))
 
 
 # --------------------------------------------------------------------------- the env
