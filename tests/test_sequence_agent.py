@@ -25,14 +25,8 @@ from ltlrl.agents.planner import (
 )
 from ltlrl.agents.sequence_encoder import ReachAvoidEncoder, SetEncoder
 from ltlrl.envs.automaton import AutomatonRun, task_automaton
-from ltlrl.envs.sequence import (
-    Curriculum,
-    SequenceEnv,
-    SequenceLayout,
-    Stage,
-    make_curriculum,
-    make_sequence_vec,
-)
+from ltlrl.envs.curriculum import Curriculum, Stage, make_curriculum
+from ltlrl.envs.sequence import SequenceEnv, SequenceLayout, make_sequence_vec
 from ltlrl.errors import UserError
 from ltlrl.evaluation import evaluate_formulas
 from ltlrl.training import make_config, train
@@ -159,6 +153,18 @@ def test_adaptive_stages_never_avoid_the_letter_just_reached():
     drawn = [staged.sample(rng) for _ in range(300)]   # the staged curriculum may, as it did
     assert any(step.avoid & before.reach for s in drawn
                for before, step in zip(s.steps, s.steps[1:]))
+
+
+def test_a_curriculum_pickled_under_its_old_module_name_still_loads():
+    """Checkpoints from before ltlrl.envs.curriculum name ltlrl.envs.sequence's classes."""
+    cur = make_curriculum(PROPS, "adaptive")
+    cur.stage = 2
+    new = pickle.dumps(cur, protocol=0)
+    assert b"ltlrl.envs.curriculum" in new
+    old = new.replace(b"ltlrl.envs.curriculum", b"ltlrl.envs.sequence")
+    loaded = pickle.loads(old)
+    assert isinstance(loaded, Curriculum) and loaded == cur and loaded.current.name == \
+        "reach-avoid-2"
 
 
 def test_a_random_walk_passes_the_staged_first_stage_but_not_the_adaptive_one():

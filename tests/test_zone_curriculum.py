@@ -11,15 +11,8 @@ from ltlcore import parse
 from ltlcore.automata.reach_avoid import ReachAvoid, Step
 from ltlrl.agents.planner import candidate_sequences
 from ltlrl.envs.automaton import task_automaton
-from ltlrl.envs.sequence import (
-    ZONE_STAGES,
-    Curriculum,
-    SequenceEnv,
-    SequenceLayout,
-    Stage,
-    listed_tasks,
-    make_curriculum,
-)
+from ltlrl.envs.curriculum import ZONE_STAGES, Curriculum, Stage, listed_tasks, make_curriculum
+from ltlrl.envs.sequence import SequenceEnv, SequenceLayout
 from ltlrl.errors import UserError
 
 COLOURS = ("blue", "green", "yellow", "magenta")
