@@ -337,6 +337,48 @@ def test_formula_suites_are_evaluated_recorded_reported_and_redone_when_changed(
     assert [f["formula"] for f in record["formulas"]] == ["F b"]
 
 
+def test_greedy_suites_add_a_greedy_evaluation_without_retraining_and_the_report_names_it(
+        tmp_path):
+    (tmp_path / "suites").mkdir()
+    (tmp_path / "suites" / "mine.ltl").write_text("F a\nG F a\n")
+    plain = {"evaluation": {"suites": ["suites/mine.ltl"]}}
+    exp = tiny_experiment(tmp_path, methods=("gnn",), seeds=1, frames=256, overrides=plain)
+    assert not sweep(exp, tmp_path)[0].failed
+    results = tmp_path / "results" / "tiny"
+    trial = expand(exp)[0]
+    assert not (results / trial.name / "suite-mine-train-greedy.json").exists()
+    sampled = (results / trial.name / "suite-mine-train.json").read_text()
+
+    greedy = tiny_experiment(tmp_path, methods=("gnn",), seeds=1, frames=256, overrides={
+        "evaluation": {"suites": ["suites/mine.ltl"], "greedy_suites": True}})
+    assert greedy.evaluation.files()[-1] == "suite-mine-train-greedy.json"
+    summary, lines = sweep(greedy, tmp_path)
+    assert summary.finished == [trial.name] and not any(line.startswith("start") for line in lines)
+    record = json.loads((results / trial.name / "suite-mine-train-greedy.json").read_text())
+    assert record["deterministic"] is True and [f["formula"] for f in record["formulas"]] == \
+        ["F a", "G F a"]
+    assert (results / trial.name / "suite-mine-train.json").read_text() == sampled
+    assert sweep(greedy, tmp_path)[0].skipped == [trial.name]
+
+    from ltlrl.experiments.report import ReportBuilder
+    text = ReportBuilder(results).build(tmp_path / "img", tmp_path, draw=False).markdown
+    assert "Suite `mine`, maps `train`, sampled actions, 2 episodes" in text
+    assert "Suite `mine`, maps `train`, greedy actions, 2 episodes" in text
+
+
+def test_greedy_suites_need_suites_sampled_actions_and_a_boolean(tmp_path):
+    with pytest.raises(UserError, match="greedy_suites .* needs suites"):
+        tiny_experiment(tmp_path, overrides={"evaluation": {"greedy_suites": True}})
+    (tmp_path / "mine.ltl").write_text("F a\n")
+    with pytest.raises(UserError, match="deterministic = false"):
+        tiny_experiment(tmp_path, overrides={"evaluation": {
+            "suites": ["mine.ltl"], "greedy_suites": True, "deterministic": True}})
+    with pytest.raises(UserError, match="evaluation.greedy_suites must be true or false"):
+        tiny_experiment(tmp_path, overrides={"evaluation": {
+            "suites": ["mine.ltl"], "greedy_suites": "yes"}})
+    assert "greedy_suites" not in expand(tiny_experiment(tmp_path))[0].to_dict()["evaluation"]
+
+
 def test_an_experiment_without_suites_records_its_trials_as_before(tmp_path):
     exp = tiny_experiment(tmp_path, seeds=1)
     assert "suites" not in expand(exp)[0].to_dict()["evaluation"]

@@ -32,7 +32,7 @@ _TRAIN_KEYS = {"num_envs", "checkpoint_every", "log_every", "task_streams", "thr
 _OVERRIDE_KEYS = {"seeds", "frames", "ppo", "env_options", "train"}
 _VARIANT_KEYS = {"method", "seeds", "frames", "ppo", "env_options", "train", "pretraining"}
 _VARIANT_NAME = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")
-_EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic", "suites"}
+_EVAL_KEYS = {"splits", "episodes", "maps", "seed", "deterministic", "suites", "greedy_suites"}
 _PRETRAIN_KEYS = {"frames", "tasks", "ppo", "env_options", "train", "per_seed", "encoders"}
 _PRETRAIN_ENCODER_KEYS = {"frames", "ppo", "env_options", "train"}
 _REPORT_KEYS = {"metric", "smoothing", "reference", "points", "points_source", "at", "table"}
@@ -50,16 +50,23 @@ class Evaluation:
     suites: tuple[tuple[str, tuple[tuple[int, str], ...]], ...] = ()
     """Formula files, each as (name, its (line, formula text) pairs): every formula played
     for ``episodes`` episodes per map split (``ltlrl evaluate --formulas``)."""
+    greedy_suites: bool = False
+    """Also play every suite with greedy actions (``--deterministic``: the Gaussian's mean,
+    the most likely discrete action), as DeepLTL evaluates on ZoneEnv."""
 
     def files(self) -> list[str]:
-        """The result file of each (split, maps) pair and of each (suite, maps) pair."""
+        """The result file of each (split, maps) pair and of each (suite, maps) pair (and
+        policy mode)."""
+        modes = (False, True) if self.greedy_suites else (False,)
         return [f"eval-{s}-{m}.json" for s in self.splits for m in self.maps] + \
-            [suite_file(name, m) for name, _ in self.suites for m in self.maps]
+            [suite_file(name, m, greedy) for greedy in modes
+             for name, _ in self.suites for m in self.maps]
 
 
-def suite_file(name: str, maps: str) -> str:
-    """The result file of formula suite ``name`` evaluated on ``maps``."""
-    return f"suite-{name}-{maps}.json"
+def suite_file(name: str, maps: str, greedy: bool = False) -> str:
+    """The result file of formula suite ``name`` evaluated on ``maps`` (with greedy actions,
+    where the evaluation also plays those)."""
+    return f"suite-{name}-{maps}{'-greedy' if greedy else ''}.json"
 
 
 @dataclass(frozen=True)
@@ -91,14 +98,19 @@ class Trial:
                            progress_bar=False, env_kwargs=dict(self.env_options), **options)
 
     def to_dict(self) -> dict[str, Any]:
-        return _without_empty_suites(dataclasses.asdict(self))
+        return _without_later_defaults(dataclasses.asdict(self))
 
 
-def _without_empty_suites(data: dict[str, Any]) -> dict[str, Any]:
-    """``data`` without an empty ``evaluation.suites``: the records of trials made before
-    suites existed describe the same trials."""
-    if data.get("evaluation") and not data["evaluation"]["suites"]:
-        del data["evaluation"]["suites"]
+def _without_later_defaults(data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` without the evaluation keys added later, where they have their defaults (an
+    empty ``suites``, ``greedy_suites`` off): the records of trials made before those keys
+    existed describe the same trials."""
+    evaluation = data.get("evaluation")
+    if evaluation:
+        if not evaluation["suites"]:
+            del evaluation["suites"]
+        if not evaluation.get("greedy_suites", True):
+            del evaluation["greedy_suites"]
     return data
 
 
@@ -129,7 +141,7 @@ class Experiment:
         return self.variants[name]["method"] if name in self.variants else name
 
     def to_dict(self) -> dict[str, Any]:
-        return _without_empty_suites(dataclasses.asdict(self))
+        return _without_later_defaults(dataclasses.asdict(self))
 
 
 def load_experiment(path: str | Path, scale: str | None = None,
@@ -241,8 +253,10 @@ def _build(data: dict[str, Any], path: Path, scale: str | None,
             splits=_names(ev.get("splits", ["iid"]), "evaluation.splits"),
             episodes=_positive(ev.get("episodes", 100), "evaluation.episodes"),
             maps=_names(ev.get("maps", ["train"]), "evaluation.maps"),
-            seed=int(ev.get("seed", 2024)), deterministic=bool(ev.get("deterministic", False)),
-            suites=_suites(ev.get("suites", []), path.parent))
+            seed=int(ev.get("seed", 2024)),
+            deterministic=_flag(ev.get("deterministic", False), "evaluation.deterministic"),
+            suites=_suites(ev.get("suites", []), path.parent),
+            greedy_suites=_flag(ev.get("greedy_suites", False), "evaluation.greedy_suites"))
         _check_evaluation(evaluation, str(data["env"]))
     pretraining = None
     if "pretraining" in data:
@@ -339,6 +353,17 @@ def _check_evaluation(evaluation: Evaluation, env: str) -> None:
         check_name("evaluation maps", maps, MAP_SPLITS)
         if maps == "fresh" and env != "letterworld":
             raise UserError(f"evaluation maps 'fresh' is for LetterWorld, not {env!r}")
+    if evaluation.greedy_suites and (evaluation.deterministic or not evaluation.suites):
+        raise UserError("evaluation.greedy_suites plays the suites again with greedy actions: "
+                        "it needs suites, and deterministic = false (else they would be played "
+                        "greedily twice)")
+
+
+def _flag(value: Any, key: str) -> bool:
+    """A TOML boolean; anything else (a string "false", a number) is refused."""
+    if not isinstance(value, bool):
+        raise UserError(f"{key} must be true or false, got {value!r}")
+    return value
 
 
 def _trial_name(env: str, tasks: str, method: str, seed: int) -> str:

@@ -370,9 +370,10 @@ class ReportBuilder:
             note = (f"; random: a uniform policy over the world's actions in the same runs' "
                     f"envs, `{RANDOM_DIR}/{suite_file(first['suite'], first['maps'])}`"
                     if random else "")
-            blocks.append(f"Suite `{first['suite']}`, maps `{first['maps']}`, "
-                          f"{first['episodes']} episodes per formula per seed (seeds in "
-                          f"parentheses){note}:\n\n"
+            actions = "greedy" if first.get("deterministic") else "sampled"
+            blocks.append(f"Suite `{first['suite']}`, maps `{first['maps']}`, {actions} "
+                          f"actions, {first['episodes']} episodes per formula per seed (seeds "
+                          f"in parentheses){note}:\n\n"
                           + "\n".join(lines))
         return "\n\n".join(blocks)
 
@@ -425,16 +426,17 @@ class ReportBuilder:
         if table:
             ev = self.experiment.get("evaluation") or {}
             episodes = ev.get("episodes", "?")
+            actions = "greedy" if ev.get("deterministic") else "sampled"
             parts += ["#### Table 1 format", "",
                       f"Total reward ± 90% CI over seeds, then the discounted return ± CI in "
-                      f"parentheses; {episodes} episodes per split per seed (sampled actions). "
+                      f"parentheses; {episodes} episodes per split per seed ({actions} actions). "
                       "The paper's rows: 30 seeds, 100 episodes, 20M frames.", "", table, ""]
         suites = self.suite_tables()
         if suites:
             parts += ["#### Formula suites", "",
                       "Success rate for finite-horizon (co-safe) formulas, accepting visits per "
                       "episode for infinite-horizon ones (`ltlrl evaluate --formulas`), mean ± "
-                      "90% CI over seeds; sampled actions.", "", suites, ""]
+                      "90% CI over seeds.", "", suites, ""]
         return Report(self.name, "\n".join(parts).rstrip() + "\n", images)
 
 

@@ -23,7 +23,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -189,13 +189,16 @@ def _evaluate(trial: Trial, out: Path) -> dict[str, str]:
                           "deterministic": spec.deterministic, **stats.summary()}
                 _write_text(out / name, json.dumps(_finite(record), indent=2) + "\n")
             files[name] = (out / name).read_text()
-    for suite, lines in spec.suites:
-        for maps in spec.maps:
-            name = suite_file(suite, maps)
-            if not _evaluated(out / name, spec, lines):
-                run = run or load_run(out)
-                _write_text(out / name, _suite_record(run, suite, lines, maps, spec))
-            files[name] = (out / name).read_text()
+    modes = [(False, spec)] + ([(True, replace(spec, deterministic=True))]
+                               if spec.greedy_suites else [])
+    for greedy, mode in modes:
+        for suite, lines in spec.suites:
+            for maps in spec.maps:
+                name = suite_file(suite, maps, greedy)
+                if not _evaluated(out / name, mode, lines):
+                    run = run or load_run(out)
+                    _write_text(out / name, _suite_record(run, suite, lines, maps, mode))
+                files[name] = (out / name).read_text()
     return files
 
 
