@@ -348,6 +348,7 @@ def test_greedy_suites_add_a_greedy_evaluation_without_retraining_and_the_report
     trial = expand(exp)[0]
     assert not (results / trial.name / "suite-mine-train-greedy.json").exists()
     sampled = (results / trial.name / "suite-mine-train.json").read_text()
+    trained = json.loads((results / trial.name / "trial.json").read_text())
 
     greedy = tiny_experiment(tmp_path, methods=("gnn",), seeds=1, frames=256, overrides={
         "evaluation": {"suites": ["suites/mine.ltl"], "greedy_suites": True}})
@@ -358,6 +359,10 @@ def test_greedy_suites_add_a_greedy_evaluation_without_retraining_and_the_report
     assert record["deterministic"] is True and [f["formula"] for f in record["formulas"]] == \
         ["F a", "G F a"]
     assert (results / trial.name / "suite-mine-train.json").read_text() == sampled
+    evaluated = json.loads((results / trial.name / "trial.json").read_text())
+    for key in ("seconds", "resumed_from", "threads", "finished"):   # the training's, kept
+        assert evaluated[key] == trained[key], key
+    assert "evaluated" in evaluated and "evaluated" not in trained
     assert sweep(greedy, tmp_path)[0].skipped == [trial.name]
 
     from ltlrl.experiments.report import ReportBuilder

@@ -447,11 +447,27 @@ def _record(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
         with atomic_output(runs / MODULE_FILE) as tmp:   # the worker ran on another node
             tmp.write_bytes(result.module)
     (runs / ERROR_FILE).unlink(missing_ok=True)
+    now = datetime.datetime.now().astimezone().isoformat(timespec="seconds")
     record = {"trial": trial.to_dict(), "frames": result.frames, "seconds": result.seconds,
               "resumed_from": result.resumed_from, "threads": result.threads,
-              "adopted_from": adopted_from(runs, paths.root),
-              "finished": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
+              "adopted_from": adopted_from(runs, paths.root), "finished": now}
+    earlier = None if result.trained else _training_record(folder / RECORD_FILE, result.frames)
+    if earlier:
+        record.update(earlier, evaluated=now)
     _write_text(folder / RECORD_FILE, json.dumps(record, indent=2) + "\n")
+
+
+def _training_record(path: Path, frames: int) -> dict[str, Any] | None:
+    """What an earlier ``trial.json`` says of the training (its time, threads, when it
+    finished), where it recorded the same frames: a trial that is only evaluated again keeps
+    it."""
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if old.get("frames") != frames:
+        return None
+    return {k: old[k] for k in ("seconds", "resumed_from", "threads", "finished") if k in old}
 
 
 def _record_failure(trial: Trial, result: TrialResult, paths: SweepPaths) -> None:
