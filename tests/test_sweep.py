@@ -6,6 +6,7 @@ another so that these tests need no Ray startup.
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -20,7 +21,9 @@ from ltlrl.experiments.files import expand, load_experiment
 from ltlrl.experiments.sweep import (
     LocalExecutor,
     SweepLocked,
+    SweepPaths,
     execute_trial,
+    format_status,
     run_sweep,
     sweep_lock,
     sweep_status,
@@ -369,6 +372,19 @@ def test_greedy_suites_add_a_greedy_evaluation_without_retraining_and_the_report
     text = ReportBuilder(results).build(tmp_path / "img", tmp_path, draw=False).markdown
     assert "Suite `mine`, maps `train`, sampled actions, 2 episodes" in text
     assert "Suite `mine`, maps `train`, greedy actions, 2 episodes" in text
+
+
+def test_status_says_when_recorded_results_are_of_other_settings_and_the_run_is_gone(
+        tmp_path):
+    exp = tiny_experiment(tmp_path, methods=("gnn",), seeds=1, frames=256)
+    assert not sweep(exp, tmp_path)[0].failed
+    shutil.rmtree(SweepPaths.of(exp, tmp_path).runs)
+    (state,) = sweep_status(exp, tmp_path)
+    assert state.state == "done" and not state.detail
+    longer = tiny_experiment(tmp_path, methods=("gnn",), seeds=1, frames=512)
+    (state,) = sweep_status(longer, tmp_path)
+    assert state.state == "pending" and "recorded results are of other settings" in state.detail
+    assert "it trains again" in format_status(longer, [state], tmp_path)
 
 
 def test_greedy_suites_need_suites_sampled_actions_and_a_boolean(tmp_path):

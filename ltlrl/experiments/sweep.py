@@ -416,6 +416,9 @@ def trial_state(trial: Trial, paths: SweepPaths) -> TrialState:
         return TrialState(trial, "failed", frames, lines[-1] if lines else "")
     if frames:
         return TrialState(trial, "partial", frames, fps=fps)
+    if (results / RECORD_FILE).is_file():
+        return TrialState(trial, "pending", detail="its recorded results are of other settings "
+                          "or lack an evaluation, and its run is gone: it trains again")
     return TrialState(trial, "pending")
 
 
