@@ -3,6 +3,8 @@ success, per-stage thresholds, and reach-stay tasks that train persistence."""
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 import pytest
 from letter_pad import PROPS, LetterPad, letters
@@ -152,3 +154,43 @@ def test_bad_stages_are_refused():
     with pytest.raises(UserError, match="aggregate"):
         Stage("x", aggregate="max")
 
+
+
+def test_the_batch_rule_passes_on_each_block_of_episodes_not_on_a_sliding_window():
+    stages = (Stage("one"), Stage("two"))
+    window = Curriculum(PROPS, stages=stages, threshold=1.0, window=4)
+    batch = Curriculum(PROPS, stages=stages, threshold=1.0, window=4, pass_rule="batch")
+    outcomes = [False, True, True, True, True]
+    assert [window.record(w) for w in outcomes] == [False] * 4 + [True]
+    assert [batch.record(w) for w in outcomes] == [False] * 5   # block 1 is 3 of 4
+    assert [batch.record(True) for _ in range(3)] == [False, False, True]   # block 2: 4 of 4
+
+
+def test_the_batch_rule_ignores_stale_task_memories_and_aggregates_over_a_blocks_tasks():
+    stages = (Stage("pairs", tasks="reach-avoid"), Stage("next"))
+    window = Curriculum(PROPS, stages=stages, threshold=1.0, window=6)
+    batch = Curriculum(PROPS, stages=stages, threshold=0.9, window=6, pass_rule="batch")
+    tasks = listed_tasks(stages[0], PROPS)
+    for t in tasks[:-1]:
+        for _ in range(5):   # every task but one remembered as won five times
+            assert not window.record(True, t)
+    assert window.record(True, tasks[-1])      # the remembered mean passes at once
+    batch.task_outcomes = {t: deque([True] * 5, maxlen=5) for t in tasks}
+    assert not any(batch.record(False, tasks[0]) for _ in range(6))   # a block of failures
+    # a block over 2 tasks: one won 3 of 3, the other 2 of 3: mean 0.83 < 0.9
+    assert not any(batch.record(w, t) for t, w in [(tasks[1], True)] * 3 +
+                   [(tasks[2], True), (tasks[2], True), (tasks[2], False)])
+    assert batch.stage == 0
+    assert [batch.record(True, tasks[3]) for _ in range(6)][-1] and batch.stage == 1
+
+
+def test_deepltl_curricula_pass_by_the_batch_rule_and_old_curricula_keep_the_window():
+    assert make_curriculum(PROPS, "deepltl").pass_rule == "batch"
+    assert make_curriculum(PROPS, "deepltl").stages == make_curriculum(PROPS, "adaptive").stages
+    assert make_curriculum(COLOURS, "deepltl-zones").stages == ZONE_STAGES
+    assert make_curriculum(PROPS, "adaptive").pass_rule == "window"
+    old = make_curriculum(PROPS, "adaptive")
+    del old.__dict__["pass_rule"]   # as unpickled from a checkpoint made before the field
+    assert old.pass_rule == "window"
+    with pytest.raises(UserError, match="pass_rule must be 'window' or 'batch'"):
+        Curriculum(PROPS, pass_rule="update")

@@ -20,8 +20,8 @@ from ltlcore.automata.reach_avoid import LetterSet, ReachAvoid, Step
 
 from ..errors import UserError
 
-__all__ = ["Stage", "STAGES", "ADAPTIVE_STAGES", "ZONE_STAGES", "CURRICULA", "PAIR_MEMORY",
-           "Task", "Curriculum", "listed_tasks", "make_curriculum"]
+__all__ = ["Stage", "STAGES", "ADAPTIVE_STAGES", "ZONE_STAGES", "CURRICULA", "PASS_RULES",
+           "PAIR_MEMORY", "Task", "Curriculum", "listed_tasks", "make_curriculum"]
 
 
 @dataclass(frozen=True)
@@ -127,8 +127,13 @@ the persistence (F G) that its LetterWorld stages cannot: an agent there never s
 
 CURRICULA: Mapping[str, tuple[tuple[Stage, ...], float]] = {
     "staged": (STAGES, 0.9), "adaptive": (ADAPTIVE_STAGES, 0.95),
-    "adaptive-zones": (ZONE_STAGES, 0.95)}
+    "adaptive-zones": (ZONE_STAGES, 0.95), "deepltl": (ADAPTIVE_STAGES, 0.95),
+    "deepltl-zones": (ZONE_STAGES, 0.95)}
 """Curricula by name, with the success threshold each uses unless told another."""
+
+PASS_RULES: Mapping[str, str] = {"deepltl": "batch", "deepltl-zones": "batch"}
+"""The curricula that pass a stage by DeepLTL's rule (``Curriculum.pass_rule``); the others
+by the sliding ``"window"``."""
 
 PAIR_MEMORY = 5
 
@@ -156,10 +161,20 @@ class Curriculum:
     task_outcomes: dict[ReachAvoid, deque] | None = None
     """A listed stage's last episodes per task (None: not begun; a class default, so that
     curricula pickled before it existed still load)."""
+    pass_rule: str = "window"
+    """How a stage is passed. ``"window"``: a listed stage when the mean (or min) over all its
+    tasks of their last ``PAIR_MEMORY`` episodes reaches the threshold, any other when its
+    last ``window`` episodes do, checked after every episode. ``"batch"``, DeepLTL's rule (it
+    checks once per update): after each block of ``window`` episodes, the mean (or min) over
+    the tasks played in that block of their success there. A class default, so that curricula
+    pickled before it existed keep the rule they ran with."""
 
     def __post_init__(self) -> None:
         if not self.stages:
             raise UserError("a curriculum needs at least one stage")
+        if self.pass_rule not in ("window", "batch"):
+            raise UserError(f"curriculum pass_rule must be 'window' or 'batch', "
+                            f"got {self.pass_rule!r}")
         if not 0 < self.threshold <= 1:
             raise UserError(f"curriculum threshold must lie in (0, 1], got {self.threshold!r}")
         if not isinstance(self.window, int) or self.window < 1:
@@ -180,13 +195,18 @@ class Curriculum:
 
     def record(self, success: bool, sequence: ReachAvoid | None = None) -> bool:
         """Count one finished episode (of ``sequence``, which a listed stage needs); True when
-        this moved the curriculum to the next stage. A listed stage passes when the mean (or
-        min) over its tasks of their recent success reaches the threshold, any other when the
-        success rate of its last ``window`` episodes does."""
-        if self.current.listed:
-            passed = self._record_task(bool(success), sequence)
+        this moved the curriculum to the next stage (by ``pass_rule``)."""
+        success, listed = bool(success), self.current.listed
+        counted = self._record_task(success, sequence) if listed else True
+        if not counted:
+            passed = False
+        elif self.pass_rule == "batch":
+            passed = self._batch_passed(success, sequence)
+        elif listed:
+            rates = [_rate(o) for o in self._tasks().values()]
+            passed = self._aggregate(rates) >= self.stage_threshold
         else:
-            self.recent.append(bool(success))
+            self.recent.append(success)
             if len(self.recent) > self.window:
                 self.recent.popleft()
             passed = len(self.recent) == self.window and \
@@ -205,14 +225,29 @@ class Curriculum:
         return self.task_outcomes
 
     def _record_task(self, success: bool, sequence: ReachAvoid | None) -> bool:
-        """Count a listed task's episode (others, drawn before the stage began, are not)."""
+        """Remember a listed task's episode for its drawing weight; False for a sequence that
+        is not one of the stage's tasks (drawn before the stage began: not counted)."""
         tasks = self._tasks()
         if sequence not in tasks:
             return False
         tasks[sequence].append(success)
-        rates = [_rate(o) for o in tasks.values()]
-        score = min(rates) if self.current.aggregate == "min" else float(np.mean(rates))
-        return score >= self.stage_threshold
+        return True
+
+    def _batch_passed(self, success: bool, sequence: ReachAvoid | None) -> bool:
+        """Add the episode to the block; when the block is full, whether the mean (or min)
+        over its tasks of their success in it reaches the threshold (and start a new block)."""
+        self.recent.append((sequence, success))
+        if len(self.recent) < self.window:
+            return False
+        per_task: dict[Any, list[bool]] = {}
+        for seq, won in self.recent:
+            per_task.setdefault(seq, []).append(won)
+        self.recent.clear()
+        return self._aggregate([sum(w) / len(w) for w in per_task.values()]) >= \
+            self.stage_threshold
+
+    def _aggregate(self, rates: list[float]) -> float:
+        return min(rates) if self.current.aggregate == "min" else float(np.mean(rates))
 
     def sample(self, rng: np.random.Generator) -> ReachAvoid:
         """A sequence of the current stage (letters are sets of the propositions)."""
@@ -327,4 +362,5 @@ def make_curriculum(propositions: Sequence[str], name: str = "staged",
         raise UserError(f"unknown sequence curriculum {name!r}; allowed: {sorted(CURRICULA)}")
     stages, own = CURRICULA[name]
     return Curriculum(tuple(propositions), stages=stages,
-                      threshold=own if threshold is None else float(threshold), window=window)
+                      threshold=own if threshold is None else float(threshold), window=window,
+                      pass_rule=PASS_RULES.get(name, "window"))
