@@ -8,12 +8,21 @@ that ends in a loop counts as finished after one lap. Prints each stage's thresh
 share a perfect agent would finish and the mean shortest length, so a stage whose threshold
 is out of reach would show. Used in docs/results.md (the LetterWorld 15M runs):
 `.venv/bin/python bench/curriculum_ceiling.py --curriculum adaptive`.
+
+With ``--log LOG.csv`` (a sequence run's training log, ZoneEnv's too) it prints instead where
+the run's curriculum passed each stage, beside the training success of the ``--before``
+updates logged before the pass (their mean and best): how far from its threshold a stage was
+passed. docs/results.md and docs/models.md: `--log
+results/probes/letterworld-seq-adaptive-s1-6.0M/log.csv` (20 updates) and `--log
+results/generalisation-zones-local/zones-avoidance-seq-adaptive-s1/log.csv --before 5`.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 from collections import deque
+from pathlib import Path
 
 import numpy as np
 
@@ -79,12 +88,36 @@ def stage_ceilings(curriculum: str, episodes: int, seed: int) -> list[tuple[str,
     return rows
 
 
+def stage_passes(log: Path, before: int) -> list[tuple[int, int, int, float, float]]:
+    """Per stage change in ``log``: (stage left, stage entered, frames, mean and best training
+    success over the ``before`` updates logged before it)."""
+    with log.open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    passes = []
+    for i in range(1, len(rows)):
+        old, new = rows[i - 1]["curriculum_stage"], rows[i]["curriculum_stage"]
+        if old != new:
+            rates = [float(r["satisfied_rate"]) for r in rows[max(0, i - before):i]]
+            passes.append((int(old), int(new), int(rows[i]["frames"]),
+                           float(np.mean(rates)), max(rates)))
+    return passes
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--curriculum", default="adaptive", choices=sorted(CURRICULA))
     parser.add_argument("--episodes", type=int, default=2000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--log", type=Path, help="a sequence run's log.csv: its stage passes")
+    parser.add_argument("--before", type=int, default=20, help="updates before a pass (--log)")
     args = parser.parse_args()
+    if args.log:
+        print(f"| stage left | entered | at frames | training success, {args.before} updates "
+              "before: mean | best |")
+        print("|---:|---:|---:|---:|---:|")
+        for old, new, frames, mean, best in stage_passes(args.log, args.before):
+            print(f"| {old} | {new} | {frames:,} | {mean:.2f} | {best:.2f} |")
+        return
     print(f"curriculum {args.curriculum}, {args.episodes} drawn tasks a stage on fresh 7x7 maps, "
           f"time limit {WORLDS['letterworld'].timeout} steps\n")
     print("| stage | name | threshold | a perfect agent finishes | its mean moves |")
