@@ -4,7 +4,11 @@ a fresh map each episode): per S, the share of episodes that stepped on c or d b
 ended, the success rate and the mean length. An agent that heeds S steps on c and d less as
 they join S; one that ignores it steps on them as often as with S = {}.
 
-    .venv/bin/python bench/avoid_probe.py RUN [--episodes 300]
+``--first-move`` asks the same at the first step, where the answer is one probability: on fresh
+maps with a letter X next to the start, the policy's probability of stepping onto X when the
+task is "reach a, avoid X", "reach a" (X not mentioned) and "reach X".
+
+    .venv/bin/python bench/avoid_probe.py RUN [--episodes 300] [--first-move]
 
 Used in docs/results.md (the LetterWorld 15M runs) on a copy of a running trial's checkpoint.
 """
@@ -17,7 +21,8 @@ import numpy as np
 import torch
 
 from ltlcore.automata.reach_avoid import ReachAvoid, Step
-from ltlrl.envs.sequence import make_sequence_vec
+from ltlrl.envs.letterworld import MOVES
+from ltlrl.envs.sequence import SequenceEnv, make_sequence_vec
 from ltlrl.training.checkpoint import load_run
 
 AVOID_SETS = ((), ("c",), ("c", "d"), ("c", "d", "e"))
@@ -56,11 +61,57 @@ def probe(run_path: str, episodes: int) -> list[tuple[tuple[str, ...], float, fl
     return rows
 
 
+def _neighbour_letter(env: SequenceEnv, goal: str) -> tuple[int, str] | None:
+    """The first move from the start onto a letter other than ``goal``, and that letter."""
+    world = env.unwrapped
+    r, c = world.agent
+    for action, (dr, dc) in enumerate(MOVES):
+        k = world.grid[(r + dr) % world.size, (c + dc) % world.size]
+        if k >= 0 and env.propositions[k] != goal:
+            return action, env.propositions[k]
+    return None
+
+
+def first_move(run_path: str, maps: int) -> list[tuple[str, int, float, float]]:
+    """(task, maps used, mean probability of stepping onto the neighbour X, mean value) for
+    "reach a, avoid X", "reach a" and "reach X", on the same maps."""
+    net = load_run(run_path).model.net
+    env = make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
+    plain = ReachAvoid((Step(0, 1, letters("a"), letters()),), ())
+    tasks = {"reach a, avoid X": lambda x: ReachAvoid((Step(0, 1, letters("a"), letters(x)),), ()),
+             "reach a": lambda x: plain,
+             "reach X": lambda x: ReachAvoid((Step(0, 1, letters(x), letters()),), ())}
+    seen: dict[str, list[tuple[float, float]]] = {name: [] for name in tasks}
+    for m in range(maps):
+        env.reset(seed=9000 + m, options={"sequence": plain})
+        found = _neighbour_letter(env, "a")
+        if found is None:
+            continue
+        action, x = found
+        for name, task in tasks.items():
+            obs, _ = env.reset(seed=9000 + m, options={"sequence": task(x)})
+            batch = {k: torch.as_tensor(np.asarray(v)[None]) for k, v in obs.items()}
+            with torch.no_grad():
+                dist, value, _ = net(batch, None, None)
+            seen[name].append((float(dist.probs[0, action]), float(value)))
+    return [(name, len(v), float(np.mean([p for p, _ in v])), float(np.mean([q for _, q in v])))
+            for name, v in seen.items()]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("run", help="a seq run directory on LetterWorld")
-    parser.add_argument("--episodes", type=int, default=300)
+    parser.add_argument("--episodes", type=int, default=300,
+                        help="episodes per avoid set (with --first-move: maps tried)")
+    parser.add_argument("--first-move", action="store_true",
+                        help="the first-step probability of stepping onto a neighbouring X")
     args = parser.parse_args()
+    if args.first_move:
+        print("| task | maps | P(first move onto X) | value |")
+        print("|---|---:|---:|---:|")
+        for name, n, prob, value in first_move(args.run, args.episodes):
+            print(f"| {name} | {n} | {prob:.3f} | {value:.2f} |")
+        return
     print("| reach a, avoid | stepped on c or d | success | mean length |")
     print("|---|---:|---:|---:|")
     for avoid, touched, won, length in probe(args.run, args.episodes):
