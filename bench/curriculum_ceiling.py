@@ -20,7 +20,6 @@ results/generalisation-zones-local/zones-avoidance-seq-adaptive-s1/log.csv --bef
 from __future__ import annotations
 
 import argparse
-import csv
 from collections import deque
 from pathlib import Path
 
@@ -30,6 +29,7 @@ from ltlcore.automata.reach_avoid import LetterSet, Step
 from ltlrl.envs.curriculum import CURRICULA, make_curriculum
 from ltlrl.envs.letterworld import LETTERS, MOVES, draw_map
 from ltlrl.envs.registry import WORLDS
+from ltlrl.training.logging import read_log
 
 SIZE = 7
 
@@ -91,13 +91,12 @@ def stage_ceilings(curriculum: str, episodes: int, seed: int) -> list[tuple[str,
 def stage_passes(log: Path, before: int) -> list[tuple[int, int, int, float, float]]:
     """Per stage change in ``log``: (stage left, stage entered, frames, mean and best training
     success over the ``before`` updates logged before it)."""
-    with log.open(newline="") as handle:
-        rows = list(csv.DictReader(handle))
+    rows = read_log(log)
     passes = []
     for i in range(1, len(rows)):
         old, new = rows[i - 1]["curriculum_stage"], rows[i]["curriculum_stage"]
         if old != new:
-            rates = [float(r["satisfied_rate"]) for r in rows[max(0, i - before):i]]
+            rates = [r["satisfied_rate"] for r in rows[max(0, i - before):i]]
             passes.append((int(old), int(new), int(rows[i]["frames"]),
                            float(np.mean(rates)), max(rates)))
     return passes
