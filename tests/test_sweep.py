@@ -408,3 +408,60 @@ def test_an_experiment_without_suites_records_its_trials_as_before(tmp_path):
     (tmp_path / "bad.ltl").write_text("F a\nF (a &\n")
     with pytest.raises(UserError, match="bad.ltl:2"):
         tiny_experiment(tmp_path, overrides={"evaluation": {"suites": ["bad.ltl"]}})
+
+
+def test_evaluate_record_adds_a_suite_beside_a_trial_s_results_and_the_report_sets_the_published_figures_beside_it(  # noqa: E501
+        tmp_path, capsys):
+    from ltlrl.cli import main
+    from ltlrl.experiments.report import ReportBuilder
+    from ltlrl.experiments.sweep import SweepPaths, trial_state
+    (tmp_path / "suites").mkdir()
+    (tmp_path / "suites" / "mine.ltl").write_text("F a\n")
+    exp = tiny_experiment(tmp_path, methods=("gnn",), seeds=1, frames=256,
+                          overrides={"evaluation": {"suites": ["suites/mine.ltl"]}})
+    assert not sweep(exp, tmp_path)[0].failed
+    trial = expand(exp)[0]
+    results, run = tmp_path / "results" / "tiny", tmp_path / "runs" / "tiny" / trial.name
+    other = tmp_path / "other.ltl"
+    other.write_text("# not in the experiment\nF (a & F b)\nG F b\n")
+
+    args = ["evaluate", str(run), "--formulas", str(other), "--episodes", "2"]
+    assert main(args + ["--record", str(results)]) == 2          # no --seed: refused
+    assert "--seed" in capsys.readouterr().err
+    assert main(args + ["--seed", "7", "--record", str(tmp_path)]) == 2   # not a trial folder
+    assert "not a trial's results folder" in capsys.readouterr().err
+    assert not (results / trial.name / "suite-other-train.json").exists()
+
+    assert main(args + ["--seed", "7", "--record", str(results)]) == 0
+    record = json.loads((results / trial.name / "suite-other-train.json").read_text())
+    sweeps = json.loads((results / trial.name / "suite-mine-train.json").read_text())
+    assert record.keys() == sweeps.keys()
+    assert record["formulas"][0].keys() == sweeps["formulas"][0].keys()
+    assert (record["suite"], record["seed"], record["episodes"], record["deterministic"]) == \
+        ("other", 7, 2, False)
+    assert [(f["line"], f["formula"]) for f in record["formulas"]] == \
+        [(2, "F (a & F b)"), (3, "G F b")]
+    assert trial_state(trial, SweepPaths.of(exp, tmp_path)).state == "done"   # record kept
+
+    reference = tmp_path / "reference"
+    reference.mkdir()
+    (reference / "deepltl-benchmark.csv").write_text(
+        "env,horizon,formula,method,seeds,metric,mean,sd,mean_steps\n"
+        "letterworld,finite,F (a & F b),DeepLTL,5,success_rate,0.9,0.2,10.5\n"
+        "letterworld,infinite,G F b,DeepLTL,5,accepting_visits,12.5,1.0,\n"
+        "zones,finite,F (a & F b),GCRL-LTL,5,success_rate,0.1,0.0,3\n")   # another world's
+    text = ReportBuilder(results, reference_dir=reference).build(
+        tmp_path / "img", tmp_path, draw=False).markdown
+    table = text.split("Suite `other`")[1].split("Suite `")[0]
+    assert "| DeepLTL, published (5) |" in table and "GCRL-LTL" not in table
+    assert "published: the figures that come with DeepLTL's code" in table
+    row = table.split("| 2 | `F (a & F b)` | success |")[1].split("\n")[0]
+    assert row.split("|")[-2].strip() == "0.90 ± 0.19"      # 2.132 * 0.2 / sqrt(5)
+    means = {line.split("|")[2].strip() + " " + line.split("|")[3].strip():
+             line.split("|")[-2].strip() for line in table.splitlines()
+             if line.startswith("| | mean over")}
+    assert means["mean over the finite formulas success"] == "0.90"
+    assert means["mean over the finite formulas steps to success"] == "10.50"
+    assert means["mean over the infinite formulas visits"] == "12.50"
+    mine = text.split("Suite `mine`")[1].split("Suite `")[0]
+    assert "published" not in mine                     # no published figure for its formula

@@ -9,6 +9,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
+from ..errors import UserError
 from ..evaluation import (
     MAP_SPLITS,
     SPLITS,
@@ -47,6 +48,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "it needs only the run's config.json, e.g. a committed result "
                         "(default: the agent)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead")
+    p.add_argument("--record", metavar="RESULTS",
+                   help="with --formulas and --seed: also write each run's results, as a sweep "
+                        "records a suite (suite-<file name>-<maps>[-greedy].json), into "
+                        "RESULTS/<run folder name>/, that trial's committed results, so that "
+                        "`ltlrl report RESULTS` tables them (default: none)")
     p.add_argument("--video", metavar="OUT.gif",
                    help="also record a few episodes of the first run (default: no video)")
     p.set_defaults(func=run)
@@ -74,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
         runs = [random_run(_config_only(Path(p))) for p in args.runs]
     else:
         runs = [load_run(Path(p)) for p in args.runs]
+    if args.record:
+        _check_record(args, runs)
     if args.formulas:
         return run_suite(runs, args)
     per_run, groups = {}, defaultdict(list)
@@ -134,10 +142,39 @@ FINITE_METRICS = ("success_rate", "violation_rate", "mean_steps_to_success")
 INFINITE_METRICS = ("accepting_visits", "never_violated")
 
 
+def _record_dir(args: argparse.Namespace, run: Any) -> Path:
+    return Path(args.record) / Path(run.path).name
+
+
+def _check_record(args: argparse.Namespace, runs: list) -> None:
+    """``--record``: a suite of the agents' own, with a stated seed, into trial folders that
+    exist, before anything is played."""
+    if not args.formulas or args.random or args.seed is None:
+        raise UserError("--record writes suite results: it needs --formulas FILE and --seed N "
+                        "(the record states its seed), and not --random")
+    for r in runs:
+        folder = _record_dir(args, r)
+        if not (folder / "config.json").is_file():
+            raise UserError(f"--record: {folder} is not a trial's results folder (no "
+                            f"config.json); RESULTS must hold a folder named as the run "
+                            f"{Path(r.path).name!r}")
+
+
 def run_suite(runs: list, args: argparse.Namespace) -> int:
     """``--formulas FILE``: every formula for every run, then pooled over runs and formulas."""
     results = [evaluate_formulas(r, args.formulas, episodes=args.episodes, seed=args.seed,
                                  deterministic=args.deterministic, maps=args.maps) for r in runs]
+    if args.record:
+        from ..atomic_write import atomic_output
+        from ..experiments.files import suite_file
+        from ..experiments.sweep import suite_record
+
+        suite = Path(args.formulas).stem
+        for r, per_run in zip(runs, results):
+            path = _record_dir(args, r) / suite_file(suite, args.maps, args.deterministic)
+            with atomic_output(path) as tmp:
+                tmp.write_text(suite_record(suite, per_run, args.maps, args.episodes,
+                                            args.seed, args.deterministic))
     rows: list[dict[str, Any]] = []
     for i, (line, _) in enumerate(results[0]):
         stats = [per_run[i][1] for per_run in results]

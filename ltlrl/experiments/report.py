@@ -23,13 +23,14 @@ from typing import Any
 
 from ..atomic_write import atomic_output
 from ..errors import UserError
-from ..evaluation import mean_ci
+from ..evaluation import mean_ci, t_quantile_90
 from ..training.config import METHOD_SPECS
 from ..training.logging import read_log
 from .files import suite_file
 
 CURVES_FILE = "ltl2action-learning-curves.csv"
 TABLE1_FILE = "ltl2action-table1.csv"
+PUBLISHED_FILE = "deepltl-benchmark.csv"   # DeepLTL's published per-formula results
 # the figures whose curves a panel is compared with, first match per method
 DEFAULT_FIGURES = {"letterworld": ("fig3", "fig4"), "bootcamp": ("fig7",), "zones": ("fig5",)}
 # the reference CSV's name for a family where the env uses a reduced version of it
@@ -122,6 +123,35 @@ def table1_reference(csv_path: Path) -> dict[tuple[str, str, str], tuple[str, st
                 for r in csv.DictReader(handle)}
 
 
+@dataclass(frozen=True)
+class Published:
+    """One method's published result on one formula: mean and standard deviation over seeds."""
+
+    mean: float
+    sd: float
+    seeds: int
+    steps: float | None   # mean steps of the successful episodes (finite tasks)
+
+    @property
+    def half(self) -> float:
+        """Half-width of the 90% confidence interval of the mean, as for our seeds."""
+        return t_quantile_90(self.seeds - 1) * self.sd / math.sqrt(self.seeds)
+
+
+def published_results(csv_path: Path) -> dict[tuple[str, str], dict[str, Published]]:
+    """(env, formula as written) -> method -> its published result (``deepltl-benchmark.csv``;
+    empty when the file is absent)."""
+    if not csv_path.is_file():
+        return {}
+    out: dict[tuple[str, str], dict[str, Published]] = {}
+    with csv_path.open(newline="") as handle:
+        for r in csv.DictReader(handle):
+            steps = float(r["mean_steps"]) if r["mean_steps"] else None
+            out.setdefault((r["env"], r["formula"]), {})[r["method"]] = Published(
+                float(r["mean"]), float(r["sd"]), int(r["seeds"]), steps)
+    return out
+
+
 def interpolate(points: Sequence[tuple[float, float]], x: float) -> float:
     """The piecewise-linear value of ``points`` at ``x`` (NaN outside their range)."""
     pts = sorted(points)
@@ -170,12 +200,19 @@ def _measure(formula: dict[str, Any]) -> str:
     return "accepting_visits" if "accepting_visits" in formula else "success_rate"
 
 
+def _published_cell(result: Published | None) -> str:
+    return _cell(result.mean, result.half) if result else "–"
+
+
 def _suite_means(groups: dict[str, list[dict[str, Any]]],
-                 random: dict[str, Any] | None = None) -> list[str]:
+                 random: dict[str, Any] | None = None,
+                 published: Sequence[Sequence[Published | None]] = ()) -> list[str]:
     """Rows of each seed's mean over a suite's finite (success, and steps to success over the
     formulas it succeeded on) and infinite (visits) formulas, then mean ± 90% CI over seeds
-    (and the random policy's mean over the same formulas)."""
+    (and the random policy's mean over the same formulas, and each published method's mean
+    where it has every formula of the kind)."""
     rows = []
+    kinds = [_measure(f) for f in next(iter(groups.values()))[0]["formulas"]]
     for measure, word, kind in (("success_rate", "success", "finite"),
                                 ("mean_steps_to_success", "steps to success", "finite"),
                                 ("accepting_visits", "visits", "infinite")):
@@ -190,6 +227,12 @@ def _suite_means(groups: dict[str, list[dict[str, Any]]],
             values = [float(row[measure]) for row in random["per_formula"]
                       if row.get("kind") == kind and row.get(measure) is not None]
             cells.append(_cell(sum(values) / len(values), math.nan) if values else "–")
+        for method in published:
+            mine = [p for p, m in zip(method, kinds) if m == scored]
+            known = [v for v in (p.steps if measure == "mean_steps_to_success" else p.mean
+                                 for p in mine if p is not None) if v is not None]
+            whole = bool(mine) and len(known) == len(mine)
+            cells.append(_cell(sum(known) / len(known), math.nan) if whole else "–")
         if any(cell != "–" for cell in cells):
             rows.append(f"| | mean over the {kind} formulas | {word} | "
                         + " | ".join(cells) + " |")
@@ -216,6 +259,7 @@ class ReportBuilder:
         self.name = self.experiment.get("name", self.folder.name)
         ref = Path(reference_dir) if reference_dir else self.folder.parent / "reference"
         self.curves_csv, self.table1_csv = ref / CURVES_FILE, ref / TABLE1_FILE
+        self.published = published_results(ref / PUBLISHED_FILE)
         self.metric = self.spec.get("metric", "discounted_return_mean")
         self.smoothing = int(self.spec.get("smoothing", 10))
 
@@ -350,10 +394,19 @@ class ReportBuilder:
             groups = {label: found for label, found in groups.items() if found}
             first = next(iter(groups.values()))[0]
             random = self._random_suite(first)
+            env = next(t.config["env"] for t in self.trials if key in t.suites)
+            found_published = [self.published.get((env, f["formula"]), {})
+                               for f in first["formulas"]]
+            methods = list(dict.fromkeys(m for row in found_published for m in row))
+            published = [[row.get(m) for row in found_published] for m in methods]
+            seeds = {p.seeds for column in published for p in column if p}
             head = ("| line | formula | measure | " + " | ".join(
                 f"{display_name(label)} ({len(found)})" for label, found in groups.items())
-                + (f" | random ({random['runs']})" if random else "") + " |")
-            lines = [head, "|---:|---|---|" + "---:|" * (len(groups) + bool(random))]
+                + (f" | random ({random['runs']})" if random else "")
+                + "".join(f" | {m}, published ({'/'.join(map(str, sorted(seeds)))})"
+                          for m in methods) + " |")
+            width = len(groups) + bool(random) + len(methods)
+            lines = [head, "|---:|---|---|" + "---:|" * width]
             for i, formula in enumerate(first["formulas"]):
                 measure = _measure(formula)
                 cells = [_cell(*mean_ci(float(f["formulas"][i][measure]) for f in found
@@ -362,14 +415,19 @@ class ReportBuilder:
                 if random:
                     row = random["per_formula"][i]
                     cells.append(_cell(float(row[measure]), float(row[f"{measure}_ci90"])))
+                cells += [_published_cell(column[i]) for column in published]
                 text = formula["formula"].replace("|", "\\|")   # not a column break
                 lines.append(f"| {formula['line']} | `{text}` | "
                              f"{'visits' if measure == 'accepting_visits' else 'success'} | "
                              + " | ".join(cells) + " |")
-            lines += _suite_means(groups, random)
+            lines += _suite_means(groups, random, published)
             note = (f"; random: a uniform policy over the world's actions in the same runs' "
                     f"envs, `{RANDOM_DIR}/{suite_file(first['suite'], first['maps'])}`"
                     if random else "")
+            if methods:
+                note += (f"; published: the figures that come with DeepLTL's code "
+                         f"(`{PUBLISHED_FILE}` in the reference folder: their own protocol and "
+                         f"worlds, mean ± 90% CI over their seeds)")
             actions = "greedy" if first.get("deterministic") else "sampled"
             blocks.append(f"Suite `{first['suite']}`, maps `{first['maps']}`, {actions} "
                           f"actions, {first['episodes']} episodes per formula per seed (seeds "

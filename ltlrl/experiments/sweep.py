@@ -212,8 +212,15 @@ def _suite_record(run: Any, suite: str, lines: tuple[tuple[int, str], ...], maps
     parsed = [FormulaLine(line, text, parse(text)) for line, text in lines]
     results = evaluate_formulas(run, parsed, episodes=spec.episodes, seed=spec.seed,
                                 deterministic=spec.deterministic, maps=maps)
-    record = {"suite": suite, "maps": maps, "episodes": spec.episodes, "seed": spec.seed,
-              "deterministic": spec.deterministic,
+    return suite_record(suite, results, maps, spec.episodes, spec.seed, spec.deterministic)
+
+
+def suite_record(suite: str, results: Sequence[tuple[Any, Any]], maps: str, episodes: int,
+                 seed: int, deterministic: bool) -> str:
+    """The record (``suite-<name>-<maps>.json`` text) of one run's ``evaluate_formulas``
+    results: what the sweep writes, and ``ltlrl evaluate --record``."""
+    record = {"suite": suite, "maps": maps, "episodes": episodes, "seed": seed,
+              "deterministic": deterministic,
               "formulas": [_finite({"line": line.line, "formula": line.text, **stats.summary()})
                            for line, stats in results]}
     return json.dumps(record, indent=2) + "\n"
