@@ -1,0 +1,120 @@
+"""How direct are a LetterWorld `seq` run's paths? One- and two-step sequences played in the
+training env (``SequenceEnv``, a fresh map each episode), with sampled and with greedy actions:
+per task the success rate, the mean moves of the successful episodes, and the fewest moves a
+breadth-first search over the same map needs (``curriculum_ceiling.shortest``). At the first
+step it also gives one probability: how much of the policy goes to moves that start a shortest
+path to the goal.
+
+DeepLTL's published LetterWorld agents take 10.2 moves on average where this project's 15M
+`seq-adaptive` seed 1 takes 16.0 (docs/results.md); this tells an aimless policy from a bad plan.
+
+    .venv/bin/python bench/path_probe.py RUN [--episodes 200] [--maps 300]
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+import torch
+from avoid_probe import letters
+from curriculum_ceiling import shortest
+
+from ltlcore.automata.reach_avoid import ReachAvoid, Step
+from ltlrl.envs.letterworld import MOVES
+from ltlrl.envs.sequence import SequenceEnv, make_sequence_vec
+from ltlrl.training.checkpoint import load_run
+
+LIMIT = 75
+TASKS = {
+    "reach a": ReachAvoid((Step(0, 1, letters("a"), letters()),), ()),
+    "reach a, then b": ReachAvoid((Step(0, 1, letters("a"), letters()),
+                                   Step(1, 2, letters("b"), letters())), ()),
+    "reach a, avoid c and d": ReachAvoid((Step(0, 1, letters("a"), letters("c", "d")),), ()),
+}
+
+
+def _env() -> SequenceEnv:
+    return make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
+
+
+def _action(net: Any, obs: dict, state: Any, greedy: bool) -> tuple[int, Any]:
+    batch = {k: np.asarray(v)[None] for k, v in obs.items()}
+    if greedy:
+        with torch.no_grad():
+            dist, _, state = net({k: torch.as_tensor(v) for k, v in batch.items()}, state, None)
+        return int(dist.probs[0].argmax()), state
+    res = net.act(batch, state, np.array([state is None]))
+    return int(res.actions[0]), res.state
+
+
+def paths(run_path: str, episodes: int, greedy: bool) -> list[tuple[str, float, float, float]]:
+    """(task, success rate, mean moves of the successes, mean fewest moves on those maps)."""
+    net = load_run(run_path).model.net
+    torch.manual_seed(0)   # the sampled actions
+    env, rows = _env(), []
+    for name, seq in TASKS.items():
+        wins, moves, fewest = 0, [], []
+        for ep in range(episodes):
+            obs, _ = env.reset(seed=7000 + ep, options={"sequence": seq})
+            best = shortest(env.unwrapped.grid, seq.prefix, LIMIT)
+            state, done, steps, info = None, False, 0, {}
+            while not done:
+                action, state = _action(net, obs, state, greedy)
+                obs, _, term, trunc, info = env.step(action)
+                steps += 1
+                done = term or trunc
+            if info.get("satisfied") and best is not None:
+                wins += 1
+                moves.append(steps)
+                fewest.append(best)
+        rows.append((name, wins / episodes, float(np.mean(moves)), float(np.mean(fewest))))
+    return rows
+
+
+def first_step(run_path: str, maps: int) -> tuple[int, float, float]:
+    """(maps used, mean probability of a first move that starts a shortest path to ``a``,
+    mean entropy of the first move) for "reach a" on maps where ``a`` is 2 or more moves away."""
+    net = load_run(run_path).model.net
+    env, seq = _env(), TASKS["reach a"]
+    good, entropy = [], []
+    for m in range(maps):
+        obs, _ = env.reset(seed=8000 + m, options={"sequence": seq})
+        grid = env.unwrapped.grid
+        far = shortest(grid, seq.prefix, LIMIT)
+        if far is None or far < 2:
+            continue
+        # from the square one move away, the map seen as if it were the start: the same search
+        on_path = [shortest(np.roll(grid, (-dr, -dc), axis=(0, 1)), seq.prefix, LIMIT) == far - 1
+                   for dr, dc in MOVES]
+        batch = {k: torch.as_tensor(np.asarray(v)[None]) for k, v in obs.items()}
+        with torch.no_grad():
+            dist, _, _ = net(batch, None, None)
+        good.append(float(dist.probs[0, :len(MOVES)][torch.tensor(on_path)].sum()))
+        entropy.append(float(dist.entropy()[0]))
+    return len(good), float(np.mean(good)), float(np.mean(entropy))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run", help="a seq run directory (or shipped:<name>)")
+    ap.add_argument("--episodes", type=int, default=200, help="episodes per task and mode")
+    ap.add_argument("--maps", type=int, default=300, help="maps drawn for the first-step figure")
+    args = ap.parse_args()
+    print(f"run: {args.run}; {args.episodes} episodes per task, fresh maps, time limit {LIMIT}")
+    print()
+    print("| task | actions | success | moves (successes) | fewest moves | ratio |")
+    print("|---|---|---:|---:|---:|---:|")
+    for greedy in (False, True):
+        for name, win, moves, fewest in paths(args.run, args.episodes, greedy):
+            print(f"| {name} | {'greedy' if greedy else 'sampled'} | {win:.2f} | {moves:.2f} | "
+                  f"{fewest:.2f} | {moves / fewest:.2f} |")
+    used, good, entropy = first_step(args.run, args.maps)
+    print()
+    print(f"First move of \"reach a\" where a is 2+ moves away ({used} maps): probability of a "
+          f"move that starts a shortest path {good:.3f}, entropy {entropy:.3f} nats.")
+
+
+if __name__ == "__main__":
+    main()
