@@ -23,7 +23,7 @@ from curriculum_ceiling import shortest
 
 from ltlcore.automata.reach_avoid import ReachAvoid, Step
 from ltlrl.envs.letterworld import MOVES
-from ltlrl.envs.sequence import SequenceEnv, make_sequence_vec
+from ltlrl.envs.sequence import make_sequence_vec
 from ltlrl.training.checkpoint import load_run
 
 LIMIT = 75
@@ -35,8 +35,15 @@ TASKS = {
 }
 
 
-def _env() -> SequenceEnv:
+def _env() -> Any:
+    """One training env (a ``SequenceEnv`` over LetterWorld), as ``avoid_probe`` plays."""
     return make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
+
+
+def _net(run_path: str) -> Any:
+    """The run's actor-critic network."""
+    model: Any = load_run(run_path).model   # an Actor whose net is the ActorCritic
+    return model.net
 
 
 def _action(net: Any, obs: dict, state: Any, greedy: bool) -> tuple[int, Any]:
@@ -51,7 +58,7 @@ def _action(net: Any, obs: dict, state: Any, greedy: bool) -> tuple[int, Any]:
 
 def paths(run_path: str, episodes: int, greedy: bool) -> list[tuple[str, float, float, float]]:
     """(task, success rate, mean moves of the successes, mean fewest moves on those maps)."""
-    net = load_run(run_path).model.net
+    net = _net(run_path)
     torch.manual_seed(0)   # the sampled actions
     env, rows = _env(), []
     for name, seq in TASKS.items():
@@ -59,7 +66,8 @@ def paths(run_path: str, episodes: int, greedy: bool) -> list[tuple[str, float, 
         for ep in range(episodes):
             obs, _ = env.reset(seed=7000 + ep, options={"sequence": seq})
             best = shortest(env.unwrapped.grid, seq.prefix, LIMIT)
-            state, done, steps, info = None, False, 0, {}
+            state, done, steps = None, False, 0
+            info: dict[str, Any] = {}
             while not done:
                 action, state = _action(net, obs, state, greedy)
                 obs, _, term, trunc, info = env.step(action)
@@ -76,7 +84,7 @@ def paths(run_path: str, episodes: int, greedy: bool) -> list[tuple[str, float, 
 def first_step(run_path: str, maps: int) -> tuple[int, float, float]:
     """(maps used, mean probability of a first move that starts a shortest path to ``a``,
     mean entropy of the first move) for "reach a" on maps where ``a`` is 2 or more moves away."""
-    net = load_run(run_path).model.net
+    net = _net(run_path)
     env, seq = _env(), TASKS["reach a"]
     good, entropy = [], []
     for m in range(maps):
