@@ -47,6 +47,7 @@ ENCODERS: tuple[str, ...] = get_args(Encoder)
 MEMORIES = ("lstm", "gru")
 HEADS = ("auto", "mlp", "linear")
 INITS = ("unit-rows", "torch")
+SET_INITS = ("unit-rows", "embedding")
 GAUSSIAN_HEADS = ("authors", "independent", "logstd", "squashed")
 LOGSTD_INIT = math.log(math.log(2.0) + 1e-3)
 """log of the authors' head's std at a zero pre-activation, softplus(tanh(0)) + 1e-3 = 0.694."""
@@ -114,6 +115,11 @@ class ModelConfig:
     """The ``sequence`` encoder: width of the DeepSets network over reach and avoid sets."""
     sequence_hidden: int = 64
     """The ``sequence`` encoder: width of the GRU that reads the steps."""
+    set_init: Literal["unit-rows", "embedding"] = "unit-rows"
+    """The ``sequence`` encoder's per-letter input layer: initialised as every ``nn.Linear``
+    (``init``), or, beyond the first presets, as an embedding table is: each letter's vector
+    drawn N(0, 1) per entry, as DeepLTL's ``nn.Embedding`` does. Its embeddings of the 132
+    "reach p, avoid q" sequences then differ about 3.5x more at the start (docs/models.md)."""
     env_mlp_hidden: tuple[int, ...] = (128, 64)
     """ZoneEnv's env module layers (the authors' code; the paper's text says 128, 128)."""
     gaussian_head: Literal["authors", "independent", "logstd", "squashed"] = "authors"
@@ -144,6 +150,7 @@ class ModelConfig:
             setattr(self, name, tuple(int(h) for h in getattr(self, name)))
         _choice("encoder", self.encoder, ENCODERS)
         _choice("init", self.init, INITS)
+        _choice("set_init", self.set_init, SET_INITS)
         _choice("rnn_variant", self.rnn_variant, RNN_VARIANTS)
         _choice("memory", self.memory, MEMORIES)
         _choice("heads", self.heads, HEADS)
@@ -372,6 +379,8 @@ class ActorCritic(nn.Module):
         self._build_policy_head(action_space, actor_out)
         if config.init == "unit-rows":
             init_unit_rows(self)
+        if config.set_init == "embedding" and isinstance(self.ltl_module, ReachAvoidEncoder):
+            self.ltl_module.sets.init_as_embedding()
 
     # --- construction helpers -------------------------------------------------------------
     def _proposition_projection(self, env_space: gym.Space | None) -> torch.Tensor | None:

@@ -28,6 +28,15 @@ class SetEncoder(nn.Module):
         self.rho = nn.Sequential(nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
         self.output_dim = hidden
 
+    def init_as_embedding(self) -> None:
+        """Draw ``phi``'s first layer N(0, 1) per entry and zero its bias: over one-hot
+        elements each column is then an element's vector as an ``nn.Embedding`` starts it."""
+        first = self.phi[0]
+        assert isinstance(first, nn.Linear)
+        with torch.no_grad():
+            first.weight.normal_(0.0, 1.0)
+            first.bias.zero_()
+
     def forward(self, elements: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
         """``elements`` (..., K, D) with ``mask`` (..., K) of the members -> (..., hidden)."""
         return self.rho((self.phi(elements) * mask.unsqueeze(-1)).sum(dim=-2))
