@@ -451,28 +451,12 @@ def test_acting_env_options_show_the_planner_the_automaton_run():
     assert acting_env_options(gnn, {"map_mode": "fixed"}) == {"map_mode": "fixed"}
 
 
-def _stage_one_spread(model_options: dict, seed: int) -> tuple[float, torch.Tensor]:
-    """The mean per-dimension std, over the 132 "reach p, avoid q" sequences, of a freshly
-    built seq agent's sequence embeddings (and its set encoder's first weight)."""
-    from ltlrl.training.factories import make_envs, make_model
-
-    torch.manual_seed(seed)
-    cfg = make_config("letterworld", "avoidance", "seq", seed=seed, model=model_options,
-                      env_kwargs={"map_mode": "fresh"})
-    envs = make_envs(cfg, seed)
-    net = make_model(cfg, envs).net
-    env = envs.envs[0]
-    abc = "abcdefghijkl"
-    seqs = [ReachAvoid((Step(0, 1, letters(p), letters(q)),), ()) for p in abc for q in abc
-            if p != q]
-    x = torch.as_tensor(np.stack([env.layout.encode(s.prefix, None, env.propositions)
-                                  for s in seqs]))
-    with torch.no_grad():
-        spread = float(net.ltl_module(x).std(0).mean())
-    return spread, net.ltl_module.sets.phi[0].weight.detach().clone()
-
-
 def test_set_init_embedding_draws_letters_as_an_embedding_and_spreads_the_tasks_apart():
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    from sequence_init import stage_one_spread as _stage_one_spread
+
     for seed in (1, 2):
         plain, plain_w = _stage_one_spread({}, seed)
         embed, embed_w = _stage_one_spread({"set_init": "embedding"}, seed)
