@@ -16,6 +16,7 @@ Used in docs/results.md (the LetterWorld 15M runs) on a copy of a running trial'
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import numpy as np
 import torch
@@ -34,6 +35,11 @@ def letters(*props: str) -> frozenset[frozenset[str]]:
     return frozenset(frozenset((p,)) for p in props)
 
 
+def training_env() -> Any:
+    """One LetterWorld training env (a ``SequenceEnv``, a fresh map each episode)."""
+    return make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
+
+
 def probe(run_path: str, episodes: int) -> list[tuple[tuple[str, ...], float, float, float]]:
     """(avoid set, share stepping on c or d, success rate, mean length) per avoid set."""
     net = load_run(run_path).model.net
@@ -41,7 +47,7 @@ def probe(run_path: str, episodes: int) -> list[tuple[tuple[str, ...], float, fl
     rows = []
     for avoid in AVOID_SETS:
         seq = ReachAvoid((Step(0, 1, letters("a"), letters(*avoid)),), ())
-        env = make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
+        env = training_env()
         touched, wins, lengths = 0, 0, []
         for ep in range(episodes):
             obs, _ = env.reset(seed=5000 + ep, options={"sequence": seq})
@@ -76,7 +82,7 @@ def first_move(run_path: str, maps: int) -> list[tuple[str, int, float, float]]:
     """(task, maps used, mean probability of stepping onto the neighbour X, mean value) for
     "reach a, avoid X", "reach a" and "reach X", on the same maps."""
     net = load_run(run_path).model.net
-    env = make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
+    env = training_env()
     plain = ReachAvoid((Step(0, 1, letters("a"), letters()),), ())
     tasks = {"reach a, avoid X": lambda x: ReachAvoid((Step(0, 1, letters("a"), letters(x)),), ()),
              "reach a": lambda x: plain,

@@ -18,12 +18,11 @@ from typing import Any
 
 import numpy as np
 import torch
-from avoid_probe import letters
+from avoid_probe import letters, training_env
 from curriculum_ceiling import shortest
 
 from ltlcore.automata.reach_avoid import ReachAvoid, Step
 from ltlrl.envs.letterworld import MOVES
-from ltlrl.envs.sequence import make_sequence_vec
 from ltlrl.training.checkpoint import load_run
 
 LIMIT = 75
@@ -35,11 +34,6 @@ TASKS = {
 }
 
 
-def _env() -> Any:
-    """One training env (a ``SequenceEnv`` over LetterWorld), as ``avoid_probe`` plays."""
-    return make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
-
-
 def _net(run_path: str) -> Any:
     """The run's actor-critic network."""
     model: Any = load_run(run_path).model   # an Actor whose net is the ActorCritic
@@ -47,12 +41,8 @@ def _net(run_path: str) -> Any:
 
 
 def _action(net: Any, obs: dict, state: Any, greedy: bool) -> tuple[int, Any]:
-    batch = {k: np.asarray(v)[None] for k, v in obs.items()}
-    if greedy:
-        with torch.no_grad():
-            dist, _, state = net({k: torch.as_tensor(v) for k, v in batch.items()}, state, None)
-        return int(dist.probs[0].argmax()), state
-    res = net.act(batch, state, np.array([state is None]))
+    res = net.act({k: np.asarray(v)[None] for k, v in obs.items()}, state,
+                  np.array([state is None]), deterministic=greedy)
     return int(res.actions[0]), res.state
 
 
@@ -60,7 +50,7 @@ def paths(run_path: str, episodes: int, greedy: bool) -> list[tuple[str, float, 
     """(task, success rate, mean moves of the successes, mean fewest moves on those maps)."""
     net = _net(run_path)
     torch.manual_seed(0)   # the sampled actions
-    env, rows = _env(), []
+    env, rows = training_env(), []
     for name, seq in TASKS.items():
         wins, moves, fewest = 0, [], []
         for ep in range(episodes):
@@ -85,7 +75,7 @@ def first_step(run_path: str, maps: int) -> tuple[int, float, float]:
     """(maps used, mean probability of a first move that starts a shortest path to ``a``,
     mean entropy of the first move) for "reach a" on maps where ``a`` is 2 or more moves away."""
     net = _net(run_path)
-    env, seq = _env(), TASKS["reach a"]
+    env, seq = training_env(), TASKS["reach a"]
     good, entropy = [], []
     for m in range(maps):
         obs, _ = env.reset(seed=8000 + m, options={"sequence": seq})
