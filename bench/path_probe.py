@@ -3,7 +3,8 @@ training env (``SequenceEnv``, a fresh map each episode), with sampled and with 
 per task the success rate, the mean moves of the successful episodes, and the fewest moves a
 breadth-first search over the same map needs (``curriculum_ceiling.shortest``). At the first
 step it also gives one probability: how much of the policy goes to moves that start a shortest
-path to the goal.
+path to the goal; and where greedy actions fail, by the goal's distance, and whether they end
+swinging between two squares.
 
 DeepLTL's published LetterWorld agents take 10.2 moves on average where this project's 15M
 `seq-adaptive` seed 1 takes 16.0 (docs/results.md); this tells an aimless policy from a bad plan.
@@ -94,11 +95,49 @@ def first_step(run_path: str, maps: int) -> tuple[int, float, float]:
     return len(good), float(np.mean(good)), float(np.mean(entropy))
 
 
+def greedy_loops(run_path: str, maps: int) -> tuple[list[tuple[int, int, float]], int, int,
+                                                     float]:
+    """Greedy "reach a" per distance of the nearest ``a`` from the start: (distance, maps,
+    success) rows; then the failures, how many end swinging between two squares, and those
+    squares' mean distance to the nearest ``a``."""
+    net = _net(run_path)
+    env, seq = training_env(), TASKS["reach a"]
+    by_distance: dict[int, list[bool]] = {}
+    failures, swings, swing_distance = 0, 0, []
+    for m in range(maps):
+        obs, _ = env.reset(seed=9000 + m, options={"sequence": seq})
+        grid = env.unwrapped.grid
+        far = shortest(grid, seq.prefix, LIMIT)
+        state, done, visited = None, False, []
+        info: dict[str, Any] = {}
+        while not done:
+            action, state = _action(net, obs, state, True)
+            obs, _, term, trunc, info = env.step(action)
+            visited.append(int(env.unwrapped.pos))
+            done = term or trunc
+        won = bool(info.get("satisfied"))
+        if far is not None:
+            by_distance.setdefault(far, []).append(won)
+        if won:
+            continue
+        failures += 1
+        last = set(visited[-20:])
+        if len(last) == 2:
+            swings += 1
+            size = grid.shape[0]
+            swing_distance.append(min(
+                shortest(np.roll(grid, (-(p // size), -(p % size)), axis=(0, 1)), seq.prefix,
+                         LIMIT) or LIMIT for p in last))
+    rows = [(d, len(w), float(np.mean(w))) for d, w in sorted(by_distance.items())]
+    return rows, failures, swings, float(np.mean(swing_distance)) if swings else float("nan")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run", help="a seq run directory (or shipped:<name>)")
     ap.add_argument("--episodes", type=int, default=200, help="episodes per task and mode")
-    ap.add_argument("--maps", type=int, default=300, help="maps drawn for the first-step figure")
+    ap.add_argument("--maps", type=int, default=300,
+                    help="maps drawn for the first-step and the greedy-loop figures")
     args = ap.parse_args()
     print(f"run: {args.run}; {args.episodes} episodes per task, fresh maps, time limit {LIMIT}")
     print()
@@ -112,6 +151,17 @@ def main() -> None:
     print()
     print(f"First move of \"reach a\" where a is 2+ moves away ({used} maps): probability of a "
           f"move that starts a shortest path {good:.3f}, entropy {entropy:.3f} nats.")
+    rows, failures, swings, swing_distance = greedy_loops(args.run, args.maps)
+    print()
+    print(f"Greedy \"reach a\" on {args.maps} maps, by the nearest a's distance from the start:")
+    print()
+    print("| distance | maps | success |")
+    print("|---:|---:|---:|")
+    for distance, count, win in rows:
+        print(f"| {distance} | {count} | {win:.2f} |")
+    print()
+    print(f"Of {failures} failures, {swings} end swinging between two squares (the last 20 "
+          f"moves), whose nearer square is on average {swing_distance:.2f} moves from an a.")
 
 
 if __name__ == "__main__":
