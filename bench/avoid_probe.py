@@ -40,11 +40,17 @@ def training_env() -> Any:
     return make_sequence_vec("letterworld", 1, seed=7, curriculum="adaptive").envs[0]
 
 
+def actor_critic(run_path: str) -> Any:
+    """The run's actor-critic network (its Actor's ``net``)."""
+    model: Any = load_run(run_path).model
+    return model.net
+
+
 def probe(run_path: str, episodes: int) -> list[tuple[tuple[str, ...], float, float, float]]:
     """(avoid set, share stepping on c or d, success rate, mean length) per avoid set."""
-    net = load_run(run_path).model.net
+    net = actor_critic(run_path)
     torch.manual_seed(0)   # the sampled actions
-    rows = []
+    rows: list[tuple[tuple[str, ...], float, float, float]] = []
     for avoid in AVOID_SETS:
         seq = ReachAvoid((Step(0, 1, letters("a"), letters(*avoid)),), ())
         env = training_env()
@@ -69,7 +75,7 @@ def probe(run_path: str, episodes: int) -> list[tuple[tuple[str, ...], float, fl
 
 def _neighbour_letter(env: SequenceEnv, goal: str) -> tuple[int, str] | None:
     """The first move from the start onto a letter other than ``goal``, and that letter."""
-    world = env.unwrapped
+    world: Any = env.unwrapped   # the LetterWorld
     r, c = world.agent
     for action, (dr, dc) in enumerate(MOVES):
         k = world.grid[(r + dr) % world.size, (c + dc) % world.size]
@@ -81,7 +87,7 @@ def _neighbour_letter(env: SequenceEnv, goal: str) -> tuple[int, str] | None:
 def first_move(run_path: str, maps: int) -> list[tuple[str, int, float, float]]:
     """(task, maps used, mean probability of stepping onto the neighbour X, mean value) for
     "reach a, avoid X", "reach a" and "reach X", on the same maps."""
-    net = load_run(run_path).model.net
+    net = actor_critic(run_path)
     env = training_env()
     plain = ReachAvoid((Step(0, 1, letters("a"), letters()),), ())
     tasks = {"reach a, avoid X": lambda x: ReachAvoid((Step(0, 1, letters("a"), letters(x)),), ()),

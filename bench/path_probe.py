@@ -19,12 +19,11 @@ from typing import Any
 
 import numpy as np
 import torch
-from avoid_probe import letters, training_env
+from avoid_probe import actor_critic, letters, training_env
 from curriculum_ceiling import shortest
 
 from ltlcore.automata.reach_avoid import ReachAvoid, Step
 from ltlrl.envs.letterworld import MOVES
-from ltlrl.training.checkpoint import load_run
 
 LIMIT = 75
 TASKS = {
@@ -35,12 +34,6 @@ TASKS = {
 }
 
 
-def _net(run_path: str) -> Any:
-    """The run's actor-critic network."""
-    model: Any = load_run(run_path).model   # an Actor whose net is the ActorCritic
-    return model.net
-
-
 def _action(net: Any, obs: dict, state: Any, greedy: bool) -> tuple[int, Any]:
     res = net.act({k: np.asarray(v)[None] for k, v in obs.items()}, state,
                   np.array([state is None]), deterministic=greedy)
@@ -49,7 +42,7 @@ def _action(net: Any, obs: dict, state: Any, greedy: bool) -> tuple[int, Any]:
 
 def paths(run_path: str, episodes: int, greedy: bool) -> list[tuple[str, float, float, float]]:
     """(task, success rate, mean moves of the successes, mean fewest moves on those maps)."""
-    net = _net(run_path)
+    net = actor_critic(run_path)
     torch.manual_seed(0)   # the sampled actions
     env, rows = training_env(), []
     for name, seq in TASKS.items():
@@ -75,7 +68,7 @@ def paths(run_path: str, episodes: int, greedy: bool) -> list[tuple[str, float, 
 def first_step(run_path: str, maps: int) -> tuple[int, float, float]:
     """(maps used, mean probability of a first move that starts a shortest path to ``a``,
     mean entropy of the first move) for "reach a" on maps where ``a`` is 2 or more moves away."""
-    net = _net(run_path)
+    net = actor_critic(run_path)
     env, seq = training_env(), TASKS["reach a"]
     good, entropy = [], []
     for m in range(maps):
@@ -100,7 +93,7 @@ def greedy_loops(run_path: str, maps: int) -> tuple[list[tuple[int, int, float]]
     """Greedy "reach a" per distance of the nearest ``a`` from the start: (distance, maps,
     success) rows; then the failures, how many end swinging between two squares, and those
     squares' mean distance to the nearest ``a``."""
-    net = _net(run_path)
+    net = actor_critic(run_path)
     env, seq = training_env(), TASKS["reach a"]
     by_distance: dict[int, list[bool]] = {}
     failures, swings, swing_distance = 0, 0, []
