@@ -223,7 +223,7 @@ def test_unknown_scale_lists_the_file_s_scales(tmp_path):
 @pytest.mark.parametrize("name, trials", [
     ("fig3", 2 * 6 * 30), ("fig4", 2 * 5 * 30 + 2 * 2 * 30), ("table1", 2 * 5 * 30 + 2 * 30),
     ("fig5", 4 * 30 + 30), ("doors", 2 * 10), ("ablations", 9 * 3 + 3 * 3),
-    ("zones-ablations", 5 * 2 + 8 * 3 + 2 * 3), ("infinite", 2 * 3), ("generalisation", 5 * 3)])
+    ("zones-ablations", 1 * 2 + 12 * 3 + 2 * 3), ("infinite", 2 * 3), ("generalisation", 5 * 3)])
 def test_shipped_experiments_load_at_every_scale(name, trials):
     path = EXPERIMENTS / f"{name}.toml"
     full = load_experiment(path)
