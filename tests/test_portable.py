@@ -42,6 +42,12 @@ def test_no_committed_result_holds_an_absolute_path() -> None:
         "\n".join(found[:10])
 
 
+def test_no_committed_result_points_outside_the_working_copy() -> None:
+    found = [f"{path}: {s}" for path in sorted(RESULTS.rglob("*.json"))
+             for s in _strings(json.loads(path.read_text())) if s.startswith("../")]
+    assert not found, "paths that leave the clone:\n" + "\n".join(found[:10])
+
+
 @pytest.mark.parametrize("pretrained", [None, "pre/ltl_module.pt", "shipped:gnn-avoidance"])
 def test_config_paths_are_relative_on_write_and_the_run_folder_on_read(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, pretrained: str | None) -> None:
